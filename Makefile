@@ -1,0 +1,56 @@
+# One Makefile for people, CI and pre-commit: fmt, lint, test, bench.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(VENV)/bin/pip
+STAMP := $(VENV)/.deps-stamp
+export VIRTUAL_ENV := $(abspath $(VENV))
+
+.PHONY: all venv build fmt lint test test-rust test-python bench demo clean
+
+all: test
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet --upgrade pip
+	$(PIP) install --quiet "maturin>=1.16,<2" "numpy>=2.0" "typer>=0.12" "pytest>=8" \
+		"hypothesis>=6.100" "mypy>=1.10" "ruff>=0.6"
+	touch $(STAMP)
+
+venv: $(STAMP)
+
+# Release build of the extension, installed into the virtual environment.
+build: venv
+	$(VENV)/bin/maturin develop --release --quiet
+
+fmt: venv
+	cargo fmt --all
+	$(VENV)/bin/ruff format python tests benches
+	$(VENV)/bin/ruff check --fix python tests benches
+
+lint: build
+	cargo fmt --all -- --check
+	cargo clippy --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check python tests benches
+	$(VENV)/bin/ruff format --check python tests benches
+	$(PY) -m mypy.stubtest psdm._psdm --allowlist stubtest-allowlist.txt
+	$(PY) -m mypy python/psdm python/psdm_cli
+
+test-rust:
+	cargo test --workspace --exclude psdm-py --release
+
+test-python: build
+	$(PY) -m pytest -q
+
+# The whole suite: cargo test, the release build, pytest.
+test: test-rust test-python
+
+bench: build
+	$(PY) benches/bench_memories.py
+
+# The main job on the embedded defaults.
+demo: build
+	$(PY) examples/tour.py
+
+clean:
+	rm -rf $(VENV) target

@@ -1,0 +1,128 @@
+//! Parameters shared by the self-organizing and the predictive memory; the defaults live here.
+
+use crate::error::{CoreError, Result};
+use crate::schedule::ScheduleKind;
+use serde::{Deserialize, Serialize};
+
+/// How the sensory addresses (and motor prototypes) are initialised by `fit`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum InitKind {
+    /// Uniform at random inside the per-dimension range of the training data.
+    Random,
+    /// Copies of training samples drawn at random (without replacement while possible).
+    Samples,
+}
+
+impl InitKind {
+    pub fn parse(s: &str) -> Result<Self> {
+        match s {
+            "random" => Ok(InitKind::Random),
+            "samples" => Ok(InitKind::Samples),
+            other => Err(CoreError::parameter(
+                "init",
+                format!("'{other}'"),
+                "'random' or 'samples'",
+            )),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            InitKind::Random => "random",
+            InitKind::Samples => "samples",
+        }
+    }
+}
+
+/// Every parameter of a self-organizing SDM. `Default` gives the documented defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SdmConfig {
+    /// m, the number of locations (hidden units).
+    pub locations: usize,
+    /// n, the perception (address) dimension.
+    pub input_dim: usize,
+    /// k, the motor (data) dimension.
+    pub output_dim: usize,
+    pub seed: u64,
+    /// lambda at the first training step.
+    pub temperature_start: f64,
+    /// lambda at the last training step, and the recall temperature after `fit`.
+    pub temperature_end: f64,
+    pub schedule: ScheduleKind,
+    /// beta of equation 4, in (0, 1).
+    pub beta: f64,
+    /// n_j before the first update (equation 3), > 0.
+    pub initial_count: f64,
+    pub init: InitKind,
+}
+
+impl Default for SdmConfig {
+    fn default() -> Self {
+        SdmConfig {
+            locations: 256,
+            input_dim: 16,
+            output_dim: 2,
+            seed: 0,
+            temperature_start: 4.0,
+            temperature_end: 0.05,
+            schedule: ScheduleKind::Geometric,
+            beta: 0.2,
+            initial_count: 1.0,
+            init: InitKind::Samples,
+        }
+    }
+}
+
+impl SdmConfig {
+    /// Checks every parameter; the error names the first one out of range.
+    pub fn validate(&self) -> Result<()> {
+        if self.locations == 0 {
+            return Err(CoreError::parameter(
+                "locations",
+                self.locations,
+                "an integer >= 1",
+            ));
+        }
+        if self.input_dim == 0 {
+            return Err(CoreError::parameter(
+                "input_dim",
+                self.input_dim,
+                "an integer >= 1",
+            ));
+        }
+        if self.output_dim == 0 {
+            return Err(CoreError::parameter(
+                "output_dim",
+                self.output_dim,
+                "an integer >= 1",
+            ));
+        }
+        check_temperature("temperature_start", self.temperature_start)?;
+        check_temperature("temperature_end", self.temperature_end)?;
+        if !(self.beta > 0.0 && self.beta < 1.0) {
+            return Err(CoreError::parameter(
+                "beta",
+                self.beta,
+                "a number in the open interval (0, 1)",
+            ));
+        }
+        if !(self.initial_count > 0.0 && self.initial_count.is_finite()) {
+            return Err(CoreError::parameter(
+                "initial_count",
+                self.initial_count,
+                "a finite number > 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// A temperature must be a finite number > 0.
+pub fn check_temperature(name: &str, t: f64) -> Result<()> {
+    if t > 0.0 && t.is_finite() {
+        Ok(())
+    } else {
+        Err(CoreError::parameter(name, t, "a finite number > 0"))
+    }
+}

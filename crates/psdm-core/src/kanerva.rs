@@ -1,0 +1,369 @@
+//! Kanerva's sparse distributed memory (seed section 2.1): m random binary hard
+//! locations, bit-packed in u64 words; a write adds the bipolar data word to the
+//! saturating i32 counters of every location within Hamming radius D; a read sums
+//! them and thresholds at 0.
+
+use std::collections::HashSet;
+
+use rayon::prelude::*;
+
+use crate::error::{CoreError, Result};
+use crate::rng::Rng;
+
+/// Locations per scan task: large enough to amortise a rayon task, small enough to
+/// balance two to dozens of threads at m = 10^6.
+const SCAN_CHUNK: usize = 8192;
+
+#[derive(Clone, Debug)]
+pub struct KanervaSDM {
+    pub(crate) locations: usize,
+    pub(crate) address_bits: usize,
+    pub(crate) data_bits: usize,
+    pub(crate) radius: usize,
+    pub(crate) seed: u64,
+    /// u64 words per address.
+    pub(crate) words: usize,
+    /// m x words, bits beyond `address_bits` are 0.
+    pub(crate) addresses: Vec<u64>,
+    /// m x data_bits.
+    pub(crate) counters: Vec<i32>,
+}
+
+impl KanervaSDM {
+    pub fn new(
+        locations: usize,
+        address_bits: usize,
+        data_bits: usize,
+        radius: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        if locations == 0 {
+            return Err(CoreError::parameter(
+                "locations",
+                locations,
+                "an integer >= 1",
+            ));
+        }
+        if address_bits == 0 {
+            return Err(CoreError::parameter(
+                "address_bits",
+                address_bits,
+                "an integer >= 1",
+            ));
+        }
+        if data_bits == 0 {
+            return Err(CoreError::parameter(
+                "data_bits",
+                data_bits,
+                "an integer >= 1",
+            ));
+        }
+        if radius > address_bits {
+            return Err(CoreError::parameter(
+                "radius",
+                radius,
+                &format!("an integer in [0, address_bits = {address_bits}]"),
+            ));
+        }
+        if address_bits < 64 && (locations as u128) > (1u128 << address_bits) {
+            return Err(CoreError::parameter(
+                "locations",
+                locations,
+                &format!("at most 2^{address_bits} distinct addresses of {address_bits} bits"),
+            ));
+        }
+        let words = address_bits.div_ceil(64);
+        let mut rng = Rng::with_stream(seed, 0);
+        let mut addresses = Vec::with_capacity(locations * words);
+        let last_mask = mask_of(address_bits);
+        if address_bits < 64 {
+            // Small spaces: reject duplicates so the m addresses are unique (seed 2.1).
+            let mut seen = HashSet::with_capacity(locations);
+            while addresses.len() < locations {
+                let a = rng.next_u64() & last_mask;
+                if seen.insert(a) {
+                    addresses.push(a);
+                }
+            }
+        } else {
+            // 2^64 and more: a repeat has probability below m^2 / 2^65; not checked.
+            for _ in 0..locations {
+                for w in 0..words {
+                    let x = rng.next_u64();
+                    addresses.push(if w + 1 == words { x & last_mask } else { x });
+                }
+            }
+        }
+        Ok(KanervaSDM {
+            locations,
+            address_bits,
+            data_bits,
+            radius,
+            seed,
+            words,
+            addresses,
+            counters: vec![0; locations * data_bits],
+        })
+    }
+
+    pub fn locations(&self) -> usize {
+        self.locations
+    }
+    pub fn address_bits(&self) -> usize {
+        self.address_bits
+    }
+    pub fn data_bits(&self) -> usize {
+        self.data_bits
+    }
+    pub fn radius(&self) -> usize {
+        self.radius
+    }
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+    pub fn packed_addresses(&self) -> &[u64] {
+        &self.addresses
+    }
+    pub fn counters(&self) -> &[i32] {
+        &self.counters
+    }
+
+    /// Packs 0/1 bits into words; `what` names the argument in errors.
+    pub fn pack(bits: &[u8], expected: usize, what: &str) -> Result<Vec<u64>> {
+        if bits.len() != expected {
+            return Err(CoreError::dimension(
+                what,
+                format!("{expected} bits"),
+                format!("{} bits", bits.len()),
+            ));
+        }
+        let mut out = vec![0u64; expected.div_ceil(64)];
+        for (i, &b) in bits.iter().enumerate() {
+            match b {
+                0 => {}
+                1 => out[i / 64] |= 1u64 << (i % 64),
+                v => {
+                    return Err(CoreError::parameter(
+                        &format!("{what}[{i}]"),
+                        v,
+                        "a bit, 0 or 1",
+                    ));
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    /// Hamming distance from `address` (packed) to every location, in index order.
+    pub fn distances(&self, address: &[u64]) -> Vec<u32> {
+        let words = self.words;
+        let one = |row: &[u64]| {
+            row.iter()
+                .zip(address)
+                .map(|(a, b)| (a ^ b).count_ones())
+                .sum::<u32>()
+        };
+        self.addresses
+            .par_chunks(SCAN_CHUNK * words)
+            .flat_map_iter(|c| c.chunks_exact(words).map(one).collect::<Vec<_>>())
+            .collect()
+    }
+
+    /// Indices of the locations within the radius (distance <= D), ascending.
+    pub fn activated_packed(&self, address: &[u64]) -> Vec<usize> {
+        let words = self.words;
+        let radius = self.radius as u32;
+        let scan = |(ci, c): (usize, &[u64])| {
+            let base = ci * SCAN_CHUNK;
+            let mut hits = Vec::new();
+            for (j, row) in c.chunks_exact(words).enumerate() {
+                // Early exit once the radius is exceeded: most rows stop after a few words.
+                let mut d = 0u32;
+                for (a, b) in row.iter().zip(address) {
+                    d += (a ^ b).count_ones();
+                    if d > radius {
+                        break;
+                    }
+                }
+                if d <= radius {
+                    hits.push(base + j);
+                }
+            }
+            hits
+        };
+        if self.locations > SCAN_CHUNK {
+            let parts: Vec<Vec<usize>> = self
+                .addresses
+                .par_chunks(SCAN_CHUNK * words)
+                .enumerate()
+                .map(scan)
+                .collect();
+            parts.concat()
+        } else {
+            scan((0, &self.addresses))
+        }
+    }
+
+    /// Indices of the locations activated by a 0/1 address.
+    pub fn activated(&self, address: &[u8]) -> Result<Vec<usize>> {
+        let a = Self::pack(address, self.address_bits, "address")?;
+        Ok(self.activated_packed(&a))
+    }
+
+    fn check_data(&self, data: &[u8]) -> Result<()> {
+        if data.len() != self.data_bits {
+            return Err(CoreError::dimension(
+                "data",
+                format!("{} bits", self.data_bits),
+                format!("{} bits", data.len()),
+            ));
+        }
+        if let Some(i) = data.iter().position(|&b| b > 1) {
+            return Err(CoreError::parameter(
+                &format!("data[{i}]"),
+                data[i],
+                "a bit, 0 or 1",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Adds the bipolar word (1 -> +1, 0 -> -1) to every activated location;
+    /// counters saturate at the i32 limits. Returns how many locations were written.
+    pub fn write(&mut self, address: &[u8], data: &[u8]) -> Result<usize> {
+        let a = Self::pack(address, self.address_bits, "address")?;
+        self.check_data(data)?;
+        let hits = self.activated_packed(&a);
+        let k = self.data_bits;
+        for &j in &hits {
+            for (c, &b) in self.counters[j * k..(j + 1) * k].iter_mut().zip(data) {
+                *c = c.saturating_add(if b == 1 { 1 } else { -1 });
+            }
+        }
+        Ok(hits.len())
+    }
+
+    /// The sums of the counters of the activated locations.
+    pub fn read_sums_packed(&self, address: &[u64]) -> Vec<i64> {
+        let k = self.data_bits;
+        let mut sums = vec![0i64; k];
+        for j in self.activated_packed(address) {
+            for (s, &c) in sums.iter_mut().zip(&self.counters[j * k..(j + 1) * k]) {
+                *s += c as i64;
+            }
+        }
+        sums
+    }
+
+    /// Reads a word: bit c is 1 where the sum of counters is > 0. With
+    /// `iterations` > 1 the result is fed back as the next address (needs
+    /// data_bits == address_bits) until it stops changing or the count runs out.
+    pub fn read(&self, address: &[u8], iterations: usize) -> Result<Vec<u8>> {
+        if iterations == 0 {
+            return Err(CoreError::parameter("iterations", 0, "an integer >= 1"));
+        }
+        if iterations > 1 && self.data_bits != self.address_bits {
+            return Err(CoreError::parameter(
+                "iterations",
+                iterations,
+                &format!(
+                    "1 when data_bits ({}) != address_bits ({}); iterated reading feeds the word back as an address",
+                    self.data_bits, self.address_bits
+                ),
+            ));
+        }
+        let mut a = Self::pack(address, self.address_bits, "address")?;
+        let mut word = Vec::new();
+        for _ in 0..iterations {
+            word = self
+                .read_sums_packed(&a)
+                .iter()
+                .map(|&s| u8::from(s > 0))
+                .collect();
+            if iterations == 1 {
+                break;
+            }
+            let next = Self::pack(&word, self.address_bits, "address")?;
+            if next == a {
+                break;
+            }
+            a = next;
+        }
+        Ok(word)
+    }
+
+    /// Writes N (address, data) rows in order.
+    pub fn write_many(&mut self, addresses: &[u8], data: &[u8]) -> Result<Vec<usize>> {
+        let (n, k) = (self.address_bits, self.data_bits);
+        let rows = addresses.len() / n;
+        if addresses.len() % n != 0 || data.len() != rows * k {
+            return Err(CoreError::dimension(
+                "write_many",
+                format!("addresses (N, {n}) and data (N, {k})"),
+                format!("{} and {} bits", addresses.len(), data.len()),
+            ));
+        }
+        (0..rows)
+            .map(|r| self.write(&addresses[r * n..(r + 1) * n], &data[r * k..(r + 1) * k]))
+            .collect()
+    }
+
+    /// Reads N addresses (N x address_bits), returning N x data_bits.
+    pub fn read_many(&self, addresses: &[u8], iterations: usize) -> Result<Vec<u8>> {
+        let n = self.address_bits;
+        if addresses.len() % n != 0 {
+            return Err(CoreError::dimension(
+                "read_many",
+                format!("addresses (N, {n})"),
+                format!("{} bits", addresses.len()),
+            ));
+        }
+        let words: Result<Vec<Vec<u8>>> = addresses
+            .chunks(n)
+            .map(|a| self.read(a, iterations))
+            .collect();
+        Ok(words?.concat())
+    }
+}
+
+fn mask_of(bits: usize) -> u64 {
+    match bits % 64 {
+        0 => u64::MAX,
+        r => (1u64 << r) - 1,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unique_small_addresses() {
+        let k = KanervaSDM::new(256, 8, 4, 2, 1).unwrap();
+        let set: HashSet<u64> = k.addresses.iter().copied().collect();
+        assert_eq!(set.len(), 256);
+        assert!(KanervaSDM::new(257, 8, 4, 2, 1).is_err());
+    }
+
+    #[test]
+    fn counters_saturate() {
+        let mut k = KanervaSDM::new(4, 4, 1, 4, 0).unwrap();
+        k.counters.iter_mut().for_each(|c| *c = i32::MAX);
+        k.write(&[0, 1, 0, 1], &[1]).unwrap();
+        assert!(k.counters.iter().all(|&c| c == i32::MAX));
+    }
+
+    #[test]
+    fn activated_matches_distances() {
+        let k = KanervaSDM::new(20_000, 100, 1, 45, 3).unwrap();
+        let a = KanervaSDM::pack(&[1u8; 100], 100, "a").unwrap();
+        let by_dist: Vec<usize> = k
+            .distances(&a)
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| **d <= 45)
+            .map(|(i, _)| i)
+            .collect();
+        assert_eq!(k.activated_packed(&a), by_dist);
+    }
+}

@@ -1,0 +1,307 @@
+//! Model files: one safetensors file holding the arrays, with a JSON header under
+//! the metadata key "psdm" (format version, kind, every parameter, schedule state,
+//! and a free-form "user" object for the layers above). Never pickle.
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::config::SdmConfig;
+use crate::error::{CoreError, Result};
+use crate::kanerva::KanervaSDM;
+use crate::predictive::{GammaMode, PredictiveSDM};
+use crate::self_organizing::SelfOrganizingSDM;
+
+/// The version this psdm writes; it reads every version up to this one.
+pub const FORMAT_VERSION: u64 = 1;
+const KEY: &str = "psdm";
+
+/// Any memory that can live in a model file.
+#[derive(Clone, Debug)]
+pub enum Model {
+    Kanerva(KanervaSDM),
+    SelfOrganizing(SelfOrganizingSDM),
+    Predictive(PredictiveSDM),
+}
+
+#[derive(Serialize, Deserialize)]
+struct Header {
+    format_version: u64,
+    kind: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    config: Option<SdmConfig>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    history: Option<usize>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    gamma_mode: Option<GammaMode>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    state: Option<State>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    kanerva: Option<KanervaParams>,
+    #[serde(default)]
+    user: Value,
+}
+
+#[derive(Serialize, Deserialize)]
+struct State {
+    temperature: f64,
+    steps_trained: u64,
+    fitted: bool,
+}
+
+#[derive(Serialize, Deserialize)]
+struct KanervaParams {
+    locations: usize,
+    address_bits: usize,
+    data_bits: usize,
+    radius: usize,
+    seed: u64,
+}
+
+fn f64_bytes(v: &[f64]) -> Vec<u8> {
+    v.iter().flat_map(|x| x.to_le_bytes()).collect()
+}
+
+impl Model {
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Model::Kanerva(_) => "kanerva",
+            Model::SelfOrganizing(_) => "self-organizing",
+            Model::Predictive(_) => "predictive",
+        }
+    }
+
+    /// The model file's bytes; `user` is stored as the header's "user" object.
+    pub fn to_bytes(&self, user: &Value) -> Result<Vec<u8>> {
+        let mut header = Header {
+            format_version: FORMAT_VERSION,
+            kind: self.kind().to_string(),
+            config: None,
+            history: None,
+            gamma_mode: None,
+            state: None,
+            kanerva: None,
+            user: user.clone(),
+        };
+        let mut arrays: Vec<(&str, Dtype, Vec<usize>, Vec<u8>)> = Vec::new();
+        match self {
+            Model::Kanerva(k) => {
+                header.kanerva = Some(KanervaParams {
+                    locations: k.locations,
+                    address_bits: k.address_bits,
+                    data_bits: k.data_bits,
+                    radius: k.radius,
+                    seed: k.seed,
+                });
+                let a: Vec<u8> = k.addresses.iter().flat_map(|x| x.to_le_bytes()).collect();
+                let c: Vec<u8> = k.counters.iter().flat_map(|x| x.to_le_bytes()).collect();
+                arrays.push(("addresses", Dtype::U64, vec![k.locations, k.words], a));
+                arrays.push(("counters", Dtype::I32, vec![k.locations, k.data_bits], c));
+            }
+            Model::SelfOrganizing(s) => predictive_parts(&s.inner, &mut header, &mut arrays),
+            Model::Predictive(p) => predictive_parts(p, &mut header, &mut arrays),
+        }
+        let json = serde_json::to_string(&header).map_err(|e| CoreError::ModelFile {
+            origin: "<memory>".into(),
+            reason: format!("cannot encode the header: {e}"),
+        })?;
+        let views: Vec<(&str, TensorView)> = arrays
+            .iter()
+            .map(|(name, dt, shape, data)| {
+                TensorView::new(*dt, shape.clone(), data)
+                    .map(|v| (*name, v))
+                    .map_err(|e| CoreError::ModelFile {
+                        origin: "<memory>".into(),
+                        reason: format!("array '{name}': {e}"),
+                    })
+            })
+            .collect::<Result<_>>()?;
+        let meta = HashMap::from([(KEY.to_string(), json)]);
+        safetensors::serialize(views, Some(meta)).map_err(|e| CoreError::ModelFile {
+            origin: "<memory>".into(),
+            reason: e.to_string(),
+        })
+    }
+
+    /// Reads a model from bytes; `origin` (a path) names it in errors.
+    pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Model, Value)> {
+        let bad = |reason: String| CoreError::ModelFile {
+            origin: origin.to_string(),
+            reason,
+        };
+        let st = SafeTensors::deserialize(bytes)
+            .map_err(|e| bad(format!("not a safetensors file or truncated ({e})")))?;
+        let (_, meta) = SafeTensors::read_metadata(bytes)
+            .map_err(|e| bad(format!("unreadable header ({e})")))?;
+        let json = meta
+            .metadata()
+            .as_ref()
+            .and_then(|m| m.get(KEY))
+            .ok_or_else(|| {
+                bad("a safetensors file without a psdm header: not a psdm model".into())
+            })?;
+        let raw: Value = serde_json::from_str(json)
+            .map_err(|e| bad(format!("psdm header is not JSON ({e})")))?;
+        let version = raw
+            .get("format_version")
+            .and_then(Value::as_u64)
+            .ok_or_else(|| bad("psdm header has no integer format_version".into()))?;
+        if version > FORMAT_VERSION {
+            return Err(CoreError::ModelVersion {
+                origin: origin.to_string(),
+                found: version,
+                supported: FORMAT_VERSION,
+            });
+        }
+        let header: Header =
+            serde_json::from_value(raw).map_err(|e| bad(format!("psdm header: {e}")))?;
+        let array = |name: &str, dtype: Dtype, shape: &[usize]| -> Result<Vec<u8>> {
+            let t = st
+                .tensor(name)
+                .map_err(|_| bad(format!("array '{name}' is missing")))?;
+            if t.dtype() != dtype || t.shape() != shape {
+                return Err(bad(format!(
+                    "array '{name}' is {:?} {:?}; expected {dtype:?} {shape:?}",
+                    t.dtype(),
+                    t.shape()
+                )));
+            }
+            Ok(t.data().to_vec())
+        };
+        let f64s = |name: &str, shape: &[usize]| -> Result<Vec<f64>> {
+            let b = array(name, Dtype::F64, shape)?;
+            Ok(b.chunks_exact(8)
+                .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
+                .collect())
+        };
+        let model = match header.kind.as_str() {
+            "kanerva" => {
+                let p = header
+                    .kanerva
+                    .ok_or_else(|| bad("kanerva model without parameters".into()))?;
+                let mut k =
+                    KanervaSDM::new(p.locations, p.address_bits, p.data_bits, p.radius, p.seed)?;
+                let a = array("addresses", Dtype::U64, &[p.locations, k.words])?;
+                let c = array("counters", Dtype::I32, &[p.locations, p.data_bits])?;
+                k.addresses = a
+                    .chunks_exact(8)
+                    .map(|x| u64::from_le_bytes(x.try_into().unwrap_or([0; 8])))
+                    .collect();
+                k.counters = c
+                    .chunks_exact(4)
+                    .map(|x| i32::from_le_bytes(x.try_into().unwrap_or([0; 4])))
+                    .collect();
+                Model::Kanerva(k)
+            }
+            kind @ ("self-organizing" | "predictive") => {
+                let cfg = header
+                    .config
+                    .ok_or_else(|| bad("no config in the header".into()))?;
+                let history = header
+                    .history
+                    .ok_or_else(|| bad("no history in the header".into()))?;
+                let gamma_mode = header
+                    .gamma_mode
+                    .ok_or_else(|| bad("no gamma_mode in the header".into()))?;
+                let state = header
+                    .state
+                    .ok_or_else(|| bad("no state in the header".into()))?;
+                let (m, n, k, h) = (cfg.locations, cfg.input_dim, cfg.output_dim, history + 1);
+                let parts = [
+                    f64s("addresses", &[m, n])?,
+                    f64s("counts", &[m])?,
+                    f64s("banks", &[h, m, k])?,
+                ];
+                let gamma = f64s("gamma", &[h])?;
+                let p = PredictiveSDM::from_parts(
+                    cfg,
+                    history,
+                    gamma_mode,
+                    gamma,
+                    parts,
+                    state.temperature,
+                    state.steps_trained,
+                    state.fitted,
+                )?;
+                if kind == "predictive" {
+                    Model::Predictive(p)
+                } else if history == 0 {
+                    Model::SelfOrganizing(SelfOrganizingSDM { inner: p })
+                } else {
+                    return Err(bad(format!(
+                        "a self-organizing model with history {history}"
+                    )));
+                }
+            }
+            other => return Err(bad(format!("unknown model kind '{other}'"))),
+        };
+        Ok((model, header.user))
+    }
+
+    /// Writes the model atomically: to a temporary file beside `path`, then renamed.
+    pub fn save(&self, path: &Path, user: &Value) -> Result<()> {
+        let bytes = self.to_bytes(user)?;
+        write_atomic(path, &bytes)
+    }
+
+    pub fn load(path: &Path) -> Result<(Model, Value)> {
+        let bytes = std::fs::read(path).map_err(|e| CoreError::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Model::from_bytes(&bytes, &path.display().to_string())
+    }
+}
+
+fn predictive_parts(
+    p: &PredictiveSDM,
+    header: &mut Header,
+    arrays: &mut Vec<(&'static str, Dtype, Vec<usize>, Vec<u8>)>,
+) {
+    let c = &p.cfg;
+    let (m, n, k, h) = (c.locations, c.input_dim, c.output_dim, p.history + 1);
+    header.config = Some(c.clone());
+    header.history = Some(p.history);
+    header.gamma_mode = Some(p.gamma_mode);
+    header.state = Some(State {
+        temperature: p.temperature,
+        steps_trained: p.steps_trained,
+        fitted: p.fitted,
+    });
+    arrays.push(("addresses", Dtype::F64, vec![m, n], f64_bytes(&p.w)));
+    arrays.push(("counts", Dtype::F64, vec![m], f64_bytes(&p.counts)));
+    arrays.push(("banks", Dtype::F64, vec![h, m, k], f64_bytes(&p.banks)));
+    arrays.push(("gamma", Dtype::F64, vec![h], f64_bytes(&p.gamma)));
+}
+
+/// Writes `bytes` to `path` so that a reader sees the old file or the whole new
+/// one, never a part: a temporary file in the same directory, synced, then renamed.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let io = |e: std::io::Error| CoreError::Io {
+        path: path.display().to_string(),
+        source: e,
+    };
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => std::path::PathBuf::from("."),
+    };
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let mut f = std::fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result.map_err(io)
+}

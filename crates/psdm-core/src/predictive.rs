@@ -1,0 +1,632 @@
+//! The predictive SDM (seed section 4): one self-organizing sensory address space and
+//! H = history + 1 motor banks; bank i learns the action i steps after a perception,
+//! and navigation fuses the banks' estimates of the current action (equation 6).
+//!
+//! With history = 0 this is exactly the self-organizing SDM of section 3, which
+//! [`crate::SelfOrganizingSDM`] wraps.
+
+use std::collections::VecDeque;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::config::{InitKind, SdmConfig, check_temperature};
+use crate::demo::Demo;
+use crate::error::{CoreError, Result, check_finite, check_len};
+use crate::nnls::nnls_gram;
+use crate::rng::Rng;
+use crate::saliency::{CHUNK, parallel, saliency_into};
+
+/// Where the fusion weights gamma come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GammaMode {
+    /// gamma_i = 1 / H.
+    Uniform,
+    /// Given by the user.
+    Given,
+    /// Fitted after training by non-negative least squares, normalised to sum 1.
+    Learned,
+}
+
+impl GammaMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            GammaMode::Uniform => "uniform",
+            GammaMode::Given => "given",
+            GammaMode::Learned => "learned",
+        }
+    }
+}
+
+/// The predictive sparse distributed memory.
+#[derive(Clone, Debug)]
+pub struct PredictiveSDM {
+    pub(crate) cfg: SdmConfig,
+    pub(crate) history: usize,
+    pub(crate) gamma_mode: GammaMode,
+    /// gamma_i, i = 0..H.
+    pub(crate) gamma: Vec<f64>,
+    /// Sensory addresses w_j, m x n.
+    pub(crate) w: Vec<f64>,
+    /// Counters n_j, m.
+    pub(crate) counts: Vec<f64>,
+    /// Motor banks, H x m x k: bank i, location j, component c at (i * m + j) * k + c.
+    pub(crate) banks: Vec<f64>,
+    /// The temperature of the next training step; also the recall temperature.
+    pub(crate) temperature: f64,
+    pub(crate) steps_trained: u64,
+    pub(crate) fitted: bool,
+    /// Saliencies of the last H training perceptions, newest first (for partial_fit streams).
+    train_ring: VecDeque<Vec<f64>>,
+    /// Bank estimates (H x k) of the last H navigation perceptions, newest first.
+    nav_ring: VecDeque<Vec<f64>>,
+}
+
+impl PredictiveSDM {
+    /// A fresh memory: addresses uniform in [0, 1)^n, motor banks 0, counters at
+    /// `initial_count`, temperature at `temperature_start`. `fit` re-initialises from
+    /// the data; `partial_fit` trains from this state.
+    pub fn new(
+        cfg: SdmConfig,
+        history: usize,
+        gamma: Option<Vec<f64>>,
+        learned: bool,
+    ) -> Result<Self> {
+        cfg.validate()?;
+        let h = history + 1;
+        let (gamma_mode, gamma) = match (gamma, learned) {
+            (Some(_), true) => {
+                return Err(CoreError::parameter(
+                    "gamma",
+                    "a list and 'learned'",
+                    "one of the two",
+                ));
+            }
+            (Some(g), false) => (GammaMode::Given, check_gamma(g, h)?),
+            (None, true) => (GammaMode::Learned, vec![1.0 / h as f64; h]),
+            (None, false) => (GammaMode::Uniform, vec![1.0 / h as f64; h]),
+        };
+        let (m, n, k) = (cfg.locations, cfg.input_dim, cfg.output_dim);
+        let mut rng = Rng::with_stream(cfg.seed, 0);
+        let w = (0..m * n).map(|_| rng.uniform()).collect();
+        Ok(PredictiveSDM {
+            counts: vec![cfg.initial_count; m],
+            banks: vec![0.0; h * m * k],
+            temperature: cfg.temperature_start,
+            steps_trained: 0,
+            fitted: false,
+            train_ring: VecDeque::with_capacity(h),
+            nav_ring: VecDeque::with_capacity(h),
+            w,
+            cfg,
+            history,
+            gamma_mode,
+            gamma,
+        })
+    }
+
+    pub fn config(&self) -> &SdmConfig {
+        &self.cfg
+    }
+    pub fn history(&self) -> usize {
+        self.history
+    }
+    /// H, the number of motor banks.
+    pub fn banks_count(&self) -> usize {
+        self.history + 1
+    }
+    pub fn gamma(&self) -> &[f64] {
+        &self.gamma
+    }
+    pub fn gamma_mode(&self) -> GammaMode {
+        self.gamma_mode
+    }
+    pub fn addresses(&self) -> &[f64] {
+        &self.w
+    }
+    pub fn counts(&self) -> &[f64] {
+        &self.counts
+    }
+    pub fn banks(&self) -> &[f64] {
+        &self.banks
+    }
+    pub fn temperature(&self) -> f64 {
+        self.temperature
+    }
+    pub fn steps_trained(&self) -> u64 {
+        self.steps_trained
+    }
+    pub fn is_fitted(&self) -> bool {
+        self.fitted
+    }
+
+    /// Sets gamma explicitly (length H, non-negative, not all 0).
+    pub fn set_gamma(&mut self, gamma: Vec<f64>) -> Result<()> {
+        self.gamma = check_gamma(gamma, self.banks_count())?;
+        self.gamma_mode = GammaMode::Given;
+        Ok(())
+    }
+
+    fn recall_temperature(&self, temperature: Option<f64>) -> Result<f64> {
+        match temperature {
+            Some(t) => {
+                check_temperature("temperature", t)?;
+                Ok(t)
+            }
+            None => Ok(self.temperature),
+        }
+    }
+
+    fn check_perception(&self, p: &[f64]) -> Result<()> {
+        check_len("perception", p.len(), self.cfg.input_dim)?;
+        check_finite("perception", p)
+    }
+
+    /// The saliency vector P (length m) of perception `p` (equation 2).
+    pub fn saliency(&self, p: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
+        self.check_perception(p)?;
+        let t = self.recall_temperature(temperature)?;
+        let mut out = vec![0.0; self.cfg.locations];
+        saliency_into(&self.w, self.cfg.input_dim, p, t, &mut out);
+        Ok(out)
+    }
+
+    /// Trains on whole demonstrations (histories never cross from one into the next),
+    /// `epochs` passes in the given order, re-initialising the memory from the data
+    /// first. The temperature follows the schedule over all epochs * sum(T) steps and
+    /// ends at `temperature_end`. With `gamma` learned, gamma is fitted afterwards.
+    pub fn fit(&mut self, demos: &[Demo], epochs: usize) -> Result<()> {
+        if demos.is_empty() {
+            return Err(CoreError::Empty("fit: no demonstrations given".into()));
+        }
+        if epochs == 0 {
+            return Err(CoreError::parameter("epochs", 0, "an integer >= 1"));
+        }
+        self.check_demos(demos)?;
+        self.initialise_from(demos);
+        let total: u64 = epochs as u64 * demos.iter().map(|d| d.len as u64).sum::<u64>();
+        let (start, end, kind) = (
+            self.cfg.temperature_start,
+            self.cfg.temperature_end,
+            self.cfg.schedule,
+        );
+        let mut s = 0u64;
+        for _ in 0..epochs {
+            for d in demos {
+                self.train_ring.clear();
+                for t in 0..d.len {
+                    let lambda = kind.temperature(start, end, s, total);
+                    self.train_step(
+                        d.p(t, self.cfg.input_dim),
+                        d.m(t, self.cfg.output_dim),
+                        lambda,
+                    );
+                    s += 1;
+                }
+            }
+        }
+        self.temperature = end;
+        self.steps_trained = total;
+        self.fitted = true;
+        self.train_ring.clear();
+        self.nav_ring.clear();
+        if self.gamma_mode == GammaMode::Learned {
+            self.gamma = self.learn_gamma(demos)?;
+        }
+        Ok(())
+    }
+
+    /// One online training step at the current temperature (held where it is). The
+    /// step continues the demonstration of the previous `partial_fit` calls;
+    /// [`Self::reset`] starts a new one.
+    pub fn partial_fit(&mut self, p: &[f64], m: &[f64]) -> Result<()> {
+        self.check_perception(p)?;
+        check_len("motor", m.len(), self.cfg.output_dim)?;
+        check_finite("motor", m)?;
+        let lambda = self.temperature;
+        self.train_step(p, m, lambda);
+        self.steps_trained += 1;
+        Ok(())
+    }
+
+    /// One navigation step: the fused action for perception `p` (equation 6), using
+    /// and extending the perception history.
+    pub fn act(&mut self, p: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
+        let mut out = vec![0.0; self.cfg.output_dim];
+        self.act_into(p, temperature, &mut out)?;
+        Ok(out)
+    }
+
+    /// [`Self::act`] into a caller's buffer of length k: no allocation once the history is full.
+    pub fn act_into(&mut self, p: &[f64], temperature: Option<f64>, out: &mut [f64]) -> Result<()> {
+        self.check_perception(p)?;
+        check_len("action buffer", out.len(), self.cfg.output_dim)?;
+        let t = self.recall_temperature(temperature)?;
+        let h = self.banks_count();
+        let mut est = if self.nav_ring.len() == h {
+            self.nav_ring.pop_back().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        est.resize(h * self.cfg.output_dim, 0.0);
+        self.estimates_into(p, t, &mut est);
+        self.nav_ring.push_front(est);
+        fuse(&self.nav_ring, &self.gamma, self.cfg.output_dim, out);
+        Ok(())
+    }
+
+    /// Clears the perception history (a new trial, or a new partial_fit demonstration).
+    pub fn reset(&mut self) {
+        self.nav_ring.clear();
+        self.train_ring.clear();
+    }
+
+    /// The fused actions for a whole sequence of perceptions (T x n, row-major) from an
+    /// empty history; the memory's own navigation history is left untouched.
+    pub fn predict(&self, perceptions: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
+        let n = self.cfg.input_dim;
+        if perceptions.len() % n != 0 {
+            return Err(CoreError::dimension(
+                "perceptions",
+                format!("rows of {n} values (input_dim)"),
+                format!("{} values", perceptions.len()),
+            ));
+        }
+        check_finite("perceptions", perceptions)?;
+        let t = self.recall_temperature(temperature)?;
+        let est = self.sequence_estimates(perceptions, t);
+        let k = self.cfg.output_dim;
+        let h = self.banks_count();
+        let steps = perceptions.len() / n;
+        let mut out = vec![0.0; steps * k];
+        let mut ring: VecDeque<Vec<f64>> = VecDeque::with_capacity(h);
+        for (s, e) in est.into_iter().enumerate() {
+            if ring.len() == h {
+                ring.pop_back();
+            }
+            ring.push_front(e);
+            fuse(&ring, &self.gamma, k, &mut out[s * k..(s + 1) * k]);
+        }
+        Ok(out)
+    }
+
+    /// Every bank's estimate for perception `p`: H x k, row i = sum_j P_j bank_i[j].
+    pub fn bank_estimates(&self, p: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
+        self.check_perception(p)?;
+        let t = self.recall_temperature(temperature)?;
+        let mut est = vec![0.0; self.banks_count() * self.cfg.output_dim];
+        self.estimates_into(p, t, &mut est);
+        Ok(est)
+    }
+
+    /// Reassembles a memory from its saved parts (see `model_file`); the history is empty.
+    pub(crate) fn from_parts(
+        cfg: SdmConfig,
+        history: usize,
+        gamma_mode: GammaMode,
+        gamma: Vec<f64>,
+        parts: [Vec<f64>; 3],
+        temperature: f64,
+        steps_trained: u64,
+        fitted: bool,
+    ) -> Result<Self> {
+        let [w, counts, banks] = parts;
+        let mut mem = PredictiveSDM::new(cfg, history, None, false)?;
+        let (m, n, k) = (mem.cfg.locations, mem.cfg.input_dim, mem.cfg.output_dim);
+        check_len("addresses", w.len(), m * n)?;
+        check_len("counts", counts.len(), m)?;
+        check_len("banks", banks.len(), (history + 1) * m * k)?;
+        check_temperature("temperature", temperature)?;
+        mem.gamma = check_gamma(gamma, history + 1)?;
+        mem.gamma_mode = gamma_mode;
+        mem.w = w;
+        mem.counts = counts;
+        mem.banks = banks;
+        mem.temperature = temperature;
+        mem.steps_trained = steps_trained;
+        mem.fitted = fitted;
+        Ok(mem)
+    }
+
+    // ---- internals -------------------------------------------------------------
+
+    fn check_demos(&self, demos: &[Demo]) -> Result<()> {
+        let (n, k) = (self.cfg.input_dim, self.cfg.output_dim);
+        for (i, d) in demos.iter().enumerate() {
+            if d.perception.len() != d.len * n || d.motor.len() != d.len * k {
+                return Err(CoreError::dimension(
+                    &format!("demonstration {i}"),
+                    format!("perceptions ({}, {n}) and motors ({}, {k})", d.len, d.len),
+                    format!("{} and {} values", d.perception.len(), d.motor.len()),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Re-draws addresses and motor prototypes from the data, resets counters and state.
+    fn initialise_from(&mut self, demos: &[Demo]) {
+        let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
+        let h = self.banks_count();
+        let mut rng = Rng::with_stream(self.cfg.seed, 1);
+        let mut motor0 = vec![0.0; m * k];
+        let (p_lo, p_hi) = column_range(demos.iter().map(|d| (d.perception, d.len)), n);
+        let (m_lo, m_hi) = column_range(demos.iter().map(|d| (d.motor, d.len)), k);
+        let random_row = |rng: &mut Rng, j: usize, w: &mut [f64], motor0: &mut [f64]| {
+            for c in 0..n {
+                w[j * n + c] = p_lo[c] + (p_hi[c] - p_lo[c]) * rng.uniform();
+            }
+            for c in 0..k {
+                motor0[j * k + c] = m_lo[c] + (m_hi[c] - m_lo[c]) * rng.uniform();
+            }
+        };
+        match self.cfg.init {
+            InitKind::Random => {
+                for j in 0..m {
+                    random_row(&mut rng, j, &mut self.w, &mut motor0);
+                }
+            }
+            InitKind::Samples => {
+                // Partial Fisher-Yates over all samples: distinct samples while there
+                // are enough; locations beyond the number of samples start at random.
+                let index: Vec<(usize, usize)> = demos
+                    .iter()
+                    .enumerate()
+                    .flat_map(|(di, d)| (0..d.len).map(move |t| (di, t)))
+                    .collect();
+                let mut order: Vec<usize> = (0..index.len()).collect();
+                for j in 0..m {
+                    if j < order.len() {
+                        let r = j + rng.below((order.len() - j) as u64) as usize;
+                        order.swap(j, r);
+                        let (di, t) = index[order[j]];
+                        self.w[j * n..(j + 1) * n].copy_from_slice(demos[di].p(t, n));
+                        motor0[j * k..(j + 1) * k].copy_from_slice(demos[di].m(t, k));
+                    } else {
+                        random_row(&mut rng, j, &mut self.w, &mut motor0);
+                    }
+                }
+            }
+        }
+        for i in 0..h {
+            self.banks[i * m * k..(i + 1) * m * k].copy_from_slice(&motor0);
+        }
+        self.counts
+            .iter_mut()
+            .for_each(|c| *c = self.cfg.initial_count);
+        self.temperature = self.cfg.temperature_start;
+        self.steps_trained = 0;
+        self.fitted = false;
+        self.train_ring.clear();
+        self.nav_ring.clear();
+    }
+
+    /// Equations 1-4 for one training pair (p_t, m_t) at temperature lambda.
+    fn train_step(&mut self, p: &[f64], motor: &[f64], lambda: f64) {
+        let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
+        let h = self.banks_count();
+        let mut s = if self.train_ring.len() == h {
+            self.train_ring.pop_back().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        s.resize(m, 0.0);
+        // Equation 2 with the addresses w^t, before they move.
+        saliency_into(&self.w, n, p, lambda, &mut s);
+        update_addresses(&mut self.w, &mut self.counts, &s, p, n);
+        self.train_ring.push_front(s);
+        // Bank i learns m_t from the saliency of p_{t-i} (equation 4 per bank).
+        let beta = self.cfg.beta;
+        for (i, s_past) in self.train_ring.iter().enumerate() {
+            let bank = &mut self.banks[i * m * k..(i + 1) * m * k];
+            update_bank(bank, s_past, motor, beta, k);
+        }
+    }
+
+    /// Estimates (H x k) of perception `p`: row i = sum_j P_j(p) bank_i[j].
+    fn estimates_into(&self, p: &[f64], lambda: f64, est: &mut [f64]) {
+        let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
+        let mut s = vec![0.0; m];
+        saliency_into(&self.w, n, p, lambda, &mut s);
+        weighted_banks(&self.banks, &s, m, k, est);
+    }
+
+    /// Bank estimates for every step of a sequence, each computed from its own
+    /// perception only (so in parallel over steps, with the same values as serially).
+    fn sequence_estimates(&self, perceptions: &[f64], lambda: f64) -> Vec<Vec<f64>> {
+        let (n, k) = (self.cfg.input_dim, self.cfg.output_dim);
+        let h = self.banks_count();
+        let one = |p: &[f64]| {
+            let mut e = vec![0.0; h * k];
+            self.estimates_into(p, lambda, &mut e);
+            e
+        };
+        if parallel(self.cfg.locations, n) {
+            perceptions.par_chunks(n).map(one).collect()
+        } else {
+            perceptions.chunks(n).map(one).collect()
+        }
+    }
+
+    /// gamma by non-negative least squares of the recorded motors on the H bank
+    /// estimates, over the steps of every demonstration where all H estimates exist.
+    fn learn_gamma(&self, demos: &[Demo]) -> Result<Vec<f64>> {
+        let k = self.cfg.output_dim;
+        let h = self.banks_count();
+        let lambda = self.temperature;
+        let mut g = vec![0.0; h * h];
+        let mut c = vec![0.0; h];
+        let mut rows = 0usize;
+        for d in demos {
+            let est = self.sequence_estimates(d.perception, lambda);
+            for t in self.history..d.len {
+                for comp in 0..k {
+                    let a: Vec<f64> = (0..h).map(|i| est[t - i][i * k + comp]).collect();
+                    let b = d.m(t, k)[comp];
+                    for i in 0..h {
+                        c[i] += a[i] * b;
+                        for j in 0..h {
+                            g[i * h + j] += a[i] * a[j];
+                        }
+                    }
+                }
+                rows += 1;
+            }
+        }
+        if rows == 0 {
+            return Err(CoreError::Empty(format!(
+                "gamma='learned' needs a demonstration longer than history = {} steps",
+                self.history
+            )));
+        }
+        let x = nnls_gram(&g, &c, h);
+        let sum: f64 = x.iter().sum();
+        if !(sum > 0.0 && sum.is_finite()) {
+            return Err(CoreError::Empty(
+                "gamma='learned': the least-squares weights are all 0 (the recorded motors are 0 or orthogonal to every bank estimate); give gamma explicitly".into(),
+            ));
+        }
+        Ok(x.into_iter().map(|v| v / sum).collect())
+    }
+}
+
+/// Validates explicit fusion weights: length H, finite, >= 0, sum > 0.
+fn check_gamma(gamma: Vec<f64>, h: usize) -> Result<Vec<f64>> {
+    if gamma.len() != h {
+        return Err(CoreError::dimension(
+            "gamma",
+            format!("{h} weights (history + 1)"),
+            format!("{} weights", gamma.len()),
+        ));
+    }
+    check_finite("gamma", &gamma)?;
+    if gamma.iter().any(|g| *g < 0.0) || gamma.iter().sum::<f64>() <= 0.0 {
+        return Err(CoreError::parameter(
+            "gamma",
+            format!("{gamma:?}"),
+            "non-negative weights that are not all 0",
+        ));
+    }
+    Ok(gamma)
+}
+
+/// Per-column minimum and maximum over the rows of several row-major blocks.
+fn column_range<'a>(
+    blocks: impl Iterator<Item = (&'a [f64], usize)>,
+    cols: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut lo = vec![f64::INFINITY; cols];
+    let mut hi = vec![f64::NEG_INFINITY; cols];
+    for (data, _) in blocks {
+        for row in data.chunks_exact(cols) {
+            for c in 0..cols {
+                lo[c] = lo[c].min(row[c]);
+                hi[c] = hi[c].max(row[c]);
+            }
+        }
+    }
+    (lo, hi)
+}
+
+/// Equations 1 and 3: w_j += (1/n_j) P_j (p - w_j), then n_j += P_j.
+/// A location with P_j = 0 is left alone, which is exactly what the update would do.
+fn update_addresses(w: &mut [f64], counts: &mut [f64], s: &[f64], p: &[f64], n: usize) {
+    let rows = |wc: &mut [f64], cc: &mut [f64], sc: &[f64]| {
+        for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
+            if sj == 0.0 {
+                continue;
+            }
+            let g = sj / *nj;
+            for (x, &pc) in wj.iter_mut().zip(p) {
+                *x += g * (pc - *x);
+            }
+            *nj += sj;
+        }
+    };
+    if parallel(s.len(), n) {
+        w.par_chunks_mut(CHUNK * n)
+            .zip(counts.par_chunks_mut(CHUNK))
+            .zip(s.par_chunks(CHUNK))
+            .for_each(|((wc, cc), sc)| rows(wc, cc, sc));
+    } else {
+        rows(w, counts, s);
+    }
+}
+
+/// Equation 4 for one bank: b_j += beta P_j (m - b_j).
+fn update_bank(bank: &mut [f64], s: &[f64], motor: &[f64], beta: f64, k: usize) {
+    let rows = |bc: &mut [f64], sc: &[f64]| {
+        for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
+            if sj == 0.0 {
+                continue;
+            }
+            let g = beta * sj;
+            for (x, &mc) in bj.iter_mut().zip(motor) {
+                *x += g * (mc - *x);
+            }
+        }
+    };
+    if parallel(s.len(), k) {
+        bank.par_chunks_mut(CHUNK * k)
+            .zip(s.par_chunks(CHUNK))
+            .for_each(|(bc, sc)| rows(bc, sc));
+    } else {
+        rows(bank, s);
+    }
+}
+
+/// Equation 5 for every bank: est[i] = sum_j P_j bank_i[j]. Partial sums per fixed
+/// chunk of locations, added in chunk order: the same bits with any thread count.
+fn weighted_banks(banks: &[f64], s: &[f64], m: usize, k: usize, est: &mut [f64]) {
+    let h = banks.len() / (m * k);
+    let chunk_sum = |ci: usize| {
+        let lo = ci * CHUNK;
+        let hi = (lo + CHUNK).min(m);
+        let mut acc = vec![0.0; h * k];
+        for i in 0..h {
+            let bank = &banks[i * m * k..(i + 1) * m * k];
+            for j in lo..hi {
+                let sj = s[j];
+                if sj == 0.0 {
+                    continue;
+                }
+                for c in 0..k {
+                    acc[i * k + c] += sj * bank[j * k + c];
+                }
+            }
+        }
+        acc
+    };
+    let chunks = m.div_ceil(CHUNK);
+    let partial: Vec<Vec<f64>> = if parallel(m, h * k) {
+        (0..chunks).into_par_iter().map(chunk_sum).collect()
+    } else {
+        (0..chunks).map(chunk_sum).collect()
+    };
+    est.iter_mut().for_each(|e| *e = 0.0);
+    for acc in partial {
+        for (e, a) in est.iter_mut().zip(acc) {
+            *e += a;
+        }
+    }
+}
+
+/// Equation 6 over the estimates that exist: ring[i] holds the H x k estimates of
+/// p_{t-i}; bank i of it estimates a_t. a_t = sum_i gamma_i a_t^i / sum_i gamma_i.
+/// If the weights of the available estimates are all 0 (a learned gamma may put no
+/// weight on the short offsets at the start of a run), their plain mean is used.
+fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
+    let den: f64 = (0..ring.len()).map(|i| gamma[i]).sum();
+    out.iter_mut().for_each(|o| *o = 0.0);
+    for (i, e) in ring.iter().enumerate() {
+        let wgt = if den > 0.0 {
+            gamma[i] / den
+        } else {
+            1.0 / ring.len() as f64
+        };
+        for c in 0..k {
+            out[c] += wgt * e[i * k + c];
+        }
+    }
+}

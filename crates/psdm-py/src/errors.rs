@@ -1,0 +1,77 @@
+//! The exception tree and the one place where core errors become Python exceptions.
+
+use psdm_core::CoreError;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::prelude::*;
+
+create_exception!(
+    _psdm,
+    PsdmError,
+    PyValueError,
+    "Root of every error psdm raises for bad input."
+);
+create_exception!(
+    _psdm,
+    DimensionError,
+    PsdmError,
+    "An array of the wrong shape or length."
+);
+create_exception!(
+    _psdm,
+    ParameterError,
+    PsdmError,
+    "A parameter outside its documented range."
+);
+create_exception!(
+    _psdm,
+    NonFiniteError,
+    PsdmError,
+    "NaN or infinity in an input array."
+);
+create_exception!(
+    _psdm,
+    EmptyInputError,
+    PsdmError,
+    "No data where some is needed."
+);
+create_exception!(
+    _psdm,
+    ModelFileError,
+    PsdmError,
+    "A model file that is truncated, foreign or inconsistent."
+);
+create_exception!(
+    _psdm,
+    ModelVersionError,
+    ModelFileError,
+    "A model file written by a newer psdm."
+);
+
+pub fn core_err(e: CoreError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        CoreError::Dimension { .. } => DimensionError::new_err(msg),
+        CoreError::NonFinite { .. } => NonFiniteError::new_err(msg),
+        CoreError::Empty(_) => EmptyInputError::new_err(msg),
+        CoreError::Parameter { .. } => ParameterError::new_err(msg),
+        CoreError::ModelFile { .. } => ModelFileError::new_err(msg),
+        CoreError::ModelVersion { .. } => ModelVersionError::new_err(msg),
+        CoreError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(msg)
+        }
+        CoreError::Io { .. } => PyOSError::new_err(msg),
+    }
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("PsdmError", py.get_type::<PsdmError>())?;
+    m.add("DimensionError", py.get_type::<DimensionError>())?;
+    m.add("ParameterError", py.get_type::<ParameterError>())?;
+    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
+    m.add("EmptyInputError", py.get_type::<EmptyInputError>())?;
+    m.add("ModelFileError", py.get_type::<ModelFileError>())?;
+    m.add("ModelVersionError", py.get_type::<ModelVersionError>())?;
+    Ok(())
+}

@@ -1,0 +1,24 @@
+//! Free-form metadata: Python objects <-> JSON, through Python's own json module.
+
+use pyo3::prelude::*;
+use serde_json::Value;
+
+use crate::errors::ParameterError;
+
+pub fn to_json(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Value> {
+    let Some(obj) = obj else {
+        return Ok(Value::Null);
+    };
+    let text: String = obj
+        .py()
+        .import("json")?
+        .call_method1("dumps", (obj,))?
+        .extract()?;
+    serde_json::from_str(&text)
+        .map_err(|e| ParameterError::new_err(format!("metadata: not JSON ({e})")))
+}
+
+pub fn from_json<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {
+    let text = v.to_string();
+    py.import("json")?.call_method1("loads", (text,))
+}

@@ -1,0 +1,228 @@
+//! Kanerva's binary SDM as a Python class.
+
+use std::sync::{Mutex, MutexGuard};
+
+use psdm_core::{KanervaSDM, Model};
+use pyo3::prelude::*;
+use serde_json::Value;
+
+use crate::convert::{bits, owned, readonly};
+use crate::errors::core_err;
+use crate::json::{from_json, to_json};
+
+/// Kanerva's sparse distributed memory (seed section 2.1).
+#[pyclass(name = "KanervaSDM", module = "psdm._psdm", frozen)]
+pub struct PyKanerva {
+    pub mem: Mutex<KanervaSDM>,
+    pub user: Mutex<Value>,
+}
+
+impl PyKanerva {
+    pub fn wrap(mem: KanervaSDM, user: Value) -> Self {
+        PyKanerva {
+            mem: Mutex::new(mem),
+            user: Mutex::new(user),
+        }
+    }
+    fn lock(&self) -> MutexGuard<'_, KanervaSDM> {
+        self.mem.lock().unwrap_or_else(|e| e.into_inner())
+    }
+    fn dims(&self) -> (usize, usize, usize) {
+        let g = self.lock();
+        (g.locations(), g.address_bits(), g.data_bits())
+    }
+}
+
+#[pymethods]
+impl PyKanerva {
+    /// m random hard locations of `address_bits` bits; `data_bits` defaults to
+    /// `address_bits` (an autoassociative memory); activation radius D inclusive.
+    #[new]
+    #[pyo3(signature = (*, locations, address_bits, radius, data_bits=None, seed=0))]
+    fn new(
+        locations: usize,
+        address_bits: usize,
+        radius: usize,
+        data_bits: Option<usize>,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let k = data_bits.unwrap_or(address_bits);
+        let mem = KanervaSDM::new(locations, address_bits, k, radius, seed).map_err(core_err)?;
+        Ok(PyKanerva::wrap(mem, Value::Null))
+    }
+
+    /// Adds the bipolar word to every location within the radius; returns how many.
+    fn write(
+        &self,
+        py: Python<'_>,
+        address: &Bound<'_, PyAny>,
+        data: &Bound<'_, PyAny>,
+    ) -> PyResult<usize> {
+        let (_, n, k) = self.dims();
+        let (a, _) = bits(address, "address", 1, n)?;
+        let (d, _) = bits(data, "data", 1, k)?;
+        py.detach(|| self.lock().write(&a, &d)).map_err(core_err)
+    }
+
+    /// Reads the word (data_bits,) at an address; with iterations > 1, feeds it back
+    /// until a fixed point or the count runs out.
+    #[pyo3(signature = (address, *, iterations=1))]
+    fn read<'py>(
+        &self,
+        py: Python<'py>,
+        address: &Bound<'py, PyAny>,
+        iterations: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (_, n, k) = self.dims();
+        let (a, _) = bits(address, "address", 1, n)?;
+        let out = py
+            .detach(|| self.lock().read(&a, iterations))
+            .map_err(core_err)?;
+        owned(py, out, &[k])
+    }
+
+    /// Indices of the locations within the radius of an address, ascending.
+    fn activated<'py>(
+        &self,
+        py: Python<'py>,
+        address: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (_, n, _) = self.dims();
+        let (a, _) = bits(address, "address", 1, n)?;
+        let idx = py.detach(|| self.lock().activated(&a)).map_err(core_err)?;
+        let len = idx.len();
+        owned(
+            py,
+            idx.into_iter().map(|i| i as i64).collect::<Vec<_>>(),
+            &[len],
+        )
+    }
+
+    /// Hamming distances (m,) from an address to every location.
+    fn distances<'py>(
+        &self,
+        py: Python<'py>,
+        address: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (m, n, _) = self.dims();
+        let (a, _) = bits(address, "address", 1, n)?;
+        let packed = KanervaSDM::pack(&a, n, "address").map_err(core_err)?;
+        let d = py.detach(|| self.lock().distances(&packed));
+        owned(py, d, &[m])
+    }
+
+    /// Writes N rows in order; returns the number of locations written per row.
+    fn write_many<'py>(
+        &self,
+        py: Python<'py>,
+        addresses: &Bound<'py, PyAny>,
+        data: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (_, n, k) = self.dims();
+        let (a, rows) = bits(addresses, "addresses", 2, n)?;
+        let (d, _) = bits(data, "data", 2, k)?;
+        let counts = py
+            .detach(|| self.lock().write_many(&a, &d))
+            .map_err(core_err)?;
+        owned(
+            py,
+            counts.into_iter().map(|c| c as i64).collect::<Vec<_>>(),
+            &[rows],
+        )
+    }
+
+    /// Reads N addresses (N, address_bits) -> (N, data_bits).
+    #[pyo3(signature = (addresses, *, iterations=1))]
+    fn read_many<'py>(
+        &self,
+        py: Python<'py>,
+        addresses: &Bound<'py, PyAny>,
+        iterations: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (_, n, k) = self.dims();
+        let (a, rows) = bits(addresses, "addresses", 2, n)?;
+        let out = py
+            .detach(|| self.lock().read_many(&a, iterations))
+            .map_err(core_err)?;
+        owned(py, out, &[rows, k])
+    }
+
+    #[getter]
+    fn locations(&self) -> usize {
+        self.dims().0
+    }
+    #[getter]
+    fn address_bits(&self) -> usize {
+        self.dims().1
+    }
+    #[getter]
+    fn data_bits(&self) -> usize {
+        self.dims().2
+    }
+    #[getter]
+    fn radius(&self) -> usize {
+        self.lock().radius()
+    }
+    #[getter]
+    fn seed(&self) -> u64 {
+        self.lock().seed()
+    }
+
+    /// The hard locations' addresses (m, address_bits) as 0/1 uint8, a read-only copy.
+    #[getter]
+    fn addresses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let g = self.lock();
+        let (m, n) = (g.locations(), g.address_bits());
+        let words = n.div_ceil(64);
+        let packed = g.packed_addresses();
+        let mut out = Vec::with_capacity(m * n);
+        for j in 0..m {
+            for b in 0..n {
+                out.push(((packed[j * words + b / 64] >> (b % 64)) & 1) as u8);
+            }
+        }
+        readonly(py, out, &[m, n])
+    }
+
+    /// The counters (m, data_bits), a read-only copy.
+    #[getter]
+    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let g = self.lock();
+        readonly(py, g.counters().to_vec(), &[g.locations(), g.data_bits()])
+    }
+
+    #[getter]
+    fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        from_json(py, &self.user.lock().unwrap_or_else(|e| e.into_inner()))
+    }
+
+    /// Writes the memory to one safetensors file, atomically.
+    #[pyo3(signature = (path, *, metadata=None))]
+    fn save(
+        &self,
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        metadata: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let user = match metadata {
+            Some(m) => to_json(Some(m))?,
+            None => self.user.lock().unwrap_or_else(|e| e.into_inner()).clone(),
+        };
+        let model = Model::Kanerva(self.lock().clone());
+        py.detach(|| model.save(&path, &user)).map_err(core_err)?;
+        *self.user.lock().unwrap_or_else(|e| e.into_inner()) = user;
+        Ok(())
+    }
+
+    fn __repr__(&self) -> String {
+        let g = self.lock();
+        format!(
+            "KanervaSDM(locations={}, address_bits={}, data_bits={}, radius={}, seed={})",
+            g.locations(),
+            g.address_bits(),
+            g.data_bits(),
+            g.radius(),
+            g.seed()
+        )
+    }
+}

@@ -1,0 +1,44 @@
+//! psdm._psdm: the PyO3 bindings. Conversions, GIL release and error mapping only.
+
+mod convert;
+mod errors;
+mod json;
+mod kanerva;
+mod memories;
+
+use std::path::PathBuf;
+
+use psdm_core::Model;
+use pyo3::prelude::*;
+
+use crate::errors::core_err;
+use crate::kanerva::PyKanerva;
+use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
+
+/// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM or PredictiveSDM.
+#[pyfunction]
+fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
+    let (model, user) = py.detach(|| Model::load(&path)).map_err(core_err)?;
+    Ok(match model {
+        Model::Kanerva(k) => Py::new(py, PyKanerva::wrap(k, user))?.into_any(),
+        Model::SelfOrganizing(s) => Py::new(
+            py,
+            PySelfOrganizing(Shared::new(s.as_predictive().clone(), user)),
+        )?
+        .into_any(),
+        Model::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, user)))?.into_any(),
+    })
+}
+
+#[pymodule]
+fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("FORMAT_VERSION", psdm_core::FORMAT_VERSION)?;
+    m.add("DEFAULTS", memories::defaults(m.py())?)?;
+    m.add_class::<PyKanerva>()?;
+    m.add_class::<PySelfOrganizing>()?;
+    m.add_class::<PyPredictive>()?;
+    m.add_function(wrap_pyfunction!(load, m)?)?;
+    errors::register(m)?;
+    Ok(())
+}

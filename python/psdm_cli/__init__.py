@@ -1,0 +1,1 @@
+"""The psdm command line (Typer): thin commands over the psdm package."""

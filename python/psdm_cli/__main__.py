@@ -1,0 +1,5 @@
+"""Allows ``python -m psdm_cli``."""
+
+from psdm_cli.main import app
+
+app()
