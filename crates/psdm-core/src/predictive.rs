@@ -176,15 +176,19 @@ impl PredictiveSDM {
     /// `epochs` passes in the given order, re-initialising the memory from the data
     /// first. The temperature follows the schedule over all epochs * sum(T) steps and
     /// ends at `temperature_end`. With `gamma` learned, gamma is fitted afterwards.
-    pub fn fit(&mut self, demos: &[Demo], epochs: usize) -> Result<()> {
-        if demos.is_empty() {
-            return Err(CoreError::Empty("fit: no demonstrations given".into()));
-        }
+    ///
+    /// With `warm_start` the memory is not re-initialised: training continues from
+    /// the current addresses, counters and banks (the schedule still runs from
+    /// `temperature_start` to `temperature_end` over this call's steps).
+    pub fn fit(&mut self, demos: &[Demo], epochs: usize, warm_start: bool) -> Result<()> {
         if epochs == 0 {
             return Err(CoreError::parameter("epochs", 0, "an integer >= 1"));
         }
-        self.check_demos(demos)?;
-        self.initialise_from(demos);
+        if warm_start {
+            self.check_demos(demos)?;
+        } else {
+            self.initialize(demos)?;
+        }
         let total: u64 = epochs as u64 * demos.iter().map(|d| d.len as u64).sum::<u64>();
         let (start, end, kind) = (
             self.cfg.temperature_start,
@@ -332,6 +336,9 @@ impl PredictiveSDM {
     // ---- internals -------------------------------------------------------------
 
     fn check_demos(&self, demos: &[Demo]) -> Result<()> {
+        if demos.is_empty() {
+            return Err(CoreError::Empty("no demonstrations given".into()));
+        }
         let (n, k) = (self.cfg.input_dim, self.cfg.output_dim);
         for (i, d) in demos.iter().enumerate() {
             if d.perception.len() != d.len * n || d.motor.len() != d.len * k {
@@ -345,7 +352,16 @@ impl PredictiveSDM {
         Ok(())
     }
 
-    /// Re-draws addresses and motor prototypes from the data, resets counters and state.
+    /// Draws the initial addresses and motor prototypes from the data (`init`:
+    /// "random" in the per-dimension range of the data, or "samples"), sets every
+    /// counter to `initial_count` and the temperature to `temperature_start`, and
+    /// clears the histories. `fit` starts with this unless `warm_start` is set.
+    pub fn initialize(&mut self, demos: &[Demo]) -> Result<()> {
+        self.check_demos(demos)?;
+        self.initialise_from(demos);
+        Ok(())
+    }
+
     fn initialise_from(&mut self, demos: &[Demo]) {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
         let h = self.banks_count();

@@ -57,8 +57,11 @@ impl SelfOrganizingSDM {
     pub fn saliency(&self, p: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
         self.inner.saliency(p, temperature)
     }
-    pub fn fit(&mut self, demos: &[Demo], epochs: usize) -> Result<()> {
-        self.inner.fit(demos, epochs)
+    pub fn fit(&mut self, demos: &[Demo], epochs: usize, warm_start: bool) -> Result<()> {
+        self.inner.fit(demos, epochs, warm_start)
+    }
+    pub fn initialize(&mut self, demos: &[Demo]) -> Result<()> {
+        self.inner.initialize(demos)
     }
     pub fn partial_fit(&mut self, p: &[f64], m: &[f64]) -> Result<()> {
         self.inner.partial_fit(p, m)

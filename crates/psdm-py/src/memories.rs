@@ -145,7 +145,14 @@ fn demos(
         .collect()
 }
 
-fn fit_owned(py: Python<'_>, s: &Shared, data: Vec<OwnedDemo>, epochs: usize) -> PyResult<()> {
+/// Runs `fit` (epochs = Some) or `initialize` (None) on owned demonstrations, detached.
+fn fit_owned(
+    py: Python<'_>,
+    s: &Shared,
+    data: Vec<OwnedDemo>,
+    epochs: Option<usize>,
+    warm_start: bool,
+) -> PyResult<()> {
     py.detach(|| {
         let mut mem = s.lock();
         let (n, k) = (mem.config().input_dim, mem.config().output_dim);
@@ -154,9 +161,17 @@ fn fit_owned(py: Python<'_>, s: &Shared, data: Vec<OwnedDemo>, epochs: usize) ->
             .enumerate()
             .map(|(i, (p, m))| Demo::new(p, m, n, k, i))
             .collect::<psdm_core::Result<_>>()?;
-        mem.fit(&ds, epochs)
+        match epochs {
+            Some(e) => mem.fit(&ds, e, warm_start),
+            None => mem.initialize(&ds),
+        }
     })
     .map_err(core_err)
+}
+
+fn dims(s: &Shared) -> (usize, usize) {
+    let g = s.lock();
+    (g.config().input_dim, g.config().output_dim)
 }
 
 /// The methods both memories share (seed sections 3 and 4 at the Python surface).
@@ -165,21 +180,31 @@ macro_rules! shared_methods {
         #[pymethods]
         impl $cls {
             /// Trains on one demonstration `fit(P, M)` or several `fit([(P1, M1), ...])`,
-            /// re-initialising from the data. Returns self.
-            #[pyo3(signature = (data, motors=None, *, epochs=1))]
+            /// re-initialising from the data first unless `warm_start`. Returns self.
+            #[pyo3(signature = (data, motors=None, *, epochs=1, warm_start=false))]
             fn fit<'py>(
                 slf: Bound<'py, Self>,
                 data: &Bound<'py, PyAny>,
                 motors: Option<&Bound<'py, PyAny>>,
                 epochs: usize,
+                warm_start: bool,
             ) -> PyResult<Bound<'py, Self>> {
-                let py = slf.py();
-                let (n, k) = {
-                    let g = slf.get().0.lock();
-                    (g.config().input_dim, g.config().output_dim)
-                };
+                let (n, k) = dims(&slf.get().0);
                 let d = demos(data, motors, n, k)?;
-                fit_owned(py, &slf.get().0, d, epochs)?;
+                fit_owned(slf.py(), &slf.get().0, d, Some(epochs), warm_start)?;
+                Ok(slf)
+            }
+
+            /// Draws the initial state from the data (what `fit` does first). Returns self.
+            #[pyo3(signature = (data, motors=None))]
+            fn initialize<'py>(
+                slf: Bound<'py, Self>,
+                data: &Bound<'py, PyAny>,
+                motors: Option<&Bound<'py, PyAny>>,
+            ) -> PyResult<Bound<'py, Self>> {
+                let (n, k) = dims(&slf.get().0);
+                let d = demos(data, motors, n, k)?;
+                fit_owned(slf.py(), &slf.get().0, d, None, false)?;
                 Ok(slf)
             }
 
@@ -191,10 +216,7 @@ macro_rules! shared_methods {
                 m: &Bound<'py, PyAny>,
             ) -> PyResult<Bound<'py, Self>> {
                 let py = slf.py();
-                let (n, k) = {
-                    let g = slf.get().0.lock();
-                    (g.config().input_dim, g.config().output_dim)
-                };
+                let (n, k) = dims(&slf.get().0);
                 let ndim: usize = p.getattr("ndim").and_then(|v| v.extract()).unwrap_or(1);
                 let (pv, mv) = if ndim == 2 {
                     (floats(p, "p", 2, &[n])?.0, floats(m, "m", 2, &[k])?.0)
@@ -220,8 +242,7 @@ macro_rules! shared_methods {
             /// One navigation step: the action (k,) for perception p; extends the history.
             #[pyo3(signature = (p, *, temperature=None))]
             fn act<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>, temperature: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
-                let k = self.0.lock().config().output_dim;
-                let n = self.0.lock().config().input_dim;
+                let (n, k) = dims(&self.0);
                 let (pv, _) = floats(p, "p", 1, &[n])?;
                 let out = py.detach(|| self.0.lock().act(&pv, temperature)).map_err(core_err)?;
                 owned(py, out, &[k])
@@ -235,10 +256,7 @@ macro_rules! shared_methods {
                 perceptions: &Bound<'py, PyAny>,
                 temperature: Option<f64>,
             ) -> PyResult<Bound<'py, PyAny>> {
-                let (n, k) = {
-                    let g = self.0.lock();
-                    (g.config().input_dim, g.config().output_dim)
-                };
+                let (n, k) = dims(&self.0);
                 let (pv, t) = floats(perceptions, "perceptions", 2, &[n])?;
                 let out = py.detach(|| self.0.lock().predict(&pv, temperature)).map_err(core_err)?;
                 owned(py, out, &[t, k])
@@ -456,14 +474,14 @@ fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> PyResult<(Option<Vec<f64>>, bo
 #[pymethods]
 impl PyPredictive {
     #[new]
-    #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, history=DEFAULT_HISTORY, *, seed=None,
+    #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, history=None, *, seed=None,
         temperature_start=None, temperature_end=None, schedule=None, beta=None, initial_count=None, init=None,
         gamma=None))]
     fn new(
         locations: Option<usize>,
         input_dim: Option<usize>,
         output_dim: Option<usize>,
-        history: usize,
+        history: Option<usize>,
         seed: Option<u64>,
         temperature_start: Option<f64>,
         temperature_end: Option<f64>,
@@ -486,6 +504,7 @@ impl PyPredictive {
             init,
         )?;
         let (given, learned) = gamma_arg(gamma)?;
+        let history = history.unwrap_or(DEFAULT_HISTORY);
         let mem = PredictiveSDM::new(cfg, history, given, learned).map_err(core_err)?;
         Ok(PyPredictive(Shared::new(mem, Value::Null)))
     }

@@ -1,0 +1,18 @@
+"""Shared fixtures: seeded random demonstrations."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+
+def random_demo(rng: np.random.Generator, T: int, n: int, k: int):
+    """A smooth random walk in perception space with motors that depend on it."""
+    P = np.cumsum(rng.normal(scale=0.3, size=(T, n)), axis=0)
+    M = np.tanh(P[:, :k] + rng.normal(scale=0.1, size=(T, k)))
+    return P, M
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(12345)
