@@ -1,0 +1,499 @@
+//! Arenas: the TOML format (docs/arena-format.md), its validation, and the world it builds.
+
+use serde::Deserialize;
+
+use crate::config::{BehaviourConfig, RobotConfig, SensorConfig, TrialConfig};
+use crate::error::{Result, SimError};
+use crate::sensors::Mounts;
+use crate::world::{World, is_convex};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ArenaFile {
+    name: String,
+    arena: SizeFile,
+    #[serde(default)]
+    floor: FloorFile,
+    light: SourceFile,
+    #[serde(default)]
+    beacons: Vec<SourceFile>,
+    #[serde(default)]
+    obstacles: Vec<ObstacleFile>,
+    #[serde(default)]
+    routes: Vec<RouteFile>,
+    home: Option<HomeFile>,
+    #[serde(default)]
+    robot: RobotConfig,
+    #[serde(default)]
+    sensors: SensorConfig,
+    #[serde(default)]
+    behaviours: BehaviourConfig,
+    #[serde(default)]
+    trial: TrialConfig,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SizeFile {
+    size: [f64; 2],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct FloorFile {
+    #[serde(default = "half")]
+    grey: f64,
+    #[serde(default)]
+    patches: Vec<PatchFile>,
+}
+
+impl Default for FloorFile {
+    fn default() -> Self {
+        FloorFile {
+            grey: 0.5,
+            patches: Vec::new(),
+        }
+    }
+}
+
+fn half() -> f64 {
+    0.5
+}
+fn one() -> f64 {
+    1.0
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PatchFile {
+    rect: [f64; 4],
+    grey: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SourceFile {
+    position: [f64; 2],
+    #[serde(default = "one")]
+    intensity: f64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObstacleFile {
+    center: Option<[f64; 2]>,
+    side: Option<f64>,
+    #[serde(default)]
+    angle_deg: f64,
+    polygon: Option<Vec<[f64; 2]>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RouteFile {
+    name: String,
+    waypoints: Vec<[f64; 2]>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct HomeFile {
+    position: [f64; 2],
+    #[serde(default = "default_home_radius")]
+    radius: f64,
+}
+
+fn default_home_radius() -> f64 {
+    0.4
+}
+
+/// A floor patch: the rectangle [x_min, y_min] - [x_max, y_max] and its grey level.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Patch {
+    pub rect: [f64; 4],
+    pub grey: f64,
+}
+
+/// A point source of light or modulated infrared.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Source {
+    pub position: [f64; 2],
+    pub intensity: f64,
+}
+
+/// A named waypoint polyline; its goal is the last waypoint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Route {
+    pub name: String,
+    pub waypoints: Vec<[f64; 2]>,
+}
+
+impl Route {
+    pub fn goal(&self) -> [f64; 2] {
+        self.waypoints[self.waypoints.len() - 1]
+    }
+    pub fn length(&self) -> f64 {
+        self.waypoints.windows(2).map(|w| dist(w[0], w[1])).sum()
+    }
+}
+
+/// A disc: a goal or the home.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Region {
+    pub center: [f64; 2],
+    pub radius: f64,
+}
+
+impl Region {
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        dist(p, self.center) <= self.radius
+    }
+}
+
+pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
+/// A validated arena with its parry world; immutable and shared between trials.
+pub struct Arena {
+    pub name: String,
+    pub width: f64,
+    pub height: f64,
+    pub floor_grey: f64,
+    pub patches: Vec<Patch>,
+    pub light: Source,
+    pub beacons: Vec<Source>,
+    /// Every obstacle as a convex polygon (a square's four corners).
+    pub obstacles: Vec<Vec<[f64; 2]>>,
+    pub routes: Vec<Route>,
+    pub home: Option<Region>,
+    pub robot: RobotConfig,
+    pub sensors: SensorConfig,
+    pub behaviours: BehaviourConfig,
+    pub trial: TrialConfig,
+    pub world: World,
+    pub mounts: Mounts,
+    /// The outline piece of each bump switch, body frame.
+    pub bump_sectors: Vec<Vec<parry2d::shape::Segment>>,
+}
+
+impl std::fmt::Debug for Arena {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "Arena({:?}, {} x {} m)",
+            self.name, self.width, self.height
+        )
+    }
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].matches('\n').count() + 1
+}
+
+impl Arena {
+    pub fn load(path: &std::path::Path) -> Result<Arena> {
+        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
+            path: path.display().to_string(),
+            source: e,
+        })?;
+        Arena::from_toml(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates an arena; `origin` names it in errors.
+    pub fn from_toml(text: &str, origin: &str) -> Result<Arena> {
+        let file: ArenaFile = toml::from_str(text).map_err(|e| {
+            let at = e
+                .span()
+                .map(|s| format!("line {}", line_of(text, s.start)))
+                .unwrap_or_else(|| "file".into());
+            SimError::arena(origin, at, e.message().trim().to_string())
+        })?;
+        Arena::build(file, origin)
+    }
+
+    fn build(f: ArenaFile, origin: &str) -> Result<Arena> {
+        let err = |field: String, msg: String| SimError::arena(origin, field, msg);
+        let [w, h] = f.arena.size;
+        if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
+            return Err(err(
+                "arena.size".into(),
+                format!("{:?} must be two positive widths in metres", f.arena.size),
+            ));
+        }
+        check_grey(f.floor.grey, "floor.grey").map_err(|m| err("floor.grey".into(), m))?;
+        for (i, p) in f.floor.patches.iter().enumerate() {
+            let field = format!("floor.patches[{i}]");
+            check_grey(p.grey, "grey").map_err(|m| err(field.clone(), m))?;
+            let [x0, y0, x1, y1] = p.rect;
+            if !(x1 > x0 && y1 > y0) || p.rect.iter().any(|v| !v.is_finite()) {
+                return Err(err(
+                    field,
+                    format!(
+                        "rect {:?} must be [x_min, y_min, x_max, y_max] with x_max > x_min and y_max > y_min",
+                        p.rect
+                    ),
+                ));
+            }
+        }
+        let mut obstacles = Vec::new();
+        for (i, o) in f.obstacles.iter().enumerate() {
+            let field = format!("obstacles[{i}]");
+            let poly = match (&o.center, o.side, &o.polygon) {
+                (Some(c), Some(s), None) => {
+                    if !(s > 0.0 && s.is_finite()) {
+                        return Err(err(field, format!("side = {s}: must be > 0")));
+                    }
+                    square(*c, s, o.angle_deg.to_radians())
+                }
+                (None, None, Some(p)) => {
+                    if p.len() < 3 || !is_convex(p) {
+                        return Err(err(
+                            field,
+                            format!("polygon {p:?} must have at least 3 vertices and be convex"),
+                        ));
+                    }
+                    p.clone()
+                }
+                _ => {
+                    return Err(err(
+                        field,
+                        "give either `center` and `side` (a square) or `polygon`".into(),
+                    ));
+                }
+            };
+            obstacles.push(poly);
+        }
+        let world = World::new(w, h, &obstacles);
+        let inside_obstacle =
+            |p: [f64; 2]| (0..obstacles.len()).find(|&j| point_in_convex(&obstacles[j], p));
+        if let Some(j) = inside_obstacle(f.light.position) {
+            return Err(err(
+                "light.position".into(),
+                format!("{:?} lies inside obstacle {j}", f.light.position),
+            ));
+        }
+        check_intensity(f.light.intensity).map_err(|m| err("light.intensity".into(), m))?;
+        for (i, b) in f.beacons.iter().enumerate() {
+            if let Some(j) = inside_obstacle(b.position) {
+                return Err(err(
+                    format!("beacons[{i}].position"),
+                    format!("{:?} lies inside obstacle {j}", b.position),
+                ));
+            }
+            check_intensity(b.intensity).map_err(|m| err(format!("beacons[{i}].intensity"), m))?;
+        }
+        let mut names = std::collections::HashSet::new();
+        for (i, r) in f.routes.iter().enumerate() {
+            let field = format!("routes[{i}] '{}'", r.name);
+            if r.name.is_empty() || !names.insert(r.name.clone()) {
+                return Err(err(
+                    field,
+                    "route names must be non-empty and unique".into(),
+                ));
+            }
+            if r.waypoints.len() < 2 {
+                return Err(err(
+                    field,
+                    format!(
+                        "has {} waypoint(s); a route needs at least 2",
+                        r.waypoints.len()
+                    ),
+                ));
+            }
+            for (k, p) in r.waypoints.iter().enumerate() {
+                if !world.inside_walls(p[0], p[1]) {
+                    return Err(err(
+                        field,
+                        format!("waypoint {k} {p:?} lies outside the walls (0..{w}, 0..{h})"),
+                    ));
+                }
+                if let Some(j) = inside_obstacle(*p) {
+                    return Err(err(
+                        field,
+                        format!("waypoint {k} {p:?} lies inside obstacle {j}"),
+                    ));
+                }
+            }
+        }
+        let home = match f.home {
+            None => None,
+            Some(hf) => {
+                if !(hf.radius > 0.0 && hf.radius.is_finite()) {
+                    return Err(err(
+                        "home.radius".into(),
+                        format!("{}: must be > 0", hf.radius),
+                    ));
+                }
+                if !world.inside_walls(hf.position[0], hf.position[1]) {
+                    return Err(err(
+                        "home.position".into(),
+                        format!("{:?} lies outside the walls", hf.position),
+                    ));
+                }
+                if let Some(j) = inside_obstacle(hf.position) {
+                    return Err(err(
+                        "home.position".into(),
+                        format!("{:?} lies inside obstacle {j}", hf.position),
+                    ));
+                }
+                Some(Region {
+                    center: hf.position,
+                    radius: hf.radius,
+                })
+            }
+        };
+        let mounts =
+            Mounts::new(&f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
+        check_robot(&f.robot).map_err(|(field, m)| err(format!("robot.{field}"), m))?;
+        let bump_sectors = crate::robot::bump_sectors(&f.robot, &mounts.bump_angles);
+        Ok(Arena {
+            bump_sectors,
+            name: f.name,
+            width: w,
+            height: h,
+            floor_grey: f.floor.grey,
+            patches: f
+                .floor
+                .patches
+                .into_iter()
+                .map(|p| Patch {
+                    rect: p.rect,
+                    grey: p.grey,
+                })
+                .collect(),
+            light: Source {
+                position: f.light.position,
+                intensity: f.light.intensity,
+            },
+            beacons: f
+                .beacons
+                .into_iter()
+                .map(|b| Source {
+                    position: b.position,
+                    intensity: b.intensity,
+                })
+                .collect(),
+            obstacles,
+            routes: f
+                .routes
+                .into_iter()
+                .map(|r| Route {
+                    name: r.name,
+                    waypoints: r.waypoints,
+                })
+                .collect(),
+            home,
+            robot: f.robot,
+            sensors: f.sensors,
+            behaviours: f.behaviours,
+            trial: f.trial,
+            world,
+            mounts,
+        })
+    }
+
+    /// The floor's grey level at a point: the last patch containing it, else the base grey.
+    pub fn floor_at(&self, x: f64, y: f64) -> f64 {
+        self.patches
+            .iter()
+            .rev()
+            .find(|p| x >= p.rect[0] && x <= p.rect[2] && y >= p.rect[1] && y <= p.rect[3])
+            .map_or(self.floor_grey, |p| p.grey)
+    }
+
+    pub fn route(&self, name: &str) -> Result<&Route> {
+        self.routes.iter().find(|r| r.name == name).ok_or_else(|| {
+            let known: Vec<&str> = self.routes.iter().map(|r| r.name.as_str()).collect();
+            SimError::argument(
+                "route",
+                format!(
+                    "'{name}' is not a route of arena '{}' (routes: {known:?})",
+                    self.name
+                ),
+            )
+        })
+    }
+
+    /// The goal region of a route: a disc of the trial's goal radius around its last waypoint.
+    pub fn route_goal(&self, route: &Route) -> Region {
+        Region {
+            center: route.goal(),
+            radius: self.trial.goal_radius_m,
+        }
+    }
+}
+
+fn check_grey(g: f64, name: &str) -> std::result::Result<(), String> {
+    if (0.0..=1.0).contains(&g) {
+        Ok(())
+    } else {
+        Err(format!("{name} = {g}: a grey level must lie in [0, 1]"))
+    }
+}
+
+fn check_intensity(i: f64) -> std::result::Result<(), String> {
+    if i > 0.0 && i.is_finite() {
+        Ok(())
+    } else {
+        Err(format!("{i}: must be > 0"))
+    }
+}
+
+fn check_robot(r: &RobotConfig) -> std::result::Result<(), (String, String)> {
+    let positive = [
+        ("wheelbase_m", r.wheelbase_m),
+        ("length_m", r.length_m),
+        ("width_m", r.width_m),
+        ("max_speed_m_per_s", r.max_speed_m_per_s),
+        ("max_steering_rad", r.max_steering_rad),
+        ("dt_secs", r.dt_secs),
+    ];
+    for (name, v) in positive {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err((name.into(), format!("{v}: must be > 0")));
+        }
+    }
+    if r.max_steering_rad >= std::f64::consts::FRAC_PI_2 {
+        return Err((
+            "max_steering_rad".into(),
+            format!("{}: must be < pi/2", r.max_steering_rad),
+        ));
+    }
+    for (name, v) in [
+        ("speed_noise", r.speed_noise),
+        ("steering_noise_rad", r.steering_noise_rad),
+    ] {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err((name.into(), format!("{v}: must be >= 0")));
+        }
+    }
+    Ok(())
+}
+
+/// The corners of a square of side `side` centred at `c`, rotated by `angle`.
+fn square(c: [f64; 2], side: f64, angle: f64) -> Vec<[f64; 2]> {
+    let (s, co) = angle.sin_cos();
+    let hs = side / 2.0;
+    [(-hs, -hs), (hs, -hs), (hs, hs), (-hs, hs)]
+        .iter()
+        .map(|&(x, y)| [c[0] + co * x - s * y, c[1] + s * x + co * y])
+        .collect()
+}
+
+/// Whether a point lies inside (or on) a convex polygon of either orientation.
+pub fn point_in_convex(poly: &[[f64; 2]], p: [f64; 2]) -> bool {
+    let n = poly.len();
+    let mut sign = 0.0f64;
+    for i in 0..n {
+        let (a, b) = (poly[i], poly[(i + 1) % n]);
+        let cross = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0]);
+        if cross != 0.0 {
+            if sign != 0.0 && cross.signum() != sign {
+                return false;
+            }
+            sign = cross.signum();
+        }
+    }
+    true
+}

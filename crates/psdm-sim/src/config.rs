@@ -1,0 +1,145 @@
+//! Robot, sensor, behaviour and trial parameters with their documented defaults.
+//! Each struct is also an optional table of the arena TOML ([robot], [sensors],
+//! [behaviours], [trial]); a missing field takes the default written here.
+
+use serde::{Deserialize, Serialize};
+
+/// The car-like robot: rear drive motor, front steering servo, bicycle kinematics.
+/// The pose is the midpoint of the rear axle; the body is a rectangle.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    pub wheelbase_m: f64,
+    pub length_m: f64,
+    pub width_m: f64,
+    /// Distance from the rear axle forward to the centre of the body.
+    pub body_offset_m: f64,
+    pub max_speed_m_per_s: f64,
+    pub max_steering_rad: f64,
+    pub dt_secs: f64,
+    /// Actuator noise: speed multiplied by (1 + N(0, s)), steering plus N(0, s) rad.
+    pub speed_noise: f64,
+    pub steering_noise_rad: f64,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        RobotConfig {
+            wheelbase_m: 0.2,
+            length_m: 0.3,
+            width_m: 0.2,
+            body_offset_m: 0.1,
+            max_speed_m_per_s: 0.4,
+            max_steering_rad: 0.6,
+            dt_secs: 0.25,
+            speed_noise: 0.03,
+            steering_noise_rad: 0.02,
+        }
+    }
+}
+
+/// The 21 sensors. Angles are in degrees in this table (file format), counter-clockwise
+/// from the robot's heading; positions are relative to the body centre.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorConfig {
+    /// Bump switches: angles around the body outline (5).
+    pub bump_angles_deg: Vec<f64>,
+    /// A switch closes when an obstacle is within this distance of the body there.
+    pub bump_reach_m: f64,
+    /// Horizontal photoreceptors: facing directions (6), mounted on a circle of this radius.
+    pub photo_angles_deg: Vec<f64>,
+    pub photo_mount_radius_m: f64,
+    /// Tilted photoreceptors: directions (6) and distance ahead of the body centre of
+    /// the floor spot each one sees.
+    pub tilted_angles_deg: Vec<f64>,
+    pub tilted_reach_m: f64,
+    /// What a tilted receptor reads where an obstacle or a wall stands (obstacles are white).
+    pub obstacle_value: f64,
+    /// Infrared receivers: facing directions (4) and half the field of view.
+    pub ir_angles_deg: Vec<f64>,
+    pub ir_half_fov_deg: f64,
+    /// Noise: photo and IR multiplied by (1 + N(0, s)); tilted plus N(0, s).
+    pub photo_noise: f64,
+    pub tilted_noise: f64,
+    pub ir_noise: f64,
+    /// Compression of light and IR for the perception vector:
+    /// x = log10(1 + I / reference_intensity), I in m^-2.
+    pub reference_intensity: f64,
+}
+
+impl Default for SensorConfig {
+    fn default() -> Self {
+        SensorConfig {
+            bump_angles_deg: vec![0.0, 40.0, -40.0, 150.0, -150.0],
+            bump_reach_m: 0.01,
+            photo_angles_deg: vec![0.0, 60.0, 120.0, 180.0, -120.0, -60.0],
+            photo_mount_radius_m: 0.1,
+            tilted_angles_deg: vec![-55.0, -30.0, -10.0, 10.0, 30.0, 55.0],
+            tilted_reach_m: 0.45,
+            obstacle_value: 1.0,
+            ir_angles_deg: vec![0.0, 90.0, 180.0, -90.0],
+            ir_half_fov_deg: 25.0,
+            photo_noise: 0.02,
+            tilted_noise: 0.01,
+            ir_noise: 0.02,
+            reference_intensity: 0.01,
+        }
+    }
+}
+
+/// The layered behaviours of the seed's figure 3(d).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BehaviourConfig {
+    /// The teacher's cruising speed.
+    pub cruise_speed_m_per_s: f64,
+    /// Obstacle avoidance: speed while steering away.
+    pub avoid_speed_m_per_s: f64,
+    /// A tilted reading at or above this means "obstacle" to the avoidance layer.
+    pub obstacle_threshold: f64,
+    /// Collision recovery: steps of backing off (or driving forward after a rear bump).
+    pub recovery_steps: usize,
+    pub recovery_speed_m_per_s: f64,
+    /// Pure pursuit lookahead of the teacher.
+    pub lookahead_m: f64,
+}
+
+impl Default for BehaviourConfig {
+    fn default() -> Self {
+        BehaviourConfig {
+            cruise_speed_m_per_s: 0.3,
+            avoid_speed_m_per_s: 0.15,
+            obstacle_threshold: 0.95,
+            recovery_steps: 8,
+            recovery_speed_m_per_s: 0.2,
+            lookahead_m: 0.5,
+        }
+    }
+}
+
+/// When a trial ends.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrialConfig {
+    pub max_steps: usize,
+    /// Radius of a route's goal region around its last waypoint.
+    pub goal_radius_m: f64,
+    /// More collisions (bumps that start a recovery) than this end the trial.
+    pub max_collisions: usize,
+    /// Stuck: moved less than `stuck_distance_m` over the last `stuck_window` steps.
+    pub stuck_window: usize,
+    pub stuck_distance_m: f64,
+}
+
+impl Default for TrialConfig {
+    fn default() -> Self {
+        TrialConfig {
+            max_steps: 1200,
+            goal_radius_m: 0.4,
+            max_collisions: 20,
+            stuck_window: 60,
+            stuck_distance_m: 0.15,
+        }
+    }
+}

@@ -1,0 +1,194 @@
+//! Controllers: what drives the navigation layer. The teacher, and a memory behind
+//! its perception and motor scalers (the controller that `psdm train` builds).
+
+use psdm_core::{PredictiveSDM, SelfOrganizingSDM};
+
+use crate::error::{Result, SimError};
+use crate::robot::Pose;
+use crate::sensors::{PERCEPTION_DIM, Readings};
+use crate::teacher::PurePursuit;
+
+/// What a controller sees at a step.
+pub struct Observation<'a> {
+    pub step: usize,
+    pub pose: &'a Pose,
+    pub readings: &'a Readings,
+    pub perception: &'a [f64; PERCEPTION_DIM],
+}
+
+/// A navigation controller. It is consulted at every step, also when a reflex layer
+/// inhibits it, so that a memory's perception history stays continuous in time.
+pub trait Controller {
+    /// A new trial.
+    fn reset(&mut self);
+    /// (speed m/s, steering rad).
+    fn command(&mut self, obs: &Observation) -> Result<[f64; 2]>;
+}
+
+impl Controller for PurePursuit {
+    fn reset(&mut self) {
+        PurePursuit::reset(self)
+    }
+    fn command(&mut self, obs: &Observation) -> Result<[f64; 2]> {
+        Ok(PurePursuit::command(self, obs.pose))
+    }
+}
+
+/// Per-dimension affine scaling: scaled = (raw - center) / scale.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scaler {
+    pub center: Vec<f64>,
+    pub scale: Vec<f64>,
+}
+
+impl Scaler {
+    pub fn identity(dim: usize) -> Scaler {
+        Scaler {
+            center: vec![0.0; dim],
+            scale: vec![1.0; dim],
+        }
+    }
+
+    /// Mean and standard deviation of every column of row-major `rows`; a constant
+    /// column gets scale 1 (it carries no information, and must not divide by 0).
+    pub fn fit(rows: &[f64], dim: usize) -> Result<Scaler> {
+        let n = rows.len() / dim;
+        if n == 0 || rows.len() % dim != 0 {
+            return Err(SimError::argument(
+                "scaler",
+                format!("needs rows of {dim} values, got {}", rows.len()),
+            ));
+        }
+        let mut center = vec![0.0; dim];
+        for r in rows.chunks_exact(dim) {
+            for c in 0..dim {
+                center[c] += r[c];
+            }
+        }
+        center.iter_mut().for_each(|c| *c /= n as f64);
+        let mut var = vec![0.0; dim];
+        for r in rows.chunks_exact(dim) {
+            for c in 0..dim {
+                var[c] += (r[c] - center[c]).powi(2);
+            }
+        }
+        let scale = var
+            .iter()
+            .map(|v| (v / n as f64).sqrt())
+            .map(|s| if s > 1e-12 { s } else { 1.0 })
+            .collect();
+        Ok(Scaler { center, scale })
+    }
+
+    pub fn new(center: Vec<f64>, scale: Vec<f64>) -> Result<Scaler> {
+        if center.len() != scale.len() {
+            return Err(SimError::argument(
+                "scaler",
+                "center and scale differ in length",
+            ));
+        }
+        if scale.iter().any(|s| !(*s > 0.0 && s.is_finite()))
+            || center.iter().any(|c| !c.is_finite())
+        {
+            return Err(SimError::argument(
+                "scaler",
+                "scales must be finite and > 0, centers finite",
+            ));
+        }
+        Ok(Scaler { center, scale })
+    }
+
+    pub fn forward(&self, raw: &[f64], out: &mut [f64]) {
+        for i in 0..raw.len() {
+            out[i] = (raw[i] - self.center[i]) / self.scale[i];
+        }
+    }
+
+    pub fn inverse(&self, scaled: &[f64], out: &mut [f64]) {
+        for i in 0..scaled.len() {
+            out[i] = scaled[i] * self.scale[i] + self.center[i];
+        }
+    }
+}
+
+/// The memories a navigator can drive.
+#[derive(Clone, Debug)]
+pub enum NavMemory {
+    SelfOrganizing(SelfOrganizingSDM),
+    Predictive(PredictiveSDM),
+}
+
+impl NavMemory {
+    pub fn dims(&self) -> (usize, usize) {
+        let c = match self {
+            NavMemory::SelfOrganizing(m) => m.config(),
+            NavMemory::Predictive(m) => m.config(),
+        };
+        (c.input_dim, c.output_dim)
+    }
+}
+
+/// A memory behind its scalers: perception -> scaled -> memory -> unscaled motor.
+#[derive(Clone, Debug)]
+pub struct Navigator {
+    pub memory: NavMemory,
+    pub perception: Scaler,
+    pub motor: Scaler,
+    scaled: Vec<f64>,
+    action: Vec<f64>,
+}
+
+impl Navigator {
+    pub fn new(memory: NavMemory, perception: Scaler, motor: Scaler) -> Result<Navigator> {
+        let (n, k) = memory.dims();
+        if n != PERCEPTION_DIM {
+            return Err(SimError::argument(
+                "memory",
+                format!("input_dim is {n}; the robot's perception has {PERCEPTION_DIM} values"),
+            ));
+        }
+        if k != 2 {
+            return Err(SimError::argument(
+                "memory",
+                format!("output_dim is {k}; the robot takes 2 (speed, steering)"),
+            ));
+        }
+        if perception.center.len() != n || motor.center.len() != k {
+            return Err(SimError::argument(
+                "scaler",
+                format!("expected {n} perception and {k} motor dimensions"),
+            ));
+        }
+        Ok(Navigator {
+            memory,
+            perception,
+            motor,
+            scaled: vec![0.0; n],
+            action: vec![0.0; k],
+        })
+    }
+
+    /// The motor command for a raw perception.
+    pub fn act(&mut self, perception: &[f64]) -> Result<[f64; 2]> {
+        self.perception.forward(perception, &mut self.scaled);
+        match &mut self.memory {
+            NavMemory::SelfOrganizing(m) => m.act_into(&self.scaled, None, &mut self.action)?,
+            NavMemory::Predictive(m) => m.act_into(&self.scaled, None, &mut self.action)?,
+        }
+        let mut out = [0.0; 2];
+        self.motor.inverse(&self.action, &mut out);
+        Ok(out)
+    }
+}
+
+impl Controller for Navigator {
+    fn reset(&mut self) {
+        match &mut self.memory {
+            NavMemory::SelfOrganizing(m) => m.reset(),
+            NavMemory::Predictive(m) => m.reset(),
+        }
+    }
+    fn command(&mut self, obs: &Observation) -> Result<[f64; 2]> {
+        self.act(obs.perception)
+    }
+}

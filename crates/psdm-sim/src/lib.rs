@@ -1,0 +1,25 @@
+//! psdm-sim: the simulated car-like robot of Rao & Fuentes' section 5 in an enclosed
+//! arena: geometry (parry2d), sensors, layered behaviours, the teacher, trials.
+//! It knows nothing of Python.
+
+pub mod arena;
+pub mod behaviour;
+pub mod config;
+pub mod controller;
+pub mod demo;
+pub mod error;
+pub mod robot;
+pub mod sensors;
+pub mod teacher;
+pub mod trial;
+pub mod world;
+
+pub use arena::{Arena, Region, Route};
+pub use behaviour::Behaviour;
+pub use controller::{Controller, NavMemory, Navigator, Observation, Scaler};
+pub use demo::{Demonstration, RecordReport, record};
+pub use error::{Result, SimError};
+pub use robot::Pose;
+pub use sensors::{PERCEPTION_DIM, Readings, sense};
+pub use teacher::PurePursuit;
+pub use trial::{Outcome, TrialResult, TrialSpec, run_trial, run_trials};

@@ -1,0 +1,162 @@
+//! The teacher on the example arenas, and the teleoperation log format.
+
+use std::path::PathBuf;
+
+use psdm_sim::controller::Controller;
+use psdm_sim::{Arena, Demonstration, PurePursuit, TrialSpec, record, run_trial, run_trials};
+
+fn example(name: &str) -> Arena {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples/arenas")
+        .join(name);
+    Arena::load(&p).unwrap()
+}
+
+#[test]
+fn teacher_drives_every_route_of_both_examples_without_collision() {
+    for name in ["homing.toml", "aliasing.toml"] {
+        let a = example(name);
+        for route in &a.routes {
+            for seed in [None, Some(1), Some(2)] {
+                let rep = record(&a, route, seed, None).unwrap();
+                assert!(
+                    rep.reached_goal,
+                    "{name} {}: goal not reached (seed {seed:?})",
+                    route.name
+                );
+                assert_eq!(rep.collisions, 0, "{name} {}: blocked", route.name);
+                let d = &rep.demonstration;
+                assert!(d.len() > 20);
+                // No bump and no obstacle in front of the teacher along the way.
+                let last = d.pose[d.len() - 1];
+                let g = route.goal();
+                assert!(((last[0] - g[0]).powi(2) + (last[1] - g[1]).powi(2)).sqrt() < 0.5);
+            }
+        }
+    }
+}
+
+#[test]
+fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
+    for name in ["homing.toml", "aliasing.toml"] {
+        let a = example(name);
+        for route in &a.routes {
+            let b = &a.behaviours;
+            let mut t = PurePursuit::new(
+                route,
+                b.lookahead_m,
+                b.cruise_speed_m_per_s,
+                a.robot.wheelbase_m,
+                a.robot.max_steering_rad,
+            );
+            let spec = TrialSpec {
+                start: t.start_pose(),
+                goal: a.route_goal(route),
+                other_goals: vec![],
+                seed: Some(3),
+                max_steps: None,
+            };
+            t.reset();
+            let res = run_trial(&a, &mut t as &mut dyn Controller, &spec).unwrap();
+            assert_eq!(res.outcome.name(), "success", "{name} {}", route.name);
+            assert_eq!(res.collisions, 0, "{name} {}", route.name);
+        }
+    }
+}
+
+#[test]
+fn csv_round_trip_is_exact() {
+    let a = example("aliasing.toml");
+    let d = record(&a, &a.routes[0], Some(5), None)
+        .unwrap()
+        .demonstration;
+    let text = d.to_csv();
+    let back = Demonstration::from_csv(&text, "mem.csv").unwrap();
+    assert_eq!(back, d);
+    assert!(text.starts_with("time,x,y,heading,photo_0,"));
+}
+
+#[test]
+fn csv_errors_name_the_line_and_column() {
+    let a = example("aliasing.toml");
+    let d = record(&a, &a.routes[0], None, Some(3))
+        .unwrap()
+        .demonstration;
+    let text = d.to_csv();
+    let bad = text.replacen("time,", "tim,", 1);
+    let e = Demonstration::from_csv(&bad, "log.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("log.csv") && e.contains("missing column 'time'"),
+        "{e}"
+    );
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut f: Vec<&str> = lines[2].split(',').collect();
+    f[1] = "abc";
+    lines[2] = f.join(",");
+    let e = Demonstration::from_csv(&lines.join("\n"), "log.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("line 3, column 'x': 'abc' is not a number"),
+        "{e}"
+    );
+    let mut f: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
+    f[5] = "NaN";
+    let e = Demonstration::from_csv(
+        &format!("{}\n{}\n", text.lines().next().unwrap(), f.join(",")),
+        "log.csv",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("column 'photo_1'") && e.contains("not finite"),
+        "{e}"
+    );
+    let e = Demonstration::from_csv(text.lines().next().unwrap(), "log.csv")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no steps"), "{e}");
+}
+
+#[test]
+fn trial_batches_do_not_depend_on_the_thread_count() {
+    let a = example("homing.toml");
+    let home = a.home.unwrap();
+    let route = &a.routes[1];
+    let b = &a.behaviours;
+    let t = PurePursuit::new(
+        route,
+        b.lookahead_m,
+        b.cruise_speed_m_per_s,
+        a.robot.wheelbase_m,
+        a.robot.max_steering_rad,
+    );
+    let specs: Vec<TrialSpec> = (0..12)
+        .map(|i| TrialSpec {
+            start: t.start_pose(),
+            goal: home,
+            other_goals: vec![],
+            seed: Some(100 + i),
+            max_steps: None,
+        })
+        .collect();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| run_trials(&a, &t, &specs).unwrap())
+    };
+    let one = run(1);
+    let two = run(2);
+    assert_eq!(one.len(), 12);
+    for (x, y) in one.iter().zip(&two) {
+        assert_eq!(x.poses, y.poses);
+        assert_eq!(x.motors, y.motors);
+        assert_eq!(x.outcome, y.outcome);
+    }
+    // Different seeds, different noise.
+    assert_ne!(one[0].poses, one[1].poses);
+}
