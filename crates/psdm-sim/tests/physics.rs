@@ -120,7 +120,7 @@ fn tilted_receptor_reads_patch_grey_and_obstacle_value() {
         &Pose::new(4.0 - 0.5 - 0.3 - a.robot.body_offset_m, 4.0, 0.0),
         None,
     );
-    assert!(r.tilted.iter().any(|&g| g == a.sensors.obstacle_value));
+    assert!(r.tilted.contains(&a.sensors.obstacle_value));
 }
 
 #[test]
