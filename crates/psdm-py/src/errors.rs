@@ -1,6 +1,7 @@
 //! The exception tree and the one place where core errors become Python exceptions.
 
 use psdm_core::CoreError;
+use psdm_sim::SimError;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -48,6 +49,19 @@ create_exception!(
     "A model file written by a newer psdm."
 );
 
+create_exception!(
+    _psdm,
+    ArenaError,
+    PsdmError,
+    "An arena file that is malformed or inconsistent."
+);
+create_exception!(
+    _psdm,
+    LogError,
+    PsdmError,
+    "A teleoperation log that cannot be read."
+);
+
 pub fn core_err(e: CoreError) -> PyErr {
     let msg = e.to_string();
     match e {
@@ -64,6 +78,20 @@ pub fn core_err(e: CoreError) -> PyErr {
     }
 }
 
+pub fn sim_err(e: SimError) -> PyErr {
+    let msg = e.to_string();
+    match e {
+        SimError::Arena { .. } => ArenaError::new_err(msg),
+        SimError::Log { .. } => LogError::new_err(msg),
+        SimError::Argument { .. } => ParameterError::new_err(msg),
+        SimError::Core(c) => core_err(c),
+        SimError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(msg)
+        }
+        SimError::Io { .. } => PyOSError::new_err(msg),
+    }
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
     m.add("PsdmError", py.get_type::<PsdmError>())?;
@@ -73,5 +101,7 @@ pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("EmptyInputError", py.get_type::<EmptyInputError>())?;
     m.add("ModelFileError", py.get_type::<ModelFileError>())?;
     m.add("ModelVersionError", py.get_type::<ModelVersionError>())?;
+    m.add("ArenaError", py.get_type::<ArenaError>())?;
+    m.add("LogError", py.get_type::<LogError>())?;
     Ok(())
 }

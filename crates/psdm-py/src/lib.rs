@@ -5,6 +5,8 @@ mod errors;
 mod json;
 mod kanerva;
 mod memories;
+mod sim_arena;
+mod sim_trial;
 
 use std::path::PathBuf;
 
@@ -39,6 +41,14 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PySelfOrganizing>()?;
     m.add_class::<PyPredictive>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_class::<sim_arena::PyArena>()?;
+    m.add_class::<sim_arena::PyReadings>()?;
+    m.add_class::<sim_arena::PyDemonstration>()?;
+    m.add_class::<sim_trial::PyTeacher>()?;
+    m.add_class::<sim_trial::PyNavigator>()?;
+    m.add_class::<sim_trial::PyTrialResult>()?;
+    m.add_function(wrap_pyfunction!(sim_trial::run_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_trial::run_trials, m)?)?;
     errors::register(m)?;
     Ok(())
 }

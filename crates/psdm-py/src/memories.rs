@@ -87,7 +87,7 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     Ok(out)
 }
 
-type OwnedDemo = (Vec<f64>, Vec<f64>);
+pub(crate) type OwnedDemo = (Vec<f64>, Vec<f64>);
 
 fn one_demo(
     p: &Bound<'_, PyAny>,
@@ -122,7 +122,7 @@ fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<
     )))
 }
 
-fn demos(
+pub(crate) fn demos(
     data: &Bound<'_, PyAny>,
     motors: Option<&Bound<'_, PyAny>>,
     n: usize,

@@ -1,0 +1,367 @@
+//! Arenas, sensor readings and demonstrations as Python classes.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use psdm_core::rng::Rng;
+use psdm_sim::{Arena, Demonstration, PERCEPTION_DIM, Pose, Readings};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{floats, readonly};
+use crate::errors::sim_err;
+use crate::json::from_json;
+
+/// A pose from any sequence of three floats (x m, y m, heading rad).
+pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pose> {
+    let (v, _) = floats(obj, what, 1, &[3])?;
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(crate::errors::NonFiniteError::new_err(format!(
+            "{what}: {v:?} must be finite"
+        )));
+    }
+    Ok(Pose::new(v[0], v[1], v[2]))
+}
+
+/// An arena (docs/arena-format.md): walls, floor, light, beacons, obstacles, routes, home.
+#[pyclass(name = "Arena", module = "psdm._psdm", frozen)]
+pub struct PyArena(pub Arc<Arena>);
+
+fn config_dict<'py, T: serde::Serialize>(py: Python<'py>, c: &T) -> PyResult<Bound<'py, PyAny>> {
+    from_json(py, &serde_json::to_value(c).unwrap_or_default())
+}
+
+#[pymethods]
+impl PyArena {
+    /// Reads and validates an arena TOML file.
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let a = py.detach(|| Arena::load(&path)).map_err(sim_err)?;
+        Ok(PyArena(Arc::new(a)))
+    }
+
+    /// Parses an arena from TOML text; `origin` names it in errors.
+    #[staticmethod]
+    #[pyo3(signature = (text, origin="<string>"))]
+    fn from_toml(text: &str, origin: &str) -> PyResult<Self> {
+        Ok(PyArena(Arc::new(
+            Arena::from_toml(text, origin).map_err(sim_err)?,
+        )))
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        &self.0.name
+    }
+    /// (width, height) in metres.
+    #[getter]
+    fn size(&self) -> (f64, f64) {
+        (self.0.width, self.0.height)
+    }
+    #[getter]
+    fn floor_grey(&self) -> f64 {
+        self.0.floor_grey
+    }
+    /// Floor patches as ((x_min, y_min, x_max, y_max), grey).
+    #[getter]
+    fn patches(&self) -> Vec<((f64, f64, f64, f64), f64)> {
+        self.0
+            .patches
+            .iter()
+            .map(|p| ((p.rect[0], p.rect[1], p.rect[2], p.rect[3]), p.grey))
+            .collect()
+    }
+    /// (x, y, intensity) of the light.
+    #[getter]
+    fn light(&self) -> (f64, f64, f64) {
+        let l = &self.0.light;
+        (l.position[0], l.position[1], l.intensity)
+    }
+    /// (x, y, intensity) of each beacon.
+    #[getter]
+    fn beacons(&self) -> Vec<(f64, f64, f64)> {
+        self.0
+            .beacons
+            .iter()
+            .map(|b| (b.position[0], b.position[1], b.intensity))
+            .collect()
+    }
+    /// Each obstacle as a (V, 2) array of its vertices.
+    #[getter]
+    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        self.0
+            .obstacles
+            .iter()
+            .map(|v| readonly(py, v.iter().flatten().copied().collect(), &[v.len(), 2]))
+            .collect()
+    }
+    /// Route names, in file order.
+    #[getter]
+    fn route_names(&self) -> Vec<String> {
+        self.0.routes.iter().map(|r| r.name.clone()).collect()
+    }
+    /// The waypoints (W, 2) of a route.
+    fn waypoints<'py>(&self, py: Python<'py>, route: &str) -> PyResult<Bound<'py, PyAny>> {
+        let r = self.0.route(route).map_err(sim_err)?;
+        readonly(
+            py,
+            r.waypoints.iter().flatten().copied().collect(),
+            &[r.waypoints.len(), 2],
+        )
+    }
+    /// (x, y, radius) of a route's goal region.
+    fn goal(&self, route: &str) -> PyResult<(f64, f64, f64)> {
+        let r = self.0.route(route).map_err(sim_err)?;
+        let g = self.0.route_goal(r);
+        Ok((g.center[0], g.center[1], g.radius))
+    }
+    /// The teacher's start pose (x, y, heading) of a route.
+    fn start_pose(&self, route: &str) -> PyResult<(f64, f64, f64)> {
+        let r = self.0.route(route).map_err(sim_err)?;
+        let p = crate::sim_trial::teacher_for(&self.0, r).start_pose();
+        Ok((p.x, p.y, p.heading))
+    }
+    /// (x, y, radius) of the home, or None.
+    #[getter]
+    fn home(&self) -> Option<(f64, f64, f64)> {
+        self.0.home.map(|h| (h.center[0], h.center[1], h.radius))
+    }
+    /// The [robot], [sensors], [behaviours] and [trial] parameters in force, as dicts.
+    #[getter]
+    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("robot", config_dict(py, &self.0.robot)?)?;
+        d.set_item("sensors", config_dict(py, &self.0.sensors)?)?;
+        d.set_item("behaviours", config_dict(py, &self.0.behaviours)?)?;
+        d.set_item("trial", config_dict(py, &self.0.trial)?)?;
+        Ok(d)
+    }
+    /// The floor's grey level at a point.
+    fn floor_at(&self, x: f64, y: f64) -> f64 {
+        self.0.floor_at(x, y)
+    }
+    /// Whether the robot's body at `pose` overlaps a wall or an obstacle.
+    fn collides(&self, pose: &Bound<'_, PyAny>) -> PyResult<bool> {
+        Ok(psdm_sim::robot::collides(&self.0, &pose_arg(pose, "pose")?))
+    }
+    /// Whether a point lies inside an obstacle.
+    fn in_obstacle(&self, x: f64, y: f64) -> bool {
+        self.0.world.in_obstacle(x, y)
+    }
+
+    /// The raw readings of one pose; with `noise`, the configured noise drawn from `seed`.
+    #[pyo3(signature = (pose, *, noise=false, seed=0))]
+    fn sense(&self, pose: &Bound<'_, PyAny>, noise: bool, seed: u64) -> PyResult<PyReadings> {
+        let p = pose_arg(pose, "pose")?;
+        let mut rng = Rng::with_stream(seed, 17);
+        let r = psdm_sim::sense(&self.0, &p, if noise { Some(&mut rng) } else { None });
+        let perception = r.perception(&self.0.sensors);
+        Ok(PyReadings { r, perception })
+    }
+
+    /// The teacher drives `route`: the teleoperation log (a Demonstration).
+    #[pyo3(signature = (route, *, noise=false, seed=0, max_steps=None))]
+    fn record(
+        &self,
+        py: Python<'_>,
+        route: &str,
+        noise: bool,
+        seed: u64,
+        max_steps: Option<usize>,
+    ) -> PyResult<PyDemonstration> {
+        let arena = self.0.clone();
+        let r = arena.route(route).map_err(sim_err)?.clone();
+        let rep = py
+            .detach(|| psdm_sim::record(&arena, &r, noise.then_some(seed), max_steps))
+            .map_err(sim_err)?;
+        Ok(PyDemonstration {
+            d: rep.demonstration,
+            route: Some(route.to_string()),
+            reached_goal: Some(rep.reached_goal),
+            collisions: Some(rep.collisions),
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Arena(name={:?}, size=({}, {}), obstacles={}, routes={:?})",
+            self.0.name,
+            self.0.width,
+            self.0.height,
+            self.0.obstacles.len(),
+            self.route_names()
+        )
+    }
+}
+
+/// The readings of one pose: bump (5,), photo (6,), tilted (6,), ir (4,), perception (16,).
+#[pyclass(name = "Readings", module = "psdm._psdm", frozen)]
+pub struct PyReadings {
+    r: Readings,
+    perception: [f64; PERCEPTION_DIM],
+}
+
+#[pymethods]
+impl PyReadings {
+    #[getter]
+    fn bump<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.r.bump.to_vec(), &[5])
+    }
+    #[getter]
+    fn photo<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.r.photo.to_vec(), &[6])
+    }
+    #[getter]
+    fn tilted<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.r.tilted.to_vec(), &[6])
+    }
+    #[getter]
+    fn ir<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.r.ir.to_vec(), &[4])
+    }
+    /// The 16 values the memory sees (log-compressed photo and IR, tilted greys).
+    #[getter]
+    fn perception<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.perception.to_vec(), &[PERCEPTION_DIM])
+    }
+}
+
+/// A demonstration (teleoperation log): time (T,), pose (T, 3), perception (T, 16),
+/// motor (T, 2) as (speed m/s, steering rad).
+#[pyclass(name = "Demonstration", module = "psdm._psdm", frozen)]
+pub struct PyDemonstration {
+    pub d: Demonstration,
+    route: Option<String>,
+    reached_goal: Option<bool>,
+    collisions: Option<usize>,
+}
+
+fn rows<const N: usize>(flat: Vec<f64>, t: usize) -> Vec<[f64; N]> {
+    (0..t)
+        .map(|i| std::array::from_fn(|c| flat[i * N + c]))
+        .collect()
+}
+
+#[pymethods]
+impl PyDemonstration {
+    /// A demonstration from arrays (a log recorded elsewhere, on a real robot say).
+    /// `pose` and `time` default to zeros and 0, dt, 2 dt, ... with dt = 1.
+    #[new]
+    #[pyo3(signature = (perception, motor, *, pose=None, time=None, route=None))]
+    fn new(
+        perception: &Bound<'_, PyAny>,
+        motor: &Bound<'_, PyAny>,
+        pose: Option<&Bound<'_, PyAny>>,
+        time: Option<&Bound<'_, PyAny>>,
+        route: Option<String>,
+    ) -> PyResult<Self> {
+        let (p, t) = floats(perception, "perception", 2, &[PERCEPTION_DIM])?;
+        let (m, tm) = floats(motor, "motor", 2, &[2])?;
+        let (pose_v, tp) = match pose {
+            Some(o) => floats(o, "pose", 2, &[3])?,
+            None => (vec![0.0; t * 3], t),
+        };
+        let (time_v, tt) = match time {
+            Some(o) => floats(o, "time", 1, &[t])?,
+            None => ((0..t).map(|i| i as f64).collect(), t),
+        };
+        if tm != t || tp != t || tt != t {
+            return Err(crate::errors::DimensionError::new_err(format!(
+                "demonstration: perception has {t} rows, motor {tm}, pose {tp}, time {tt}; they must agree"
+            )));
+        }
+        let d = Demonstration::from_parts(
+            time_v,
+            rows(pose_v, t),
+            rows(p, t),
+            rows(m, t),
+            "demonstration",
+        )
+        .map_err(sim_err)?;
+        Ok(PyDemonstration {
+            d,
+            route,
+            reached_goal: None,
+            collisions: None,
+        })
+    }
+
+    /// Parses a CSV log; `origin` (a path) names it in errors.
+    #[staticmethod]
+    #[pyo3(signature = (text, origin="<string>"))]
+    fn from_csv(text: &str, origin: &str) -> PyResult<Self> {
+        let d = Demonstration::from_csv(text, origin).map_err(sim_err)?;
+        Ok(PyDemonstration {
+            d,
+            route: None,
+            reached_goal: None,
+            collisions: None,
+        })
+    }
+
+    /// The CSV text of the log (columns in DESIGN.md; floats round-trip exactly).
+    fn to_csv(&self) -> String {
+        self.d.to_csv()
+    }
+
+    /// The CSV column names.
+    #[staticmethod]
+    fn csv_columns() -> Vec<String> {
+        psdm_sim::demo::csv_columns()
+    }
+
+    #[getter]
+    fn time<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.d.time.clone(), &[self.d.len()])
+    }
+    #[getter]
+    fn pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(
+            py,
+            self.d.pose.iter().flatten().copied().collect(),
+            &[self.d.len(), 3],
+        )
+    }
+    #[getter]
+    fn perception<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(
+            py,
+            self.d.perception_flat(),
+            &[self.d.len(), PERCEPTION_DIM],
+        )
+    }
+    #[getter]
+    fn motor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.d.motor_flat(), &[self.d.len(), 2])
+    }
+    /// The route the teacher drove, if recorded in an arena.
+    #[getter]
+    fn route(&self) -> Option<String> {
+        self.route.clone()
+    }
+    /// Whether the teacher reached the goal (recorded logs only).
+    #[getter]
+    fn reached_goal(&self) -> Option<bool> {
+        self.reached_goal
+    }
+    /// Steps at which the teacher's motion was blocked (recorded logs only).
+    #[getter]
+    fn collisions(&self) -> Option<usize> {
+        self.collisions
+    }
+    fn __len__(&self) -> usize {
+        self.d.len()
+    }
+    fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
+        other
+            .cast::<PyDemonstration>()
+            .is_ok_and(|o| o.get().d == self.d)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Demonstration(steps={}, route={:?})",
+            self.d.len(),
+            self.route
+        )
+    }
+}
