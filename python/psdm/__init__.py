@@ -1,39 +1,67 @@
 """psdm: predictive sparse distributed memory for learning navigation from demonstration.
 
-The memories (``KanervaSDM``, ``SelfOrganizingSDM``, ``PredictiveSDM``) live in the
-native module ``psdm._psdm``; this package re-exports them with the error tree.
+The memories (``KanervaSDM``, ``SelfOrganizingSDM``, ``PredictiveSDM``) and the
+simulator (``Arena``, ``run_trial``, ``run_trials``, ...) live in the native module
+``psdm._psdm``; this package re-exports them with the error tree and adds what is
+naturally Python: log files (CSV/NPZ) and SVG figures.
 """
 
 from psdm._psdm import (
     DEFAULTS,
     FORMAT_VERSION,
+    Arena,
+    ArenaError,
+    Demonstration,
     DimensionError,
     EmptyInputError,
     KanervaSDM,
+    LogError,
     ModelFileError,
     ModelVersionError,
+    Navigator,
     NonFiniteError,
     ParameterError,
     PredictiveSDM,
     PsdmError,
+    Readings,
     SelfOrganizingSDM,
+    Teacher,
+    TrialResult,
     __version__,
     load,
+    run_trial,
+    run_trials,
 )
+from psdm.logs import load_log, save_log
+from psdm.render import render_arena, save_svg
 
 __all__ = [
     "DEFAULTS",
     "FORMAT_VERSION",
+    "Arena",
+    "ArenaError",
+    "Demonstration",
     "DimensionError",
     "EmptyInputError",
     "KanervaSDM",
+    "LogError",
     "ModelFileError",
     "ModelVersionError",
+    "Navigator",
     "NonFiniteError",
     "ParameterError",
     "PredictiveSDM",
     "PsdmError",
+    "Readings",
     "SelfOrganizingSDM",
+    "Teacher",
+    "TrialResult",
     "__version__",
     "load",
+    "load_log",
+    "render_arena",
+    "run_trial",
+    "run_trials",
+    "save_log",
+    "save_svg",
 ]

@@ -262,7 +262,8 @@ impl PyDemonstration {
             None => (vec![0.0; t * 3], t),
         };
         let (time_v, tt) = match time {
-            Some(o) => floats(o, "time", 1, &[t])?,
+            // floats checks the shape is exactly (T,).
+            Some(o) => (floats(o, "time", 1, &[t])?.0, t),
             None => ((0..t).map(|i| i as f64).collect(), t),
         };
         if tm != t || tp != t || tt != t {

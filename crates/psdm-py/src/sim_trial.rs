@@ -151,7 +151,7 @@ impl PyNavigator {
     ) -> PyResult<Self> {
         let shared = shared_of(memory)?;
         let data = demos(demonstrations, None, PERCEPTION_DIM, 2)?;
-        py.detach(|| -> PyResult<()> {
+        let (ps, ms) = py.detach(|| -> PyResult<(Scaler, Scaler)> {
             let all_p: Vec<f64> = data.iter().flat_map(|(p, _)| p.iter().copied()).collect();
             let all_m: Vec<f64> = data.iter().flat_map(|(_, m)| m.iter().copied()).collect();
             let ps = Scaler::fit(&all_p, PERCEPTION_DIM).map_err(sim_err)?;
@@ -181,16 +181,8 @@ impl PyNavigator {
                 )));
             }
             mem.fit(&ds, epochs, false).map_err(core_err)?;
-            *shared.user.lock().unwrap_or_else(|e| e.into_inner()) = json!({"navigator": {"perception": scaler_json(&ps), "motor": scaler_json(&ms)}});
-            Ok(())
+            Ok((ps, ms))
         })?;
-        let (ps, ms) = {
-            let u = shared.user.lock().unwrap_or_else(|e| e.into_inner());
-            (
-                scaler_from_json(&u["navigator"]["perception"], "perception")?,
-                scaler_from_json(&u["navigator"]["motor"], "motor")?,
-            )
-        };
         Ok(PyNavigator(Mutex::new(
             Navigator::new(memory_of(memory)?, ps, ms).map_err(sim_err)?,
         )))
@@ -306,14 +298,14 @@ impl PyNavigator {
 #[derive(Clone)]
 enum Native {
     Teacher(PurePursuit),
-    Navigator(Navigator),
+    Navigator(Box<Navigator>),
 }
 
 impl Controller for Native {
     fn reset(&mut self) {
         match self {
             Native::Teacher(t) => Controller::reset(t),
-            Native::Navigator(n) => Controller::reset(n),
+            Native::Navigator(n) => Controller::reset(n.as_mut()),
         }
     }
     fn command(&mut self, obs: &Observation) -> psdm_sim::Result<[f64; 2]> {
@@ -371,7 +363,9 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
         return Ok(Ctl::Native(Native::Teacher(t.get().0.clone())));
     }
     if let Ok(n) = obj.cast::<PyNavigator>() {
-        return Ok(Ctl::Native(Native::Navigator(n.get().lock().clone())));
+        return Ok(Ctl::Native(Native::Navigator(Box::new(
+            n.get().lock().clone(),
+        ))));
     }
     if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() {
         let nav = Navigator::new(
@@ -380,7 +374,7 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
             Scaler::identity(2),
         )
         .map_err(sim_err)?;
-        return Ok(Ctl::Native(Native::Navigator(nav)));
+        return Ok(Ctl::Native(Native::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
         return Ok(Ctl::Callable(obj.clone()));
@@ -422,7 +416,7 @@ fn goals(
     arena: &Arena,
     goal: Option<&Bound<'_, PyAny>>,
     others: Option<&Bound<'_, PyAny>>,
-) -> PyResult<(String, Region, Vec<(String, Region)>)> {
+) -> PyResult<Goals> {
     let (name, region) = match goal {
         Some(g) => region_arg(arena, g, "goal")?,
         None => {
@@ -440,6 +434,9 @@ fn goals(
     }
     Ok((name, region, other))
 }
+
+/// The goal's name and region, and the other goals.
+type Goals = (String, Region, Vec<(String, Region)>);
 
 /// The record of one trial.
 #[pyclass(name = "TrialResult", module = "psdm._psdm", frozen)]

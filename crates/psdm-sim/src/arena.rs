@@ -221,7 +221,7 @@ impl Arena {
                 format!("{:?} must be two positive widths in metres", f.arena.size),
             ));
         }
-        check_grey(f.floor.grey, "floor.grey").map_err(|m| err("floor.grey".into(), m))?;
+        check_grey(f.floor.grey, "grey").map_err(|m| err("floor.grey".into(), m))?;
         for (i, p) in f.floor.patches.iter().enumerate() {
             let field = format!("floor.patches[{i}]");
             check_grey(p.grey, "grey").map_err(|m| err(field.clone(), m))?;

@@ -1,0 +1,56 @@
+"""Teleoperation logs on disk: CSV (columns in DESIGN.md) and NPZ (arrays
+``perception``, ``motor``, ``pose`` and optionally ``time``)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from psdm._psdm import Demonstration, LogError
+from psdm.atomic import write_atomic
+
+
+def load_log(path: str | os.PathLike[str]) -> Demonstration:
+    """Reads a log written by ``save_log``, ``psdm record`` or a real robot."""
+    p = Path(path)
+    if p.suffix.lower() == ".npz":
+        try:
+            with np.load(p, allow_pickle=False) as z:
+                missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
+                if missing:
+                    raise LogError(
+                        f"{p}: missing array(s) {missing}; expected perception, motor, pose"
+                    )
+                arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files}
+        except (OSError, ValueError) as e:
+            if isinstance(e, LogError):
+                raise
+            if isinstance(e, FileNotFoundError):
+                raise
+            raise LogError(f"{p}: not a readable NPZ file ({e})") from e
+        return Demonstration(
+            arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time")
+        )
+    if p.suffix.lower() == ".csv":
+        return Demonstration.from_csv(p.read_text(), str(p))
+    raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
+
+
+def save_log(demo: Demonstration, path: str | os.PathLike[str]) -> None:
+    """Writes a log atomically, as CSV or NPZ by the file's extension."""
+    p = Path(path)
+    suffix = p.suffix.lower()
+    if suffix == ".csv":
+        write_atomic(p, demo.to_csv().encode())
+    elif suffix == ".npz":
+
+        def write(f):  # type: ignore[no-untyped-def]
+            np.savez(
+                f, perception=demo.perception, motor=demo.motor, pose=demo.pose, time=demo.time
+            )
+
+        write_atomic(p, write)
+    else:
+        raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
