@@ -284,7 +284,13 @@ class Arena:
     def in_obstacle(self, x: float, y: float) -> bool: ...
     def sense(self, pose: _Pose, *, noise: bool = False, seed: int = 0) -> Readings: ...
     def record(
-        self, route: str, *, noise: bool = False, seed: int = 0, max_steps: int | None = None
+        self,
+        route: str,
+        *,
+        start: _Pose | None = None,
+        noise: bool = False,
+        seed: int = 0,
+        max_steps: int | None = None,
     ) -> Demonstration: ...
 
 @final

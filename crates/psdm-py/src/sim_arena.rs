@@ -159,20 +159,23 @@ impl PyArena {
         Ok(PyReadings { r, perception })
     }
 
-    /// The teacher drives `route`: the teleoperation log (a Demonstration).
-    #[pyo3(signature = (route, *, noise=false, seed=0, max_steps=None))]
+    /// The teacher drives `route` (from `start`, default the route's start pose):
+    /// the teleoperation log (a Demonstration).
+    #[pyo3(signature = (route, *, start=None, noise=false, seed=0, max_steps=None))]
     fn record(
         &self,
         py: Python<'_>,
         route: &str,
+        start: Option<&Bound<'_, PyAny>>,
         noise: bool,
         seed: u64,
         max_steps: Option<usize>,
     ) -> PyResult<PyDemonstration> {
+        let start = start.map(|s| pose_arg(s, "start")).transpose()?;
         let arena = self.0.clone();
         let r = arena.route(route).map_err(sim_err)?.clone();
         let rep = py
-            .detach(|| psdm_sim::record(&arena, &r, noise.then_some(seed), max_steps))
+            .detach(|| psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps))
             .map_err(sim_err)?;
         Ok(PyDemonstration {
             d: rep.demonstration,

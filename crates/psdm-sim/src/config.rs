@@ -103,6 +103,12 @@ pub struct BehaviourConfig {
     pub recovery_speed_m_per_s: f64,
     /// Pure pursuit lookahead of the teacher.
     pub lookahead_m: f64,
+    /// While recording with noise: a slowly varying steering disturbance (an
+    /// Ornstein-Uhlenbeck process of this standard deviation and correlation time)
+    /// is added to what the robot executes, so that the log holds the teacher's
+    /// corrections back onto the route, as a human operator's would.
+    pub teacher_wander_rad: f64,
+    pub teacher_wander_secs: f64,
 }
 
 impl Default for BehaviourConfig {
@@ -114,6 +120,8 @@ impl Default for BehaviourConfig {
             recovery_steps: 8,
             recovery_speed_m_per_s: 0.2,
             lookahead_m: 0.5,
+            teacher_wander_rad: 0.0,
+            teacher_wander_secs: 2.0,
         }
     }
 }

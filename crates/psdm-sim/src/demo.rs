@@ -212,12 +212,14 @@ pub struct RecordReport {
     pub collisions: usize,
 }
 
-/// The teacher drives `route` from its first waypoint (heading along it) to its goal.
+/// The teacher drives `route` to its goal from `start` (default: its first waypoint,
+/// heading along it; from elsewhere the teacher first steers back onto the route).
 /// With `seed`, sensor and actuator noise are on (seeded); the log holds the commands
 /// the teacher gave, as a joystick log would.
 pub fn record(
     arena: &Arena,
     route: &Route,
+    start: Option<Pose>,
     seed: Option<u64>,
     max_steps: Option<usize>,
 ) -> Result<RecordReport> {
@@ -230,13 +232,26 @@ pub fn record(
         r.wheelbase_m,
         r.max_steering_rad,
     );
-    let mut pose: Pose = teacher.start_pose();
+    let mut pose: Pose = start.unwrap_or_else(|| teacher.start_pose());
+    if !arena.world.inside_walls(pose.x, pose.y) || crate::robot::collides(arena, &pose) {
+        return Err(SimError::argument(
+            "start",
+            format!(
+                "pose ({}, {}, {}) puts the robot inside a wall or an obstacle",
+                pose.x, pose.y, pose.heading
+            ),
+        ));
+    }
     let goal = arena.route_goal(route);
     let mut rng = seed.map(|s| Rng::with_stream(s, 11));
     let mut d = Demonstration::default();
     let mut collisions = 0;
     let limit = max_steps.unwrap_or(arena.trial.max_steps);
     let mut reached = false;
+    // The wander disturbance: x <- a x + s sqrt(1 - a^2) N(0, 1) keeps std s stationary.
+    let decay = (-r.dt_secs / b.teacher_wander_secs.max(1e-9)).exp();
+    let wander_kick = b.teacher_wander_rad * (1.0 - decay * decay).sqrt();
+    let mut wander = 0.0;
     for step in 0..limit {
         if goal.contains(pose.xy()) {
             reached = true;
@@ -249,10 +264,13 @@ pub fn record(
         d.perception.push(readings.perception(&arena.sensors));
         d.motor.push(cmd);
         let (speed, steer) = match rng.as_mut() {
-            Some(g) => (
-                cmd[0] * (1.0 + r.speed_noise * g.normal()),
-                cmd[1] + r.steering_noise_rad * g.normal(),
-            ),
+            Some(g) => {
+                wander = wander * decay + wander_kick * g.normal();
+                (
+                    cmd[0] * (1.0 + r.speed_noise * g.normal()),
+                    cmd[1] + r.steering_noise_rad * g.normal() + wander,
+                )
+            }
             None => (cmd[0], cmd[1]),
         };
         let (next, blocked) = advance(

@@ -18,7 +18,7 @@ fn teacher_drives_every_route_of_both_examples_without_collision() {
         let a = example(name);
         for route in &a.routes {
             for seed in [None, Some(1), Some(2)] {
-                let rep = record(&a, route, seed, None).unwrap();
+                let rep = record(&a, route, None, seed, None).unwrap();
                 assert!(
                     rep.reached_goal,
                     "{name} {}: goal not reached (seed {seed:?})",
@@ -67,7 +67,7 @@ fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
 #[test]
 fn csv_round_trip_is_exact() {
     let a = example("aliasing.toml");
-    let d = record(&a, &a.routes[0], Some(5), None)
+    let d = record(&a, &a.routes[0], None, Some(5), None)
         .unwrap()
         .demonstration;
     let text = d.to_csv();
@@ -79,7 +79,7 @@ fn csv_round_trip_is_exact() {
 #[test]
 fn csv_errors_name_the_line_and_column() {
     let a = example("aliasing.toml");
-    let d = record(&a, &a.routes[0], None, Some(3))
+    let d = record(&a, &a.routes[0], None, None, Some(3))
         .unwrap()
         .demonstration;
     let text = d.to_csv();
