@@ -233,3 +233,25 @@ def test_navigator_round_trip(tmp_path, aliasing):
     with pytest.raises(psdm.ModelFileError, match="without navigator scalers"):
         mem.save(tmp_path / "plain.psdm")
         psdm.Navigator.load(tmp_path / "plain.psdm")
+
+
+def test_nearest_neighbour_lookup(tmp_path, aliasing):
+    demos = [aliasing.record(r) for r in aliasing.route_names]
+    table = psdm.NearestNeighbour()
+    nav = psdm.Navigator.fit(table, demos)
+    assert len(table) == sum(len(d) for d in demos)
+    # A stored perception answers with its own motor.
+    d = demos[2]
+    for t in (0, 10, 30):
+        np.testing.assert_allclose(nav.act(d.perception[t]), d.motor[t], atol=1e-12)
+    # Against a brute-force numpy lookup on scaled data.
+    Z = (d.perception - nav.perception_center) / nav.perception_scale
+    K = table.keys
+    idx = [int(np.argmin(np.sum((K - z) ** 2, axis=1))) for z in Z[:40]]
+    np.testing.assert_array_equal(table.predict(Z[:40]), table.values[idx])
+    table.save(tmp_path / "nn.psdm")
+    back = psdm.load(tmp_path / "nn.psdm")
+    assert isinstance(back, psdm.NearestNeighbour)
+    np.testing.assert_array_equal(back.keys, table.keys)
+    res = psdm.run_trial(aliasing, nav, aliasing.start_pose("C"), goal="C", seed=1)
+    assert res.steps > 0

@@ -19,11 +19,7 @@ impl InitKind {
         match s {
             "random" => Ok(InitKind::Random),
             "samples" => Ok(InitKind::Samples),
-            other => Err(CoreError::parameter(
-                "init",
-                format!("'{other}'"),
-                "'random' or 'samples'",
-            )),
+            other => Err(CoreError::parameter("init", format!("'{other}'"), "'random' or 'samples'")),
         }
     }
 
@@ -78,41 +74,21 @@ impl SdmConfig {
     /// Checks every parameter; the error names the first one out of range.
     pub fn validate(&self) -> Result<()> {
         if self.locations == 0 {
-            return Err(CoreError::parameter(
-                "locations",
-                self.locations,
-                "an integer >= 1",
-            ));
+            return Err(CoreError::parameter("locations", self.locations, "an integer >= 1"));
         }
         if self.input_dim == 0 {
-            return Err(CoreError::parameter(
-                "input_dim",
-                self.input_dim,
-                "an integer >= 1",
-            ));
+            return Err(CoreError::parameter("input_dim", self.input_dim, "an integer >= 1"));
         }
         if self.output_dim == 0 {
-            return Err(CoreError::parameter(
-                "output_dim",
-                self.output_dim,
-                "an integer >= 1",
-            ));
+            return Err(CoreError::parameter("output_dim", self.output_dim, "an integer >= 1"));
         }
         check_temperature("temperature_start", self.temperature_start)?;
         check_temperature("temperature_end", self.temperature_end)?;
         if !(self.beta > 0.0 && self.beta < 1.0) {
-            return Err(CoreError::parameter(
-                "beta",
-                self.beta,
-                "a number in the open interval (0, 1)",
-            ));
+            return Err(CoreError::parameter("beta", self.beta, "a number in the open interval (0, 1)"));
         }
         if !(self.initial_count > 0.0 && self.initial_count.is_finite()) {
-            return Err(CoreError::parameter(
-                "initial_count",
-                self.initial_count,
-                "a finite number > 0",
-            ));
+            return Err(CoreError::parameter("initial_count", self.initial_count, "a finite number > 0"));
         }
         Ok(())
     }
@@ -120,9 +96,5 @@ impl SdmConfig {
 
 /// A temperature must be a finite number > 0.
 pub fn check_temperature(name: &str, t: f64) -> Result<()> {
-    if t > 0.0 && t.is_finite() {
-        Ok(())
-    } else {
-        Err(CoreError::parameter(name, t, "a finite number > 0"))
-    }
+    if t > 0.0 && t.is_finite() { Ok(()) } else { Err(CoreError::parameter(name, t, "a finite number > 0")) }
 }

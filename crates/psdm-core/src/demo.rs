@@ -14,13 +14,7 @@ pub struct Demo<'a> {
 impl<'a> Demo<'a> {
     /// Builds a demonstration from row-major arrays, checking shapes and finiteness.
     /// `index` names the demonstration in error messages.
-    pub fn new(
-        perception: &'a [f64],
-        motor: &'a [f64],
-        n: usize,
-        k: usize,
-        index: usize,
-    ) -> Result<Self> {
+    pub fn new(perception: &'a [f64], motor: &'a [f64], n: usize, k: usize, index: usize) -> Result<Self> {
         let what = |s: &str| format!("demonstration {index}: {s}");
         if perception.len() % n != 0 {
             return Err(CoreError::dimension(
@@ -31,9 +25,7 @@ impl<'a> Demo<'a> {
         }
         let len = perception.len() / n;
         if len == 0 {
-            return Err(CoreError::Empty(what(
-                "no steps; a demonstration needs at least one",
-            )));
+            return Err(CoreError::Empty(what("no steps; a demonstration needs at least one")));
         }
         if motor.len() != len * k {
             return Err(CoreError::dimension(
@@ -44,11 +36,7 @@ impl<'a> Demo<'a> {
         }
         check_finite(&what("perceptions"), perception)?;
         check_finite(&what("motors"), motor)?;
-        Ok(Demo {
-            perception,
-            motor,
-            len,
-        })
+        Ok(Demo { perception, motor, len })
     }
 
     pub fn p(&self, t: usize, n: usize) -> &'a [f64] {

@@ -8,28 +8,16 @@ pub type Result<T> = std::result::Result<T, CoreError>;
 pub enum CoreError {
     /// An array of the wrong shape.
     #[error("{what}: expected {expected}, got {got}")]
-    Dimension {
-        what: String,
-        expected: String,
-        got: String,
-    },
+    Dimension { what: String, expected: String, got: String },
     /// NaN or infinity in an input.
     #[error("{what}: element {index} is {value}; inputs must be finite")]
-    NonFinite {
-        what: String,
-        index: usize,
-        value: f64,
-    },
+    NonFinite { what: String, index: usize, value: f64 },
     /// No data where some is needed.
     #[error("{0}")]
     Empty(String),
     /// A parameter outside its range.
     #[error("{name} = {value}: expected {expected}")]
-    Parameter {
-        name: String,
-        value: String,
-        expected: String,
-    },
+    Parameter { name: String, value: String, expected: String },
     /// A model file that cannot be read as a psdm model.
     #[error("model file '{origin}': {reason}")]
     ModelFile { origin: String, reason: String },
@@ -37,11 +25,7 @@ pub enum CoreError {
     #[error(
         "model file '{origin}' has format version {found}; this psdm reads versions up to {supported}: upgrade psdm to load it"
     )]
-    ModelVersion {
-        origin: String,
-        found: u64,
-        supported: u64,
-    },
+    ModelVersion { origin: String, found: u64, supported: u64 },
     /// A failed read or write of a file.
     #[error("{path}: {source}")]
     Io {
@@ -53,23 +37,11 @@ pub enum CoreError {
 
 impl CoreError {
     pub fn parameter(name: &str, value: impl std::fmt::Display, expected: &str) -> Self {
-        CoreError::Parameter {
-            name: name.to_string(),
-            value: value.to_string(),
-            expected: expected.to_string(),
-        }
+        CoreError::Parameter { name: name.to_string(), value: value.to_string(), expected: expected.to_string() }
     }
 
-    pub fn dimension(
-        what: &str,
-        expected: impl std::fmt::Display,
-        got: impl std::fmt::Display,
-    ) -> Self {
-        CoreError::Dimension {
-            what: what.to_string(),
-            expected: expected.to_string(),
-            got: got.to_string(),
-        }
+    pub fn dimension(what: &str, expected: impl std::fmt::Display, got: impl std::fmt::Display) -> Self {
+        CoreError::Dimension { what: what.to_string(), expected: expected.to_string(), got: got.to_string() }
     }
 }
 
@@ -77,11 +49,7 @@ impl CoreError {
 pub fn check_finite(what: &str, values: &[f64]) -> Result<()> {
     match values.iter().position(|v| !v.is_finite()) {
         None => Ok(()),
-        Some(index) => Err(CoreError::NonFinite {
-            what: what.to_string(),
-            index,
-            value: values[index],
-        }),
+        Some(index) => Err(CoreError::NonFinite { what: what.to_string(), index, value: values[index] }),
     }
 }
 
@@ -90,10 +58,6 @@ pub fn check_len(what: &str, got: usize, expected: usize) -> Result<()> {
     if got == expected {
         Ok(())
     } else {
-        Err(CoreError::dimension(
-            what,
-            format!("length {expected}"),
-            format!("length {got}"),
-        ))
+        Err(CoreError::dimension(what, format!("length {expected}"), format!("length {got}")))
     }
 }

@@ -30,33 +30,15 @@ pub struct KanervaSDM {
 }
 
 impl KanervaSDM {
-    pub fn new(
-        locations: usize,
-        address_bits: usize,
-        data_bits: usize,
-        radius: usize,
-        seed: u64,
-    ) -> Result<Self> {
+    pub fn new(locations: usize, address_bits: usize, data_bits: usize, radius: usize, seed: u64) -> Result<Self> {
         if locations == 0 {
-            return Err(CoreError::parameter(
-                "locations",
-                locations,
-                "an integer >= 1",
-            ));
+            return Err(CoreError::parameter("locations", locations, "an integer >= 1"));
         }
         if address_bits == 0 {
-            return Err(CoreError::parameter(
-                "address_bits",
-                address_bits,
-                "an integer >= 1",
-            ));
+            return Err(CoreError::parameter("address_bits", address_bits, "an integer >= 1"));
         }
         if data_bits == 0 {
-            return Err(CoreError::parameter(
-                "data_bits",
-                data_bits,
-                "an integer >= 1",
-            ));
+            return Err(CoreError::parameter("data_bits", data_bits, "an integer >= 1"));
         }
         if radius > address_bits {
             return Err(CoreError::parameter(
@@ -131,11 +113,7 @@ impl KanervaSDM {
     /// Packs 0/1 bits into words; `what` names the argument in errors.
     pub fn pack(bits: &[u8], expected: usize, what: &str) -> Result<Vec<u64>> {
         if bits.len() != expected {
-            return Err(CoreError::dimension(
-                what,
-                format!("{expected} bits"),
-                format!("{} bits", bits.len()),
-            ));
+            return Err(CoreError::dimension(what, format!("{expected} bits"), format!("{} bits", bits.len())));
         }
         let mut out = vec![0u64; expected.div_ceil(64)];
         for (i, &b) in bits.iter().enumerate() {
@@ -143,11 +121,7 @@ impl KanervaSDM {
                 0 => {}
                 1 => out[i / 64] |= 1u64 << (i % 64),
                 v => {
-                    return Err(CoreError::parameter(
-                        &format!("{what}[{i}]"),
-                        v,
-                        "a bit, 0 or 1",
-                    ));
+                    return Err(CoreError::parameter(&format!("{what}[{i}]"), v, "a bit, 0 or 1"));
                 }
             }
         }
@@ -157,12 +131,7 @@ impl KanervaSDM {
     /// Hamming distance from `address` (packed) to every location, in index order.
     pub fn distances(&self, address: &[u64]) -> Vec<u32> {
         let words = self.words;
-        let one = |row: &[u64]| {
-            row.iter()
-                .zip(address)
-                .map(|(a, b)| (a ^ b).count_ones())
-                .sum::<u32>()
-        };
+        let one = |row: &[u64]| row.iter().zip(address).map(|(a, b)| (a ^ b).count_ones()).sum::<u32>();
         self.addresses
             .par_chunks(SCAN_CHUNK * words)
             .flat_map_iter(|c| c.chunks_exact(words).map(one).collect::<Vec<_>>())
@@ -192,12 +161,7 @@ impl KanervaSDM {
             hits
         };
         if self.locations > SCAN_CHUNK {
-            let parts: Vec<Vec<usize>> = self
-                .addresses
-                .par_chunks(SCAN_CHUNK * words)
-                .enumerate()
-                .map(scan)
-                .collect();
+            let parts: Vec<Vec<usize>> = self.addresses.par_chunks(SCAN_CHUNK * words).enumerate().map(scan).collect();
             parts.concat()
         } else {
             scan((0, &self.addresses))
@@ -219,11 +183,7 @@ impl KanervaSDM {
             ));
         }
         if let Some(i) = data.iter().position(|&b| b > 1) {
-            return Err(CoreError::parameter(
-                &format!("data[{i}]"),
-                data[i],
-                "a bit, 0 or 1",
-            ));
+            return Err(CoreError::parameter(&format!("data[{i}]"), data[i], "a bit, 0 or 1"));
         }
         Ok(())
     }
@@ -275,11 +235,7 @@ impl KanervaSDM {
         let mut a = Self::pack(address, self.address_bits, "address")?;
         let mut word = Vec::new();
         for _ in 0..iterations {
-            word = self
-                .read_sums_packed(&a)
-                .iter()
-                .map(|&s| u8::from(s > 0))
-                .collect();
+            word = self.read_sums_packed(&a).iter().map(|&s| u8::from(s > 0)).collect();
             if iterations == 1 {
                 break;
             }
@@ -303,9 +259,7 @@ impl KanervaSDM {
                 format!("{} and {} bits", addresses.len(), data.len()),
             ));
         }
-        (0..rows)
-            .map(|r| self.write(&addresses[r * n..(r + 1) * n], &data[r * k..(r + 1) * k]))
-            .collect()
+        (0..rows).map(|r| self.write(&addresses[r * n..(r + 1) * n], &data[r * k..(r + 1) * k])).collect()
     }
 
     /// Reads N addresses (N x address_bits), returning N x data_bits.
@@ -318,10 +272,7 @@ impl KanervaSDM {
                 format!("{} bits", addresses.len()),
             ));
         }
-        let words: Result<Vec<Vec<u8>>> = addresses
-            .chunks(n)
-            .map(|a| self.read(a, iterations))
-            .collect();
+        let words: Result<Vec<Vec<u8>>> = addresses.chunks(n).map(|a| self.read(a, iterations)).collect();
         Ok(words?.concat())
     }
 }
@@ -357,13 +308,8 @@ mod tests {
     fn activated_matches_distances() {
         let k = KanervaSDM::new(20_000, 100, 1, 45, 3).unwrap();
         let a = KanervaSDM::pack(&[1u8; 100], 100, "a").unwrap();
-        let by_dist: Vec<usize> = k
-            .distances(&a)
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| **d <= 45)
-            .map(|(i, _)| i)
-            .collect();
+        let by_dist: Vec<usize> =
+            k.distances(&a).iter().enumerate().filter(|(_, d)| **d <= 45).map(|(i, _)| i).collect();
         assert_eq!(k.activated_packed(&a), by_dist);
     }
 }

@@ -13,6 +13,7 @@ use serde_json::Value;
 use crate::config::SdmConfig;
 use crate::error::{CoreError, Result};
 use crate::kanerva::KanervaSDM;
+use crate::nearest::NearestNeighbour;
 use crate::predictive::{GammaMode, PredictiveSDM};
 use crate::self_organizing::SelfOrganizingSDM;
 
@@ -26,6 +27,7 @@ pub enum Model {
     Kanerva(KanervaSDM),
     SelfOrganizing(SelfOrganizingSDM),
     Predictive(PredictiveSDM),
+    NearestNeighbour(NearestNeighbour),
 }
 
 #[derive(Serialize, Deserialize)]
@@ -42,8 +44,17 @@ struct Header {
     state: Option<State>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     kanerva: Option<KanervaParams>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    table: Option<TableParams>,
     #[serde(default)]
     user: Value,
+}
+
+#[derive(Serialize, Deserialize)]
+struct TableParams {
+    input_dim: usize,
+    output_dim: usize,
+    len: usize,
 }
 
 #[derive(Serialize, Deserialize)]
@@ -72,6 +83,7 @@ impl Model {
             Model::Kanerva(_) => "kanerva",
             Model::SelfOrganizing(_) => "self-organizing",
             Model::Predictive(_) => "predictive",
+            Model::NearestNeighbour(_) => "nearest-neighbour",
         }
     }
 
@@ -85,6 +97,7 @@ impl Model {
             gamma_mode: None,
             state: None,
             kanerva: None,
+            table: None,
             user: user.clone(),
         };
         let mut arrays: Vec<(&str, Dtype, Vec<usize>, Vec<u8>)> = Vec::new();
@@ -104,6 +117,11 @@ impl Model {
             }
             Model::SelfOrganizing(s) => predictive_parts(&s.inner, &mut header, &mut arrays),
             Model::Predictive(p) => predictive_parts(p, &mut header, &mut arrays),
+            Model::NearestNeighbour(t) => {
+                header.table = Some(TableParams { input_dim: t.input_dim(), output_dim: t.output_dim(), len: t.len() });
+                arrays.push(("keys", Dtype::F64, vec![t.len(), t.input_dim()], f64_bytes(t.keys())));
+                arrays.push(("values", Dtype::F64, vec![t.len(), t.output_dim()], f64_bytes(t.values())));
+            }
         }
         let json = serde_json::to_string(&header).map_err(|e| CoreError::ModelFile {
             origin: "<memory>".into(),
@@ -112,40 +130,29 @@ impl Model {
         let views: Vec<(&str, TensorView)> = arrays
             .iter()
             .map(|(name, dt, shape, data)| {
-                TensorView::new(*dt, shape.clone(), data)
-                    .map(|v| (*name, v))
-                    .map_err(|e| CoreError::ModelFile {
-                        origin: "<memory>".into(),
-                        reason: format!("array '{name}': {e}"),
-                    })
+                TensorView::new(*dt, shape.clone(), data).map(|v| (*name, v)).map_err(|e| CoreError::ModelFile {
+                    origin: "<memory>".into(),
+                    reason: format!("array '{name}': {e}"),
+                })
             })
             .collect::<Result<_>>()?;
         let meta = HashMap::from([(KEY.to_string(), json)]);
-        safetensors::serialize(views, Some(meta)).map_err(|e| CoreError::ModelFile {
-            origin: "<memory>".into(),
-            reason: e.to_string(),
-        })
+        safetensors::serialize(views, Some(meta))
+            .map_err(|e| CoreError::ModelFile { origin: "<memory>".into(), reason: e.to_string() })
     }
 
     /// Reads a model from bytes; `origin` (a path) names it in errors.
     pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Model, Value)> {
-        let bad = |reason: String| CoreError::ModelFile {
-            origin: origin.to_string(),
-            reason,
-        };
-        let st = SafeTensors::deserialize(bytes)
-            .map_err(|e| bad(format!("not a safetensors file or truncated ({e})")))?;
-        let (_, meta) = SafeTensors::read_metadata(bytes)
-            .map_err(|e| bad(format!("unreadable header ({e})")))?;
+        let bad = |reason: String| CoreError::ModelFile { origin: origin.to_string(), reason };
+        let st =
+            SafeTensors::deserialize(bytes).map_err(|e| bad(format!("not a safetensors file or truncated ({e})")))?;
+        let (_, meta) = SafeTensors::read_metadata(bytes).map_err(|e| bad(format!("unreadable header ({e})")))?;
         let json = meta
             .metadata()
             .as_ref()
             .and_then(|m| m.get(KEY))
-            .ok_or_else(|| {
-                bad("a safetensors file without a psdm header: not a psdm model".into())
-            })?;
-        let raw: Value = serde_json::from_str(json)
-            .map_err(|e| bad(format!("psdm header is not JSON ({e})")))?;
+            .ok_or_else(|| bad("a safetensors file without a psdm header: not a psdm model".into()))?;
+        let raw: Value = serde_json::from_str(json).map_err(|e| bad(format!("psdm header is not JSON ({e})")))?;
         let version = raw
             .get("format_version")
             .and_then(Value::as_u64)
@@ -157,12 +164,9 @@ impl Model {
                 supported: FORMAT_VERSION,
             });
         }
-        let header: Header =
-            serde_json::from_value(raw).map_err(|e| bad(format!("psdm header: {e}")))?;
+        let header: Header = serde_json::from_value(raw).map_err(|e| bad(format!("psdm header: {e}")))?;
         let array = |name: &str, dtype: Dtype, shape: &[usize]| -> Result<Vec<u8>> {
-            let t = st
-                .tensor(name)
-                .map_err(|_| bad(format!("array '{name}' is missing")))?;
+            let t = st.tensor(name).map_err(|_| bad(format!("array '{name}' is missing")))?;
             if t.dtype() != dtype || t.shape() != shape {
                 return Err(bad(format!(
                     "array '{name}' is {:?} {:?}; expected {dtype:?} {shape:?}",
@@ -174,48 +178,25 @@ impl Model {
         };
         let f64s = |name: &str, shape: &[usize]| -> Result<Vec<f64>> {
             let b = array(name, Dtype::F64, shape)?;
-            Ok(b.chunks_exact(8)
-                .map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8])))
-                .collect())
+            Ok(b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
         };
         let model = match header.kind.as_str() {
             "kanerva" => {
-                let p = header
-                    .kanerva
-                    .ok_or_else(|| bad("kanerva model without parameters".into()))?;
-                let mut k =
-                    KanervaSDM::new(p.locations, p.address_bits, p.data_bits, p.radius, p.seed)?;
+                let p = header.kanerva.ok_or_else(|| bad("kanerva model without parameters".into()))?;
+                let mut k = KanervaSDM::new(p.locations, p.address_bits, p.data_bits, p.radius, p.seed)?;
                 let a = array("addresses", Dtype::U64, &[p.locations, k.words])?;
                 let c = array("counters", Dtype::I32, &[p.locations, p.data_bits])?;
-                k.addresses = a
-                    .chunks_exact(8)
-                    .map(|x| u64::from_le_bytes(x.try_into().unwrap_or([0; 8])))
-                    .collect();
-                k.counters = c
-                    .chunks_exact(4)
-                    .map(|x| i32::from_le_bytes(x.try_into().unwrap_or([0; 4])))
-                    .collect();
+                k.addresses = a.chunks_exact(8).map(|x| u64::from_le_bytes(x.try_into().unwrap_or([0; 8]))).collect();
+                k.counters = c.chunks_exact(4).map(|x| i32::from_le_bytes(x.try_into().unwrap_or([0; 4]))).collect();
                 Model::Kanerva(k)
             }
             kind @ ("self-organizing" | "predictive") => {
-                let cfg = header
-                    .config
-                    .ok_or_else(|| bad("no config in the header".into()))?;
-                let history = header
-                    .history
-                    .ok_or_else(|| bad("no history in the header".into()))?;
-                let gamma_mode = header
-                    .gamma_mode
-                    .ok_or_else(|| bad("no gamma_mode in the header".into()))?;
-                let state = header
-                    .state
-                    .ok_or_else(|| bad("no state in the header".into()))?;
+                let cfg = header.config.ok_or_else(|| bad("no config in the header".into()))?;
+                let history = header.history.ok_or_else(|| bad("no history in the header".into()))?;
+                let gamma_mode = header.gamma_mode.ok_or_else(|| bad("no gamma_mode in the header".into()))?;
+                let state = header.state.ok_or_else(|| bad("no state in the header".into()))?;
                 let (m, n, k, h) = (cfg.locations, cfg.input_dim, cfg.output_dim, history + 1);
-                let parts = [
-                    f64s("addresses", &[m, n])?,
-                    f64s("counts", &[m])?,
-                    f64s("banks", &[h, m, k])?,
-                ];
+                let parts = [f64s("addresses", &[m, n])?, f64s("counts", &[m])?, f64s("banks", &[h, m, k])?];
                 let gamma = f64s("gamma", &[h])?;
                 let p = PredictiveSDM::from_parts(
                     cfg,
@@ -232,10 +213,14 @@ impl Model {
                 } else if history == 0 {
                     Model::SelfOrganizing(SelfOrganizingSDM { inner: p })
                 } else {
-                    return Err(bad(format!(
-                        "a self-organizing model with history {history}"
-                    )));
+                    return Err(bad(format!("a self-organizing model with history {history}")));
                 }
+            }
+            "nearest-neighbour" => {
+                let p = header.table.ok_or_else(|| bad("lookup table without parameters".into()))?;
+                let keys = f64s("keys", &[p.len, p.input_dim])?;
+                let values = f64s("values", &[p.len, p.output_dim])?;
+                Model::NearestNeighbour(NearestNeighbour::from_parts(p.input_dim, p.output_dim, keys, values)?)
             }
             other => return Err(bad(format!("unknown model kind '{other}'"))),
         };
@@ -249,10 +234,7 @@ impl Model {
     }
 
     pub fn load(path: &Path) -> Result<(Model, Value)> {
-        let bytes = std::fs::read(path).map_err(|e| CoreError::Io {
-            path: path.display().to_string(),
-            source: e,
-        })?;
+        let bytes = std::fs::read(path).map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
         Model::from_bytes(&bytes, &path.display().to_string())
     }
 }
@@ -267,11 +249,7 @@ fn predictive_parts(
     header.config = Some(c.clone());
     header.history = Some(p.history);
     header.gamma_mode = Some(p.gamma_mode);
-    header.state = Some(State {
-        temperature: p.temperature,
-        steps_trained: p.steps_trained,
-        fitted: p.fitted,
-    });
+    header.state = Some(State { temperature: p.temperature, steps_trained: p.steps_trained, fitted: p.fitted });
     arrays.push(("addresses", Dtype::F64, vec![m, n], f64_bytes(&p.w)));
     arrays.push(("counts", Dtype::F64, vec![m], f64_bytes(&p.counts)));
     arrays.push(("banks", Dtype::F64, vec![h, m, k], f64_bytes(&p.banks)));
@@ -281,18 +259,12 @@ fn predictive_parts(
 /// Writes `bytes` to `path` so that a reader sees the old file or the whole new
 /// one, never a part: a temporary file in the same directory, synced, then renamed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let io = |e: std::io::Error| CoreError::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
+    let io = |e: std::io::Error| CoreError::Io { path: path.display().to_string(), source: e };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
     };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;

@@ -14,12 +14,8 @@ pub fn nnls_gram(g: &[f64], c: &[f64], h: usize) -> Vec<f64> {
     let mut passive = vec![false; h];
     for _outer in 0..(3 * h + 3) {
         // Gradient of -0.5||Ax-b||^2: w = c - G x.
-        let w: Vec<f64> = (0..h)
-            .map(|i| c[i] - (0..h).map(|j| g[i * h + j] * x[j]).sum::<f64>())
-            .collect();
-        let candidate = (0..h)
-            .filter(|&i| !passive[i] && w[i] > tol)
-            .max_by(|&a, &b| w[a].total_cmp(&w[b]));
+        let w: Vec<f64> = (0..h).map(|i| c[i] - (0..h).map(|j| g[i * h + j] * x[j]).sum::<f64>()).collect();
+        let candidate = (0..h).filter(|&i| !passive[i] && w[i] > tol).max_by(|&a, &b| w[a].total_cmp(&w[b]));
         let Some(j) = candidate else { break };
         passive[j] = true;
         for _inner in 0..(3 * h + 3) {
@@ -59,11 +55,7 @@ fn solve_passive(g: &[f64], c: &[f64], h: usize, passive: &[bool], ridge: f64) -
     }
     for col in 0..p {
         let piv = (col..p)
-            .max_by(|&r1, &r2| {
-                a[r1 * (p + 1) + col]
-                    .abs()
-                    .total_cmp(&a[r2 * (p + 1) + col].abs())
-            })
+            .max_by(|&r1, &r2| a[r1 * (p + 1) + col].abs().total_cmp(&a[r2 * (p + 1) + col].abs()))
             .unwrap_or(col);
         if piv != col {
             for s in 0..=p {
@@ -120,15 +112,10 @@ mod tests {
         // b = 0.3 a0 + 0.7 a2 exactly.
         let a = [1.0, 0.0, 2.0, 0.5, 1.0, 1.0, 2.0, 3.0, 0.0, 1.0, 1.0, 4.0];
         let rows = 4;
-        let b: Vec<f64> = (0..rows)
-            .map(|r| 0.3 * a[r * 3] + 0.7 * a[r * 3 + 2])
-            .collect();
+        let b: Vec<f64> = (0..rows).map(|r| 0.3 * a[r * 3] + 0.7 * a[r * 3 + 2]).collect();
         let (g, c) = gram(&a, &b, rows, 3);
         let x = nnls_gram(&g, &c, 3);
-        assert!(
-            (x[0] - 0.3).abs() < 1e-8 && x[1].abs() < 1e-8 && (x[2] - 0.7).abs() < 1e-8,
-            "{x:?}"
-        );
+        assert!((x[0] - 0.3).abs() < 1e-8 && x[1].abs() < 1e-8 && (x[2] - 0.7).abs() < 1e-8, "{x:?}");
     }
 
     #[test]

@@ -67,21 +67,12 @@ impl PredictiveSDM {
     /// A fresh memory: addresses uniform in [0, 1)^n, motor banks 0, counters at
     /// `initial_count`, temperature at `temperature_start`. `fit` re-initialises from
     /// the data; `partial_fit` trains from this state.
-    pub fn new(
-        cfg: SdmConfig,
-        history: usize,
-        gamma: Option<Vec<f64>>,
-        learned: bool,
-    ) -> Result<Self> {
+    pub fn new(cfg: SdmConfig, history: usize, gamma: Option<Vec<f64>>, learned: bool) -> Result<Self> {
         cfg.validate()?;
         let h = history + 1;
         let (gamma_mode, gamma) = match (gamma, learned) {
             (Some(_), true) => {
-                return Err(CoreError::parameter(
-                    "gamma",
-                    "a list and 'learned'",
-                    "one of the two",
-                ));
+                return Err(CoreError::parameter("gamma", "a list and 'learned'", "one of the two"));
             }
             (Some(g), false) => (GammaMode::Given, check_gamma(g, h)?),
             (None, true) => (GammaMode::Learned, vec![1.0 / h as f64; h]),
@@ -190,22 +181,14 @@ impl PredictiveSDM {
             self.initialize(demos)?;
         }
         let total: u64 = epochs as u64 * demos.iter().map(|d| d.len as u64).sum::<u64>();
-        let (start, end, kind) = (
-            self.cfg.temperature_start,
-            self.cfg.temperature_end,
-            self.cfg.schedule,
-        );
+        let (start, end, kind) = (self.cfg.temperature_start, self.cfg.temperature_end, self.cfg.schedule);
         let mut s = 0u64;
         for _ in 0..epochs {
             for d in demos {
                 self.train_ring.clear();
                 for t in 0..d.len {
                     let lambda = kind.temperature(start, end, s, total);
-                    self.train_step(
-                        d.p(t, self.cfg.input_dim),
-                        d.m(t, self.cfg.output_dim),
-                        lambda,
-                    );
+                    self.train_step(d.p(t, self.cfg.input_dim), d.m(t, self.cfg.output_dim), lambda);
                     s += 1;
                 }
             }
@@ -248,11 +231,7 @@ impl PredictiveSDM {
         check_len("action buffer", out.len(), self.cfg.output_dim)?;
         let t = self.recall_temperature(temperature)?;
         let h = self.banks_count();
-        let mut est = if self.nav_ring.len() == h {
-            self.nav_ring.pop_back().unwrap_or_default()
-        } else {
-            Vec::new()
-        };
+        let mut est = if self.nav_ring.len() == h { self.nav_ring.pop_back().unwrap_or_default() } else { Vec::new() };
         est.resize(h * self.cfg.output_dim, 0.0);
         self.estimates_into(p, t, &mut est);
         self.nav_ring.push_front(est);
@@ -386,11 +365,8 @@ impl PredictiveSDM {
             InitKind::Samples => {
                 // Partial Fisher-Yates over all samples: distinct samples while there
                 // are enough; locations beyond the number of samples start at random.
-                let index: Vec<(usize, usize)> = demos
-                    .iter()
-                    .enumerate()
-                    .flat_map(|(di, d)| (0..d.len).map(move |t| (di, t)))
-                    .collect();
+                let index: Vec<(usize, usize)> =
+                    demos.iter().enumerate().flat_map(|(di, d)| (0..d.len).map(move |t| (di, t))).collect();
                 let mut order: Vec<usize> = (0..index.len()).collect();
                 for j in 0..m {
                     if j < order.len() {
@@ -408,9 +384,7 @@ impl PredictiveSDM {
         for i in 0..h {
             self.banks[i * m * k..(i + 1) * m * k].copy_from_slice(&motor0);
         }
-        self.counts
-            .iter_mut()
-            .for_each(|c| *c = self.cfg.initial_count);
+        self.counts.iter_mut().for_each(|c| *c = self.cfg.initial_count);
         self.temperature = self.cfg.temperature_start;
         self.steps_trained = 0;
         self.fitted = false;
@@ -422,11 +396,8 @@ impl PredictiveSDM {
     fn train_step(&mut self, p: &[f64], motor: &[f64], lambda: f64) {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
         let h = self.banks_count();
-        let mut s = if self.train_ring.len() == h {
-            self.train_ring.pop_back().unwrap_or_default()
-        } else {
-            Vec::new()
-        };
+        let mut s =
+            if self.train_ring.len() == h { self.train_ring.pop_back().unwrap_or_default() } else { Vec::new() };
         s.resize(m, 0.0);
         // Equation 2 with the addresses w^t, before they move.
         saliency_into(&self.w, n, p, lambda, &mut s);
@@ -518,20 +489,13 @@ fn check_gamma(gamma: Vec<f64>, h: usize) -> Result<Vec<f64>> {
     }
     check_finite("gamma", &gamma)?;
     if gamma.iter().any(|g| *g < 0.0) || gamma.iter().sum::<f64>() <= 0.0 {
-        return Err(CoreError::parameter(
-            "gamma",
-            format!("{gamma:?}"),
-            "non-negative weights that are not all 0",
-        ));
+        return Err(CoreError::parameter("gamma", format!("{gamma:?}"), "non-negative weights that are not all 0"));
     }
     Ok(gamma)
 }
 
 /// Per-column minimum and maximum over the rows of several row-major blocks.
-fn column_range<'a>(
-    blocks: impl Iterator<Item = (&'a [f64], usize)>,
-    cols: usize,
-) -> (Vec<f64>, Vec<f64>) {
+fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usize) -> (Vec<f64>, Vec<f64>) {
     let mut lo = vec![f64::INFINITY; cols];
     let mut hi = vec![f64::NEG_INFINITY; cols];
     for (data, _) in blocks {
@@ -584,9 +548,7 @@ fn update_bank(bank: &mut [f64], s: &[f64], motor: &[f64], beta: f64, k: usize) 
         }
     };
     if parallel(s.len(), k) {
-        bank.par_chunks_mut(CHUNK * k)
-            .zip(s.par_chunks(CHUNK))
-            .for_each(|(bc, sc)| rows(bc, sc));
+        bank.par_chunks_mut(CHUNK * k).zip(s.par_chunks(CHUNK)).for_each(|(bc, sc)| rows(bc, sc));
     } else {
         rows(bank, s);
     }
@@ -636,11 +598,7 @@ fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
     let den: f64 = (0..ring.len()).map(|i| gamma[i]).sum();
     out.iter_mut().for_each(|o| *o = 0.0);
     for (i, e) in ring.iter().enumerate() {
-        let wgt = if den > 0.0 {
-            gamma[i] / den
-        } else {
-            1.0 / ring.len() as f64
-        };
+        let wgt = if den > 0.0 { gamma[i] / den } else { 1.0 / ring.len() as f64 };
         for c in 0..k {
             out[c] += wgt * e[i * k + c];
         }

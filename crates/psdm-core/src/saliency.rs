@@ -48,13 +48,9 @@ pub fn squared_distances(w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
         }
     };
     if parallel(out.len(), n) {
-        out.par_chunks_mut(CHUNK)
-            .zip(w.par_chunks(CHUNK * n))
-            .for_each(|(o, wc)| rows(o, wc));
+        out.par_chunks_mut(CHUNK).zip(w.par_chunks(CHUNK * n)).for_each(|(o, wc)| rows(o, wc));
     } else {
-        out.chunks_mut(CHUNK)
-            .zip(w.chunks(CHUNK * n))
-            .for_each(|(o, wc)| rows(o, wc));
+        out.chunks_mut(CHUNK).zip(w.chunks(CHUNK * n)).for_each(|(o, wc)| rows(o, wc));
     }
 }
 
@@ -80,8 +76,7 @@ pub fn softmax_in_place(out: &mut [f64], lambda: f64, par: bool) {
     };
     let total: f64 = partial.iter().sum();
     if par {
-        out.par_chunks_mut(CHUNK)
-            .for_each(|c| c.iter_mut().for_each(|v| *v /= total));
+        out.par_chunks_mut(CHUNK).for_each(|c| c.iter_mut().for_each(|v| *v /= total));
     } else {
         out.iter_mut().for_each(|v| *v /= total);
     }
@@ -114,9 +109,7 @@ mod tests {
     fn parallel_equals_serial() {
         let m = 5000;
         let n = 8;
-        let w: Vec<f64> = (0..m * n)
-            .map(|i| ((i * 7919) % 1000) as f64 / 250.0)
-            .collect();
+        let w: Vec<f64> = (0..m * n).map(|i| ((i * 7919) % 1000) as f64 / 250.0).collect();
         let p = vec![1.5; n];
         let mut a = vec![0.0; m];
         let mut b = vec![0.0; m];

@@ -17,11 +17,7 @@ impl ScheduleKind {
         match s {
             "geometric" => Ok(ScheduleKind::Geometric),
             "linear" => Ok(ScheduleKind::Linear),
-            other => Err(CoreError::parameter(
-                "schedule",
-                format!("'{other}'"),
-                "'geometric' or 'linear'",
-            )),
+            other => Err(CoreError::parameter("schedule", format!("'{other}'"), "'geometric' or 'linear'")),
         }
     }
 

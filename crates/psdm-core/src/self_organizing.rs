@@ -14,19 +14,13 @@ pub struct SelfOrganizingSDM {
 
 impl SelfOrganizingSDM {
     pub fn new(cfg: SdmConfig) -> Result<Self> {
-        Ok(SelfOrganizingSDM {
-            inner: PredictiveSDM::new(cfg, 0, None, false)?,
-        })
+        Ok(SelfOrganizingSDM { inner: PredictiveSDM::new(cfg, 0, None, false)? })
     }
 
     /// Wraps a predictive memory of history 0 (the same memory seen as section 3's).
     pub fn from_predictive(inner: PredictiveSDM) -> Result<Self> {
         if inner.history() != 0 {
-            return Err(crate::error::CoreError::parameter(
-                "history",
-                inner.history(),
-                "0 for a self-organizing SDM",
-            ));
+            return Err(crate::error::CoreError::parameter("history", inner.history(), "0 for a self-organizing SDM"));
         }
         Ok(SelfOrganizingSDM { inner })
     }

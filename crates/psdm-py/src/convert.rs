@@ -9,24 +9,13 @@ use crate::errors::DimensionError;
 fn shape_str(shape: &[usize]) -> String {
     match shape {
         [one] => format!("({one},)"),
-        s => format!(
-            "({})",
-            s.iter()
-                .map(|d| d.to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ),
+        s => format!("({})", s.iter().map(|d| d.to_string()).collect::<Vec<_>>().join(", ")),
     }
 }
 
 /// A float array of exactly `ndim` dimensions whose trailing dimensions are `tail`;
 /// returns the values in row-major order and the leading length.
-pub fn floats(
-    obj: &Bound<'_, PyAny>,
-    what: &str,
-    ndim: usize,
-    tail: &[usize],
-) -> PyResult<(Vec<f64>, usize)> {
+pub fn floats(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, tail: &[usize]) -> PyResult<(Vec<f64>, usize)> {
     let arr: PyArrayLikeDyn<f64, AllowTypeChange> = obj.extract()?;
     let shape = arr.shape().to_vec();
     let want_tail_ok = shape.len() == ndim && shape[ndim - tail.len()..] == *tail;
@@ -36,30 +25,18 @@ pub fn floats(
             (2, [n]) => format!("shape (T, {n})"),
             _ => format!("{ndim} dimensions ending in {tail:?}"),
         };
-        return Err(DimensionError::new_err(format!(
-            "{what}: expected {expected}, got shape {}",
-            shape_str(&shape)
-        )));
+        return Err(DimensionError::new_err(format!("{what}: expected {expected}, got shape {}", shape_str(&shape))));
     }
     let lead = if ndim > tail.len() { shape[0] } else { 1 };
     Ok((arr.as_array().iter().copied().collect(), lead))
 }
 
 /// A 0/1 array (bool or integer) of `ndim` dimensions with trailing length `bits`.
-pub fn bits(
-    obj: &Bound<'_, PyAny>,
-    what: &str,
-    ndim: usize,
-    bits: usize,
-) -> PyResult<(Vec<u8>, usize)> {
+pub fn bits(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, bits: usize) -> PyResult<(Vec<u8>, usize)> {
     let arr: PyArrayLikeDyn<u8, AllowTypeChange> = obj.extract()?;
     let shape = arr.shape().to_vec();
     if shape.len() != ndim || shape[ndim - 1] != bits {
-        let expected = if ndim == 1 {
-            format!("({bits},)")
-        } else {
-            format!("(N, {bits})")
-        };
+        let expected = if ndim == 1 { format!("({bits},)") } else { format!("(N, {bits})") };
         return Err(DimensionError::new_err(format!(
             "{what}: expected shape {expected}, got shape {}",
             shape_str(&shape)
@@ -70,11 +47,7 @@ pub fn bits(
 }
 
 /// A read-only numpy array of the given shape holding `data`.
-pub fn readonly<'py, T: numpy::Element>(
-    py: Python<'py>,
-    data: Vec<T>,
-    shape: &[usize],
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn readonly<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     let a: ArrayD<T> = Array::from_shape_vec(IxDyn(shape), data)
         .map_err(|e| DimensionError::new_err(format!("internal shape error: {e}")))?;
     let arr = a.into_pyarray(py);
@@ -83,11 +56,7 @@ pub fn readonly<'py, T: numpy::Element>(
 }
 
 /// A writable numpy array of the given shape holding `data` (results the caller owns).
-pub fn owned<'py, T: numpy::Element>(
-    py: Python<'py>,
-    data: Vec<T>,
-    shape: &[usize],
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn owned<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
     let a: ArrayD<T> = Array::from_shape_vec(IxDyn(shape), data)
         .map_err(|e| DimensionError::new_err(format!("internal shape error: {e}")))?;
     Ok(a.into_pyarray(py).into_any())

@@ -6,61 +6,16 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-create_exception!(
-    _psdm,
-    PsdmError,
-    PyValueError,
-    "Root of every error psdm raises for bad input."
-);
-create_exception!(
-    _psdm,
-    DimensionError,
-    PsdmError,
-    "An array of the wrong shape or length."
-);
-create_exception!(
-    _psdm,
-    ParameterError,
-    PsdmError,
-    "A parameter outside its documented range."
-);
-create_exception!(
-    _psdm,
-    NonFiniteError,
-    PsdmError,
-    "NaN or infinity in an input array."
-);
-create_exception!(
-    _psdm,
-    EmptyInputError,
-    PsdmError,
-    "No data where some is needed."
-);
-create_exception!(
-    _psdm,
-    ModelFileError,
-    PsdmError,
-    "A model file that is truncated, foreign or inconsistent."
-);
-create_exception!(
-    _psdm,
-    ModelVersionError,
-    ModelFileError,
-    "A model file written by a newer psdm."
-);
+create_exception!(_psdm, PsdmError, PyValueError, "Root of every error psdm raises for bad input.");
+create_exception!(_psdm, DimensionError, PsdmError, "An array of the wrong shape or length.");
+create_exception!(_psdm, ParameterError, PsdmError, "A parameter outside its documented range.");
+create_exception!(_psdm, NonFiniteError, PsdmError, "NaN or infinity in an input array.");
+create_exception!(_psdm, EmptyInputError, PsdmError, "No data where some is needed.");
+create_exception!(_psdm, ModelFileError, PsdmError, "A model file that is truncated, foreign or inconsistent.");
+create_exception!(_psdm, ModelVersionError, ModelFileError, "A model file written by a newer psdm.");
 
-create_exception!(
-    _psdm,
-    ArenaError,
-    PsdmError,
-    "An arena file that is malformed or inconsistent."
-);
-create_exception!(
-    _psdm,
-    LogError,
-    PsdmError,
-    "A teleoperation log that cannot be read."
-);
+create_exception!(_psdm, ArenaError, PsdmError, "An arena file that is malformed or inconsistent.");
+create_exception!(_psdm, LogError, PsdmError, "A teleoperation log that cannot be read.");
 
 pub fn core_err(e: CoreError) -> PyErr {
     let msg = e.to_string();

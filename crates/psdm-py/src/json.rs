@@ -9,13 +9,8 @@ pub fn to_json(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Value> {
     let Some(obj) = obj else {
         return Ok(Value::Null);
     };
-    let text: String = obj
-        .py()
-        .import("json")?
-        .call_method1("dumps", (obj,))?
-        .extract()?;
-    serde_json::from_str(&text)
-        .map_err(|e| ParameterError::new_err(format!("metadata: not JSON ({e})")))
+    let text: String = obj.py().import("json")?.call_method1("dumps", (obj,))?.extract()?;
+    serde_json::from_str(&text).map_err(|e| ParameterError::new_err(format!("metadata: not JSON ({e})")))
 }
 
 pub fn from_json<'py>(py: Python<'py>, v: &Value) -> PyResult<Bound<'py, PyAny>> {

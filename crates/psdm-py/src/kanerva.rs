@@ -19,10 +19,7 @@ pub struct PyKanerva {
 
 impl PyKanerva {
     pub fn wrap(mem: KanervaSDM, user: Value) -> Self {
-        PyKanerva {
-            mem: Mutex::new(mem),
-            user: Mutex::new(user),
-        }
+        PyKanerva { mem: Mutex::new(mem), user: Mutex::new(user) }
     }
     fn lock(&self) -> MutexGuard<'_, KanervaSDM> {
         self.mem.lock().unwrap_or_else(|e| e.into_inner())
@@ -52,12 +49,7 @@ impl PyKanerva {
     }
 
     /// Adds the bipolar word to every location within the radius; returns how many.
-    fn write(
-        &self,
-        py: Python<'_>,
-        address: &Bound<'_, PyAny>,
-        data: &Bound<'_, PyAny>,
-    ) -> PyResult<usize> {
+    fn write(&self, py: Python<'_>, address: &Bound<'_, PyAny>, data: &Bound<'_, PyAny>) -> PyResult<usize> {
         let (_, n, k) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
         let (d, _) = bits(data, "data", 1, k)?;
@@ -75,35 +67,21 @@ impl PyKanerva {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (_, n, k) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
-        let out = py
-            .detach(|| self.lock().read(&a, iterations))
-            .map_err(core_err)?;
+        let out = py.detach(|| self.lock().read(&a, iterations)).map_err(core_err)?;
         owned(py, out, &[k])
     }
 
     /// Indices of the locations within the radius of an address, ascending.
-    fn activated<'py>(
-        &self,
-        py: Python<'py>,
-        address: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn activated<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let (_, n, _) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
         let idx = py.detach(|| self.lock().activated(&a)).map_err(core_err)?;
         let len = idx.len();
-        owned(
-            py,
-            idx.into_iter().map(|i| i as i64).collect::<Vec<_>>(),
-            &[len],
-        )
+        owned(py, idx.into_iter().map(|i| i as i64).collect::<Vec<_>>(), &[len])
     }
 
     /// Hamming distances (m,) from an address to every location.
-    fn distances<'py>(
-        &self,
-        py: Python<'py>,
-        address: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn distances<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let (m, n, _) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
         let packed = KanervaSDM::pack(&a, n, "address").map_err(core_err)?;
@@ -121,14 +99,8 @@ impl PyKanerva {
         let (_, n, k) = self.dims();
         let (a, rows) = bits(addresses, "addresses", 2, n)?;
         let (d, _) = bits(data, "data", 2, k)?;
-        let counts = py
-            .detach(|| self.lock().write_many(&a, &d))
-            .map_err(core_err)?;
-        owned(
-            py,
-            counts.into_iter().map(|c| c as i64).collect::<Vec<_>>(),
-            &[rows],
-        )
+        let counts = py.detach(|| self.lock().write_many(&a, &d)).map_err(core_err)?;
+        owned(py, counts.into_iter().map(|c| c as i64).collect::<Vec<_>>(), &[rows])
     }
 
     /// Reads N addresses (N, address_bits) -> (N, data_bits).
@@ -141,9 +113,7 @@ impl PyKanerva {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (_, n, k) = self.dims();
         let (a, rows) = bits(addresses, "addresses", 2, n)?;
-        let out = py
-            .detach(|| self.lock().read_many(&a, iterations))
-            .map_err(core_err)?;
+        let out = py.detach(|| self.lock().read_many(&a, iterations)).map_err(core_err)?;
         owned(py, out, &[rows, k])
     }
 
@@ -198,12 +168,7 @@ impl PyKanerva {
 
     /// Writes the memory to one safetensors file, atomically.
     #[pyo3(signature = (path, *, metadata=None))]
-    fn save(
-        &self,
-        py: Python<'_>,
-        path: std::path::PathBuf,
-        metadata: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let user = match metadata {
             Some(m) => to_json(Some(m))?,
             None => self.user.lock().unwrap_or_else(|e| e.into_inner()).clone(),

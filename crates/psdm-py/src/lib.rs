@@ -4,6 +4,7 @@ mod convert;
 mod errors;
 mod json;
 mod kanerva;
+mod lookup;
 mod memories;
 mod sim_arena;
 mod sim_trial;
@@ -17,18 +18,18 @@ use crate::errors::core_err;
 use crate::kanerva::PyKanerva;
 use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
 
-/// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM or PredictiveSDM.
+/// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM, PredictiveSDM
+/// or NearestNeighbour.
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
     let (model, user) = py.detach(|| Model::load(&path)).map_err(core_err)?;
     Ok(match model {
         Model::Kanerva(k) => Py::new(py, PyKanerva::wrap(k, user))?.into_any(),
-        Model::SelfOrganizing(s) => Py::new(
-            py,
-            PySelfOrganizing(Shared::new(s.as_predictive().clone(), user)),
-        )?
-        .into_any(),
+        Model::SelfOrganizing(s) => {
+            Py::new(py, PySelfOrganizing(Shared::new(s.as_predictive().clone(), user)))?.into_any()
+        }
         Model::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, user)))?.into_any(),
+        Model::NearestNeighbour(t) => Py::new(py, lookup::PyNearest::wrap(t, user))?.into_any(),
     })
 }
 
@@ -40,6 +41,7 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyKanerva>()?;
     m.add_class::<PySelfOrganizing>()?;
     m.add_class::<PyPredictive>()?;
+    m.add_class::<lookup::PyNearest>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_class::<sim_arena::PyArena>()?;
     m.add_class::<sim_arena::PyReadings>()?;

@@ -23,10 +23,7 @@ pub struct Shared {
 
 impl Shared {
     pub fn new(mem: PredictiveSDM, user: Value) -> Self {
-        Shared {
-            mem: Mutex::new(mem),
-            user: Mutex::new(user),
-        }
+        Shared { mem: Mutex::new(mem), user: Mutex::new(user) }
     }
     pub fn lock(&self) -> MutexGuard<'_, PredictiveSDM> {
         self.mem.lock().unwrap_or_else(|e| e.into_inner())
@@ -53,18 +50,10 @@ fn config(
         seed: seed.unwrap_or(d.seed),
         temperature_start: temperature_start.unwrap_or(d.temperature_start),
         temperature_end: temperature_end.unwrap_or(d.temperature_end),
-        schedule: schedule
-            .map(ScheduleKind::parse)
-            .transpose()
-            .map_err(core_err)?
-            .unwrap_or(d.schedule),
+        schedule: schedule.map(ScheduleKind::parse).transpose().map_err(core_err)?.unwrap_or(d.schedule),
         beta: beta.unwrap_or(d.beta),
         initial_count: initial_count.unwrap_or(d.initial_count),
-        init: init
-            .map(InitKind::parse)
-            .transpose()
-            .map_err(core_err)?
-            .unwrap_or(d.init),
+        init: init.map(InitKind::parse).transpose().map_err(core_err)?.unwrap_or(d.init),
     })
 }
 
@@ -89,13 +78,7 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
 
 pub(crate) type OwnedDemo = (Vec<f64>, Vec<f64>);
 
-fn one_demo(
-    p: &Bound<'_, PyAny>,
-    m: &Bound<'_, PyAny>,
-    i: usize,
-    n: usize,
-    k: usize,
-) -> PyResult<OwnedDemo> {
+fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
     let (pv, _) = floats(p, &format!("demonstration {i}: perceptions"), 2, &[n])?;
     let (mv, _) = floats(m, &format!("demonstration {i}: motors"), 2, &[k])?;
     Ok((pv, mv))
@@ -104,13 +87,7 @@ fn one_demo(
 /// A demonstration is a (P, M) pair or an object with `.perception` and `.motor`.
 fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
     if item.hasattr("perception")? && item.hasattr("motor")? {
-        return one_demo(
-            &item.getattr("perception")?,
-            &item.getattr("motor")?,
-            i,
-            n,
-            k,
-        );
+        return one_demo(&item.getattr("perception")?, &item.getattr("motor")?, i, n, k);
     }
     if let Ok(t) = item.cast::<PyTuple>()
         && t.len() == 2
@@ -139,10 +116,7 @@ pub(crate) fn demos(
             "motors: missing; call fit(P, M) with both arrays, or fit([(P1, M1), (P2, M2), ...])",
         ));
     }
-    data.try_iter()?
-        .enumerate()
-        .map(|(i, it)| demo_item(&it?, i, n, k))
-        .collect()
+    data.try_iter()?.enumerate().map(|(i, it)| demo_item(&it?, i, n, k)).collect()
 }
 
 /// Runs `fit` (epochs = Some) or `initialize` (None) on owned demonstrations, detached.
@@ -156,11 +130,8 @@ fn fit_owned(
     py.detach(|| {
         let mut mem = s.lock();
         let (n, k) = (mem.config().input_dim, mem.config().output_dim);
-        let ds: Vec<Demo> = data
-            .iter()
-            .enumerate()
-            .map(|(i, (p, m))| Demo::new(p, m, n, k, i))
-            .collect::<psdm_core::Result<_>>()?;
+        let ds: Vec<Demo> =
+            data.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, k, i)).collect::<psdm_core::Result<_>>()?;
         match epochs {
             Some(e) => mem.fit(&ds, e, warm_start),
             None => mem.initialize(&ds),
@@ -241,7 +212,12 @@ macro_rules! shared_methods {
 
             /// One navigation step: the action (k,) for perception p; extends the history.
             #[pyo3(signature = (p, *, temperature=None))]
-            fn act<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>, temperature: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
+            fn act<'py>(
+                &self,
+                py: Python<'py>,
+                p: &Bound<'py, PyAny>,
+                temperature: Option<f64>,
+            ) -> PyResult<Bound<'py, PyAny>> {
                 let (n, k) = dims(&self.0);
                 let (pv, _) = floats(p, "p", 1, &[n])?;
                 let out = py.detach(|| self.0.lock().act(&pv, temperature)).map_err(core_err)?;
@@ -269,7 +245,12 @@ macro_rules! shared_methods {
 
             /// The saliency vector P (m,) of perception p (equation 2).
             #[pyo3(signature = (p, *, temperature=None))]
-            fn saliency<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>, temperature: Option<f64>) -> PyResult<Bound<'py, PyAny>> {
+            fn saliency<'py>(
+                &self,
+                py: Python<'py>,
+                p: &Bound<'py, PyAny>,
+                temperature: Option<f64>,
+            ) -> PyResult<Bound<'py, PyAny>> {
                 let (n, m) = {
                     let g = self.0.lock();
                     (g.config().input_dim, g.config().locations)
@@ -341,7 +322,12 @@ macro_rules! shared_methods {
             /// Writes the model to one safetensors file, atomically; `metadata` is any
             /// JSON-serialisable object stored in the header.
             #[pyo3(signature = (path, *, metadata=None))]
-            fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+            fn save(
+                &self,
+                py: Python<'_>,
+                path: std::path::PathBuf,
+                metadata: Option<&Bound<'_, PyAny>>,
+            ) -> PyResult<()> {
                 let user = match metadata {
                     Some(m) => to_json(Some(m))?,
                     None => self.0.user.lock().unwrap_or_else(|e| e.into_inner()).clone(),
@@ -393,9 +379,7 @@ pub struct PySelfOrganizing(pub Shared);
 impl PySelfOrganizing {
     const NAME: &'static str = "SelfOrganizingSDM";
     fn model(g: &PredictiveSDM) -> Model {
-        Model::SelfOrganizing(
-            SelfOrganizingSDM::from_predictive(g.clone()).expect("history 0 by construction"),
-        )
+        Model::SelfOrganizing(SelfOrganizingSDM::from_predictive(g.clone()).expect("history 0 by construction"))
     }
 }
 
@@ -519,11 +503,7 @@ impl PyPredictive {
     fn banks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let g = self.0.lock();
         let c = g.config();
-        readonly(
-            py,
-            g.banks().to_vec(),
-            &[g.banks_count(), c.locations, c.output_dim],
-        )
+        readonly(py, g.banks().to_vec(), &[g.banks_count(), c.locations, c.output_dim])
     }
 
     /// Fusion weights gamma (H,), a read-only copy.
@@ -552,9 +532,7 @@ impl PyPredictive {
             (g.config().input_dim, g.banks_count(), g.config().output_dim)
         };
         let (pv, _) = floats(p, "p", 1, &[n])?;
-        let out = py
-            .detach(|| self.0.lock().bank_estimates(&pv, temperature))
-            .map_err(core_err)?;
+        let out = py.detach(|| self.0.lock().bank_estimates(&pv, temperature)).map_err(core_err)?;
         owned(py, out, &[h, k])
     }
 }

@@ -16,9 +16,7 @@ use crate::json::from_json;
 pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pose> {
     let (v, _) = floats(obj, what, 1, &[3])?;
     if v.iter().any(|x| !x.is_finite()) {
-        return Err(crate::errors::NonFiniteError::new_err(format!(
-            "{what}: {v:?} must be finite"
-        )));
+        return Err(crate::errors::NonFiniteError::new_err(format!("{what}: {v:?} must be finite")));
     }
     Ok(Pose::new(v[0], v[1], v[2]))
 }
@@ -44,9 +42,7 @@ impl PyArena {
     #[staticmethod]
     #[pyo3(signature = (text, origin="<string>"))]
     fn from_toml(text: &str, origin: &str) -> PyResult<Self> {
-        Ok(PyArena(Arc::new(
-            Arena::from_toml(text, origin).map_err(sim_err)?,
-        )))
+        Ok(PyArena(Arc::new(Arena::from_toml(text, origin).map_err(sim_err)?)))
     }
 
     #[getter]
@@ -65,11 +61,7 @@ impl PyArena {
     /// Floor patches as ((x_min, y_min, x_max, y_max), grey).
     #[getter]
     fn patches(&self) -> Vec<((f64, f64, f64, f64), f64)> {
-        self.0
-            .patches
-            .iter()
-            .map(|p| ((p.rect[0], p.rect[1], p.rect[2], p.rect[3]), p.grey))
-            .collect()
+        self.0.patches.iter().map(|p| ((p.rect[0], p.rect[1], p.rect[2], p.rect[3]), p.grey)).collect()
     }
     /// (x, y, intensity) of the light.
     #[getter]
@@ -80,20 +72,12 @@ impl PyArena {
     /// (x, y, intensity) of each beacon.
     #[getter]
     fn beacons(&self) -> Vec<(f64, f64, f64)> {
-        self.0
-            .beacons
-            .iter()
-            .map(|b| (b.position[0], b.position[1], b.intensity))
-            .collect()
+        self.0.beacons.iter().map(|b| (b.position[0], b.position[1], b.intensity)).collect()
     }
     /// Each obstacle as a (V, 2) array of its vertices.
     #[getter]
     fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        self.0
-            .obstacles
-            .iter()
-            .map(|v| readonly(py, v.iter().flatten().copied().collect(), &[v.len(), 2]))
-            .collect()
+        self.0.obstacles.iter().map(|v| readonly(py, v.iter().flatten().copied().collect(), &[v.len(), 2])).collect()
     }
     /// Route names, in file order.
     #[getter]
@@ -103,11 +87,7 @@ impl PyArena {
     /// The waypoints (W, 2) of a route.
     fn waypoints<'py>(&self, py: Python<'py>, route: &str) -> PyResult<Bound<'py, PyAny>> {
         let r = self.0.route(route).map_err(sim_err)?;
-        readonly(
-            py,
-            r.waypoints.iter().flatten().copied().collect(),
-            &[r.waypoints.len(), 2],
-        )
+        readonly(py, r.waypoints.iter().flatten().copied().collect(), &[r.waypoints.len(), 2])
     }
     /// (x, y, radius) of a route's goal region.
     fn goal(&self, route: &str) -> PyResult<(f64, f64, f64)> {
@@ -174,9 +154,8 @@ impl PyArena {
         let start = start.map(|s| pose_arg(s, "start")).transpose()?;
         let arena = self.0.clone();
         let r = arena.route(route).map_err(sim_err)?.clone();
-        let rep = py
-            .detach(|| psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps))
-            .map_err(sim_err)?;
+        let rep =
+            py.detach(|| psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps)).map_err(sim_err)?;
         Ok(PyDemonstration {
             d: rep.demonstration,
             route: Some(route.to_string()),
@@ -240,9 +219,7 @@ pub struct PyDemonstration {
 }
 
 fn rows<const N: usize>(flat: Vec<f64>, t: usize) -> Vec<[f64; N]> {
-    (0..t)
-        .map(|i| std::array::from_fn(|c| flat[i * N + c]))
-        .collect()
+    (0..t).map(|i| std::array::from_fn(|c| flat[i * N + c])).collect()
 }
 
 #[pymethods]
@@ -274,20 +251,9 @@ impl PyDemonstration {
                 "demonstration: perception has {t} rows, motor {tm}, pose {tp}, time {tt}; they must agree"
             )));
         }
-        let d = Demonstration::from_parts(
-            time_v,
-            rows(pose_v, t),
-            rows(p, t),
-            rows(m, t),
-            "demonstration",
-        )
-        .map_err(sim_err)?;
-        Ok(PyDemonstration {
-            d,
-            route,
-            reached_goal: None,
-            collisions: None,
-        })
+        let d = Demonstration::from_parts(time_v, rows(pose_v, t), rows(p, t), rows(m, t), "demonstration")
+            .map_err(sim_err)?;
+        Ok(PyDemonstration { d, route, reached_goal: None, collisions: None })
     }
 
     /// Parses a CSV log; `origin` (a path) names it in errors.
@@ -295,12 +261,7 @@ impl PyDemonstration {
     #[pyo3(signature = (text, origin="<string>"))]
     fn from_csv(text: &str, origin: &str) -> PyResult<Self> {
         let d = Demonstration::from_csv(text, origin).map_err(sim_err)?;
-        Ok(PyDemonstration {
-            d,
-            route: None,
-            reached_goal: None,
-            collisions: None,
-        })
+        Ok(PyDemonstration { d, route: None, reached_goal: None, collisions: None })
     }
 
     /// The CSV text of the log (columns in DESIGN.md; floats round-trip exactly).
@@ -320,19 +281,11 @@ impl PyDemonstration {
     }
     #[getter]
     fn pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        readonly(
-            py,
-            self.d.pose.iter().flatten().copied().collect(),
-            &[self.d.len(), 3],
-        )
+        readonly(py, self.d.pose.iter().flatten().copied().collect(), &[self.d.len(), 3])
     }
     #[getter]
     fn perception<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        readonly(
-            py,
-            self.d.perception_flat(),
-            &[self.d.len(), PERCEPTION_DIM],
-        )
+        readonly(py, self.d.perception_flat(), &[self.d.len(), PERCEPTION_DIM])
     }
     #[getter]
     fn motor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
@@ -357,15 +310,9 @@ impl PyDemonstration {
         self.d.len()
     }
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
-        other
-            .cast::<PyDemonstration>()
-            .is_ok_and(|o| o.get().d == self.d)
+        other.cast::<PyDemonstration>().is_ok_and(|o| o.get().d == self.d)
     }
     fn __repr__(&self) -> String {
-        format!(
-            "Demonstration(steps={}, route={:?})",
-            self.d.len(),
-            self.route
-        )
+        format!("Demonstration(steps={}, route={:?})", self.d.len(), self.route)
     }
 }

@@ -5,9 +5,7 @@ use std::sync::{Arc, Mutex, MutexGuard};
 
 use psdm_core::{Demo, Model};
 use psdm_sim::controller::{Controller, NavMemory, Navigator, Observation, Scaler};
-use psdm_sim::{
-    Arena, Outcome, PERCEPTION_DIM, PurePursuit, Region, Route, TrialResult, TrialSpec,
-};
+use psdm_sim::{Arena, Outcome, PERCEPTION_DIM, PurePursuit, Region, Route, TrialResult, TrialSpec};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use serde_json::{Value, json};
@@ -15,6 +13,7 @@ use serde_json::{Value, json};
 use crate::convert::{floats, owned, readonly};
 use crate::errors::{ParameterError, core_err, sim_err};
 use crate::json::{from_json, to_json};
+use crate::lookup::PyNearest;
 use crate::memories::{PyPredictive, PySelfOrganizing, Shared, demos};
 use crate::sim_arena::{PyArena, pose_arg};
 
@@ -43,18 +42,53 @@ impl PyTeacher {
 }
 
 fn memory_of(obj: &Bound<'_, PyAny>) -> PyResult<NavMemory> {
+    if let Ok(t) = obj.cast::<PyNearest>() {
+        return Ok(NavMemory::NearestNeighbour(t.get().lock().clone()));
+    }
     if let Ok(p) = obj.cast::<PyPredictive>() {
         return Ok(NavMemory::Predictive(p.get().0.lock().clone()));
     }
     if let Ok(s) = obj.cast::<PySelfOrganizing>() {
         let inner = s.get().0.lock().clone();
-        return Ok(NavMemory::SelfOrganizing(
-            psdm_core::SelfOrganizingSDM::from_predictive(inner).map_err(core_err)?,
-        ));
+        return Ok(NavMemory::SelfOrganizing(psdm_core::SelfOrganizingSDM::from_predictive(inner).map_err(core_err)?));
     }
-    Err(ParameterError::new_err(
-        "memory: expected a SelfOrganizingSDM or a PredictiveSDM",
-    ))
+    Err(ParameterError::new_err("memory: expected a SelfOrganizingSDM or a PredictiveSDM"))
+}
+
+/// Fits a memory object in place on scaled demonstrations (GIL released).
+fn fit_memory(
+    py: Python<'_>,
+    memory: &Bound<'_, PyAny>,
+    scaled: &[(Vec<f64>, Vec<f64>)],
+    epochs: usize,
+) -> PyResult<()> {
+    let dims = |n: usize, k: usize| -> PyResult<()> {
+        if n != PERCEPTION_DIM || k != 2 {
+            return Err(ParameterError::new_err(format!(
+                "memory: input_dim {n} and output_dim {k}; a navigator needs {PERCEPTION_DIM} and 2"
+            )));
+        }
+        Ok(())
+    };
+    let demos = || -> psdm_core::Result<Vec<Demo>> {
+        scaled.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, PERCEPTION_DIM, 2, i)).collect()
+    };
+    if let Ok(t) = memory.cast::<PyNearest>() {
+        let t = t.get();
+        let (n, k) = {
+            let g = t.lock();
+            (g.input_dim(), g.output_dim())
+        };
+        dims(n, k)?;
+        return py.detach(|| t.lock().fit(&demos()?)).map_err(core_err);
+    }
+    let shared = shared_of(memory)?;
+    let (n, k) = {
+        let g = shared.lock();
+        (g.config().input_dim, g.config().output_dim)
+    };
+    dims(n, k)?;
+    py.detach(|| shared.lock().fit(&demos()?, epochs, false)).map_err(core_err)
 }
 
 fn shared_of<'a>(obj: &'a Bound<'_, PyAny>) -> PyResult<&'a Shared> {
@@ -64,9 +98,7 @@ fn shared_of<'a>(obj: &'a Bound<'_, PyAny>) -> PyResult<&'a Shared> {
     if let Ok(s) = obj.cast::<PySelfOrganizing>() {
         return Ok(&s.get().0);
     }
-    Err(ParameterError::new_err(
-        "memory: expected a SelfOrganizingSDM or a PredictiveSDM",
-    ))
+    Err(ParameterError::new_err("memory: expected a SelfOrganizingSDM or a PredictiveSDM"))
 }
 
 fn scaler_arg(
@@ -126,16 +158,9 @@ impl PyNavigator {
         motor_scale: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let mem = memory_of(memory)?;
-        let ps = scaler_arg(
-            perception_center,
-            perception_scale,
-            PERCEPTION_DIM,
-            "perception",
-        )?;
+        let ps = scaler_arg(perception_center, perception_scale, PERCEPTION_DIM, "perception")?;
         let ms = scaler_arg(motor_center, motor_scale, 2, "motor")?;
-        Ok(PyNavigator(Mutex::new(
-            Navigator::new(mem, ps, ms).map_err(sim_err)?,
-        )))
+        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms).map_err(sim_err)?)))
     }
 
     /// Fits scalers on the demonstrations (per-dimension mean and standard deviation
@@ -149,9 +174,8 @@ impl PyNavigator {
         demonstrations: &Bound<'_, PyAny>,
         epochs: usize,
     ) -> PyResult<Self> {
-        let shared = shared_of(memory)?;
         let data = demos(demonstrations, None, PERCEPTION_DIM, 2)?;
-        let (ps, ms) = py.detach(|| -> PyResult<(Scaler, Scaler)> {
+        let (ps, ms, scaled) = py.detach(|| -> PyResult<(Scaler, Scaler, Vec<(Vec<f64>, Vec<f64>)>)> {
             let all_p: Vec<f64> = data.iter().flat_map(|(p, _)| p.iter().copied()).collect();
             let all_m: Vec<f64> = data.iter().flat_map(|(_, m)| m.iter().copied()).collect();
             let ps = Scaler::fit(&all_p, PERCEPTION_DIM).map_err(sim_err)?;
@@ -166,34 +190,14 @@ impl PyNavigator {
                     (sp, sm)
                 })
                 .collect();
-            let ds: Vec<Demo> = scaled
-                .iter()
-                .enumerate()
-                .map(|(i, (p, m))| Demo::new(p, m, PERCEPTION_DIM, 2, i))
-                .collect::<psdm_core::Result<_>>()
-                .map_err(core_err)?;
-            let mut mem = shared.lock();
-            if mem.config().input_dim != PERCEPTION_DIM || mem.config().output_dim != 2 {
-                return Err(ParameterError::new_err(format!(
-                    "memory: input_dim {} and output_dim {}; a navigator needs {PERCEPTION_DIM} and 2",
-                    mem.config().input_dim,
-                    mem.config().output_dim
-                )));
-            }
-            mem.fit(&ds, epochs, false).map_err(core_err)?;
-            Ok((ps, ms))
+            Ok((ps, ms, scaled))
         })?;
-        Ok(PyNavigator(Mutex::new(
-            Navigator::new(memory_of(memory)?, ps, ms).map_err(sim_err)?,
-        )))
+        fit_memory(py, memory, &scaled, epochs)?;
+        Ok(PyNavigator(Mutex::new(Navigator::new(memory_of(memory)?, ps, ms).map_err(sim_err)?)))
     }
 
     /// The motor command (speed, steering) for a raw perception (16,); extends the history.
-    fn act<'py>(
-        &self,
-        py: Python<'py>,
-        perception: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn act<'py>(&self, py: Python<'py>, perception: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let (p, _) = floats(perception, "perception", 1, &[PERCEPTION_DIM])?;
         let out = py.detach(|| self.lock().act(&p)).map_err(sim_err)?;
         owned(py, out.to_vec(), &[2])
@@ -221,37 +225,30 @@ impl PyNavigator {
         readonly(py, self.lock().motor.scale.clone(), &[2])
     }
 
-    /// A copy of the memory, as a SelfOrganizingSDM or PredictiveSDM.
+    /// A copy of the memory: a SelfOrganizingSDM, PredictiveSDM or NearestNeighbour.
     #[getter]
     fn memory(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
         let mem = self.lock().memory.clone();
         Ok(match mem {
-            NavMemory::Predictive(p) => {
-                Py::new(py, PyPredictive(Shared::new(p, Value::Null)))?.into_any()
+            NavMemory::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, Value::Null)))?.into_any(),
+            NavMemory::SelfOrganizing(s) => {
+                Py::new(py, PySelfOrganizing(Shared::new(s.as_predictive().clone(), Value::Null)))?.into_any()
             }
-            NavMemory::SelfOrganizing(s) => Py::new(
-                py,
-                PySelfOrganizing(Shared::new(s.as_predictive().clone(), Value::Null)),
-            )?
-            .into_any(),
+            NavMemory::NearestNeighbour(t) => Py::new(py, PyNearest::wrap(t, Value::Null))?.into_any(),
         })
     }
 
     /// Saves the memory and the scalers in one model file (the scalers under the
     /// header's user metadata "navigator"; `metadata` is stored beside them).
     #[pyo3(signature = (path, *, metadata=None))]
-    fn save(
-        &self,
-        py: Python<'_>,
-        path: PathBuf,
-        metadata: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
+    fn save(&self, py: Python<'_>, path: PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
         let extra = to_json(metadata)?;
         let (model, user) = {
             let g = self.lock();
             let model = match &g.memory {
                 NavMemory::Predictive(p) => Model::Predictive(p.clone()),
                 NavMemory::SelfOrganizing(s) => Model::SelfOrganizing(s.clone()),
+                NavMemory::NearestNeighbour(t) => Model::NearestNeighbour(t.clone()),
             };
             let user = json!({"navigator": {"perception": scaler_json(&g.perception), "motor": scaler_json(&g.motor)}, "extra": extra});
             (model, user)
@@ -274,6 +271,7 @@ impl PyNavigator {
         let mem = match model {
             Model::Predictive(p) => NavMemory::Predictive(p),
             Model::SelfOrganizing(s) => NavMemory::SelfOrganizing(s),
+            Model::NearestNeighbour(t) => NavMemory::NearestNeighbour(t),
             Model::Kanerva(_) => {
                 return Err(crate::errors::ModelFileError::new_err(format!(
                     "model file '{}': a KanervaSDM cannot drive the robot",
@@ -281,9 +279,7 @@ impl PyNavigator {
                 )));
             }
         };
-        Ok(PyNavigator(Mutex::new(
-            Navigator::new(mem, ps, ms).map_err(sim_err)?,
-        )))
+        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms).map_err(sim_err)?)))
     }
 
     /// The metadata stored beside the scalers by `save(metadata=...)`.
@@ -339,9 +335,7 @@ impl Controller for Callable<'_> {
             let out = self.f.call1((p, pose))?;
             let (v, _) = floats(&out, "controller output", 1, &[2])?;
             if v.iter().any(|x| !x.is_finite()) {
-                return Err(crate::errors::NonFiniteError::new_err(format!(
-                    "controller output {v:?} must be finite"
-                )));
+                return Err(crate::errors::NonFiniteError::new_err(format!("controller output {v:?} must be finite")));
             }
             Ok([v[0], v[1]])
         };
@@ -363,17 +357,11 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
         return Ok(Ctl::Native(Native::Teacher(t.get().0.clone())));
     }
     if let Ok(n) = obj.cast::<PyNavigator>() {
-        return Ok(Ctl::Native(Native::Navigator(Box::new(
-            n.get().lock().clone(),
-        ))));
+        return Ok(Ctl::Native(Native::Navigator(Box::new(n.get().lock().clone()))));
     }
-    if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() {
-        let nav = Navigator::new(
-            memory_of(obj)?,
-            Scaler::identity(PERCEPTION_DIM),
-            Scaler::identity(2),
-        )
-        .map_err(sim_err)?;
+    if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() || obj.cast::<PyNearest>().is_ok() {
+        let nav =
+            Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2)).map_err(sim_err)?;
         return Ok(Ctl::Native(Native::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
@@ -389,9 +377,9 @@ fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(St
     if let Ok(s) = obj.cast::<PyString>() {
         let name = s.to_str()?;
         if name == "home" {
-            let h = arena.home.ok_or_else(|| {
-                ParameterError::new_err(format!("{what}: arena '{}' has no [home]", arena.name))
-            })?;
+            let h = arena
+                .home
+                .ok_or_else(|| ParameterError::new_err(format!("{what}: arena '{}' has no [home]", arena.name)))?;
             return Ok(("home".into(), h));
         }
         let r = arena.route(name).map_err(sim_err)?;
@@ -399,29 +387,20 @@ fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(St
     }
     let (v, _) = floats(obj, what, 1, &[3])?;
     if !(v[2] > 0.0 && v.iter().all(|x| x.is_finite())) {
-        return Err(ParameterError::new_err(format!(
-            "{what}: (x, y, radius) {v:?} needs a finite radius > 0"
-        )));
+        return Err(ParameterError::new_err(format!("{what}: (x, y, radius) {v:?} needs a finite radius > 0")));
     }
-    Ok((
-        format!("({}, {})", v[0], v[1]),
-        Region {
-            center: [v[0], v[1]],
-            radius: v[2],
-        },
-    ))
+    Ok((format!("({}, {})", v[0], v[1]), Region { center: [v[0], v[1]], radius: v[2] }))
 }
 
-fn goals(
-    arena: &Arena,
-    goal: Option<&Bound<'_, PyAny>>,
-    others: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Goals> {
+fn goals(arena: &Arena, goal: Option<&Bound<'_, PyAny>>, others: Option<&Bound<'_, PyAny>>) -> PyResult<Goals> {
     let (name, region) = match goal {
         Some(g) => region_arg(arena, g, "goal")?,
         None => {
             let h = arena.home.ok_or_else(|| {
-                ParameterError::new_err(format!("goal: not given, and arena '{}' has no [home]; pass a route name or (x, y, radius)", arena.name))
+                ParameterError::new_err(format!(
+                    "goal: not given, and arena '{}' has no [home]; pass a route name or (x, y, radius)",
+                    arena.name
+                ))
             })?;
             ("home".into(), h)
         }
@@ -477,37 +456,21 @@ impl PyTrialResult {
     /// Poses (steps + 1, 3): before every step, and the last.
     #[getter]
     fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        readonly(
-            py,
-            self.r.poses.iter().flatten().copied().collect(),
-            &[self.r.poses.len(), 3],
-        )
+        readonly(py, self.r.poses.iter().flatten().copied().collect(), &[self.r.poses.len(), 3])
     }
     #[getter]
     fn perceptions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        readonly(
-            py,
-            self.r.perceptions.iter().flatten().copied().collect(),
-            &[self.r.steps, PERCEPTION_DIM],
-        )
+        readonly(py, self.r.perceptions.iter().flatten().copied().collect(), &[self.r.steps, PERCEPTION_DIM])
     }
     /// Executed commands (steps, 2).
     #[getter]
     fn motors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        readonly(
-            py,
-            self.r.motors.iter().flatten().copied().collect(),
-            &[self.r.steps, 2],
-        )
+        readonly(py, self.r.motors.iter().flatten().copied().collect(), &[self.r.steps, 2])
     }
     /// The behaviour in control per step: 0 navigation, 1 avoidance, 2 recovery.
     #[getter]
     fn behaviours<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        readonly(
-            py,
-            self.r.behaviours.iter().map(|b| *b as u8).collect(),
-            &[self.r.steps],
-        )
+        readonly(py, self.r.behaviours.iter().map(|b| *b as u8).collect(), &[self.r.steps])
     }
     #[getter]
     fn steps(&self) -> usize {
@@ -555,12 +518,7 @@ impl PyTrialResult {
         Ok(d)
     }
     fn __repr__(&self) -> String {
-        format!(
-            "TrialResult(outcome={:?}, steps={}, collisions={})",
-            self.outcome(),
-            self.r.steps,
-            self.r.collisions
-        )
+        format!("TrialResult(outcome={:?}, steps={}, collisions={})", self.outcome(), self.r.steps, self.r.collisions)
     }
 }
 
@@ -580,16 +538,7 @@ pub fn run_trial(
     max_steps: Option<usize>,
 ) -> PyResult<PyTrialResult> {
     let starts = vec![pose_arg(start, "start")?];
-    let mut out = trials(
-        py,
-        arena,
-        controller,
-        starts,
-        goal,
-        other_goals,
-        vec![seed],
-        max_steps,
-    )?;
+    let mut out = trials(py, arena, controller, starts, goal, other_goals, vec![seed], max_steps)?;
     Ok(out.remove(0))
 }
 
@@ -609,10 +558,7 @@ pub fn run_trials(
     max_steps: Option<usize>,
 ) -> PyResult<Vec<PyTrialResult>> {
     let (flat, n) = floats(starts, "starts", 2, &[3])?;
-    let poses: Vec<psdm_sim::Pose> = flat
-        .chunks(3)
-        .map(|c| psdm_sim::Pose::new(c[0], c[1], c[2]))
-        .collect();
+    let poses: Vec<psdm_sim::Pose> = flat.chunks(3).map(|c| psdm_sim::Pose::new(c[0], c[1], c[2])).collect();
     let seed_list: Vec<Option<u64>> = match seeds {
         None => vec![None; n],
         Some(s) => {
@@ -630,16 +576,7 @@ pub fn run_trials(
             }
         }
     };
-    trials(
-        py,
-        arena,
-        controller,
-        poses,
-        goal,
-        other_goals,
-        seed_list,
-        max_steps,
-    )
+    trials(py, arena, controller, poses, goal, other_goals, seed_list, max_steps)
 }
 
 fn trials(
@@ -657,18 +594,10 @@ fn trials(
     let specs: Vec<TrialSpec> = starts
         .iter()
         .zip(&seeds)
-        .map(|(s, seed)| TrialSpec {
-            start: *s,
-            goal: region,
-            other_goals: others.clone(),
-            seed: *seed,
-            max_steps,
-        })
+        .map(|(s, seed)| TrialSpec { start: *s, goal: region, other_goals: others.clone(), seed: *seed, max_steps })
         .collect();
     let results = match controller_arg(controller)? {
-        Ctl::Native(c) => py
-            .detach(|| psdm_sim::run_trials(&a, &c, &specs))
-            .map_err(sim_err)?,
+        Ctl::Native(c) => py.detach(|| psdm_sim::run_trials(&a, &c, &specs)).map_err(sim_err)?,
         Ctl::Callable(f) => {
             let mut c = Callable { f, error: None };
             let mut out = Vec::with_capacity(specs.len());
@@ -684,13 +613,5 @@ fn trials(
             out
         }
     };
-    Ok(results
-        .into_iter()
-        .zip(seeds)
-        .map(|(r, seed)| PyTrialResult {
-            r,
-            goal: goal_name.clone(),
-            seed,
-        })
-        .collect())
+    Ok(results.into_iter().zip(seeds).map(|(r, seed)| PyTrialResult { r, goal: goal_name.clone(), seed }).collect())
 }

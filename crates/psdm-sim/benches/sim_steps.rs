@@ -8,12 +8,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use psdm_sim::{Arena, PurePursuit, TrialSpec, run_trials};
 
 fn example(name: &str) -> Arena {
-    Arena::load(
-        &PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-            .join("../../examples/arenas")
-            .join(name),
-    )
-    .unwrap()
+    Arena::load(&PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas").join(name)).unwrap()
 }
 
 fn bench(c: &mut Criterion) {
@@ -35,10 +30,7 @@ fn bench(c: &mut Criterion) {
         let steps = 1000;
         let spec = |seed| TrialSpec {
             start: teacher.start_pose(),
-            goal: psdm_sim::Region {
-                center: [-100.0, -100.0],
-                radius: 0.1,
-            },
+            goal: psdm_sim::Region { center: [-100.0, -100.0], radius: 0.1 },
             other_goals: vec![],
             seed: Some(seed),
             max_steps: Some(steps),
@@ -47,20 +39,14 @@ fn bench(c: &mut Criterion) {
         g.throughput(Throughput::Elements(steps as u64));
         let one = [spec(1)];
         assert_eq!(run_trials(&a, &teacher, &one).unwrap()[0].steps, steps);
-        let pool1 = rayon::ThreadPoolBuilder::new()
-            .num_threads(1)
-            .build()
-            .unwrap();
-        g.bench_function("1 thread", |bch| {
-            bch.iter(|| pool1.install(|| run_trials(&a, &teacher, &one).unwrap()))
-        });
+        let pool1 = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+        g.bench_function("1 thread", |bch| bch.iter(|| pool1.install(|| run_trials(&a, &teacher, &one).unwrap())));
         let threads = rayon::current_num_threads();
         let batch: Vec<TrialSpec> = (0..8 * threads as u64).map(spec).collect();
         g.throughput(Throughput::Elements((steps * batch.len()) as u64));
-        g.bench_function(
-            format!("{threads} threads, batch of {}", batch.len()),
-            |bch| bch.iter(|| run_trials(&a, &teacher, &batch).unwrap()),
-        );
+        g.bench_function(format!("{threads} threads, batch of {}", batch.len()), |bch| {
+            bch.iter(|| run_trials(&a, &teacher, &batch).unwrap())
+        });
         g.finish();
     }
 }

@@ -49,10 +49,7 @@ struct FloorFile {
 
 impl Default for FloorFile {
     fn default() -> Self {
-        FloorFile {
-            grey: 0.5,
-            patches: Vec::new(),
-        }
+        FloorFile { grey: 0.5, patches: Vec::new() }
     }
 }
 
@@ -179,11 +176,7 @@ pub struct Arena {
 
 impl std::fmt::Debug for Arena {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "Arena({:?}, {} x {} m)",
-            self.name, self.width, self.height
-        )
+        write!(f, "Arena({:?}, {} x {} m)", self.name, self.width, self.height)
     }
 }
 
@@ -193,20 +186,15 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 impl Arena {
     pub fn load(path: &std::path::Path) -> Result<Arena> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            source: e,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
         Arena::from_toml(&text, &path.display().to_string())
     }
 
     /// Parses and validates an arena; `origin` names it in errors.
     pub fn from_toml(text: &str, origin: &str) -> Result<Arena> {
         let file: ArenaFile = toml::from_str(text).map_err(|e| {
-            let at = e
-                .span()
-                .map(|s| format!("line {}", line_of(text, s.start)))
-                .unwrap_or_else(|| "file".into());
+            let at = e.span().map(|s| format!("line {}", line_of(text, s.start))).unwrap_or_else(|| "file".into());
             SimError::arena(origin, at, e.message().trim().to_string())
         })?;
         Arena::build(file, origin)
@@ -216,10 +204,7 @@ impl Arena {
         let err = |field: String, msg: String| SimError::arena(origin, field, msg);
         let [w, h] = f.arena.size;
         if !(w > 0.0 && h > 0.0 && w.is_finite() && h.is_finite()) {
-            return Err(err(
-                "arena.size".into(),
-                format!("{:?} must be two positive widths in metres", f.arena.size),
-            ));
+            return Err(err("arena.size".into(), format!("{:?} must be two positive widths in metres", f.arena.size)));
         }
         check_grey(f.floor.grey, "grey").map_err(|m| err("floor.grey".into(), m))?;
         for (i, p) in f.floor.patches.iter().enumerate() {
@@ -248,30 +233,20 @@ impl Arena {
                 }
                 (None, None, Some(p)) => {
                     if p.len() < 3 || !is_convex(p) {
-                        return Err(err(
-                            field,
-                            format!("polygon {p:?} must have at least 3 vertices and be convex"),
-                        ));
+                        return Err(err(field, format!("polygon {p:?} must have at least 3 vertices and be convex")));
                     }
                     p.clone()
                 }
                 _ => {
-                    return Err(err(
-                        field,
-                        "give either `center` and `side` (a square) or `polygon`".into(),
-                    ));
+                    return Err(err(field, "give either `center` and `side` (a square) or `polygon`".into()));
                 }
             };
             obstacles.push(poly);
         }
         let world = World::new(w, h, &obstacles);
-        let inside_obstacle =
-            |p: [f64; 2]| (0..obstacles.len()).find(|&j| point_in_convex(&obstacles[j], p));
+        let inside_obstacle = |p: [f64; 2]| (0..obstacles.len()).find(|&j| point_in_convex(&obstacles[j], p));
         if let Some(j) = inside_obstacle(f.light.position) {
-            return Err(err(
-                "light.position".into(),
-                format!("{:?} lies inside obstacle {j}", f.light.position),
-            ));
+            return Err(err("light.position".into(), format!("{:?} lies inside obstacle {j}", f.light.position)));
         }
         check_intensity(f.light.intensity).map_err(|m| err("light.intensity".into(), m))?;
         for (i, b) in f.beacons.iter().enumerate() {
@@ -287,32 +262,17 @@ impl Arena {
         for (i, r) in f.routes.iter().enumerate() {
             let field = format!("routes[{i}] '{}'", r.name);
             if r.name.is_empty() || !names.insert(r.name.clone()) {
-                return Err(err(
-                    field,
-                    "route names must be non-empty and unique".into(),
-                ));
+                return Err(err(field, "route names must be non-empty and unique".into()));
             }
             if r.waypoints.len() < 2 {
-                return Err(err(
-                    field,
-                    format!(
-                        "has {} waypoint(s); a route needs at least 2",
-                        r.waypoints.len()
-                    ),
-                ));
+                return Err(err(field, format!("has {} waypoint(s); a route needs at least 2", r.waypoints.len())));
             }
             for (k, p) in r.waypoints.iter().enumerate() {
                 if !world.inside_walls(p[0], p[1]) {
-                    return Err(err(
-                        field,
-                        format!("waypoint {k} {p:?} lies outside the walls (0..{w}, 0..{h})"),
-                    ));
+                    return Err(err(field, format!("waypoint {k} {p:?} lies outside the walls (0..{w}, 0..{h})")));
                 }
                 if let Some(j) = inside_obstacle(*p) {
-                    return Err(err(
-                        field,
-                        format!("waypoint {k} {p:?} lies inside obstacle {j}"),
-                    ));
+                    return Err(err(field, format!("waypoint {k} {p:?} lies inside obstacle {j}")));
                 }
             }
         }
@@ -320,31 +280,18 @@ impl Arena {
             None => None,
             Some(hf) => {
                 if !(hf.radius > 0.0 && hf.radius.is_finite()) {
-                    return Err(err(
-                        "home.radius".into(),
-                        format!("{}: must be > 0", hf.radius),
-                    ));
+                    return Err(err("home.radius".into(), format!("{}: must be > 0", hf.radius)));
                 }
                 if !world.inside_walls(hf.position[0], hf.position[1]) {
-                    return Err(err(
-                        "home.position".into(),
-                        format!("{:?} lies outside the walls", hf.position),
-                    ));
+                    return Err(err("home.position".into(), format!("{:?} lies outside the walls", hf.position)));
                 }
                 if let Some(j) = inside_obstacle(hf.position) {
-                    return Err(err(
-                        "home.position".into(),
-                        format!("{:?} lies inside obstacle {j}", hf.position),
-                    ));
+                    return Err(err("home.position".into(), format!("{:?} lies inside obstacle {j}", hf.position)));
                 }
-                Some(Region {
-                    center: hf.position,
-                    radius: hf.radius,
-                })
+                Some(Region { center: hf.position, radius: hf.radius })
             }
         };
-        let mounts =
-            Mounts::new(&f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
+        let mounts = Mounts::new(&f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
         check_robot(&f.robot).map_err(|(field, m)| err(format!("robot.{field}"), m))?;
         let bump_sectors = crate::robot::bump_sectors(&f.robot, &mounts.bump_angles);
         Ok(Arena {
@@ -353,36 +300,11 @@ impl Arena {
             width: w,
             height: h,
             floor_grey: f.floor.grey,
-            patches: f
-                .floor
-                .patches
-                .into_iter()
-                .map(|p| Patch {
-                    rect: p.rect,
-                    grey: p.grey,
-                })
-                .collect(),
-            light: Source {
-                position: f.light.position,
-                intensity: f.light.intensity,
-            },
-            beacons: f
-                .beacons
-                .into_iter()
-                .map(|b| Source {
-                    position: b.position,
-                    intensity: b.intensity,
-                })
-                .collect(),
+            patches: f.floor.patches.into_iter().map(|p| Patch { rect: p.rect, grey: p.grey }).collect(),
+            light: Source { position: f.light.position, intensity: f.light.intensity },
+            beacons: f.beacons.into_iter().map(|b| Source { position: b.position, intensity: b.intensity }).collect(),
             obstacles,
-            routes: f
-                .routes
-                .into_iter()
-                .map(|r| Route {
-                    name: r.name,
-                    waypoints: r.waypoints,
-                })
-                .collect(),
+            routes: f.routes.into_iter().map(|r| Route { name: r.name, waypoints: r.waypoints }).collect(),
             home,
             robot: f.robot,
             sensors: f.sensors,
@@ -405,39 +327,22 @@ impl Arena {
     pub fn route(&self, name: &str) -> Result<&Route> {
         self.routes.iter().find(|r| r.name == name).ok_or_else(|| {
             let known: Vec<&str> = self.routes.iter().map(|r| r.name.as_str()).collect();
-            SimError::argument(
-                "route",
-                format!(
-                    "'{name}' is not a route of arena '{}' (routes: {known:?})",
-                    self.name
-                ),
-            )
+            SimError::argument("route", format!("'{name}' is not a route of arena '{}' (routes: {known:?})", self.name))
         })
     }
 
     /// The goal region of a route: a disc of the trial's goal radius around its last waypoint.
     pub fn route_goal(&self, route: &Route) -> Region {
-        Region {
-            center: route.goal(),
-            radius: self.trial.goal_radius_m,
-        }
+        Region { center: route.goal(), radius: self.trial.goal_radius_m }
     }
 }
 
 fn check_grey(g: f64, name: &str) -> std::result::Result<(), String> {
-    if (0.0..=1.0).contains(&g) {
-        Ok(())
-    } else {
-        Err(format!("{name} = {g}: a grey level must lie in [0, 1]"))
-    }
+    if (0.0..=1.0).contains(&g) { Ok(()) } else { Err(format!("{name} = {g}: a grey level must lie in [0, 1]")) }
 }
 
 fn check_intensity(i: f64) -> std::result::Result<(), String> {
-    if i > 0.0 && i.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("{i}: must be > 0"))
-    }
+    if i > 0.0 && i.is_finite() { Ok(()) } else { Err(format!("{i}: must be > 0")) }
 }
 
 fn check_robot(r: &RobotConfig) -> std::result::Result<(), (String, String)> {
@@ -455,15 +360,9 @@ fn check_robot(r: &RobotConfig) -> std::result::Result<(), (String, String)> {
         }
     }
     if r.max_steering_rad >= std::f64::consts::FRAC_PI_2 {
-        return Err((
-            "max_steering_rad".into(),
-            format!("{}: must be < pi/2", r.max_steering_rad),
-        ));
+        return Err(("max_steering_rad".into(), format!("{}: must be < pi/2", r.max_steering_rad)));
     }
-    for (name, v) in [
-        ("speed_noise", r.speed_noise),
-        ("steering_noise_rad", r.steering_noise_rad),
-    ] {
+    for (name, v) in [("speed_noise", r.speed_noise), ("steering_noise_rad", r.steering_noise_rad)] {
         if !(v >= 0.0 && v.is_finite()) {
             return Err((name.into(), format!("{v}: must be >= 0")));
         }

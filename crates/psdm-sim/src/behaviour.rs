@@ -42,10 +42,7 @@ pub struct Decision {
 
 impl Layers {
     pub fn new() -> Layers {
-        Layers {
-            avoid_turn: 1.0,
-            ..Layers::default()
-        }
+        Layers { avoid_turn: 1.0, ..Layers::default() }
     }
 
     /// Decides the command of one step from the readings and the navigation command.
@@ -59,11 +56,7 @@ impl Layers {
             // A bump ahead: back off, steering toward the bumped side, which turns the
             // heading away from it. Behind: drive forward, steering away from it.
             // A bump dead ahead turns away from the side where the floor spots see more obstacle.
-            let side = if a.abs() < 1e-9 {
-                self.obstacle_side(arena, r)
-            } else {
-                a.signum()
-            };
+            let side = if a.abs() < 1e-9 { self.obstacle_side(arena, r) } else { a.signum() };
             let moving_into = self.recovery_left > 0 && (self.recovery_cmd[0] > 0.0) == front;
             if self.recovery_left == 0 || moving_into {
                 self.recovery_cmd = if front {
@@ -73,24 +66,14 @@ impl Layers {
                 };
                 self.recovery_left = b.recovery_steps;
                 self.recovery_left -= 1;
-                return Decision {
-                    behaviour: Behaviour::Recovery,
-                    command: self.recovery_cmd,
-                    collision: true,
-                };
+                return Decision { behaviour: Behaviour::Recovery, command: self.recovery_cmd, collision: true };
             }
         }
         if self.recovery_left > 0 {
             self.recovery_left -= 1;
-            return Decision {
-                behaviour: Behaviour::Recovery,
-                command: self.recovery_cmd,
-                collision: false,
-            };
+            return Decision { behaviour: Behaviour::Recovery, command: self.recovery_cmd, collision: false };
         }
-        let seen: Vec<usize> = (0..TILTED)
-            .filter(|&i| r.tilted[i] >= b.obstacle_threshold)
-            .collect();
+        let seen: Vec<usize> = (0..TILTED).filter(|&i| r.tilted[i] >= b.obstacle_threshold).collect();
         if !seen.is_empty() {
             let side = self.obstacle_side(arena, r);
             if side != 0.0 {
@@ -102,11 +85,7 @@ impl Layers {
                 collision: false,
             };
         }
-        Decision {
-            behaviour: Behaviour::Navigation,
-            command: navigation,
-            collision: false,
-        }
+        Decision { behaviour: Behaviour::Navigation, command: navigation, collision: false }
     }
 
     /// +1 when the tilted receptors see more obstacle on the left, -1 on the right, else

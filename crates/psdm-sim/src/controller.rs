@@ -1,7 +1,7 @@
 //! Controllers: what drives the navigation layer. The teacher, and a memory behind
 //! its perception and motor scalers (the controller that `psdm train` builds).
 
-use psdm_core::{PredictiveSDM, SelfOrganizingSDM};
+use psdm_core::{NearestNeighbour, PredictiveSDM, SelfOrganizingSDM};
 
 use crate::error::{Result, SimError};
 use crate::robot::Pose;
@@ -43,10 +43,7 @@ pub struct Scaler {
 
 impl Scaler {
     pub fn identity(dim: usize) -> Scaler {
-        Scaler {
-            center: vec![0.0; dim],
-            scale: vec![1.0; dim],
-        }
+        Scaler { center: vec![0.0; dim], scale: vec![1.0; dim] }
     }
 
     /// Mean and standard deviation of every column of row-major `rows`; a constant
@@ -54,10 +51,7 @@ impl Scaler {
     pub fn fit(rows: &[f64], dim: usize) -> Result<Scaler> {
         let n = rows.len() / dim;
         if n == 0 || rows.len() % dim != 0 {
-            return Err(SimError::argument(
-                "scaler",
-                format!("needs rows of {dim} values, got {}", rows.len()),
-            ));
+            return Err(SimError::argument("scaler", format!("needs rows of {dim} values, got {}", rows.len())));
         }
         let mut center = vec![0.0; dim];
         for r in rows.chunks_exact(dim) {
@@ -72,28 +66,16 @@ impl Scaler {
                 var[c] += (r[c] - center[c]).powi(2);
             }
         }
-        let scale = var
-            .iter()
-            .map(|v| (v / n as f64).sqrt())
-            .map(|s| if s > 1e-12 { s } else { 1.0 })
-            .collect();
+        let scale = var.iter().map(|v| (v / n as f64).sqrt()).map(|s| if s > 1e-12 { s } else { 1.0 }).collect();
         Ok(Scaler { center, scale })
     }
 
     pub fn new(center: Vec<f64>, scale: Vec<f64>) -> Result<Scaler> {
         if center.len() != scale.len() {
-            return Err(SimError::argument(
-                "scaler",
-                "center and scale differ in length",
-            ));
+            return Err(SimError::argument("scaler", "center and scale differ in length"));
         }
-        if scale.iter().any(|s| !(*s > 0.0 && s.is_finite()))
-            || center.iter().any(|c| !c.is_finite())
-        {
-            return Err(SimError::argument(
-                "scaler",
-                "scales must be finite and > 0, centers finite",
-            ));
+        if scale.iter().any(|s| !(*s > 0.0 && s.is_finite())) || center.iter().any(|c| !c.is_finite()) {
+            return Err(SimError::argument("scaler", "scales must be finite and > 0, centers finite"));
         }
         Ok(Scaler { center, scale })
     }
@@ -116,6 +98,8 @@ impl Scaler {
 pub enum NavMemory {
     SelfOrganizing(SelfOrganizingSDM),
     Predictive(PredictiveSDM),
+    /// The seed's straw man: the motor of the closest stored perception.
+    NearestNeighbour(NearestNeighbour),
 }
 
 impl NavMemory {
@@ -123,6 +107,7 @@ impl NavMemory {
         let c = match self {
             NavMemory::SelfOrganizing(m) => m.config(),
             NavMemory::Predictive(m) => m.config(),
+            NavMemory::NearestNeighbour(t) => return (t.input_dim(), t.output_dim()),
         };
         (c.input_dim, c.output_dim)
     }
@@ -154,18 +139,9 @@ impl Navigator {
             ));
         }
         if perception.center.len() != n || motor.center.len() != k {
-            return Err(SimError::argument(
-                "scaler",
-                format!("expected {n} perception and {k} motor dimensions"),
-            ));
+            return Err(SimError::argument("scaler", format!("expected {n} perception and {k} motor dimensions")));
         }
-        Ok(Navigator {
-            memory,
-            perception,
-            motor,
-            scaled: vec![0.0; n],
-            action: vec![0.0; k],
-        })
+        Ok(Navigator { memory, perception, motor, scaled: vec![0.0; n], action: vec![0.0; k] })
     }
 
     /// The motor command for a raw perception.
@@ -174,6 +150,7 @@ impl Navigator {
         match &mut self.memory {
             NavMemory::SelfOrganizing(m) => m.act_into(&self.scaled, None, &mut self.action)?,
             NavMemory::Predictive(m) => m.act_into(&self.scaled, None, &mut self.action)?,
+            NavMemory::NearestNeighbour(t) => t.act_into(&self.scaled, &mut self.action)?,
         }
         let mut out = [0.0; 2];
         self.motor.inverse(&self.action, &mut out);
@@ -186,6 +163,7 @@ impl Controller for Navigator {
         match &mut self.memory {
             NavMemory::SelfOrganizing(m) => m.reset(),
             NavMemory::Predictive(m) => m.reset(),
+            NavMemory::NearestNeighbour(_) => {}
         }
     }
     fn command(&mut self, obs: &Observation) -> Result<[f64; 2]> {

@@ -22,10 +22,7 @@ pub struct Demonstration {
 
 /// The CSV columns, in order.
 pub fn csv_columns() -> Vec<String> {
-    let mut c: Vec<String> = ["time", "x", "y", "heading"]
-        .iter()
-        .map(|s| s.to_string())
-        .collect();
+    let mut c: Vec<String> = ["time", "x", "y", "heading"].iter().map(|s| s.to_string()).collect();
     c.extend((0..6).map(|i| format!("photo_{i}")));
     c.extend((0..6).map(|i| format!("tilted_{i}")));
     c.extend((0..4).map(|i| format!("ir_{i}")));
@@ -75,12 +72,7 @@ impl Demonstration {
                 ),
             });
         }
-        let d = Demonstration {
-            time,
-            pose,
-            perception,
-            motor,
-        };
+        let d = Demonstration { time, pose, perception, motor };
         let cols = csv_columns();
         for s in 0..t {
             for (c, v) in d.row(s).iter().enumerate() {
@@ -121,58 +113,33 @@ impl Demonstration {
     }
 
     pub fn from_csv(text: &str, origin: &str) -> Result<Demonstration> {
-        let err = |message: String| SimError::Log {
-            origin: origin.into(),
-            message,
-        };
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let (_, header) = lines
-            .next()
-            .ok_or_else(|| err("empty file; expected a header line".into()))?;
+        let err = |message: String| SimError::Log { origin: origin.into(), message };
+        let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+        let (_, header) = lines.next().ok_or_else(|| err("empty file; expected a header line".into()))?;
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
         let cols = csv_columns();
         let index: Vec<usize> = cols
             .iter()
             .map(|c| {
-                names.iter().position(|n| n == c).ok_or_else(|| {
-                    err(format!(
-                        "missing column '{c}' (expected columns: {})",
-                        cols.join(",")
-                    ))
-                })
+                names
+                    .iter()
+                    .position(|n| n == c)
+                    .ok_or_else(|| err(format!("missing column '{c}' (expected columns: {})", cols.join(","))))
             })
             .collect::<Result<_>>()?;
         let (mut time, mut pose, mut perception, mut motor) = (vec![], vec![], vec![], vec![]);
         for (ln, line) in lines {
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             if fields.len() != names.len() {
-                return Err(err(format!(
-                    "line {}: {} fields, the header has {}",
-                    ln + 1,
-                    fields.len(),
-                    names.len()
-                )));
+                return Err(err(format!("line {}: {} fields, the header has {}", ln + 1, fields.len(), names.len())));
             }
             let mut v = [0.0f64; 23];
             for (k, &j) in index.iter().enumerate() {
                 v[k] = fields[j].parse::<f64>().map_err(|_| {
-                    err(format!(
-                        "line {}, column '{}': '{}' is not a number",
-                        ln + 1,
-                        cols[k],
-                        fields[j]
-                    ))
+                    err(format!("line {}, column '{}': '{}' is not a number", ln + 1, cols[k], fields[j]))
                 })?;
                 if !v[k].is_finite() {
-                    return Err(err(format!(
-                        "line {}, column '{}': {} is not finite",
-                        ln + 1,
-                        cols[k],
-                        fields[j]
-                    )));
+                    return Err(err(format!("line {}, column '{}': {} is not finite", ln + 1, cols[k], fields[j])));
                 }
             }
             time.push(v[0]);
@@ -186,19 +153,15 @@ impl Demonstration {
     }
 
     pub fn load_csv(path: &Path) -> Result<Demonstration> {
-        let text = std::fs::read_to_string(path).map_err(|e| SimError::Io {
-            path: path.display().to_string(),
-            source: e,
-        })?;
+        let text =
+            std::fs::read_to_string(path).map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
         Demonstration::from_csv(&text, &path.display().to_string())
     }
 
     pub fn save_csv(&self, path: &Path) -> Result<()> {
-        psdm_core::model_file::write_atomic(path, self.to_csv().as_bytes()).map_err(|e| {
-            SimError::Io {
-                path: path.display().to_string(),
-                source: std::io::Error::other(e.to_string()),
-            }
+        psdm_core::model_file::write_atomic(path, self.to_csv().as_bytes()).map_err(|e| SimError::Io {
+            path: path.display().to_string(),
+            source: std::io::Error::other(e.to_string()),
         })
     }
 }
@@ -225,21 +188,12 @@ pub fn record(
 ) -> Result<RecordReport> {
     let b = &arena.behaviours;
     let r = &arena.robot;
-    let mut teacher = PurePursuit::new(
-        route,
-        b.lookahead_m,
-        b.cruise_speed_m_per_s,
-        r.wheelbase_m,
-        r.max_steering_rad,
-    );
+    let mut teacher = PurePursuit::new(route, b.lookahead_m, b.cruise_speed_m_per_s, r.wheelbase_m, r.max_steering_rad);
     let mut pose: Pose = start.unwrap_or_else(|| teacher.start_pose());
     if !arena.world.inside_walls(pose.x, pose.y) || crate::robot::collides(arena, &pose) {
         return Err(SimError::argument(
             "start",
-            format!(
-                "pose ({}, {}, {}) puts the robot inside a wall or an obstacle",
-                pose.x, pose.y, pose.heading
-            ),
+            format!("pose ({}, {}, {}) puts the robot inside a wall or an obstacle", pose.x, pose.y, pose.heading),
         ));
     }
     let goal = arena.route_goal(route);
@@ -266,31 +220,16 @@ pub fn record(
         let (speed, steer) = match rng.as_mut() {
             Some(g) => {
                 wander = wander * decay + wander_kick * g.normal();
-                (
-                    cmd[0] * (1.0 + r.speed_noise * g.normal()),
-                    cmd[1] + r.steering_noise_rad * g.normal() + wander,
-                )
+                (cmd[0] * (1.0 + r.speed_noise * g.normal()), cmd[1] + r.steering_noise_rad * g.normal() + wander)
             }
             None => (cmd[0], cmd[1]),
         };
-        let (next, blocked) = advance(
-            arena,
-            &pose,
-            speed,
-            steer.clamp(-r.max_steering_rad, r.max_steering_rad),
-        );
+        let (next, blocked) = advance(arena, &pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
         collisions += usize::from(blocked);
         pose = next;
     }
     if d.is_empty() {
-        return Err(SimError::argument(
-            "route",
-            format!("'{}' starts inside its own goal region", route.name),
-        ));
+        return Err(SimError::argument("route", format!("'{}' starts inside its own goal region", route.name)));
     }
-    Ok(RecordReport {
-        demonstration: d,
-        reached_goal: reached,
-        collisions,
-    })
+    Ok(RecordReport { demonstration: d, reached_goal: reached, collisions })
 }

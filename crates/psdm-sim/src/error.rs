@@ -8,11 +8,7 @@ pub type Result<T> = std::result::Result<T, SimError>;
 pub enum SimError {
     /// An arena file or description that is malformed or inconsistent.
     #[error("{origin}: {field}: {message}")]
-    Arena {
-        origin: String,
-        field: String,
-        message: String,
-    },
+    Arena { origin: String, field: String, message: String },
     /// A teleoperation log that cannot be read.
     #[error("{origin}: {message}")]
     Log { origin: String, message: String },
@@ -32,16 +28,9 @@ pub enum SimError {
 
 impl SimError {
     pub fn arena(origin: &str, field: impl Into<String>, message: impl Into<String>) -> Self {
-        SimError::Arena {
-            origin: origin.to_string(),
-            field: field.into(),
-            message: message.into(),
-        }
+        SimError::Arena { origin: origin.to_string(), field: field.into(), message: message.into() }
     }
     pub fn argument(name: &str, message: impl Into<String>) -> Self {
-        SimError::Argument {
-            name: name.to_string(),
-            message: message.into(),
-        }
+        SimError::Argument { name: name.to_string(), message: message.into() }
     }
 }

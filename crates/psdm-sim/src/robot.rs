@@ -38,10 +38,7 @@ impl Pose {
 }
 
 pub fn body(r: &RobotConfig) -> Cuboid {
-    Cuboid::new(Vector2::new(
-        (r.length_m / 2.0) as f32,
-        (r.width_m / 2.0) as f32,
-    ))
+    Cuboid::new(Vector2::new((r.length_m / 2.0) as f32, (r.width_m / 2.0) as f32))
 }
 
 /// Wraps an angle to (-pi, pi].
@@ -68,18 +65,12 @@ pub fn integrate(p: &Pose, speed: f64, steering: f64, wheelbase: f64, dt: f64) -
     }
     let radius = 1.0 / curvature;
     let h1 = p.heading + dth;
-    Pose::new(
-        p.x + radius * (h1.sin() - p.heading.sin()),
-        p.y + radius * (p.heading.cos() - h1.cos()),
-        wrap(h1),
-    )
+    Pose::new(p.x + radius * (h1.sin() - p.heading.sin()), p.y + radius * (p.heading.cos() - h1.cos()), wrap(h1))
 }
 
 /// Whether the body at `pose` overlaps a wall or an obstacle.
 pub fn collides(arena: &Arena, pose: &Pose) -> bool {
-    arena
-        .world
-        .collides(&pose.world_from_body(&arena.robot), &body(&arena.robot))
+    arena.world.collides(&pose.world_from_body(&arena.robot), &body(&arena.robot))
 }
 
 /// Moves for one time step; if the body would overlap a wall or an obstacle, it stops
@@ -94,19 +85,13 @@ pub fn advance(arena: &Arena, pose: &Pose, speed: f64, steering: f64) -> (Pose, 
     let (mut lo, mut hi) = (0.0, 1.0);
     for _ in 0..12 {
         let mid = 0.5 * (lo + hi);
-        if collides(
-            arena,
-            &integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs * mid),
-        ) {
+        if collides(arena, &integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs * mid)) {
             hi = mid;
         } else {
             lo = mid;
         }
     }
-    (
-        integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs * lo),
-        true,
-    )
+    (integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs * lo), true)
 }
 
 /// The piece of the body outline each bump switch covers: the outline is split at the
@@ -118,12 +103,7 @@ pub fn bump_sectors(r: &RobotConfig, bump_angles: &[f64]) -> Vec<Vec<Segment>> {
         let t = (hx / a.cos().abs().max(1e-12)).min(hy / a.sin().abs().max(1e-12));
         Point2::new((t * a.cos()) as f32, (t * a.sin()) as f32)
     };
-    let corners = [
-        hy.atan2(hx),
-        hy.atan2(-hx),
-        (-hy).atan2(-hx),
-        (-hy).atan2(hx),
-    ];
+    let corners = [hy.atan2(hx), hy.atan2(-hx), (-hy).atan2(-hx), (-hy).atan2(hx)];
     let n = bump_angles.len();
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&a, &b| wrap(bump_angles[a]).total_cmp(&wrap(bump_angles[b])));
@@ -132,16 +112,8 @@ pub fn bump_sectors(r: &RobotConfig, bump_angles: &[f64]) -> Vec<Vec<Segment>> {
         let a = wrap(bump_angles[j]);
         let prev = wrap(bump_angles[order[(k + n - 1) % n]]);
         let next = wrap(bump_angles[order[(k + 1) % n]]);
-        let gap_lo = if n == 1 {
-            std::f64::consts::PI
-        } else {
-            wrap(a - prev).rem_euclid(std::f64::consts::TAU) / 2.0
-        };
-        let gap_hi = if n == 1 {
-            std::f64::consts::PI
-        } else {
-            wrap(next - a).rem_euclid(std::f64::consts::TAU) / 2.0
-        };
+        let gap_lo = if n == 1 { std::f64::consts::PI } else { wrap(a - prev).rem_euclid(std::f64::consts::TAU) / 2.0 };
+        let gap_hi = if n == 1 { std::f64::consts::PI } else { wrap(next - a).rem_euclid(std::f64::consts::TAU) / 2.0 };
         let (lo, hi) = (a - gap_lo, a + gap_hi);
         let mut cuts: Vec<f64> = corners
             .iter()
@@ -169,9 +141,7 @@ pub fn bumps(arena: &Arena, pose: &Pose) -> [bool; BUMPS] {
         return out;
     }
     for (j, sector) in arena.bump_sectors.iter().enumerate() {
-        out[j] = sector
-            .iter()
-            .any(|seg| arena.world.within(&iso, seg, reach));
+        out[j] = sector.iter().any(|seg| arena.world.within(&iso, seg, reach));
     }
     out
 }

@@ -28,18 +28,9 @@ pub struct Mounts {
     pub ir_cos_half_fov: f64,
 }
 
-fn dirs<const N: usize>(
-    angles_deg: &[f64],
-    field: &str,
-) -> Result<[(f64, f64); N], (String, String)> {
+fn dirs<const N: usize>(angles_deg: &[f64], field: &str) -> Result<[(f64, f64); N], (String, String)> {
     if angles_deg.len() != N {
-        return Err((
-            field.into(),
-            format!(
-                "{} angles given; the robot has exactly {N}",
-                angles_deg.len()
-            ),
-        ));
+        return Err((field.into(), format!("{} angles given; the robot has exactly {N}", angles_deg.len())));
     }
     let mut out = [(0.0, 0.0); N];
     for (o, a) in out.iter_mut().zip(angles_deg) {
@@ -63,19 +54,13 @@ impl Mounts {
                 return Err((name.into(), format!("{v}: must be >= 0")));
             }
         }
-        for (name, v) in [
-            ("tilted_reach_m", s.tilted_reach_m),
-            ("reference_intensity", s.reference_intensity),
-        ] {
+        for (name, v) in [("tilted_reach_m", s.tilted_reach_m), ("reference_intensity", s.reference_intensity)] {
             if !(v > 0.0 && v.is_finite()) {
                 return Err((name.into(), format!("{v}: must be > 0")));
             }
         }
         if !(s.ir_half_fov_deg > 0.0 && s.ir_half_fov_deg <= 90.0) {
-            return Err((
-                "ir_half_fov_deg".into(),
-                format!("{}: must lie in (0, 90]", s.ir_half_fov_deg),
-            ));
+            return Err(("ir_half_fov_deg".into(), format!("{}: must lie in (0, 90]", s.ir_half_fov_deg)));
         }
         let mut bump_angles = [0.0; BUMPS];
         let mut tilted_angles = [0.0; TILTED];
@@ -85,17 +70,11 @@ impl Mounts {
             tilted: dirs(&s.tilted_angles_deg, "tilted_angles_deg")?,
             ir: dirs(&s.ir_angles_deg, "ir_angles_deg")?,
             bump_angles: {
-                bump_angles
-                    .iter_mut()
-                    .zip(&s.bump_angles_deg)
-                    .for_each(|(o, a)| *o = a.to_radians());
+                bump_angles.iter_mut().zip(&s.bump_angles_deg).for_each(|(o, a)| *o = a.to_radians());
                 bump_angles
             },
             tilted_angles: {
-                tilted_angles
-                    .iter_mut()
-                    .zip(&s.tilted_angles_deg)
-                    .for_each(|(o, a)| *o = a.to_radians());
+                tilted_angles.iter_mut().zip(&s.tilted_angles_deg).for_each(|(o, a)| *o = a.to_radians());
                 tilted_angles
             },
             ir_cos_half_fov: s.ir_half_fov_deg.to_radians().cos(),
@@ -156,16 +135,10 @@ pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Reading
     let cfg = &arena.sensors;
     let m = &arena.mounts;
     let centre = pose.body_centre(&arena.robot);
-    let mut r = Readings {
-        bump: crate::robot::bumps(arena, pose),
-        ..Readings::default()
-    };
+    let mut r = Readings { bump: crate::robot::bumps(arena, pose), ..Readings::default() };
     for i in 0..PHOTOS {
         let d = world_dir(pose, m.photo[i]);
-        let at = [
-            centre[0] + cfg.photo_mount_radius_m * d.0,
-            centre[1] + cfg.photo_mount_radius_m * d.1,
-        ];
+        let at = [centre[0] + cfg.photo_mount_radius_m * d.0, centre[1] + cfg.photo_mount_radius_m * d.1];
         let (_, mut v) = lambert(at, d, arena.light.position, arena.light.intensity);
         if v > 0.0 && arena.world.occluded(at, arena.light.position) {
             v = 0.0;
@@ -177,10 +150,7 @@ pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Reading
     }
     for i in 0..TILTED {
         let d = world_dir(pose, m.tilted[i]);
-        let (x, y) = (
-            centre[0] + cfg.tilted_reach_m * d.0,
-            centre[1] + cfg.tilted_reach_m * d.1,
-        );
+        let (x, y) = (centre[0] + cfg.tilted_reach_m * d.0, centre[1] + cfg.tilted_reach_m * d.1);
         let mut v = if !arena.world.inside_walls(x, y) || arena.world.in_obstacle(x, y) {
             cfg.obstacle_value
         } else {
@@ -193,10 +163,7 @@ pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Reading
     }
     for i in 0..IRS {
         let d = world_dir(pose, m.ir[i]);
-        let at = [
-            centre[0] + cfg.photo_mount_radius_m * d.0,
-            centre[1] + cfg.photo_mount_radius_m * d.1,
-        ];
+        let at = [centre[0] + cfg.photo_mount_radius_m * d.0, centre[1] + cfg.photo_mount_radius_m * d.1];
         let mut sum = 0.0;
         for b in &arena.beacons {
             let (cos, v) = lambert(at, d, b.position, b.intensity);

@@ -17,13 +17,7 @@ pub struct PurePursuit {
 }
 
 impl PurePursuit {
-    pub fn new(
-        route: &Route,
-        lookahead: f64,
-        speed: f64,
-        wheelbase: f64,
-        max_steering: f64,
-    ) -> Self {
+    pub fn new(route: &Route, lookahead: f64, speed: f64, wheelbase: f64, max_steering: f64) -> Self {
         let mut cumulative = vec![0.0];
         for w in route.waypoints.windows(2) {
             let last = cumulative[cumulative.len() - 1];
@@ -51,17 +45,10 @@ impl PurePursuit {
     /// The point at arc length s (clamped to the route).
     pub fn point_at(&self, s: f64) -> [f64; 2] {
         let s = s.clamp(0.0, self.length());
-        let i = self
-            .cumulative
-            .partition_point(|&c| c <= s)
-            .clamp(1, self.waypoints.len() - 1);
+        let i = self.cumulative.partition_point(|&c| c <= s).clamp(1, self.waypoints.len() - 1);
         let (a, b) = (self.waypoints[i - 1], self.waypoints[i]);
         let seg = self.cumulative[i] - self.cumulative[i - 1];
-        let f = if seg > 0.0 {
-            (s - self.cumulative[i - 1]) / seg
-        } else {
-            0.0
-        };
+        let f = if seg > 0.0 { (s - self.cumulative[i - 1]) / seg } else { 0.0 };
         [a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])]
     }
 
@@ -84,11 +71,7 @@ impl PurePursuit {
             let (a, b) = (self.waypoints[i - 1], self.waypoints[i]);
             let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
             let len2 = dx * dx + dy * dy;
-            let f = if len2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
+            let f = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
             let q = [a[0] + f * dx, a[1] + f * dy];
             let s = (s0 + f * (s1 - s0)).max(self.progress);
             let d = dist(p, q);
@@ -109,9 +92,7 @@ impl PurePursuit {
         let steering = if alpha.abs() > std::f64::consts::FRAC_PI_2 {
             self.max_steering * alpha.signum()
         } else {
-            (2.0 * self.wheelbase * alpha.sin() / ld)
-                .atan()
-                .clamp(-self.max_steering, self.max_steering)
+            (2.0 * self.wheelbase * alpha.sin() / ld).atan().clamp(-self.max_steering, self.max_steering)
         };
         [self.speed, steering]
     }

@@ -67,11 +67,7 @@ pub struct TrialResult {
 }
 
 /// Runs one trial. The controller is reset first.
-pub fn run_trial(
-    arena: &Arena,
-    controller: &mut dyn Controller,
-    spec: &TrialSpec,
-) -> Result<TrialResult> {
+pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpec) -> Result<TrialResult> {
     if !arena.world.inside_walls(spec.start.x, spec.start.y) || collides(arena, &spec.start) {
         return Err(SimError::argument(
             "start",
@@ -106,22 +102,15 @@ pub fn run_trial(
         if spec.goal.contains(p.xy()) {
             return Some(Outcome::Success);
         }
-        spec.other_goals
-            .iter()
-            .find(|(_, g)| g.contains(p.xy()))
-            .map(|(n, _)| Outcome::WrongGoal(n.clone()))
+        spec.other_goals.iter().find(|(_, g)| g.contains(p.xy())).map(|(n, _)| Outcome::WrongGoal(n.clone()))
     };
     let mut outcome = ended(&pose);
     let mut step = 0;
     while outcome.is_none() && step < max_steps {
         let readings = sense(arena, &pose, rng.as_mut());
         let perception = readings.perception(&arena.sensors);
-        let nav = controller.command(&Observation {
-            step,
-            pose: &pose,
-            readings: &readings,
-            perception: &perception,
-        })?;
+        let nav =
+            controller.command(&Observation { step, pose: &pose, readings: &readings, perception: &perception })?;
         let nav = [
             nav[0].clamp(-r.max_speed_m_per_s, r.max_speed_m_per_s),
             nav[1].clamp(-r.max_steering_rad, r.max_steering_rad),
@@ -134,18 +123,12 @@ pub fn run_trial(
             Behaviour::Navigation => {}
         }
         let (speed, steer) = match rng.as_mut() {
-            Some(g) => (
-                d.command[0] * (1.0 + r.speed_noise * g.normal()),
-                d.command[1] + r.steering_noise_rad * g.normal(),
-            ),
+            Some(g) => {
+                (d.command[0] * (1.0 + r.speed_noise * g.normal()), d.command[1] + r.steering_noise_rad * g.normal())
+            }
             None => (d.command[0], d.command[1]),
         };
-        let (next, _) = advance(
-            arena,
-            &pose,
-            speed,
-            steer.clamp(-r.max_steering_rad, r.max_steering_rad),
-        );
+        let (next, _) = advance(arena, &pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
         res.path_length_m += dist(pose.xy(), next.xy());
         res.perceptions.push(perception);
         res.motors.push(d.command);

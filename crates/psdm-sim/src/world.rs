@@ -32,10 +32,7 @@ pub fn convex_shape(vertices: &[[f64; 2]]) -> Option<SharedShape> {
 /// The signed area (positive for counter-clockwise vertices).
 pub fn signed_area(v: &[[f64; 2]]) -> f64 {
     let n = v.len();
-    (0..n)
-        .map(|i| v[i][0] * v[(i + 1) % n][1] - v[(i + 1) % n][0] * v[i][1])
-        .sum::<f64>()
-        / 2.0
+    (0..n).map(|i| v[i][0] * v[(i + 1) % n][1] - v[(i + 1) % n][0] * v[i][1]).sum::<f64>() / 2.0
 }
 
 /// Whether a polygon is strictly convex (every turn the same way, no zero-length edge).
@@ -76,20 +73,14 @@ impl World {
             wall(w / 2.0, -t / 2.0, w / 2.0 + t, t / 2.0),
             wall(w / 2.0, h + t / 2.0, w / 2.0 + t, t / 2.0),
         ];
-        let obs: Vec<(Isometry2<f32>, SharedShape)> = obstacles
-            .iter()
-            .filter_map(|v| convex_shape(v).map(|s| (Isometry2::identity(), s)))
-            .collect();
+        let obs: Vec<(Isometry2<f32>, SharedShape)> =
+            obstacles.iter().filter_map(|v| convex_shape(v).map(|s| (Isometry2::identity(), s))).collect();
         solid.extend(obs.iter().cloned());
         World {
             width,
             height,
             solid: Compound::new(solid),
-            obstacles: if obs.is_empty() {
-                None
-            } else {
-                Some(Compound::new(obs))
-            },
+            obstacles: if obs.is_empty() { None } else { Some(Compound::new(obs)) },
         }
     }
 
@@ -98,9 +89,7 @@ impl World {
     }
 
     pub fn in_obstacle(&self, x: f64, y: f64) -> bool {
-        self.obstacles
-            .as_ref()
-            .is_some_and(|o| o.contains_local_point(&p32(x, y)))
+        self.obstacles.as_ref().is_some_and(|o| o.contains_local_point(&p32(x, y)))
     }
 
     /// Whether an obstacle (not a wall) stands between two points.
@@ -119,36 +108,17 @@ impl World {
 
     /// Whether a shape at `pos` overlaps a wall or an obstacle.
     pub fn collides(&self, pos: &Isometry2<f32>, shape: &Cuboid) -> bool {
-        parry2d::query::intersection_test(pos, shape, &Isometry2::identity(), &self.solid)
-            .unwrap_or(true)
+        parry2d::query::intersection_test(pos, shape, &Isometry2::identity(), &self.solid).unwrap_or(true)
     }
 
     /// Whether a shape at `pos` is within `reach` of a wall or an obstacle.
-    pub fn within(
-        &self,
-        pos: &Isometry2<f32>,
-        shape: &dyn parry2d::shape::Shape,
-        reach: f64,
-    ) -> bool {
-        parry2d::query::distance(pos, shape, &Isometry2::identity(), &self.solid)
-            .is_ok_and(|d| d <= reach as f32)
+    pub fn within(&self, pos: &Isometry2<f32>, shape: &dyn parry2d::shape::Shape, reach: f64) -> bool {
+        parry2d::query::distance(pos, shape, &Isometry2::identity(), &self.solid).is_ok_and(|d| d <= reach as f32)
     }
 
     /// The point of the shape closest to a wall or obstacle within `reach`, if any.
-    pub fn contact_point(
-        &self,
-        pos: &Isometry2<f32>,
-        shape: &Cuboid,
-        reach: f64,
-    ) -> Option<[f64; 2]> {
-        let c = parry2d::query::contact(
-            pos,
-            shape,
-            &Isometry2::identity(),
-            &self.solid,
-            reach as f32,
-        )
-        .ok()??;
+    pub fn contact_point(&self, pos: &Isometry2<f32>, shape: &Cuboid, reach: f64) -> Option<[f64; 2]> {
+        let c = parry2d::query::contact(pos, shape, &Isometry2::identity(), &self.solid, reach as f32).ok()??;
         Some([c.point1.x as f64, c.point1.y as f64])
     }
 }

@@ -24,11 +24,7 @@ position = [10.0, 10.0]
 /// The pose that puts photoreceptor 0 (facing ahead) at `at`, facing `heading`.
 fn pose_with_receptor_at(a: &Arena, at: [f64; 2], heading: f64) -> Pose {
     let off = a.robot.body_offset_m + a.sensors.photo_mount_radius_m;
-    Pose::new(
-        at[0] - off * heading.cos(),
-        at[1] - off * heading.sin(),
-        heading,
-    )
+    Pose::new(at[0] - off * heading.cos(), at[1] - off * heading.sin(), heading)
 }
 
 #[test]
@@ -49,22 +45,14 @@ fn turning_by_theta_scales_by_cos_theta() {
         let th = deg.to_radians();
         // Keep the receptor at the same place, turned by theta.
         let r = sense(&a, &pose_with_receptor_at(&a, [7.0, 10.0], th), None).photo[0];
-        assert!(
-            (r / facing - th.cos()).abs() < 1e-9,
-            "{deg}: {}",
-            r / facing
-        );
+        assert!((r / facing - th.cos()).abs() < 1e-9, "{deg}: {}", r / facing);
     }
 }
 
 #[test]
 fn receptor_facing_away_reads_zero() {
     let a = arena("");
-    let r = sense(
-        &a,
-        &pose_with_receptor_at(&a, [7.0, 10.0], std::f64::consts::PI),
-        None,
-    );
+    let r = sense(&a, &pose_with_receptor_at(&a, [7.0, 10.0], std::f64::consts::PI), None);
     assert_eq!(r.photo[0], 0.0);
     assert!(r.photo[3] > 0.0); // the rear receptor faces the light
 }
@@ -84,11 +72,7 @@ fn walls_do_not_cast_shadows() {
     // The light stands outside the low walls.
     let text = "name = \"t\"\n[arena]\nsize = [10.0, 10.0]\n[light]\nposition = [5.0, 11.0]\n";
     let a = Arena::from_toml(text, "t").unwrap();
-    let r = sense(
-        &a,
-        &pose_with_receptor_at(&a, [5.0, 8.0], std::f64::consts::FRAC_PI_2),
-        None,
-    );
+    let r = sense(&a, &pose_with_receptor_at(&a, [5.0, 8.0], std::f64::consts::FRAC_PI_2), None);
     assert!((r.photo[0] - 1.0 / 9.0).abs() < 1e-12, "{}", r.photo[0]);
 }
 
@@ -100,26 +84,16 @@ fn tilted_receptor_reads_patch_grey_and_obstacle_value() {
     let ang = a.sensors.tilted_angles_deg[i].to_radians();
     let spot = [16.0, 16.0];
     let heading: f64 = 0.3;
-    let c = [
-        spot[0] - reach * (heading + ang).cos(),
-        spot[1] - reach * (heading + ang).sin(),
-    ];
-    let pose = Pose::new(
-        c[0] - a.robot.body_offset_m * heading.cos(),
-        c[1] - a.robot.body_offset_m * heading.sin(),
-        heading,
-    );
+    let c = [spot[0] - reach * (heading + ang).cos(), spot[1] - reach * (heading + ang).sin()];
+    let pose =
+        Pose::new(c[0] - a.robot.body_offset_m * heading.cos(), c[1] - a.robot.body_offset_m * heading.sin(), heading);
     let r = sense(&a, &pose, None);
     assert_eq!(r.tilted[i], 0.2);
     // Elsewhere on the base floor.
     let r = sense(&a, &Pose::new(10.0, 5.0, 0.0), None);
     assert!(r.tilted.iter().all(|&g| g == 0.5));
     // In front of the obstacle, the spots that fall on it read the obstacle value.
-    let r = sense(
-        &a,
-        &Pose::new(4.0 - 0.5 - 0.3 - a.robot.body_offset_m, 4.0, 0.0),
-        None,
-    );
+    let r = sense(&a, &Pose::new(4.0 - 0.5 - 0.3 - a.robot.body_offset_m, 4.0, 0.0), None);
     assert!(r.tilted.contains(&a.sensors.obstacle_value));
 }
 
@@ -128,11 +102,7 @@ fn ir_sums_beacons_in_the_field_of_view_with_occlusion() {
     let a = arena(
         "[[beacons]]\nposition = [12.0, 5.0]\n[[beacons]]\nposition = [12.0, 5.3]\n[[beacons]]\nposition = [5.0, 12.0]\n",
     );
-    let pose = Pose::new(
-        6.0 - a.robot.body_offset_m - a.sensors.photo_mount_radius_m,
-        5.0,
-        0.0,
-    );
+    let pose = Pose::new(6.0 - a.robot.body_offset_m - a.sensors.photo_mount_radius_m, 5.0, 0.0);
     let at = [6.0, 5.0];
     let r = sense(&a, &pose, None);
     let expect: f64 = [[12.0, 5.0], [12.0, 5.3]]
@@ -148,9 +118,7 @@ fn ir_sums_beacons_in_the_field_of_view_with_occlusion() {
     let b = arena("[[beacons]]\nposition = [5.0, 12.0]\n");
     assert_eq!(sense(&b, &pose, None).ir[0], 0.0);
     // An obstacle on the line of sight hides a beacon.
-    let c = arena(
-        "[[beacons]]\nposition = [12.0, 5.0]\n[[obstacles]]\ncenter = [9.0, 5.0]\nside = 0.5\n",
-    );
+    let c = arena("[[beacons]]\nposition = [12.0, 5.0]\n[[obstacles]]\ncenter = [9.0, 5.0]\nside = 0.5\n");
     assert_eq!(sense(&c, &pose, None).ir[0], 0.0);
 }
 
@@ -164,10 +132,7 @@ fn constant_steering_traces_the_bicycle_circle() {
         for _ in 0..400 {
             p = integrate(&p, 0.3, steer, a.robot.wheelbase_m, a.robot.dt_secs);
             let d = ((p.x - centre[0]).powi(2) + (p.y - centre[1]).powi(2)).sqrt();
-            assert!(
-                (d - radius.abs()).abs() < 1e-9,
-                "steer {steer}: {d} vs {radius}"
-            );
+            assert!((d - radius.abs()).abs() < 1e-9, "steer {steer}: {d} vs {radius}");
         }
     }
 }
@@ -183,22 +148,15 @@ fn bumps_fire_on_contact_and_only_then() {
     // Turned a little to the left, only the front-right corner touches.
     let th: f64 = 0.25;
     let r = &a.robot;
-    let corner =
-        r.body_offset_m * th.cos() + r.length_m / 2.0 * th.cos() + r.width_m / 2.0 * th.sin();
+    let corner = r.body_offset_m * th.cos() + r.length_m / 2.0 * th.cos() + r.width_m / 2.0 * th.sin();
     let p = Pose::new(20.0 - corner - 0.005, 10.0, th);
     let b = bumps(&a, &p);
     assert_eq!(b, [false, false, true, false, false], "{b:?}");
     // 5 cm away: nothing.
-    assert_eq!(
-        bumps(&a, &Pose::new(20.0 - front - 0.05, 10.0, 0.0)),
-        [false; 5]
-    );
+    assert_eq!(bumps(&a, &Pose::new(20.0 - front - 0.05, 10.0, 0.0)), [false; 5]);
     // Backing into the wall: a rear switch.
     let back = a.robot.length_m / 2.0 - a.robot.body_offset_m;
-    let b = bumps(
-        &a,
-        &Pose::new(20.0 - back - 0.005, 10.0 - 0.08, std::f64::consts::PI),
-    );
+    let b = bumps(&a, &Pose::new(20.0 - back - 0.005, 10.0 - 0.08, std::f64::consts::PI));
     assert!(b[3] || b[4], "{b:?}");
     assert!(!b[0] && !b[1] && !b[2]);
     // Free in the middle of the arena.
@@ -208,11 +166,7 @@ fn bumps_fire_on_contact_and_only_then() {
 #[test]
 fn the_robot_never_passes_through_walls_or_obstacles() {
     let a = arena("[[obstacles]]\ncenter = [10.0, 5.0]\nside = 1.0\n");
-    for (start, heading) in [
-        ([6.0, 5.0], 0.0),
-        ([10.0, 1.0], std::f64::consts::FRAC_PI_2),
-        ([17.0, 17.0], 0.7),
-    ] {
+    for (start, heading) in [([6.0, 5.0], 0.0), ([10.0, 1.0], std::f64::consts::FRAC_PI_2), ([17.0, 17.0], 0.7)] {
         let mut p = Pose::new(start[0], start[1], heading);
         let mut blocked = 0;
         for _ in 0..400 {

@@ -6,9 +6,7 @@ use psdm_sim::controller::Controller;
 use psdm_sim::{Arena, Demonstration, PurePursuit, TrialSpec, record, run_trial, run_trials};
 
 fn example(name: &str) -> Arena {
-    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../examples/arenas")
-        .join(name);
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas").join(name);
     Arena::load(&p).unwrap()
 }
 
@@ -19,11 +17,7 @@ fn teacher_drives_every_route_of_both_examples_without_collision() {
         for route in &a.routes {
             for seed in [None, Some(1), Some(2)] {
                 let rep = record(&a, route, None, seed, None).unwrap();
-                assert!(
-                    rep.reached_goal,
-                    "{name} {}: goal not reached (seed {seed:?})",
-                    route.name
-                );
+                assert!(rep.reached_goal, "{name} {}: goal not reached (seed {seed:?})", route.name);
                 assert_eq!(rep.collisions, 0, "{name} {}: blocked", route.name);
                 let d = &rep.demonstration;
                 assert!(d.len() > 20);
@@ -67,9 +61,7 @@ fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
 #[test]
 fn csv_round_trip_is_exact() {
     let a = example("aliasing.toml");
-    let d = record(&a, &a.routes[0], None, Some(5), None)
-        .unwrap()
-        .demonstration;
+    let d = record(&a, &a.routes[0], None, Some(5), None).unwrap().demonstration;
     let text = d.to_csv();
     let back = Demonstration::from_csv(&text, "mem.csv").unwrap();
     assert_eq!(back, d);
@@ -79,44 +71,24 @@ fn csv_round_trip_is_exact() {
 #[test]
 fn csv_errors_name_the_line_and_column() {
     let a = example("aliasing.toml");
-    let d = record(&a, &a.routes[0], None, None, Some(3))
-        .unwrap()
-        .demonstration;
+    let d = record(&a, &a.routes[0], None, None, Some(3)).unwrap().demonstration;
     let text = d.to_csv();
     let bad = text.replacen("time,", "tim,", 1);
-    let e = Demonstration::from_csv(&bad, "log.csv")
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("log.csv") && e.contains("missing column 'time'"),
-        "{e}"
-    );
+    let e = Demonstration::from_csv(&bad, "log.csv").unwrap_err().to_string();
+    assert!(e.contains("log.csv") && e.contains("missing column 'time'"), "{e}");
     let mut lines: Vec<String> = text.lines().map(String::from).collect();
     let mut f: Vec<&str> = lines[2].split(',').collect();
     f[1] = "abc";
     lines[2] = f.join(",");
-    let e = Demonstration::from_csv(&lines.join("\n"), "log.csv")
-        .unwrap_err()
-        .to_string();
-    assert!(
-        e.contains("line 3, column 'x': 'abc' is not a number"),
-        "{e}"
-    );
+    let e = Demonstration::from_csv(&lines.join("\n"), "log.csv").unwrap_err().to_string();
+    assert!(e.contains("line 3, column 'x': 'abc' is not a number"), "{e}");
     let mut f: Vec<&str> = text.lines().nth(1).unwrap().split(',').collect();
     f[5] = "NaN";
-    let e = Demonstration::from_csv(
-        &format!("{}\n{}\n", text.lines().next().unwrap(), f.join(",")),
-        "log.csv",
-    )
-    .unwrap_err()
-    .to_string();
-    assert!(
-        e.contains("column 'photo_1'") && e.contains("not finite"),
-        "{e}"
-    );
-    let e = Demonstration::from_csv(text.lines().next().unwrap(), "log.csv")
+    let e = Demonstration::from_csv(&format!("{}\n{}\n", text.lines().next().unwrap(), f.join(",")), "log.csv")
         .unwrap_err()
         .to_string();
+    assert!(e.contains("column 'photo_1'") && e.contains("not finite"), "{e}");
+    let e = Demonstration::from_csv(text.lines().next().unwrap(), "log.csv").unwrap_err().to_string();
     assert!(e.contains("no steps"), "{e}");
 }
 
@@ -126,13 +98,8 @@ fn trial_batches_do_not_depend_on_the_thread_count() {
     let home = a.home.unwrap();
     let route = &a.routes[1];
     let b = &a.behaviours;
-    let t = PurePursuit::new(
-        route,
-        b.lookahead_m,
-        b.cruise_speed_m_per_s,
-        a.robot.wheelbase_m,
-        a.robot.max_steering_rad,
-    );
+    let t =
+        PurePursuit::new(route, b.lookahead_m, b.cruise_speed_m_per_s, a.robot.wheelbase_m, a.robot.max_steering_rad);
     let specs: Vec<TrialSpec> = (0..12)
         .map(|i| TrialSpec {
             start: t.start_pose(),

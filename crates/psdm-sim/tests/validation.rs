@@ -16,9 +16,7 @@ side = 1.0
 "#;
 
 fn err(extra: &str) -> String {
-    Arena::from_toml(&format!("{BASE}{extra}"), "v.toml")
-        .unwrap_err()
-        .to_string()
+    Arena::from_toml(&format!("{BASE}{extra}"), "v.toml").unwrap_err().to_string()
 }
 
 fn has(e: &str, parts: &[&str]) {
@@ -37,62 +35,33 @@ fn valid_base_parses() {
 #[test]
 fn waypoint_inside_an_obstacle() {
     let e = err("[[routes]]\nname = \"A\"\nwaypoints = [[1.0, 1.0], [5.2, 4.1]]\n");
-    has(
-        &e,
-        &[
-            "v.toml",
-            "routes[0] 'A'",
-            "waypoint 1 [5.2, 4.1] lies inside obstacle 0",
-        ],
-    );
+    has(&e, &["v.toml", "routes[0] 'A'", "waypoint 1 [5.2, 4.1] lies inside obstacle 0"]);
 }
 
 #[test]
 fn waypoint_outside_the_walls() {
     let e = err("[[routes]]\nname = \"A\"\nwaypoints = [[1.0, 1.0], [11.0, 4.0]]\n");
-    has(
-        &e,
-        &[
-            "routes[0] 'A'",
-            "waypoint 1 [11.0, 4.0] lies outside the walls",
-        ],
-    );
+    has(&e, &["routes[0] 'A'", "waypoint 1 [11.0, 4.0] lies outside the walls"]);
 }
 
 #[test]
 fn route_with_one_waypoint() {
     let e = err("[[routes]]\nname = \"A\"\nwaypoints = [[1.0, 1.0]]\n");
-    has(
-        &e,
-        &[
-            "routes[0] 'A'",
-            "has 1 waypoint(s); a route needs at least 2",
-        ],
-    );
+    has(&e, &["routes[0] 'A'", "has 1 waypoint(s); a route needs at least 2"]);
 }
 
 #[test]
 fn unknown_field() {
-    let e = Arena::from_toml(
-        &BASE.replace("grey = 0.5", "grey = 0.5\ncolour = 3"),
-        "v.toml",
-    )
-    .unwrap_err()
-    .to_string();
+    let e = Arena::from_toml(&BASE.replace("grey = 0.5", "grey = 0.5\ncolour = 3"), "v.toml").unwrap_err().to_string();
     has(&e, &["v.toml", "line 7", "unknown field `colour`"]);
 }
 
 #[test]
 fn grey_outside_unit_interval() {
-    let e = Arena::from_toml(&BASE.replace("grey = 0.5", "grey = 1.5"), "v.toml")
-        .unwrap_err()
-        .to_string();
+    let e = Arena::from_toml(&BASE.replace("grey = 0.5", "grey = 1.5"), "v.toml").unwrap_err().to_string();
     has(&e, &["floor.grey", "1.5", "[0, 1]"]);
     let e = Arena::from_toml(
-        &BASE.replace(
-            "grey = 0.5",
-            "patches = [ { rect = [0.0, 0.0, 1.0, 1.0], grey = -0.1 } ]",
-        ),
+        &BASE.replace("grey = 0.5", "patches = [ { rect = [0.0, 0.0, 1.0, 1.0], grey = -0.1 } ]"),
         "v.toml",
     )
     .unwrap_err()
@@ -103,43 +72,25 @@ fn grey_outside_unit_interval() {
 #[test]
 fn beacon_inside_an_obstacle() {
     let e = err("[[beacons]]\nposition = [0.0, 0.0]\n[[beacons]]\nposition = [5.1, 3.9]\n");
-    has(
-        &e,
-        &["beacons[1].position", "[5.1, 3.9] lies inside obstacle 0"],
-    );
+    has(&e, &["beacons[1].position", "[5.1, 3.9] lies inside obstacle 0"]);
 }
 
 #[test]
 fn malformed_obstacles_and_sensors() {
-    let e = err(
-        "[[obstacles]]\npolygon = [[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [2.0, 2.0], [0.0, 2.0]]\n",
-    );
+    let e = err("[[obstacles]]\npolygon = [[0.0, 0.0], [2.0, 0.0], [1.0, 0.5], [2.0, 2.0], [0.0, 2.0]]\n");
     has(&e, &["obstacles[1]", "convex"]);
     let e = err("[[obstacles]]\ncenter = [1.0, 1.0]\n");
     has(&e, &["obstacles[1]", "either `center` and `side`"]);
     let e = err("[sensors]\nphoto_angles_deg = [0.0, 90.0]\n");
-    has(
-        &e,
-        &[
-            "sensors.photo_angles_deg",
-            "2 angles given; the robot has exactly 6",
-        ],
-    );
+    has(&e, &["sensors.photo_angles_deg", "2 angles given; the robot has exactly 6"]);
     let e = err("[home]\nposition = [5.0, 4.0]\n");
     has(&e, &["home.position", "inside obstacle 0"]);
 }
 
 #[test]
 fn polygon_obstacles_of_either_orientation() {
-    for poly in [
-        "[[1.0, 1.0], [2.0, 1.0], [2.0, 2.0]]",
-        "[[1.0, 1.0], [2.0, 2.0], [2.0, 1.0]]",
-    ] {
-        let a = Arena::from_toml(
-            &format!("{BASE}[[obstacles]]\npolygon = {poly}\n"),
-            "v.toml",
-        )
-        .unwrap();
+    for poly in ["[[1.0, 1.0], [2.0, 1.0], [2.0, 2.0]]", "[[1.0, 1.0], [2.0, 2.0], [2.0, 1.0]]"] {
+        let a = Arena::from_toml(&format!("{BASE}[[obstacles]]\npolygon = {poly}\n"), "v.toml").unwrap();
         assert!(a.world.in_obstacle(1.8, 1.3));
         assert!(!a.world.in_obstacle(1.2, 1.8));
     }
