@@ -14,7 +14,7 @@ use crate::convert::{floats, owned, readonly};
 use crate::errors::{ParameterError, core_err, sim_err};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
-use crate::memories::{PyPredictive, PySelfOrganizing, Shared, demos};
+use crate::memories::{OwnedDemo, PyPredictive, PySelfOrganizing, Shared, demos};
 use crate::sim_arena::{PyArena, pose_arg};
 
 pub fn teacher_for(arena: &Arena, route: &Route) -> PurePursuit {
@@ -175,7 +175,7 @@ impl PyNavigator {
         epochs: usize,
     ) -> PyResult<Self> {
         let data = demos(demonstrations, None, PERCEPTION_DIM, 2)?;
-        let (ps, ms, scaled) = py.detach(|| -> PyResult<(Scaler, Scaler, Vec<(Vec<f64>, Vec<f64>)>)> {
+        let (ps, ms, scaled) = py.detach(|| -> PyResult<(Scaler, Scaler, Vec<OwnedDemo>)> {
             let all_p: Vec<f64> = data.iter().flat_map(|(p, _)| p.iter().copied()).collect();
             let all_m: Vec<f64> = data.iter().flat_map(|(_, m)| m.iter().copied()).collect();
             let ps = Scaler::fit(&all_p, PERCEPTION_DIM).map_err(sim_err)?;
