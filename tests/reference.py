@@ -34,9 +34,7 @@ def schedule(start: float, end: float, total: int, kind: str = "geometric") -> n
 class ReferenceMemory:
     """State: addresses W (m, n), counters c (m,), motor banks B (H, m, k)."""
 
-    def __init__(
-        self, W: np.ndarray, counts: np.ndarray, banks: np.ndarray, beta: float, gamma: np.ndarray
-    ):
+    def __init__(self, W: np.ndarray, counts: np.ndarray, banks: np.ndarray, beta: float, gamma: np.ndarray):
         self.W = np.array(W, dtype=float)
         self.c = np.array(counts, dtype=float)
         self.B = np.array(banks, dtype=float)

@@ -9,9 +9,7 @@ import psdm
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run(
-        [sys.executable, "-m", "psdm_cli", *args], capture_output=True, text=True, check=False
-    )
+    return subprocess.run([sys.executable, "-m", "psdm_cli", *args], capture_output=True, text=True, check=False)
 
 
 def test_version():

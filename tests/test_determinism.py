@@ -30,9 +30,7 @@ SCRIPT = textwrap.dedent(
 
 def _digest(threads: int) -> str:
     env = dict(os.environ, RAYON_NUM_THREADS=str(threads))
-    out = subprocess.run(
-        [sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, check=True
-    )
+    out = subprocess.run([sys.executable, "-c", SCRIPT], env=env, capture_output=True, text=True, check=True)
     return out.stdout.strip()
 
 

@@ -94,9 +94,7 @@ def test_learned_gamma_needs_long_enough_demonstration():
 
 
 def test_kanerva_errors():
-    with pytest.raises(
-        psdm.ParameterError, match=r"radius = 65: expected an integer in \[0, address_bits = 64\]"
-    ):
+    with pytest.raises(psdm.ParameterError, match=r"radius = 65: expected an integer in \[0, address_bits = 64\]"):
         psdm.KanervaSDM(locations=10, address_bits=64, radius=65)
     k = psdm.KanervaSDM(locations=10, address_bits=8, data_bits=4, radius=3)
     with pytest.raises(psdm.DimensionError, match=r"address: expected shape \(8,\)"):

@@ -17,9 +17,7 @@ def _trained(seed: int, history: int, m: int = 12, n: int = 3, k: int = 2):
     rng = np.random.default_rng(seed)
     P = rng.normal(size=(40, n)) * 3
     M = rng.normal(size=(40, k))
-    mem = psdm.PredictiveSDM(
-        locations=m, input_dim=n, output_dim=k, history=history, seed=seed, init="random"
-    )
+    mem = psdm.PredictiveSDM(locations=m, input_dim=n, output_dim=k, history=history, seed=seed, init="random")
     return mem.fit(P, M), P
 
 

@@ -101,9 +101,7 @@ def test_act_sequence_equals_predict_and_reference(rng):
 def test_learned_gamma_matches_reference_nnls(rng):
     n, k, h = 4, 2, 4
     demos = [random_demo(rng, 60, n, k), random_demo(rng, 45, n, k)]
-    mem = psdm.PredictiveSDM(
-        locations=24, input_dim=n, output_dim=k, history=h, gamma="learned", seed=1
-    )
+    mem = psdm.PredictiveSDM(locations=24, input_dim=n, output_dim=k, history=h, gamma="learned", seed=1)
     mem.fit(demos, epochs=2)
     assert mem.gamma_mode == "learned"
     assert mem.gamma.min() >= 0 and abs(mem.gamma.sum() - 1) < 1e-12

@@ -167,9 +167,7 @@ def test_callable_controller_and_layers(homing):
     assert res.steps > 0 and res.poses.shape == (res.steps + 1, 3)
     assert set(np.unique(res.behaviours)) <= {0, 1, 2}
     assert res.avoidance_steps > 0  # it met the obstacle at (3, 3) or a wall
-    np.testing.assert_array_equal(
-        res.motors[res.behaviours == 0], [[0.3, 0.0]] * int(np.sum(res.behaviours == 0))
-    )
+    np.testing.assert_array_equal(res.motors[res.behaviours == 0], [[0.3, 0.0]] * int(np.sum(res.behaviours == 0)))
 
     def broken(perception, pose):
         raise RuntimeError("controller failed")

@@ -6,6 +6,7 @@ simulator (``Arena``, ``run_trial``, ``run_trials``, ...) live in the native mod
 naturally Python: log files (CSV/NPZ) and SVG figures.
 """
 
+from psdm import atomic
 from psdm._psdm import (
     DEFAULTS,
     FORMAT_VERSION,
@@ -59,6 +60,7 @@ __all__ = [
     "Teacher",
     "TrialResult",
     "__version__",
+    "atomic",
     "load",
     "load_log",
     "render_arena",

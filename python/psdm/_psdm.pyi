@@ -339,6 +339,7 @@ class Navigator:
         epochs: int = 1,
     ) -> Navigator: ...
     def act(self, perception: _Floats) -> _F64: ...
+    def predict(self, perceptions: _Floats) -> _F64: ...
     def reset(self) -> None: ...
     @property
     def perception_center(self) -> _F64: ...
@@ -393,12 +394,7 @@ class TrialResult:
     def metrics(self) -> dict[str, Any]: ...
 
 _Controller: TypeAlias = (
-    Teacher
-    | Navigator
-    | SelfOrganizingSDM
-    | PredictiveSDM
-    | NearestNeighbour
-    | Callable[[_F64, _F64], Any]
+    Teacher | Navigator | SelfOrganizingSDM | PredictiveSDM | NearestNeighbour | Callable[[_F64, _F64], Any]
 )
 
 def run_trial(

@@ -20,9 +20,7 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
             with np.load(p, allow_pickle=False) as z:
                 missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
                 if missing:
-                    raise LogError(
-                        f"{p}: missing array(s) {missing}; expected perception, motor, pose"
-                    )
+                    raise LogError(f"{p}: missing array(s) {missing}; expected perception, motor, pose")
                 arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files}
         except (OSError, ValueError) as e:
             if isinstance(e, LogError):
@@ -30,9 +28,7 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
             if isinstance(e, FileNotFoundError):
                 raise
             raise LogError(f"{p}: not a readable NPZ file ({e})") from e
-        return Demonstration(
-            arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time")
-        )
+        return Demonstration(arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time"))
     if p.suffix.lower() == ".csv":
         return Demonstration.from_csv(p.read_text(), str(p))
     raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
@@ -47,9 +43,7 @@ def save_log(demo: Demonstration, path: str | os.PathLike[str]) -> None:
     elif suffix == ".npz":
 
         def write(f):  # type: ignore[no-untyped-def]
-            np.savez(
-                f, perception=demo.perception, motor=demo.motor, pose=demo.pose, time=demo.time
-            )
+            np.savez(f, perception=demo.perception, motor=demo.motor, pose=demo.pose, time=demo.time)
 
         write_atomic(p, write)
     else:

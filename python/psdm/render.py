@@ -74,9 +74,7 @@ def render_arena(
     for (x0, y0, x1, y1), g in arena.patches:
         x0, y0, x1, y1 = max(x0, 0), max(y0, 0), min(x1, w), min(y1, h)
         if x1 > x0 and y1 > y0:
-            floor.append(
-                dw.Rectangle(*f.p(x0, y1), (x1 - x0) * f.s, (y1 - y0) * f.s, fill=_grey(g))
-            )
+            floor.append(dw.Rectangle(*f.p(x0, y1), (x1 - x0) * f.s, (y1 - y0) * f.s, fill=_grey(g)))
     d.append(floor)
     walls = dw.Rectangle(*f.p(0, h), w * f.s, h * f.s, fill="none", stroke="black")
     walls.args["stroke-width"] = 4
@@ -97,11 +95,7 @@ def render_arena(
         route_group.append(dw.Circle(sx, sy, 4, fill=ROUTE_COLOUR))
         route_group.append(dw.Text(name, 14, sx + 6, sy - 6, fill=ROUTE_COLOUR))
         gx, gy, gr = arena.goal(name)
-        route_group.append(
-            dw.Circle(
-                *f.p(gx, gy), gr * f.s, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3"
-            )
-        )
+        route_group.append(dw.Circle(*f.p(gx, gy), gr * f.s, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3"))
     d.append(route_group)
     paths = dw.Group(id="trajectories")
     for t in trajectories:
@@ -146,9 +140,7 @@ def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool) -> None:
     x = 10.0
     g.append(dw.Text(title, 16, x, y, font_weight="bold"))
     y += 24
-    items: list[tuple[str, str, str | None]] = [
-        (BEHAVIOUR_COLOURS[i], BEHAVIOUR_NAMES[i], None) for i in range(3)
-    ]
+    items: list[tuple[str, str, str | None]] = [(BEHAVIOUR_COLOURS[i], BEHAVIOUR_NAMES[i], None) for i in range(3)]
     items.append((ROUTE_COLOUR, "training route", "8,6"))
     for colour, label, dash in items:
         line = dw.Line(x, y - 5, x + 28, y - 5, stroke=colour, stroke_dasharray=dash or "none")

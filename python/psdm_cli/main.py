@@ -1,16 +1,18 @@
-"""The ``psdm`` Typer application."""
+"""The ``psdm`` Typer application: thin commands over the psdm package."""
 
 from __future__ import annotations
 
 import typer
 
 import psdm
+from psdm_cli import commands
 
 app = typer.Typer(
     name="psdm",
     help="Learn robot navigation from demonstration with a predictive sparse distributed memory.",
     no_args_is_help=True,
     add_completion=False,
+    pretty_exceptions_enable=False,
 )
 
 
@@ -29,9 +31,9 @@ def main(
     """psdm: sparse distributed memories, a simulated robot, and the seed's experiments."""
 
 
-@app.command()
-def info() -> None:
-    """Print the version, the model format version and the memories' defaults."""
-    typer.echo(f"psdm {psdm.__version__} (model format {psdm.FORMAT_VERSION})")
-    for key, value in psdm.DEFAULTS.items():
-        typer.echo(f"  {key} = {value}")
+app.command()(commands.info)
+app.command()(commands.record)
+app.command()(commands.train)
+app.command()(commands.navigate)
+app.command(name="eval")(commands.evaluate)
+app.command()(commands.show)

@@ -203,6 +203,24 @@ impl PyNavigator {
         owned(py, out.to_vec(), &[2])
     }
 
+    /// The commands (T, 2) for a sequence of raw perceptions (T, 16), from an empty
+    /// history; the navigator's own history is left untouched.
+    fn predict<'py>(&self, py: Python<'py>, perceptions: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
+        let mut nav = self.lock().clone();
+        let out = py
+            .detach(|| -> psdm_sim::Result<Vec<f64>> {
+                Controller::reset(&mut nav);
+                let mut out = Vec::with_capacity(t * 2);
+                for row in p.chunks(PERCEPTION_DIM) {
+                    out.extend_from_slice(&nav.act(row)?);
+                }
+                Ok(out)
+            })
+            .map_err(sim_err)?;
+        owned(py, out, &[t, 2])
+    }
+
     /// Clears the memory's perception history.
     fn reset(&self) {
         Controller::reset(&mut *self.lock())

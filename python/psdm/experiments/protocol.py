@@ -1,0 +1,40 @@
+"""The evaluation protocol: every number the suites use, in one place. The same
+values serve every arena; nothing here knows which arena a suite runs on."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Protocol:
+    # Training data: each route driven by the teacher this many times, with sensor and
+    # actuator noise and the operator's wander (arena [behaviours] teacher_wander_*).
+    demos_per_route: int = 3
+    epochs: int = 3
+    locations: int = 512
+    histories: tuple[int, ...] = (2, 4, 8, 16)
+    # Homing start sets (the seed's figure 4).
+    homing_trials: int = 50
+    near_route_lateral_m: float = 1.0
+    near_route_heading_deg: float = 30.0
+    min_home_distance_m: float = 2.0
+    # Aliasing (the seed's figure 5): from each route's start, jittered.
+    aliasing_trials_per_route: int = 25
+    start_jitter_m: float = 0.15
+    start_jitter_deg: float = 10.0
+    # The sweep over fork arenas: shared stretch lengths and trials per route.
+    sweep_lengths_m: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 3.0, 4.0)
+    sweep_trials_per_route: int = 10
+    # Trajectories kept per method and start set for figures and `psdm show`.
+    trajectories_kept: int = 4
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d.pop("extra")
+        return d
+
+
+PROTOCOL = Protocol()

@@ -1,0 +1,170 @@
+"""Results on disk: results.json (docs/results-format.md), summary.md and SVG figures."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import drawsvg as dw
+
+import psdm
+from psdm.atomic import write_atomic
+from psdm.render import render_arena, save_svg
+
+SCHEMA_VERSION = 1
+
+
+def results_document(suites: Sequence[dict[str, Any]], *, command: str) -> dict[str, Any]:
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "psdm_version": psdm.__version__,
+        "command": command,
+        "suites": list(suites),
+    }
+
+
+def _pct(x: float) -> str:
+    return f"{100 * x:.0f}%"
+
+
+def table_rows(suite: dict[str, Any]) -> list[list[str]]:
+    """One row per method and start set (the printed and the markdown table)."""
+    rows = []
+    for r in suite["results"]:
+        lo, hi = r["success_ci95"]
+        t = r["mean_time_to_goal_secs"]
+        rows.append(
+            [
+                (f"L={r['shared_length_m']:g} " if "shared_length_m" in r else "") + r["start_set"],
+                r["method"],
+                f"{_pct(r['success_rate'])} [{_pct(lo)}, {_pct(hi)}]",
+                _pct(r["wrong_goal_rate"]),
+                "-" if t is None else f"{t:.1f}",
+                f"{r['collisions_per_trial']:.2f}",
+                _pct(r["avoidance_share"]),
+                f"{r['spl']:.2f}",
+            ]
+        )
+    return rows
+
+
+HEADER = [
+    "start set",
+    "method",
+    "success [95% CI]",
+    "wrong goal",
+    "time (s)",
+    "collisions",
+    "avoid",
+    "SPL",
+]
+
+
+def markdown(doc: dict[str, Any]) -> str:
+    out = [f"# psdm results\n\n`{doc['command']}` (psdm {doc['psdm_version']})\n"]
+    for s in doc["suites"]:
+        arena = s.get("arena", {}).get("name", "generated fork arenas")
+        out.append(f"\n## {s['suite']} ({arena}, seed {s['seed']}, {s['elapsed_secs']:.0f} s)\n")
+        out.append("| " + " | ".join(HEADER) + " |")
+        out.append("|" + "---|" * len(HEADER))
+        out.extend("| " + " | ".join(r) + " |" for r in table_rows(s))
+        if s.get("per_route"):
+            out.append("\nWhere each route's trials ended (goal reached or outcome):\n")
+            out.append("| method | route | reached |")
+            out.append("|---|---|---|")
+            for pr in s["per_route"]:
+                reached = ", ".join(f"{k}: {v}" for k, v in sorted(pr["reached"].items()))
+                out.append(f"| {pr['method']} | {pr['route']} | {reached} |")
+    return "\n".join(out) + "\n"
+
+
+def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
+    """Per suite and method, the arena with the kept trajectories; the sweep's plot."""
+    names = []
+    for s in doc["suites"]:
+        if s["suite"] == "sweep":
+            name = "sweep.svg"
+            save_svg(sweep_plot(s), out_dir / name)
+            names.append(name)
+            continue
+        arena = psdm.Arena.from_toml(s["arena"]["toml"], s["arena"]["source"])
+        methods = sorted({t["method"] for t in s["trajectories"]}, key=[m["name"] for m in s["methods"]].index)
+        for m in methods:
+            traj = [t for t in s["trajectories"] if t["method"] == m]
+            name = f"{s['suite']}-{m}.svg"
+            save_svg(render_arena(arena, trajectories=traj, title=f"{s['suite']}: {m}"), out_dir / name)
+            names.append(name)
+    return names
+
+
+COLOURS = [
+    "#444444",
+    "#1b9e77",
+    "#d95f02",
+    "#7570b3",
+    "#e7298a",
+    "#66a61e",
+    "#e6ab02",
+    "#a6761d",
+    "#1f78b4",
+    "#b2182b",
+]
+
+
+def sweep_plot(s: dict[str, Any], width: float = 720, height: float = 440) -> dw.Drawing:
+    """Success against the shared length L, one line per method."""
+    lengths = sorted({r["shared_length_m"] for r in s["results"]})
+    methods: list[str] = []
+    for r in s["results"]:
+        if r["method"] not in methods:
+            methods.append(r["method"])
+    left, right, top, bottom = 60.0, 210.0, 30.0, 50.0
+    pw, ph = width - left - right, height - top - bottom
+    xmax = max(lengths) or 1.0
+    d = dw.Drawing(width, height, id_prefix="sweep")
+    d.append(dw.Rectangle(0, 0, width, height, fill="white"))
+
+    def px(L: float, v: float) -> tuple[float, float]:
+        return left + pw * L / xmax, top + ph * (1 - v)
+
+    axes = dw.Group(id="axes", stroke="black")
+    axes.append(dw.Line(left, top + ph, left + pw, top + ph))
+    axes.append(dw.Line(left, top, left, top + ph))
+    d.append(axes)
+    for v in (0, 0.25, 0.5, 0.75, 1.0):
+        x, y = px(0, v)
+        d.append(dw.Text(f"{v:.0%}", 12, x - 40, y + 4))
+    for L in lengths:
+        x, y = px(L, 0)
+        d.append(dw.Text(f"{L:g}", 12, x - 6, y + 18))
+    d.append(dw.Text("shared stretch L (m)", 13, left + pw / 2 - 60, height - 10))
+    d.append(dw.Text("success", 13, 8, top - 10))
+    lines = dw.Group(id="lines")
+    for i, m in enumerate(methods):
+        pts: list[float] = []
+        for L in lengths:
+            rate = [r["success_rate"] for r in s["results"] if r["method"] == m and r["shared_length_m"] == L]
+            if rate:
+                pts.extend(px(L, rate[0]))
+        colour = COLOURS[i % len(COLOURS)]
+        line = dw.Lines(*pts, fill="none", stroke=colour)
+        line.args["stroke-width"] = 2
+        line.args["class"] = m
+        lines.append(line)
+        ly = top + 16 * i
+        lines.append(dw.Line(left + pw + 15, ly, left + pw + 40, ly, stroke=colour))
+        lines.append(dw.Text(m, 11, left + pw + 45, ly + 4))
+    d.append(lines)
+    return d
+
+
+def write_results(doc: dict[str, Any], out_dir: Path) -> list[str]:
+    """Writes results.json, summary.md and the figures into out_dir (each atomically)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    names = figures(doc, out_dir)
+    doc["figures"] = names
+    write_atomic(out_dir / "results.json", json.dumps(doc, indent=1).encode())
+    write_atomic(out_dir / "summary.md", markdown(doc).encode())
+    return names

@@ -1,0 +1,101 @@
+"""Seeded start poses: near a route, anywhere, and at a route's start (jittered)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import psdm
+from psdm.experiments.protocol import PROTOCOL, Protocol
+
+
+def _polyline(w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    seg = np.diff(w, axis=0)
+    lengths = np.hypot(seg[:, 0], seg[:, 1])
+    return seg, np.concatenate([[0.0], np.cumsum(lengths)])
+
+
+def _point_on(w: np.ndarray, s: float) -> tuple[np.ndarray, float]:
+    seg, cum = _polyline(w)
+    i = int(np.clip(np.searchsorted(cum, s, side="right") - 1, 0, len(seg) - 1))
+    f = (s - cum[i]) / max(cum[i + 1] - cum[i], 1e-12)
+    return w[i] + f * seg[i], math.atan2(seg[i][1], seg[i][0])
+
+
+def _free(arena: psdm.Arena, pose: tuple[float, float, float]) -> bool:
+    w, h = arena.size
+    return 0 < pose[0] < w and 0 < pose[1] < h and not arena.collides(pose)
+
+
+def near_route(
+    arena: psdm.Arena,
+    n: int,
+    rng: np.random.Generator,
+    home: tuple[float, float],
+    p: Protocol = PROTOCOL,
+) -> np.ndarray:
+    """Within `near_route_lateral_m` of a training route (uniform in the disc around a
+    point uniform along the route), at least `min_home_distance_m` from home, heading
+    along the route within `near_route_heading_deg`."""
+    names = arena.route_names
+    out: list[tuple[float, float, float]] = []
+    for _ in range(10000 * n):
+        if len(out) == n:
+            break
+        w = arena.waypoints(names[int(rng.integers(len(names)))])
+        _, cum = _polyline(w)
+        xy, tangent = _point_on(w, float(rng.uniform(0, cum[-1])))
+        a, r = rng.uniform(0, 2 * math.pi), p.near_route_lateral_m * math.sqrt(rng.uniform())
+        x, y = xy[0] + r * math.cos(a), xy[1] + r * math.sin(a)
+        heading = tangent + math.radians(rng.uniform(-p.near_route_heading_deg, p.near_route_heading_deg))
+        pose = (x, y, math.atan2(math.sin(heading), math.cos(heading)))
+        if math.hypot(x - home[0], y - home[1]) >= p.min_home_distance_m and _free(arena, pose):
+            out.append(pose)
+    if len(out) < n:
+        raise psdm.ParameterError(f"arena '{arena.name}': no room for {n} near-route start poses")
+    return np.array(out)
+
+
+def anywhere(
+    arena: psdm.Arena,
+    n: int,
+    rng: np.random.Generator,
+    home: tuple[float, float],
+    p: Protocol = PROTOCOL,
+) -> np.ndarray:
+    """Any free pose at least `min_home_distance_m` from home, any heading."""
+    w, h = arena.size
+    out: list[tuple[float, float, float]] = []
+    for _ in range(10000 * n):
+        if len(out) == n:
+            break
+        pose = (
+            float(rng.uniform(0, w)),
+            float(rng.uniform(0, h)),
+            float(rng.uniform(-math.pi, math.pi)),
+        )
+        if math.hypot(pose[0] - home[0], pose[1] - home[1]) >= p.min_home_distance_m and _free(arena, pose):
+            out.append(pose)
+    if len(out) < n:
+        raise psdm.ParameterError(f"arena '{arena.name}': no room for {n} start poses")
+    return np.array(out)
+
+
+def route_start(arena: psdm.Arena, route: str, n: int, rng: np.random.Generator, p: Protocol = PROTOCOL) -> np.ndarray:
+    """The route's start pose, jittered by up to `start_jitter_m` and `start_jitter_deg`."""
+    x, y, h = arena.start_pose(route)
+    out: list[tuple[float, float, float]] = []
+    for _ in range(10000 * n):
+        if len(out) == n:
+            break
+        pose = (
+            x + float(rng.uniform(-p.start_jitter_m, p.start_jitter_m)),
+            y + float(rng.uniform(-p.start_jitter_m, p.start_jitter_m)),
+            h + math.radians(float(rng.uniform(-p.start_jitter_deg, p.start_jitter_deg))),
+        )
+        if _free(arena, pose):
+            out.append(pose)
+    if len(out) < n:
+        raise psdm.ParameterError(f"route '{route}': its start is not free for the robot")
+    return np.array(out)

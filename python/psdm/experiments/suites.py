@@ -1,0 +1,296 @@
+"""The suites: homing, aliasing and the aliasing sweep. Each returns a plain dict
+(the schema in docs/results-format.md) and never looks at which arena it runs."""
+
+from __future__ import annotations
+
+import hashlib
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+import psdm
+from psdm.experiments import starts
+from psdm.experiments.forks import fork_toml
+from psdm.experiments.methods import Method, build_navigator, methods_for
+from psdm.experiments.protocol import PROTOCOL, Protocol
+from psdm.experiments.stats import Geodesic, summarise
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
+SUITES = ("homing", "aliasing", "sweep")
+Progress = Callable[[str, int], None]
+#: A start set: (name, route or None, start poses (N, 3), goal, other goals).
+StartSet = tuple[str, str | None, np.ndarray, str, list[str]]
+
+
+def builtin_arena(suite: str) -> Path:
+    """The example arena a suite runs on by default."""
+    return EXAMPLES / f"{'homing' if suite == 'homing' else 'aliasing'}.toml"
+
+
+def _arena_info(text: str, source: str) -> dict[str, Any]:
+    return {"source": source, "sha256": hashlib.sha256(text.encode()).hexdigest(), "toml": text}
+
+
+def record_demos(arena: psdm.Arena, seed: int, p: Protocol) -> list[psdm.Demonstration]:
+    """Every route, `demos_per_route` times, with noise (seeded per route and repeat)."""
+    demos = []
+    for i, route in enumerate(arena.route_names):
+        for k in range(p.demos_per_route):
+            d = arena.record(route, noise=True, seed=seed * 10007 + 101 * i + k)
+            if not d.reached_goal:
+                raise psdm.ParameterError(f"route '{route}': the teacher did not reach its goal")
+            demos.append(d)
+    return demos
+
+
+def _training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
+    """RMS over all steps and motor components of the navigator's open-loop output."""
+    err, count = 0.0, 0
+    for d in demos:
+        out = nav.predict(d.perception)
+        err += float(np.sum((out - d.motor) ** 2))
+        count += out.size
+    return float(np.sqrt(err / count))
+
+
+def _keep(result: psdm.TrialResult, method: str, start_set: str, route: str | None) -> dict[str, Any]:
+    return {
+        "method": method,
+        "start_set": start_set,
+        "route": route,
+        "outcome": result.outcome,
+        "poses": np.round(result.poses, 3).tolist(),
+        "behaviours": result.behaviours.tolist(),
+    }
+
+
+def _train_all(
+    arena: psdm.Arena,
+    demos: list[psdm.Demonstration],
+    methods: list[Method],
+    seed: int,
+    p: Protocol,
+) -> list[tuple[Method, psdm.Navigator, dict[str, Any]]]:
+    out = []
+    for m in methods:
+        t0 = time.perf_counter()
+        nav = build_navigator(m, demos, seed=seed, protocol=p)
+        info = m.describe() | {
+            "train_secs": time.perf_counter() - t0,
+            "training_error": _training_error(nav, demos),
+        }
+        out.append((m, nav, info))
+    return out
+
+
+def _batches(
+    arena: psdm.Arena,
+    trained: list[tuple[Method, psdm.Navigator, dict[str, Any]]],
+    sets: Sequence[StartSet],
+    seed: int,
+    p: Protocol,
+    progress: Progress | None,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
+    """Runs every method on every start set; the same starts and noise seeds for all.
+    Returns the summary rows, the kept trajectories, and per-route reached counts."""
+    dt = arena.config["robot"]["dt_secs"]
+    geo: dict[str, Geodesic] = {}
+    rows: list[dict[str, Any]] = []
+    kept: list[dict[str, Any]] = []
+    per_route: list[dict[str, Any]] = []
+    for method, nav, _ in trained:
+        by_set: dict[str, list[tuple[psdm.TrialResult, float]]] = {}
+        for idx, (set_name, route, poses, goal, others) in enumerate(sets):
+            gx, gy, gr = arena.home if goal == "home" and arena.home else arena.goal(goal)
+            if goal not in geo:
+                geo[goal] = Geodesic(arena, (gx, gy))
+            res = psdm.run_trials(
+                arena,
+                nav,
+                poses,
+                goal=goal,
+                other_goals=others,
+                seeds=seed * 1_000_003 + 10_000 * idx,
+            )
+            shortest = [geo[goal].length(s[:2], gr) for s in poses]
+            by_set.setdefault(set_name, []).extend(zip(res, shortest, strict=True))
+            per = p.trajectories_kept if route is None else 1
+            kept.extend(_keep(r, method.name, set_name, route) for r in res[:per])
+            if route is not None:
+                reached: dict[str, int] = {}
+                for r in res:
+                    key = r.reached or r.outcome
+                    reached[key] = reached.get(key, 0) + 1
+                per_route.append({"method": method.name, "route": route, "n": len(res), "reached": reached})
+            if progress:
+                progress(method.name, len(poses))
+        for set_name, pairs in by_set.items():
+            row = summarise([r for r, _ in pairs], [s for _, s in pairs], dt)
+            rows.append({"method": method.name, "start_set": set_name} | row)
+    return rows, kept, per_route
+
+
+def _suite_record(name: str, arena: psdm.Arena, info: dict[str, Any], seed: int, p: Protocol) -> dict[str, Any]:
+    return {
+        "suite": name,
+        "arena": {"name": arena.name} | info,
+        "seed": seed,
+        "protocol": p.to_dict(),
+    }
+
+
+def homing(
+    arena_path: Path,
+    *,
+    trials: int | None,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    text = arena_path.read_text()
+    arena = psdm.Arena.from_toml(text, str(arena_path))
+    if arena.home is None:
+        raise psdm.ParameterError(f"{arena_path}: the homing suite needs a [home]")
+    if not arena.route_names:
+        raise psdm.ParameterError(f"{arena_path}: the homing suite needs routes to train on")
+    n = trials or p.homing_trials
+    home = arena.home[:2]
+    rng = np.random.default_rng(seed)
+    sets: list[StartSet] = [
+        ("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
+        ("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
+    ]
+    t0 = time.perf_counter()
+    demos = record_demos(arena, seed, p)
+    trained = _train_all(arena, demos, methods_for(p), seed, p)
+    rows, kept, _ = _batches(arena, trained, sets, seed, p, progress)
+    out = _suite_record("homing", arena, _arena_info(text, str(arena_path)), seed, p)
+    out |= {
+        "trials_per_start_set": n,
+        "training": _training_info(demos),
+        "methods": [t[2] for t in trained],
+        "results": rows,
+        "trajectories": kept,
+        "elapsed_secs": time.perf_counter() - t0,
+    }
+    return out
+
+
+def _training_info(demos: list[psdm.Demonstration]) -> dict[str, Any]:
+    return {
+        "demonstrations": len(demos),
+        "steps": sum(len(d) for d in demos),
+        "routes": sorted({d.route for d in demos if d.route}),
+    }
+
+
+def aliasing(
+    arena_path: Path,
+    *,
+    trials: int | None,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    text = arena_path.read_text()
+    arena = psdm.Arena.from_toml(text, str(arena_path))
+    out = _aliasing_on(arena, trials=trials, seed=seed, p=p, progress=progress)
+    return _suite_record("aliasing", arena, _arena_info(text, str(arena_path)), seed, p) | out
+
+
+def _aliasing_on(
+    arena: psdm.Arena, *, trials: int | None, seed: int, p: Protocol, progress: Progress | None
+) -> dict[str, Any]:
+    names = arena.route_names
+    if len(names) < 2:
+        raise psdm.ParameterError(f"arena '{arena.name}': the aliasing suite needs at least two routes")
+    n = trials or p.aliasing_trials_per_route
+    rng = np.random.default_rng(seed)
+    sets = [
+        (
+            "route-starts",
+            r,
+            starts.route_start(arena, r, n, rng, p),
+            r,
+            [o for o in names if o != r],
+        )
+        for r in names
+    ]
+    t0 = time.perf_counter()
+    demos = record_demos(arena, seed, p)
+    trained = _train_all(arena, demos, methods_for(p), seed, p)
+    rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
+    return {
+        "trials_per_route": n,
+        "training": _training_info(demos),
+        "methods": [t[2] for t in trained],
+        "results": rows,
+        "per_route": per_route,
+        "trajectories": kept,
+        "elapsed_secs": time.perf_counter() - t0,
+    }
+
+
+def sweep(
+    arena_path: Path | None,
+    *,
+    trials: int | None,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """Success against the shared length L on the generated fork arenas."""
+    t0 = time.perf_counter()
+    rows, arenas = [], []
+    for L in p.sweep_lengths_m:
+        text = fork_toml(L)
+        arena = psdm.Arena.from_toml(text, f"fork-{L:g}m")
+        part = _aliasing_on(arena, trials=trials or p.sweep_trials_per_route, seed=seed, p=p, progress=progress)
+        arenas.append({"shared_length_m": L, "name": arena.name} | _arena_info(text, "generated"))
+        for row in part["results"]:
+            rows.append({"shared_length_m": L} | row)
+    return {
+        "suite": "sweep",
+        "seed": seed,
+        "protocol": p.to_dict(),
+        "arenas": arenas,
+        "results": rows,
+        "elapsed_secs": time.perf_counter() - t0,
+    }
+
+
+def suite_size(name: str, arena_path: Path | None, trials: int | None, p: Protocol = PROTOCOL) -> int:
+    """How many trials a suite runs (for progress bars)."""
+    m = len(methods_for(p))
+    if name == "homing":
+        return m * 2 * (trials or p.homing_trials)
+    if name == "aliasing":
+        arena = psdm.Arena.load(arena_path or builtin_arena("aliasing"))
+        return m * len(arena.route_names) * (trials or p.aliasing_trials_per_route)
+    return m * 2 * (trials or p.sweep_trials_per_route) * len(p.sweep_lengths_m)
+
+
+def run_suite(
+    name: str,
+    *,
+    arena: str | Path | None = None,
+    trials: int | None = None,
+    seed: int = 0,
+    protocol: Protocol = PROTOCOL,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """Runs one suite ("homing", "aliasing" or "sweep") and returns its record."""
+    if name not in SUITES:
+        raise psdm.ParameterError(f"suite '{name}': expected one of {', '.join(SUITES)}")
+    if trials is not None and trials < 1:
+        raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
+    path = Path(arena) if arena is not None else builtin_arena(name)
+    if name == "sweep":
+        return sweep(None, trials=trials, seed=seed, p=protocol, progress=progress)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such arena file")
+    run = homing if name == "homing" else aliasing
+    return run(path, trials=trials, seed=seed, p=protocol, progress=progress)

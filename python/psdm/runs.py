@@ -1,0 +1,194 @@
+"""What the command line does, as Python functions: train a navigator, run one
+navigation trial, and re-render saved documents."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import drawsvg as dw
+import numpy as np
+
+import psdm
+from psdm.experiments.protocol import PROTOCOL
+from psdm.experiments.report import sweep_plot
+from psdm.render import render_arena
+
+MEMORIES = ("self-organizing", "predictive", "nearest-neighbour")
+PathLike = str | os.PathLike[str]
+
+
+def parse_gamma(text: str) -> str | list[float]:
+    """'uniform', 'learned' or comma-separated weights."""
+    if text in ("uniform", "learned"):
+        return text
+    try:
+        return [float(v) for v in text.split(",")]
+    except ValueError:
+        raise psdm.ParameterError(f"gamma {text!r}: expected uniform, learned or comma-separated weights") from None
+
+
+def make_memory(
+    memory: str, *, locations: int, history: int, gamma: str, seed: int, **params: Any
+) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
+    if memory == "self-organizing":
+        return psdm.SelfOrganizingSDM(locations=locations, seed=seed, **params)
+    if memory == "predictive":
+        return psdm.PredictiveSDM(locations=locations, history=history, gamma=parse_gamma(gamma), seed=seed, **params)
+    if memory == "nearest-neighbour":
+        return psdm.NearestNeighbour()
+    if memory == "kanerva":
+        raise psdm.ParameterError(
+            "memory 'kanerva': Kanerva's SDM stores binary words at binary addresses; the robot's perception "
+            "and motors are continuous, so it cannot drive the robot (use psdm.KanervaSDM from Python)"
+        )
+    raise psdm.ParameterError(f"memory {memory!r}: expected one of {', '.join(MEMORIES)}")
+
+
+def arena_info(path: PathLike) -> dict[str, Any]:
+    text = Path(path).read_text()
+    return {"source": str(path), "sha256": hashlib.sha256(text.encode()).hexdigest(), "toml": text}
+
+
+def demonstrations(
+    *,
+    arena: PathLike | None,
+    logs: Sequence[PathLike],
+    routes: Sequence[str] | None,
+    per_route: int,
+    seed: int,
+) -> list[psdm.Demonstration]:
+    """Records an arena's routes with the teacher (noise on), or reads logs."""
+    if arena is not None:
+        a = psdm.Arena.load(arena)
+        names = list(routes) if routes else a.route_names
+        if not names:
+            raise psdm.ParameterError(f"{arena}: the arena has no routes to record")
+        for n in names:
+            psdm.Teacher(a, n)  # an unknown route name fails here, before any work
+        return [
+            a.record(r, noise=True, seed=seed * 10007 + 101 * i + k)
+            for i, r in enumerate(names)
+            for k in range(per_route)
+        ]
+    return [psdm.load_log(p) for p in logs]
+
+
+def training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
+    """RMS over all steps and motor components of the navigator's open-loop output."""
+    err = sum(float(np.sum((nav.predict(d.perception) - d.motor) ** 2)) for d in demos)
+    return float(np.sqrt(err / sum(d.motor.size for d in demos)))
+
+
+def train_navigator(
+    output: PathLike,
+    *,
+    arena: PathLike | None = None,
+    logs: Sequence[PathLike] = (),
+    routes: Sequence[str] | None = None,
+    memory: str = "predictive",
+    locations: int = PROTOCOL.locations,
+    history: int = 8,
+    epochs: int = PROTOCOL.epochs,
+    gamma: str = "uniform",
+    demos_per_route: int = PROTOCOL.demos_per_route,
+    seed: int = 0,
+    **params: Any,
+) -> dict[str, Any]:
+    """Trains a navigator and writes it (atomically) to `output`; returns a summary."""
+    mem = make_memory(memory, locations=locations, history=history, gamma=gamma, seed=seed, **params)
+    demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
+    nav = psdm.Navigator.fit(mem, demos, epochs=epochs)
+    err = training_error(nav, demos)
+    trained = nav.memory
+    temperature = getattr(trained, "temperature", None)
+    steps = sum(len(d) for d in demos)
+    meta: dict[str, Any] = {
+        "memory": memory,
+        "psdm_version": psdm.__version__,
+        "trained_on": {
+            "arena": str(arena) if arena is not None else None,
+            "logs": [str(p) for p in logs],
+            "routes": sorted({d.route for d in demos if d.route}),
+            "demonstrations": len(demos),
+            "steps": steps,
+            "epochs": epochs,
+            "seed": seed,
+        },
+        "training_error": err,
+    }
+    nav.save(output, metadata=meta)
+    return {
+        "output": str(output),
+        "memory": memory,
+        "demonstrations": len(demos),
+        "steps": steps,
+        "temperature": temperature,
+        "training_error": err,
+    }
+
+
+def navigate_run(
+    model: PathLike,
+    arena: PathLike,
+    start: Sequence[float],
+    *,
+    goal: str | None = None,
+    max_steps: int | None = None,
+    seed: int | None = 0,
+) -> dict[str, Any]:
+    """One trial of a saved navigator; the run document (docs/results-format.md)."""
+    nav = psdm.Navigator.load(model)
+    a = psdm.Arena.load(arena)
+    if goal is None:
+        if a.home is None:
+            raise psdm.ParameterError(f"--goal: arena '{a.name}' has no [home]; give a route name")
+        goal = "home"
+    others = [] if goal == "home" else [r for r in a.route_names if r != goal]
+    res = psdm.run_trial(a, nav, start, goal=goal, other_goals=others, seed=seed, max_steps=max_steps)
+    return {
+        "schema_version": 1,
+        "kind": "run",
+        "psdm_version": psdm.__version__,
+        "model": str(model),
+        "arena": {"name": a.name} | arena_info(arena),
+        "start": list(start),
+        "goal": goal,
+        "seed": seed,
+        "metrics": res.metrics(),
+        "trajectory": {
+            "poses": np.round(res.poses, 4).tolist(),
+            "behaviours": res.behaviours.tolist(),
+            "motors": np.round(res.motors, 5).tolist(),
+        },
+    }
+
+
+def render_document(doc: dict[str, Any], *, suite: str | None = None, method: str | None = None) -> dw.Drawing:
+    """The figure of a run document or of one suite of a results document."""
+    if doc.get("kind") == "run":
+        a = psdm.Arena.from_toml(doc["arena"]["toml"], doc["arena"]["source"])
+        t = doc["trajectory"]
+        title = f"{a.name}: {doc['metrics']['outcome']} ({Path(doc['model']).name})"
+        return render_arena(a, trajectories=[t], title=title)
+    if "suites" not in doc:
+        raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no 'suites')")
+    suites = doc["suites"]
+    chosen = next((s for s in suites if suite is None or s["suite"] == suite), None)
+    if chosen is None:
+        raise psdm.ParameterError(f"--suite {suite!r}: not in this document ({[s['suite'] for s in suites]})")
+    if chosen["suite"] == "sweep":
+        return sweep_plot(chosen)
+    rates: dict[str, list[float]] = {}
+    for r in chosen["results"]:
+        rates.setdefault(r["method"], []).append(r["success_rate"])
+    if method is None:
+        method = max(rates, key=lambda m: float(np.mean(rates[m])))
+    elif method not in rates:
+        raise psdm.ParameterError(f"--method {method!r}: expected one of {sorted(rates)}")
+    a = psdm.Arena.from_toml(chosen["arena"]["toml"], chosen["arena"]["source"])
+    traj = [t for t in chosen["trajectories"] if t["method"] == method]
+    return render_arena(a, trajectories=traj, title=f"{chosen['suite']}: {method}")

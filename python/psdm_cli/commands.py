@@ -1,0 +1,270 @@
+"""The commands. Each is a few lines over functions of the psdm package."""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import Any
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+import psdm
+from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments.report import HEADER, results_document, table_rows, write_results
+from psdm.experiments.suites import SUITES, suite_size
+from psdm.runs import navigate_run, render_document, train_navigator
+from psdm_cli.errors import fail, one_line_errors
+
+QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
+JSON = typer.Option(False, "--json", help="Print machine-readable JSON on stdout.")
+console = Console(stderr=True)
+
+
+def _emit(data: dict[str, Any], as_json: bool, quiet: bool, lines: list[str]) -> None:
+    if as_json:
+        typer.echo(json.dumps(data, indent=1))
+    elif not quiet:
+        for line in lines:
+            typer.echo(line)
+
+
+@one_line_errors
+def info(as_json: bool = JSON) -> None:
+    """Print the version, the model format version and the defaults."""
+    data = {
+        "version": psdm.__version__,
+        "format_version": psdm.FORMAT_VERSION,
+        "memory_defaults": psdm.DEFAULTS,
+        "protocol": PROTOCOL.to_dict(),
+    }
+    lines = [f"psdm {psdm.__version__} (model format {psdm.FORMAT_VERSION})", "memory defaults:"]
+    lines += [f"  {k} = {v}" for k, v in psdm.DEFAULTS.items()]
+    lines += ["evaluation protocol:"] + [f"  {k} = {v}" for k, v in PROTOCOL.to_dict().items()]
+    _emit(data, as_json, False, lines)
+
+
+def _log_suffix(path: Path) -> None:
+    if path.suffix.lower() not in (".csv", ".npz"):
+        raise fail(f"{path}: a log is written as .csv or .npz")
+
+
+@one_line_errors
+def record(
+    arena: Path = typer.Argument(..., help="Arena TOML file."),
+    route: str = typer.Option(..., "--route", help="The route the teacher drives."),
+    output: Path = typer.Option(..., "-o", "--output", help="The log to write (.csv or .npz)."),
+    noise: bool = typer.Option(
+        True, "--noise/--no-noise", help="Sensor and actuator noise, and the operator's wander."
+    ),
+    seed: int = typer.Option(0, "--seed", help="Noise seed."),
+    quiet: bool = QUIET,
+    as_json: bool = JSON,
+) -> None:
+    """The teacher drives a route: the teleoperation log."""
+    _log_suffix(output)
+    a = psdm.Arena.load(arena)
+    demo = a.record(route, noise=noise, seed=seed)
+    psdm.save_log(demo, output)
+    data = {
+        "output": str(output),
+        "route": route,
+        "steps": len(demo),
+        "reached_goal": demo.reached_goal,
+    }
+    _emit(data, as_json, quiet, [f"recorded route {route!r}: {len(demo)} steps -> {output}"])
+
+
+@one_line_errors
+def train(
+    arena: Path | None = typer.Argument(None, help="Arena TOML file: the teacher records its routes."),
+    log: list[Path] = typer.Option([], "--log", help="Train from teleoperation logs (.csv/.npz) instead."),
+    output: Path = typer.Option(..., "-o", "--output", help="The model file to write."),
+    routes: str | None = typer.Option(None, "--routes", help="Comma-separated route names (default: all)."),
+    memory: str = typer.Option("predictive", "--memory", help="self-organizing | predictive | nearest-neighbour"),
+    locations: int = typer.Option(PROTOCOL.locations, "--locations", help="Number of memory locations."),
+    history: int = typer.Option(psdm.DEFAULTS["history"], "--history", help="Predictive history length."),
+    epochs: int = typer.Option(PROTOCOL.epochs, "--epochs", help="Passes over the demonstrations."),
+    temperature_start: float = typer.Option(psdm.DEFAULTS["temperature_start"], "--temperature-start"),
+    temperature_end: float = typer.Option(psdm.DEFAULTS["temperature_end"], "--temperature-end"),
+    schedule: str = typer.Option(psdm.DEFAULTS["schedule"], "--schedule", help="geometric | linear"),
+    beta: float = typer.Option(psdm.DEFAULTS["beta"], "--beta", help="Motor gain of eq. 4, in (0, 1)."),
+    gamma: str = typer.Option("uniform", "--gamma", help="uniform | learned | comma-separated weights"),
+    demos_per_route: int = typer.Option(PROTOCOL.demos_per_route, "--demos-per-route"),
+    seed: int = typer.Option(0, "--seed", help="Seed of the memory and of the recordings."),
+    quiet: bool = QUIET,
+    as_json: bool = JSON,
+) -> None:
+    """Train a navigator (memory + scalers) on an arena's routes or on logs."""
+    if (arena is None) == (not log):
+        raise fail("train: give an ARENA or --log FILE..., not both and not neither")
+    summary = train_navigator(
+        output,
+        arena=arena,
+        logs=log,
+        routes=routes.split(",") if routes else None,
+        memory=memory,
+        locations=locations,
+        history=history,
+        epochs=epochs,
+        temperature_start=temperature_start,
+        temperature_end=temperature_end,
+        schedule=schedule,
+        beta=beta,
+        gamma=gamma,
+        demos_per_route=demos_per_route,
+        seed=seed,
+    )
+    lines = [
+        f"trained {summary['memory']} on {summary['demonstrations']} demonstrations, {summary['steps']} steps",
+        f"  final temperature {summary['temperature']}, training error (RMS) {summary['training_error']:.4f}",
+        f"  -> {output}",
+    ]
+    _emit(summary, as_json, quiet, lines)
+
+
+def _pose(text: str) -> tuple[float, float, float]:
+    try:
+        x, y, h = (float(v) for v in text.split(","))
+    except ValueError:
+        raise fail(f"--start {text!r}: expected x,y,heading (metres, metres, radians)") from None
+    return (x, y, h)
+
+
+@one_line_errors
+def navigate(
+    model: Path = typer.Argument(..., help="A model file written by `psdm train`."),
+    arena: Path = typer.Argument(..., help="Arena TOML file."),
+    start: str = typer.Option(..., "--start", help="x,y,heading in metres and radians."),
+    output: Path = typer.Option(..., "-o", "--output", help="The run's JSON."),
+    goal: str | None = typer.Option(None, "--goal", help="A route name or 'home' (default: home)."),
+    max_steps: int | None = typer.Option(None, "--max-steps", help="Step limit (default: the arena's)."),
+    seed: int = typer.Option(0, "--seed", help="Noise seed."),
+    noise: bool = typer.Option(True, "--noise/--no-noise", help="Sensor and actuator noise."),
+    svg: Path | None = typer.Option(None, "--svg", help="Also draw the run."),
+    quiet: bool = QUIET,
+    as_json: bool = JSON,
+) -> None:
+    """One trial of a trained navigator; prints the outcome."""
+    run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
+    psdm.atomic.write_atomic(output, json.dumps(run, indent=1).encode())
+    if svg is not None:
+        psdm.save_svg(render_document(run), svg)
+    m = run["metrics"]
+    lines = [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]
+    _emit(m, as_json, quiet, lines)
+
+
+@one_line_errors
+def evaluate(
+    suite: str = typer.Option("aliasing", "--suite", help="homing | aliasing | sweep | all"),
+    output: Path = typer.Option(
+        Path("results"), "-o", "--output", help="Directory for results.json, figures, summary.md."
+    ),
+    arena: Path | None = typer.Option(None, "--arena", help="Run the suite's protocol on your own arena file."),
+    trials: int | None = typer.Option(None, "--trials", help="Trials per start set / route (default: the protocol's)."),
+    seed: int = typer.Option(0, "--seed", help="Seed of recordings, start poses, noise and memories."),
+    jobs: int | None = typer.Option(None, "--jobs", help="Threads (default: all cores)."),
+    quiet: bool = QUIET,
+    as_json: bool = JSON,
+) -> None:
+    """Run an evaluation suite and write DIR/results.json, DIR/*.svg and DIR/summary.md."""
+    names = list(SUITES) if suite == "all" else [suite]
+    if any(n not in SUITES for n in names):
+        raise fail(f"--suite {suite!r}: expected homing, aliasing, sweep or all")
+    if jobs is not None:
+        if jobs < 1:
+            raise fail(f"--jobs {jobs}: expected an integer >= 1")
+        os.environ["RAYON_NUM_THREADS"] = str(jobs)  # before the first parallel call
+    if arena is not None:
+        psdm.Arena.load(arena)  # validate before any work
+    if trials is not None and trials < 1:
+        raise fail(f"--trials {trials}: expected an integer >= 1")
+    t0 = time.perf_counter()
+    records = []
+    with Progress(
+        TextColumn("{task.description:<28}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        disable=quiet or as_json,
+    ) as bar:
+        for n in names:
+            total = suite_size(n, arena if n != "sweep" else None, trials)
+            task = bar.add_task(n, total=total)
+
+            def advance(desc: str, k: int, task: Any = task, n: str = n) -> None:
+                bar.update(task, advance=k, description=f"{n}: {desc}")
+
+            records.append(
+                run_suite(
+                    n,
+                    arena=arena if n != "sweep" else None,
+                    trials=trials,
+                    seed=seed,
+                    progress=advance,
+                )
+            )
+    doc = results_document(records, command=f"psdm eval --suite {suite}" + (f" --arena {arena}" if arena else ""))
+    doc["elapsed_secs"] = time.perf_counter() - t0
+    write_results(doc, output)
+    if as_json:
+        typer.echo(
+            json.dumps(
+                {
+                    "output": str(output),
+                    "elapsed_secs": doc["elapsed_secs"],
+                    "results": [
+                        {"suite": s["suite"]}
+                        | {
+                            k: r[k]
+                            for k in (
+                                "method",
+                                "start_set",
+                                "n",
+                                "success_rate",
+                                "wrong_goal_rate",
+                                "spl",
+                            )
+                        }
+                        | ({"shared_length_m": r["shared_length_m"]} if "shared_length_m" in r else {})
+                        for s in records
+                        for r in s["results"]
+                    ],
+                },
+                indent=1,
+            )
+        )
+        return
+    if quiet:
+        return
+    for s in records:
+        table = Table(title=f"{s['suite']} ({s.get('arena', {}).get('name', 'fork arenas')})")
+        for h in HEADER:
+            table.add_column(h)
+        for row in table_rows(s):
+            table.add_row(*row)
+        Console().print(table)
+    typer.echo(
+        f"wrote {output}/results.json, summary.md and {len(doc['figures'])} figures in {doc['elapsed_secs']:.0f} s"
+    )
+
+
+@one_line_errors
+def show(
+    source: Path = typer.Argument(..., help="A run.json (psdm navigate) or results.json (psdm eval)."),
+    output: Path = typer.Option(..., "-o", "--output", help="The SVG to write."),
+    suite: str | None = typer.Option(None, "--suite", help="For results.json: which suite (default: the first)."),
+    method: str | None = typer.Option(None, "--method", help="For results.json: which method (default: the best)."),
+) -> None:
+    """Re-render saved results as an SVG figure."""
+    try:
+        doc = json.loads(source.read_text())
+    except json.JSONDecodeError as e:
+        raise fail(f"{source}: not JSON ({e})") from None
+    psdm.save_svg(render_document(doc, suite=suite, method=method), output)

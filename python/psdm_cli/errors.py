@@ -1,0 +1,32 @@
+"""One line on stderr and exit status 2 for bad input; a traceback is a bug."""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable
+from typing import Any, TypeVar
+
+import typer
+
+import psdm
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def fail(message: str) -> typer.Exit:
+    print(f"psdm: error: {message}", file=sys.stderr)
+    return typer.Exit(code=2)
+
+
+def one_line_errors(fn: F) -> F:
+    """Turns psdm's errors and file errors into one line and exit status 2."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except (psdm.PsdmError, OSError) as e:
+            raise fail(str(e).splitlines()[0] if str(e) else type(e).__name__) from None
+
+    return wrapper  # type: ignore[return-value]
