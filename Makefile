@@ -14,7 +14,7 @@ $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet --upgrade pip
 	$(PIP) install --quiet "maturin>=1.16,<2" "numpy>=2.0" "typer>=0.12" "drawsvg>=2.3" "pytest>=8" \
-		"hypothesis>=6.100" "mypy>=1.10" "ruff>=0.6"
+		"hypothesis>=6.100" "jsonschema>=4" "mypy>=1.10" "ruff>=0.6"
 	touch $(STAMP)
 
 venv: $(STAMP)

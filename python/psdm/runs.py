@@ -6,6 +6,7 @@ from __future__ import annotations
 import hashlib
 import os
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -54,26 +55,21 @@ def arena_info(path: PathLike) -> dict[str, Any]:
 
 
 def demonstrations(
-    *,
-    arena: PathLike | None,
-    logs: Sequence[PathLike],
-    routes: Sequence[str] | None,
-    per_route: int,
-    seed: int,
+    *, arena: PathLike | None, logs: Sequence[PathLike], routes: Sequence[str] | None, per_route: int, seed: int
 ) -> list[psdm.Demonstration]:
-    """Records an arena's routes with the teacher (noise on), or reads logs."""
+    """Records an arena's routes with the teacher (noise on; a recording that does not
+    reach its goal is driven again with the next seed, as in the suites), or reads logs."""
     if arena is not None:
+        from psdm.experiments.suites import record_demos
+
         a = psdm.Arena.load(arena)
         names = list(routes) if routes else a.route_names
         if not names:
             raise psdm.ParameterError(f"{arena}: the arena has no routes to record")
         for n in names:
             psdm.Teacher(a, n)  # an unknown route name fails here, before any work
-        return [
-            a.record(r, noise=True, seed=seed * 10007 + 101 * i + k)
-            for i, r in enumerate(names)
-            for k in range(per_route)
-        ]
+        demos, _ = record_demos(a, seed, replace(PROTOCOL, demos_per_route=per_route), names)
+        return demos
     return [psdm.load_log(p) for p in logs]
 
 

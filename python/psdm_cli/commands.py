@@ -16,7 +16,7 @@ from rich.table import Table
 import psdm
 from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
-from psdm.experiments.suites import SUITES, suite_size
+from psdm.experiments.suites import SUITES, check_suite, suite_size
 from psdm.runs import navigate_run, render_document, train_navigator
 from psdm_cli.errors import fail, one_line_errors
 
@@ -70,6 +70,8 @@ def record(
     a = psdm.Arena.load(arena)
     demo = a.record(route, noise=noise, seed=seed)
     psdm.save_log(demo, output)
+    if not demo.reached_goal and not (quiet or as_json):
+        console.print(f"warning: the teacher did not reach the goal of route {route!r} ({len(demo)} steps)")
     data = {
         "output": str(output),
         "route": route,
@@ -180,8 +182,8 @@ def evaluate(
         if jobs < 1:
             raise fail(f"--jobs {jobs}: expected an integer >= 1")
         os.environ["RAYON_NUM_THREADS"] = str(jobs)  # before the first parallel call
-    if arena is not None:
-        psdm.Arena.load(arena)  # validate before any work
+    for n in names:  # validate everything before any work
+        check_suite(n, arena if n != "sweep" else None)
     if trials is not None and trials < 1:
         raise fail(f"--trials {trials}: expected an integer >= 1")
     t0 = time.perf_counter()
@@ -192,7 +194,7 @@ def evaluate(
         MofNCompleteColumn(),
         TimeElapsedColumn(),
         console=console,
-        disable=quiet or as_json,
+        disable=quiet or as_json or not console.is_terminal,
     ) as bar:
         for n in names:
             total = suite_size(n, arena if n != "sweep" else None, trials)

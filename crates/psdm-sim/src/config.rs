@@ -120,7 +120,7 @@ impl Default for BehaviourConfig {
             recovery_steps: 8,
             recovery_speed_m_per_s: 0.2,
             lookahead_m: 0.5,
-            teacher_wander_rad: 0.0,
+            teacher_wander_rad: 0.3,
             teacher_wander_secs: 2.0,
         }
     }

@@ -220,6 +220,11 @@ pub fn record(
         let (speed, steer) = match rng.as_mut() {
             Some(g) => {
                 wander = wander * decay + wander_kick * g.normal();
+                // Near an obstacle or a wall an operator stops drifting and lets the
+                // teacher steer: the wander is held at 0 while a tilted receptor sees one.
+                if readings.tilted.iter().any(|&v| v >= b.obstacle_threshold) {
+                    wander = 0.0;
+                }
                 (cmd[0] * (1.0 + r.speed_noise * g.normal()), cmd[1] + r.steering_noise_rad * g.normal() + wander)
             }
             None => (cmd[0], cmd[1]),

@@ -11,9 +11,9 @@ from typing import Any
 class Protocol:
     # Training data: each route driven by the teacher this many times, with sensor and
     # actuator noise and the operator's wander (arena [behaviours] teacher_wander_*).
-    demos_per_route: int = 3
+    demos_per_route: int = 6
     epochs: int = 3
-    locations: int = 512
+    locations: int = 1024
     histories: tuple[int, ...] = (2, 4, 8, 16)
     # Homing start sets (the seed's figure 4).
     homing_trials: int = 50

@@ -34,16 +34,33 @@ def _arena_info(text: str, source: str) -> dict[str, Any]:
     return {"source": source, "sha256": hashlib.sha256(text.encode()).hexdigest(), "toml": text}
 
 
-def record_demos(arena: psdm.Arena, seed: int, p: Protocol) -> list[psdm.Demonstration]:
-    """Every route, `demos_per_route` times, with noise (seeded per route and repeat)."""
-    demos = []
+#: A recording that does not reach its goal (the wander pushed the robot into a wall)
+#: is discarded and driven again with the next seed, at most this many times.
+MAX_RECORDING_TRIES = 10
+
+
+def record_demos(
+    arena: psdm.Arena, seed: int, p: Protocol, routes: Sequence[str] | None = None
+) -> tuple[list[psdm.Demonstration], int]:
+    """Every route (or those named), `demos_per_route` times, with noise (seeded per
+    route and repeat). Returns the demonstrations and how many failed recordings
+    were discarded."""
+    demos, discarded = [], 0
     for i, route in enumerate(arena.route_names):
+        if routes is not None and route not in routes:
+            continue
         for k in range(p.demos_per_route):
-            d = arena.record(route, noise=True, seed=seed * 10007 + 101 * i + k)
-            if not d.reached_goal:
-                raise psdm.ParameterError(f"route '{route}': the teacher did not reach its goal")
-            demos.append(d)
-    return demos
+            for attempt in range(MAX_RECORDING_TRIES):
+                d = arena.record(route, noise=True, seed=seed * 10007 + 101 * i + k + 1_000_003 * attempt)
+                if d.reached_goal:
+                    demos.append(d)
+                    break
+                discarded += 1
+            else:
+                raise psdm.ParameterError(
+                    f"route '{route}': the teacher did not reach its goal in {MAX_RECORDING_TRIES} noisy recordings"
+                )
+    return demos, discarded
 
 
 def _training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
@@ -164,13 +181,13 @@ def homing(
         ("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
     ]
     t0 = time.perf_counter()
-    demos = record_demos(arena, seed, p)
+    demos, discarded = record_demos(arena, seed, p)
     trained = _train_all(arena, demos, methods_for(p), seed, p)
     rows, kept, _ = _batches(arena, trained, sets, seed, p, progress)
     out = _suite_record("homing", arena, _arena_info(text, str(arena_path)), seed, p)
     out |= {
         "trials_per_start_set": n,
-        "training": _training_info(demos),
+        "training": _training_info(demos) | {"discarded_recordings": discarded},
         "methods": [t[2] for t in trained],
         "results": rows,
         "trajectories": kept,
@@ -220,12 +237,12 @@ def _aliasing_on(
         for r in names
     ]
     t0 = time.perf_counter()
-    demos = record_demos(arena, seed, p)
+    demos, discarded = record_demos(arena, seed, p)
     trained = _train_all(arena, demos, methods_for(p), seed, p)
     rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
     return {
         "trials_per_route": n,
-        "training": _training_info(demos),
+        "training": _training_info(demos) | {"discarded_recordings": discarded},
         "methods": [t[2] for t in trained],
         "results": rows,
         "per_route": per_route,
@@ -260,6 +277,22 @@ def sweep(
         "results": rows,
         "elapsed_secs": time.perf_counter() - t0,
     }
+
+
+def check_suite(name: str, arena_path: Path | None) -> None:
+    """Raises the error a suite would raise on its arena, before any work is done."""
+    if name not in SUITES:
+        raise psdm.ParameterError(f"suite '{name}': expected one of {', '.join(SUITES)}")
+    if name == "sweep":
+        return
+    path = arena_path or builtin_arena(name)
+    arena = psdm.Arena.load(path)
+    if name == "homing" and arena.home is None:
+        raise psdm.ParameterError(f"{path}: the homing suite needs a [home]")
+    if name == "homing" and not arena.route_names:
+        raise psdm.ParameterError(f"{path}: the homing suite needs routes to train on")
+    if name == "aliasing" and len(arena.route_names) < 2:
+        raise psdm.ParameterError(f"{path}: the aliasing suite needs at least two routes")
 
 
 def suite_size(name: str, arena_path: Path | None, trials: int | None, p: Protocol = PROTOCOL) -> int:
