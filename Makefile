@@ -48,9 +48,10 @@ test: test-rust test-python
 bench: build
 	$(PY) benches/bench_memories.py
 
-# The main job on the embedded defaults.
+# The main job on the embedded defaults: the aliasing suite (seed figure 5) on the
+# example arena that ships inside the package; results in results/.
 demo: build
-	$(PY) examples/tour.py
+	$(VENV)/bin/psdm eval --suite aliasing -o results
 
 clean:
 	rm -rf $(VENV) target

@@ -251,7 +251,10 @@ def evaluate(
             table.add_column(h)
         for row in table_rows(s):
             table.add_row(*row)
-        Console().print(table)
+        out = Console()
+        if not out.is_terminal:
+            out = Console(width=160)  # a pipe or a file: no need to squeeze the table
+        out.print(table)
     typer.echo(
         f"wrote {output}/results.json, summary.md and {len(doc['figures'])} figures in {doc['elapsed_secs']:.0f} s"
     )
