@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use crate::convert::{bits, owned, readonly};
 use crate::errors::core_err;
-use crate::json::{from_json, to_json};
+use crate::json::{metadata_of, save_model};
 
 /// Kanerva's sparse distributed memory (seed section 2.1).
 #[pyclass(name = "KanervaSDM", module = "psdm._psdm", frozen)]
@@ -163,20 +163,13 @@ impl PyKanerva {
 
     #[getter]
     fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        from_json(py, &self.user.lock().unwrap_or_else(|e| e.into_inner()))
+        metadata_of(py, &self.user)
     }
 
     /// Writes the memory to one safetensors file, atomically.
     #[pyo3(signature = (path, *, metadata=None))]
     fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let user = match metadata {
-            Some(m) => to_json(Some(m))?,
-            None => self.user.lock().unwrap_or_else(|e| e.into_inner()).clone(),
-        };
-        let model = Model::Kanerva(self.lock().clone());
-        py.detach(|| model.save(&path, &user)).map_err(core_err)?;
-        *self.user.lock().unwrap_or_else(|e| e.into_inner()) = user;
-        Ok(())
+        save_model(py, Model::Kanerva(self.lock().clone()), &path, metadata, &self.user)
     }
 
     fn __repr__(&self) -> String {

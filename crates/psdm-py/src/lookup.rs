@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use crate::convert::{floats, owned, readonly};
 use crate::errors::core_err;
-use crate::json::{from_json, to_json};
+use crate::json::{metadata_of, save_model};
 use crate::memories::demos;
 
 /// Stores every training pair; answers with the motor of the closest stored perception.
@@ -116,17 +116,12 @@ impl PyNearest {
     }
     #[getter]
     fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        from_json(py, &self.user.lock().unwrap_or_else(|e| e.into_inner()))
+        metadata_of(py, &self.user)
     }
     /// Writes the table to one safetensors file, atomically.
     #[pyo3(signature = (path, *, metadata=None))]
     fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        let user = match metadata {
-            Some(m) => to_json(Some(m))?,
-            None => self.user.lock().unwrap_or_else(|e| e.into_inner()).clone(),
-        };
-        let model = Model::NearestNeighbour(self.lock().clone());
-        py.detach(|| model.save(&path, &user)).map_err(core_err)
+        save_model(py, Model::NearestNeighbour(self.lock().clone()), &path, metadata, &self.user)
     }
     fn __repr__(&self) -> String {
         let (n, k) = self.dims();

@@ -11,7 +11,7 @@ use serde_json::Value;
 
 use crate::convert::{floats, owned, readonly};
 use crate::errors::{ParameterError, core_err};
-use crate::json::{from_json, to_json};
+use crate::json::{metadata_of, save_model};
 
 /// The default history length of a PredictiveSDM.
 pub const DEFAULT_HISTORY: usize = 8;
@@ -315,8 +315,7 @@ macro_rules! shared_methods {
             /// Free-form JSON metadata saved with the model (None if there is none).
             #[getter]
             fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                let v = self.0.user.lock().unwrap_or_else(|e| e.into_inner()).clone();
-                from_json(py, &v)
+                metadata_of(py, &self.0.user)
             }
 
             /// Writes the model to one safetensors file, atomically; `metadata` is any
@@ -328,14 +327,7 @@ macro_rules! shared_methods {
                 path: std::path::PathBuf,
                 metadata: Option<&Bound<'_, PyAny>>,
             ) -> PyResult<()> {
-                let user = match metadata {
-                    Some(m) => to_json(Some(m))?,
-                    None => self.0.user.lock().unwrap_or_else(|e| e.into_inner()).clone(),
-                };
-                let model = Self::model(&self.0.lock());
-                py.detach(|| model.save(&path, &user)).map_err(core_err)?;
-                *self.0.user.lock().unwrap_or_else(|e| e.into_inner()) = user;
-                Ok(())
+                save_model(py, Self::model(&self.0.lock()), &path, metadata, &self.0.user)
             }
 
             fn __repr__(&self) -> String {

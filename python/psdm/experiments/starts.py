@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -23,26 +24,37 @@ def _point_on(w: np.ndarray, s: float) -> tuple[np.ndarray, float]:
     return w[i] + f * seg[i], math.atan2(seg[i][1], seg[i][0])
 
 
+Pose = tuple[float, float, float]
+
+
+def _sample(n: int, draw: Callable[[], Pose | None], failure: str) -> np.ndarray:
+    """n poses from `draw` (None: rejected), giving up after 10,000 tries per pose."""
+    out: list[Pose] = []
+    for _ in range(10000 * n):
+        if len(out) == n:
+            break
+        pose = draw()
+        if pose is not None:
+            out.append(pose)
+    if len(out) < n:
+        raise psdm.ParameterError(failure)
+    return np.array(out)
+
+
 def _free(arena: psdm.Arena, pose: tuple[float, float, float]) -> bool:
     w, h = arena.size
     return 0 < pose[0] < w and 0 < pose[1] < h and not arena.collides(pose)
 
 
 def near_route(
-    arena: psdm.Arena,
-    n: int,
-    rng: np.random.Generator,
-    home: tuple[float, float],
-    p: Protocol = PROTOCOL,
+    arena: psdm.Arena, n: int, rng: np.random.Generator, home: tuple[float, float], p: Protocol = PROTOCOL
 ) -> np.ndarray:
     """Within `near_route_lateral_m` of a training route (uniform in the disc around a
     point uniform along the route), at least `min_home_distance_m` from home, heading
     along the route within `near_route_heading_deg`."""
     names = arena.route_names
-    out: list[tuple[float, float, float]] = []
-    for _ in range(10000 * n):
-        if len(out) == n:
-            break
+
+    def draw() -> Pose | None:
         w = arena.waypoints(names[int(rng.integers(len(names)))])
         _, cum = _polyline(w)
         xy, tangent = _point_on(w, float(rng.uniform(0, cum[-1])))
@@ -50,52 +62,36 @@ def near_route(
         x, y = xy[0] + r * math.cos(a), xy[1] + r * math.sin(a)
         heading = tangent + math.radians(rng.uniform(-p.near_route_heading_deg, p.near_route_heading_deg))
         pose = (x, y, math.atan2(math.sin(heading), math.cos(heading)))
-        if math.hypot(x - home[0], y - home[1]) >= p.min_home_distance_m and _free(arena, pose):
-            out.append(pose)
-    if len(out) < n:
-        raise psdm.ParameterError(f"arena '{arena.name}': no room for {n} near-route start poses")
-    return np.array(out)
+        far = math.hypot(x - home[0], y - home[1]) >= p.min_home_distance_m
+        return pose if far and _free(arena, pose) else None
+
+    return _sample(n, draw, f"arena '{arena.name}': no room for {n} near-route start poses")
 
 
 def anywhere(
-    arena: psdm.Arena,
-    n: int,
-    rng: np.random.Generator,
-    home: tuple[float, float],
-    p: Protocol = PROTOCOL,
+    arena: psdm.Arena, n: int, rng: np.random.Generator, home: tuple[float, float], p: Protocol = PROTOCOL
 ) -> np.ndarray:
     """Any free pose at least `min_home_distance_m` from home, any heading."""
     w, h = arena.size
-    out: list[tuple[float, float, float]] = []
-    for _ in range(10000 * n):
-        if len(out) == n:
-            break
-        pose = (
-            float(rng.uniform(0, w)),
-            float(rng.uniform(0, h)),
-            float(rng.uniform(-math.pi, math.pi)),
-        )
-        if math.hypot(pose[0] - home[0], pose[1] - home[1]) >= p.min_home_distance_m and _free(arena, pose):
-            out.append(pose)
-    if len(out) < n:
-        raise psdm.ParameterError(f"arena '{arena.name}': no room for {n} start poses")
-    return np.array(out)
+
+    def draw() -> Pose | None:
+        pose = (float(rng.uniform(0, w)), float(rng.uniform(0, h)), float(rng.uniform(-math.pi, math.pi)))
+        far = math.hypot(pose[0] - home[0], pose[1] - home[1]) >= p.min_home_distance_m
+        return pose if far and _free(arena, pose) else None
+
+    return _sample(n, draw, f"arena '{arena.name}': no room for {n} start poses")
 
 
 def route_start(arena: psdm.Arena, route: str, n: int, rng: np.random.Generator, p: Protocol = PROTOCOL) -> np.ndarray:
     """The route's start pose, jittered by up to `start_jitter_m` and `start_jitter_deg`."""
     x, y, h = arena.start_pose(route)
-    out: list[tuple[float, float, float]] = []
-    for _ in range(10000 * n):
-        if len(out) == n:
-            break
+
+    def draw() -> Pose | None:
         pose = (
             x + float(rng.uniform(-p.start_jitter_m, p.start_jitter_m)),
             y + float(rng.uniform(-p.start_jitter_m, p.start_jitter_m)),
             h + math.radians(float(rng.uniform(-p.start_jitter_deg, p.start_jitter_deg))),
         )
-        if _free(arena, pose):
-            out.append(pose)
-    if len(out) < n:
-        raise psdm.ParameterError(f"route '{route}': its start is not free for the robot")
-    return np.array(out)
+        return pose if _free(arena, pose) else None
+
+    return _sample(n, draw, f"route '{route}': its start is not free for the robot")
