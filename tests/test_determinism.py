@@ -14,7 +14,7 @@ SCRIPT = textwrap.dedent(
     P = np.cumsum(rng.normal(size=(300, 16)), axis=0)
     M = np.tanh(P[:, :2])
     h = hashlib.sha256()
-    mem = psdm.PredictiveSDM(locations=4096, input_dim=16, output_dim=2, history=4,
+    mem = psdm.PredictiveSDM(locations=16384, input_dim=16, output_dim=2, history=4,
                              seed=7, gamma="learned")
     mem.fit([(P[:150], M[:150]), (P[150:], M[150:])], epochs=2)
     for a in (mem.addresses, mem.counts, mem.banks, mem.gamma, mem.predict(P)):

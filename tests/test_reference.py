@@ -15,7 +15,7 @@ CASES = [
     (8, 3, 1, 0, 2.0, 0.5, "geometric"),
     (32, 16, 2, 2, 4.0, 0.05, "geometric"),
     (64, 5, 3, 4, 1.0, 0.01, "linear"),
-    (600, 16, 2, 8, 10.0, 0.1, "geometric"),  # above the parallel threshold
+    (9000, 16, 2, 8, 10.0, 0.1, "geometric"),  # above the parallel threshold (m n >= 2^17)
     (20, 4, 2, 3, 1e-3, 1e-3, "geometric"),  # one fixed, cold temperature
 ]
 

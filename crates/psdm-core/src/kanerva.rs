@@ -146,14 +146,9 @@ impl KanervaSDM {
             let base = ci * SCAN_CHUNK;
             let mut hits = Vec::new();
             for (j, row) in c.chunks_exact(words).enumerate() {
-                // Early exit once the radius is exceeded: most rows stop after a few words.
-                let mut d = 0u32;
-                for (a, b) in row.iter().zip(address) {
-                    d += (a ^ b).count_ones();
-                    if d > radius {
-                        break;
-                    }
-                }
+                // A branch-free sum over the words: with a radius near n/2 an early exit
+                // almost never fires, and the branch would keep the loop from unrolling.
+                let d: u32 = row.iter().zip(address).map(|(a, b)| (a ^ b).count_ones()).sum();
                 if d <= radius {
                     hits.push(base + j);
                 }
@@ -166,6 +161,37 @@ impl KanervaSDM {
         } else {
             scan((0, &self.addresses))
         }
+    }
+
+    /// The activated locations of many packed addresses at once (each list ascending).
+    /// Each block of locations is read once for the whole batch, so a batch costs about
+    /// one pass over the m addresses instead of one per query; blocks are scanned in
+    /// parallel and their hits concatenated in block order.
+    pub fn activated_batch(&self, queries: &[Vec<u64>]) -> Vec<Vec<usize>> {
+        let words = self.words;
+        let radius = self.radius as u32;
+        let scan = |(ci, c): (usize, &[u64])| {
+            let base = ci * SCAN_CHUNK;
+            let mut hits: Vec<Vec<usize>> = vec![Vec::new(); queries.len()];
+            // Sub-blocks small enough to stay in L1/L2 while every query passes over them.
+            for (si, sub) in c.chunks(256 * words).enumerate() {
+                for (q, hq) in queries.iter().zip(hits.iter_mut()) {
+                    for (j, row) in sub.chunks_exact(words).enumerate() {
+                        let d: u32 = row.iter().zip(q).map(|(a, b)| (a ^ b).count_ones()).sum();
+                        if d <= radius {
+                            hq.push(base + si * 256 + j);
+                        }
+                    }
+                }
+            }
+            hits
+        };
+        let parts: Vec<Vec<Vec<usize>>> = if self.locations > SCAN_CHUNK {
+            self.addresses.par_chunks(SCAN_CHUNK * words).enumerate().map(scan).collect()
+        } else {
+            vec![scan((0, &self.addresses))]
+        };
+        (0..queries.len()).map(|q| parts.iter().flat_map(|p| p[q].iter().copied()).collect()).collect()
     }
 
     /// Indices of the locations activated by a 0/1 address.
@@ -248,7 +274,9 @@ impl KanervaSDM {
         Ok(word)
     }
 
-    /// Writes N (address, data) rows in order.
+    /// Writes N (address, data) rows in order: the same counters as N calls of
+    /// `write` (activation does not depend on the counters, so all N scans are done
+    /// first, in one batched pass, and the additions are then applied in row order).
     pub fn write_many(&mut self, addresses: &[u8], data: &[u8]) -> Result<Vec<usize>> {
         let (n, k) = (self.address_bits, self.data_bits);
         let rows = addresses.len() / n;
@@ -259,10 +287,23 @@ impl KanervaSDM {
                 format!("{} and {} bits", addresses.len(), data.len()),
             ));
         }
-        (0..rows).map(|r| self.write(&addresses[r * n..(r + 1) * n], &data[r * k..(r + 1) * k])).collect()
+        let packed: Vec<Vec<u64>> = addresses.chunks(n).map(|a| Self::pack(a, n, "address")).collect::<Result<_>>()?;
+        for d in data.chunks(k) {
+            self.check_data(d)?;
+        }
+        let hits = self.activated_batch(&packed);
+        for (h, d) in hits.iter().zip(data.chunks(k)) {
+            for &j in h {
+                for (c, &b) in self.counters[j * k..(j + 1) * k].iter_mut().zip(d) {
+                    *c = c.saturating_add(if b == 1 { 1 } else { -1 });
+                }
+            }
+        }
+        Ok(hits.iter().map(Vec::len).collect())
     }
 
-    /// Reads N addresses (N x address_bits), returning N x data_bits.
+    /// Reads N addresses (N x address_bits), returning N x data_bits. A single read
+    /// per address is one batched scan; iterated reads go address by address.
     pub fn read_many(&self, addresses: &[u8], iterations: usize) -> Result<Vec<u8>> {
         let n = self.address_bits;
         if addresses.len() % n != 0 {
@@ -272,8 +313,23 @@ impl KanervaSDM {
                 format!("{} bits", addresses.len()),
             ));
         }
-        let words: Result<Vec<Vec<u8>>> = addresses.chunks(n).map(|a| self.read(a, iterations)).collect();
-        Ok(words?.concat())
+        if iterations != 1 {
+            let words: Result<Vec<Vec<u8>>> = addresses.chunks(n).map(|a| self.read(a, iterations)).collect();
+            return Ok(words?.concat());
+        }
+        let packed: Vec<Vec<u64>> = addresses.chunks(n).map(|a| Self::pack(a, n, "address")).collect::<Result<_>>()?;
+        let k = self.data_bits;
+        let mut out = Vec::with_capacity(packed.len() * k);
+        for h in self.activated_batch(&packed) {
+            let mut sums = vec![0i64; k];
+            for j in h {
+                for (s, &c) in sums.iter_mut().zip(&self.counters[j * k..(j + 1) * k]) {
+                    *s += c as i64;
+                }
+            }
+            out.extend(sums.iter().map(|&s| u8::from(s > 0)));
+        }
+        Ok(out)
     }
 }
 
@@ -302,6 +358,22 @@ mod tests {
         k.counters.iter_mut().for_each(|c| *c = i32::MAX);
         k.write(&[0, 1, 0, 1], &[1]).unwrap();
         assert!(k.counters.iter().all(|&c| c == i32::MAX));
+    }
+
+    #[test]
+    fn batched_scan_equals_single_scans() {
+        let k = KanervaSDM::new(30_000, 130, 1, 58, 5).unwrap();
+        let mut r = Rng::new(1);
+        let queries: Vec<Vec<u64>> = (0..7)
+            .map(|_| {
+                let bits: Vec<u8> = (0..130).map(|_| (r.next_u64() & 1) as u8).collect();
+                KanervaSDM::pack(&bits, 130, "q").unwrap()
+            })
+            .collect();
+        let batch = k.activated_batch(&queries);
+        for (q, b) in queries.iter().zip(&batch) {
+            assert_eq!(&k.activated_packed(q), b);
+        }
     }
 
     #[test]

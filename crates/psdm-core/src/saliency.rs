@@ -10,8 +10,10 @@ use rayon::prelude::*;
 
 /// Locations per task.
 pub const CHUNK: usize = 256;
-/// Below this many multiply-adds (m * n) a call stays on the calling thread.
-pub const PAR_MIN_WORK: usize = 1 << 14;
+/// Below this many multiply-adds (m * n) a call stays on the calling thread: a step
+/// makes four parallel passes, and a rayon join costs a few microseconds, more than
+/// the whole pass below about 10^5 multiply-adds.
+pub const PAR_MIN_WORK: usize = 1 << 17;
 
 /// Whether a scan over `m` rows of `n` values is worth spreading over threads.
 pub fn parallel(m: usize, n: usize) -> bool {
