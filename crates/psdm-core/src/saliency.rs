@@ -71,12 +71,12 @@ pub fn softmax_in_place(out: &mut [f64], lambda: f64, par: bool) {
         }
         s
     };
-    let partial: Vec<f64> = if par {
-        out.par_chunks_mut(CHUNK).map(exp_chunk).collect()
+    // The normaliser: chunk sums added in chunk order on both paths, so the bits agree.
+    let total: f64 = if par {
+        out.par_chunks_mut(CHUNK).map(exp_chunk).collect::<Vec<f64>>().iter().sum()
     } else {
-        out.chunks_mut(CHUNK).map(exp_chunk).collect()
+        out.chunks_mut(CHUNK).map(exp_chunk).fold(0.0, |acc, s| acc + s)
     };
-    let total: f64 = partial.iter().sum();
     if par {
         out.par_chunks_mut(CHUNK).for_each(|c| c.iter_mut().for_each(|v| *v /= total));
     } else {
