@@ -68,6 +68,32 @@ def bench_training(m: int, n: int, k: int, history: int, steps: int) -> None:
     )
 
 
+def memory_bandwidth() -> float:
+    """This machine's copy bandwidth in bytes/s (read + write of a 512 MB array)."""
+    a = np.ones(64 * 1024 * 1024)
+    b = np.empty_like(a)
+    t = best_of(lambda: np.copyto(b, a), 5)
+    return 2 * a.nbytes / t
+
+
+def bench_kanerva(locations: int, bits: int, radius: int) -> None:
+    """One scan of m addresses of n bits: psdm against numpy on packed uint64 words
+    (np.bitwise_count), with the effective bandwidth over the address bytes."""
+    rng = np.random.default_rng(0)
+    mem = psdm.KanervaSDM(locations=locations, address_bits=bits, radius=radius, data_bits=8)
+    q = rng.integers(0, 2, bits, dtype=np.uint8)
+    t_psdm = best_of(lambda: mem.activated(q), 10)
+    words = (bits + 63) // 64
+    packed = rng.integers(0, 2**63, (locations, words), dtype=np.uint64)
+    qw = rng.integers(0, 2**63, words, dtype=np.uint64)
+    t_np = best_of(lambda: np.flatnonzero(np.bitwise_count(packed ^ qw).sum(axis=1) <= radius), 3)
+    nbytes = locations * words * 8
+    bw = memory_bandwidth()
+    print(f"| psdm     | {1000 * t_psdm:>8.2f} | {nbytes / t_psdm / 1e9:>6.2f} | {nbytes / t_psdm / bw:>6.0%} |")
+    print(f"| numpy    | {1000 * t_np:>8.2f} | {nbytes / t_np / 1e9:>6.2f} | {nbytes / t_np / bw:>6.0%} |")
+    print(f"\nmemory bandwidth (numpy copy, read + write): {bw / 1e9:.1f} GB/s")
+
+
 def bench_sim(steps: int) -> None:
     for name in ("homing", "aliasing"):
         arena = psdm.Arena.load(ROOT / "examples" / "arenas" / f"{name}.toml")
@@ -91,6 +117,10 @@ def main() -> None:
     for m in (256, 4096, 65536):
         for n in (16, 64):
             bench_training(m, n, 2, 8, args.steps if m < 65536 else args.steps // 10)
+    print("\n## Kanerva scan, n = 1000, m = 1,000,000, radius 451\n")
+    print("| who      | ms/scan  | GB/s   | of bw  |")
+    print("|----------|---------:|-------:|-------:|")
+    bench_kanerva(1_000_000, 1000, 451)
     print("\n## Simulation (trial batches, all threads), steps per second\n")
     print("| arena     | trials | steps/s        |")
     print("|-----------|-------:|---------------:|")
