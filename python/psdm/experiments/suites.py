@@ -159,6 +159,24 @@ def _suite_record(name: str, arena: psdm.Arena, info: dict[str, Any], seed: int,
     }
 
 
+def _run_sets(
+    arena: psdm.Arena, sets: Sequence[StartSet], seed: int, p: Protocol, progress: Progress | None
+) -> dict[str, Any]:
+    """The part every suite shares: record, train every method, run every start set."""
+    t0 = time.perf_counter()
+    demos, discarded = record_demos(arena, seed, p)
+    trained = _train_all(arena, demos, methods_for(p), seed, p)
+    rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
+    out: dict[str, Any] = {
+        "training": _training_info(demos) | {"discarded_recordings": discarded},
+        "methods": [t[2] for t in trained],
+        "results": rows,
+    }
+    if per_route:
+        out["per_route"] = per_route
+    return out | {"trajectories": kept, "elapsed_secs": time.perf_counter() - t0}
+
+
 def homing(
     arena_path: Path,
     *,
@@ -180,20 +198,8 @@ def homing(
         ("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
         ("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
     ]
-    t0 = time.perf_counter()
-    demos, discarded = record_demos(arena, seed, p)
-    trained = _train_all(arena, demos, methods_for(p), seed, p)
-    rows, kept, _ = _batches(arena, trained, sets, seed, p, progress)
     out = _suite_record("homing", arena, _arena_info(text, str(arena_path)), seed, p)
-    out |= {
-        "trials_per_start_set": n,
-        "training": _training_info(demos) | {"discarded_recordings": discarded},
-        "methods": [t[2] for t in trained],
-        "results": rows,
-        "trajectories": kept,
-        "elapsed_secs": time.perf_counter() - t0,
-    }
-    return out
+    return out | {"trials_per_start_set": n} | _run_sets(arena, sets, seed, p, progress)
 
 
 def _training_info(demos: list[psdm.Demonstration]) -> dict[str, Any]:
@@ -236,19 +242,7 @@ def _aliasing_on(
         )
         for r in names
     ]
-    t0 = time.perf_counter()
-    demos, discarded = record_demos(arena, seed, p)
-    trained = _train_all(arena, demos, methods_for(p), seed, p)
-    rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
-    return {
-        "trials_per_route": n,
-        "training": _training_info(demos) | {"discarded_recordings": discarded},
-        "methods": [t[2] for t in trained],
-        "results": rows,
-        "per_route": per_route,
-        "trajectories": kept,
-        "elapsed_secs": time.perf_counter() - t0,
-    }
+    return {"trials_per_route": n} | _run_sets(arena, sets, seed, p, progress)
 
 
 def sweep(
