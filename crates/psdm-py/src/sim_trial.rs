@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex, MutexGuard};
 
 use psdm_core::{Demo, Model};
-use psdm_sim::controller::{Controller, NavMemory, Navigator, Observation, Scaler};
+use psdm_sim::controller::{Controller, NavMemory, Navigator, Observation, Scaler, scale_demonstrations};
 use psdm_sim::{Arena, Outcome, PERCEPTION_DIM, PurePursuit, Region, Route, TrialResult, TrialSpec};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -14,18 +14,11 @@ use crate::convert::{floats, owned, readonly};
 use crate::errors::{ParameterError, core_err, sim_err};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
-use crate::memories::{OwnedDemo, PyPredictive, PySelfOrganizing, Shared, demos};
+use crate::memories::{PyPredictive, PySelfOrganizing, Shared, demos};
 use crate::sim_arena::{PyArena, pose_arg};
 
 pub fn teacher_for(arena: &Arena, route: &Route) -> PurePursuit {
-    let b = &arena.behaviours;
-    PurePursuit::new(
-        route,
-        b.lookahead_m,
-        b.cruise_speed_m_per_s,
-        arena.robot.wheelbase_m,
-        arena.robot.max_steering_rad,
-    )
+    PurePursuit::for_arena(arena, route)
 }
 
 /// The teacher (pure pursuit along a route) as a trial controller.
@@ -59,7 +52,7 @@ fn memory_of(obj: &Bound<'_, PyAny>) -> PyResult<NavMemory> {
 fn fit_memory(
     py: Python<'_>,
     memory: &Bound<'_, PyAny>,
-    scaled: &[(Vec<f64>, Vec<f64>)],
+    scaled: &[psdm_sim::controller::RowsPair],
     epochs: usize,
 ) -> PyResult<()> {
     let dims = |n: usize, k: usize| -> PyResult<()> {
@@ -175,23 +168,7 @@ impl PyNavigator {
         epochs: usize,
     ) -> PyResult<Self> {
         let data = demos(demonstrations, None, PERCEPTION_DIM, 2)?;
-        let (ps, ms, scaled) = py.detach(|| -> PyResult<(Scaler, Scaler, Vec<OwnedDemo>)> {
-            let all_p: Vec<f64> = data.iter().flat_map(|(p, _)| p.iter().copied()).collect();
-            let all_m: Vec<f64> = data.iter().flat_map(|(_, m)| m.iter().copied()).collect();
-            let ps = Scaler::fit(&all_p, PERCEPTION_DIM).map_err(sim_err)?;
-            let ms = Scaler::fit(&all_m, 2).map_err(sim_err)?;
-            let scaled: Vec<(Vec<f64>, Vec<f64>)> = data
-                .iter()
-                .map(|(p, m)| {
-                    let mut sp = vec![0.0; p.len()];
-                    let mut sm = vec![0.0; m.len()];
-                    p.chunks(PERCEPTION_DIM).zip(sp.chunks_mut(PERCEPTION_DIM)).for_each(|(a, b)| ps.forward(a, b));
-                    m.chunks(2).zip(sm.chunks_mut(2)).for_each(|(a, b)| ms.forward(a, b));
-                    (sp, sm)
-                })
-                .collect();
-            Ok((ps, ms, scaled))
-        })?;
+        let (ps, ms, scaled) = py.detach(|| scale_demonstrations(&data)).map_err(sim_err)?;
         fit_memory(py, memory, &scaled, epochs)?;
         Ok(PyNavigator(Mutex::new(Navigator::new(memory_of(memory)?, ps, ms).map_err(sim_err)?)))
     }

@@ -18,14 +18,7 @@ fn bench(c: &mut Criterion) {
         a.trial.stuck_window = usize::MAX;
         a.trial.max_collisions = usize::MAX;
         let route = &a.routes[0];
-        let b = &a.behaviours;
-        let teacher = PurePursuit::new(
-            route,
-            b.lookahead_m,
-            b.cruise_speed_m_per_s,
-            a.robot.wheelbase_m,
-            a.robot.max_steering_rad,
-        );
+        let teacher = PurePursuit::for_arena(&a, route);
         // A goal nobody reaches: every trial runs the full step budget.
         let steps = 1000;
         let spec = |seed| TrialSpec {

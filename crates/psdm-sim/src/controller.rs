@@ -86,11 +86,33 @@ impl Scaler {
         }
     }
 
+    /// Scales every row of a row-major block.
+    pub fn forward_rows(&self, raw: &[f64]) -> Vec<f64> {
+        let dim = self.center.len();
+        let mut out = vec![0.0; raw.len()];
+        raw.chunks(dim).zip(out.chunks_mut(dim)).for_each(|(a, b)| self.forward(a, b));
+        out
+    }
+
     pub fn inverse(&self, scaled: &[f64], out: &mut [f64]) {
         for i in 0..scaled.len() {
             out[i] = scaled[i] * self.scale[i] + self.center[i];
         }
     }
+}
+
+/// A demonstration as owned row-major (perceptions, motors).
+pub type RowsPair = (Vec<f64>, Vec<f64>);
+
+/// The navigator's scalers fitted on demonstrations (row-major perceptions with
+/// PERCEPTION_DIM columns and motors with 2), and the demonstrations scaled by them.
+pub fn scale_demonstrations(demos: &[RowsPair]) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
+    let all_p: Vec<f64> = demos.iter().flat_map(|(p, _)| p.iter().copied()).collect();
+    let all_m: Vec<f64> = demos.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+    let ps = Scaler::fit(&all_p, PERCEPTION_DIM)?;
+    let ms = Scaler::fit(&all_m, 2)?;
+    let scaled = demos.iter().map(|(p, m)| (ps.forward_rows(p), ms.forward_rows(m))).collect();
+    Ok((ps, ms, scaled))
 }
 
 /// The memories a navigator can drive.

@@ -188,7 +188,7 @@ pub fn record(
 ) -> Result<RecordReport> {
     let b = &arena.behaviours;
     let r = &arena.robot;
-    let mut teacher = PurePursuit::new(route, b.lookahead_m, b.cruise_speed_m_per_s, r.wheelbase_m, r.max_steering_rad);
+    let mut teacher = PurePursuit::for_arena(arena, route);
     let mut pose: Pose = start.unwrap_or_else(|| teacher.start_pose());
     if !arena.world.inside_walls(pose.x, pose.y) || crate::robot::collides(arena, &pose) {
         return Err(SimError::argument(

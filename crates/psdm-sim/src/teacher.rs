@@ -1,6 +1,6 @@
 //! The teacher that stands in for teleoperation: pure pursuit along a route.
 
-use crate::arena::{Route, dist};
+use crate::arena::{Arena, Route, dist};
 use crate::robot::{Pose, wrap};
 
 #[derive(Clone, Debug)]
@@ -32,6 +32,18 @@ impl PurePursuit {
             wheelbase,
             max_steering,
         }
+    }
+
+    /// The teacher of an arena: its lookahead and cruising speed, its robot's limits.
+    pub fn for_arena(arena: &Arena, route: &Route) -> Self {
+        let b = &arena.behaviours;
+        PurePursuit::new(
+            route,
+            b.lookahead_m,
+            b.cruise_speed_m_per_s,
+            arena.robot.wheelbase_m,
+            arena.robot.max_steering_rad,
+        )
     }
 
     pub fn reset(&mut self) {

@@ -35,14 +35,7 @@ fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
     for name in ["homing.toml", "aliasing.toml"] {
         let a = example(name);
         for route in &a.routes {
-            let b = &a.behaviours;
-            let mut t = PurePursuit::new(
-                route,
-                b.lookahead_m,
-                b.cruise_speed_m_per_s,
-                a.robot.wheelbase_m,
-                a.robot.max_steering_rad,
-            );
+            let mut t = PurePursuit::for_arena(&a, route);
             let spec = TrialSpec {
                 start: t.start_pose(),
                 goal: a.route_goal(route),
@@ -97,9 +90,7 @@ fn trial_batches_do_not_depend_on_the_thread_count() {
     let a = example("homing.toml");
     let home = a.home.unwrap();
     let route = &a.routes[1];
-    let b = &a.behaviours;
-    let t =
-        PurePursuit::new(route, b.lookahead_m, b.cruise_speed_m_per_s, a.robot.wheelbase_m, a.robot.max_steering_rad);
+    let t = PurePursuit::for_arena(&a, route);
     let specs: Vec<TrialSpec> = (0..12)
         .map(|i| TrialSpec {
             start: t.start_pose(),
