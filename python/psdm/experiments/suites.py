@@ -177,7 +177,7 @@ def _run_sets(
     return out | {"trajectories": kept, "elapsed_secs": time.perf_counter() - t0}
 
 
-def homing(
+def _homing(
     arena_path: Path,
     *,
     trials: int | None,
@@ -187,10 +187,7 @@ def homing(
 ) -> dict[str, Any]:
     text = arena_path.read_text()
     arena = psdm.Arena.from_toml(text, str(arena_path))
-    if arena.home is None:
-        raise psdm.ParameterError(f"{arena_path}: the homing suite needs a [home]")
-    if not arena.route_names:
-        raise psdm.ParameterError(f"{arena_path}: the homing suite needs routes to train on")
+    assert arena.home is not None  # run_suite checked the arena (check_suite)
     n = trials or p.homing_trials
     home = arena.home[:2]
     rng = np.random.default_rng(seed)
@@ -210,7 +207,7 @@ def _training_info(demos: list[psdm.Demonstration]) -> dict[str, Any]:
     }
 
 
-def aliasing(
+def _aliasing(
     arena_path: Path,
     *,
     trials: int | None,
@@ -228,8 +225,6 @@ def _aliasing_on(
     arena: psdm.Arena, *, trials: int | None, seed: int, p: Protocol, progress: Progress | None
 ) -> dict[str, Any]:
     names = arena.route_names
-    if len(names) < 2:
-        raise psdm.ParameterError(f"arena '{arena.name}': the aliasing suite needs at least two routes")
     n = trials or p.aliasing_trials_per_route
     rng = np.random.default_rng(seed)
     sets = [
@@ -245,7 +240,7 @@ def _aliasing_on(
     return {"trials_per_route": n} | _run_sets(arena, sets, seed, p, progress)
 
 
-def sweep(
+def _sweep(
     arena_path: Path | None,
     *,
     trials: int | None,
@@ -310,14 +305,11 @@ def run_suite(
     progress: Progress | None = None,
 ) -> dict[str, Any]:
     """Runs one suite ("homing", "aliasing" or "sweep") and returns its record."""
-    if name not in SUITES:
-        raise psdm.ParameterError(f"suite '{name}': expected one of {', '.join(SUITES)}")
     if trials is not None and trials < 1:
         raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
     path = Path(arena) if arena is not None else builtin_arena(name)
+    check_suite(name, path)  # the suite name, the arena file, its home and routes
     if name == "sweep":
-        return sweep(None, trials=trials, seed=seed, p=protocol, progress=progress)
-    if not path.exists():
-        raise FileNotFoundError(f"{path}: no such arena file")
-    run = homing if name == "homing" else aliasing
+        return _sweep(None, trials=trials, seed=seed, p=protocol, progress=progress)
+    run = _homing if name == "homing" else _aliasing
     return run(path, trials=trials, seed=seed, p=protocol, progress=progress)
