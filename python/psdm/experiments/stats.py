@@ -99,5 +99,7 @@ def summarise(results: Sequence[psdm.TrialResult], shortest: Sequence[float], dt
         "collisions_per_trial": sum(r.collisions for r in results) / n if n else 0.0,
         "avoidance_share": sum(r.avoidance_steps for r in results) / steps if steps else 0.0,
         "spl": sum(spl_terms) / len(spl_terms) if spl_terms else 0.0,
+        # Trials whose start has no free grid path to the goal are left out of SPL.
+        "spl_trials": len(spl_terms),
         "outcomes": outcomes,
     }
