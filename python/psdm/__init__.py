@@ -30,6 +30,7 @@ from psdm._psdm import (
     Teacher,
     TrialResult,
     __version__,
+    address_dim,
     load,
     run_trial,
     run_trials,
@@ -66,6 +67,7 @@ __all__ = [
     "render_arena",
     "run_trial",
     "run_trials",
+    "address_dim",
     "save_log",
     "save_svg",
 ]

@@ -33,6 +33,7 @@ __all__ = [
     "load",
     "run_trial",
     "run_trials",
+    "address_dim",
 ]
 
 __version__: str
@@ -330,6 +331,7 @@ class Navigator:
         perception_scale: _Floats | None = None,
         motor_center: _Floats | None = None,
         motor_scale: _Floats | None = None,
+        context_lag: int = 0,
     ) -> Navigator: ...
     @staticmethod
     def fit(
@@ -337,7 +339,10 @@ class Navigator:
         demonstrations: _Demos,
         *,
         epochs: int = 1,
+        context_lag: int = 0,
     ) -> Navigator: ...
+    @property
+    def context_lag(self) -> int: ...
     def act(self, perception: _Floats) -> _F64: ...
     def predict(self, perceptions: _Floats) -> _F64: ...
     def reset(self) -> None: ...
@@ -407,6 +412,7 @@ def run_trial(
     seed: int | None = None,
     max_steps: int | None = None,
 ) -> TrialResult: ...
+def address_dim(context_lag: int) -> int: ...
 def run_trials(
     arena: Arena,
     controller: _Controller,

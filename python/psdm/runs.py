@@ -33,14 +33,21 @@ def parse_gamma(text: str) -> str | list[float]:
 
 
 def make_memory(
-    memory: str, *, locations: int, history: int, gamma: str, seed: int, **params: Any
+    memory: str, *, locations: int, history: int, gamma: str, seed: int, context_lag: int = 0, **params: Any
 ) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
+    """The memory a navigator with this `context_lag` drives (its input_dim is
+    `psdm.address_dim(context_lag)`)."""
+    if context_lag < 0:
+        raise psdm.ParameterError(f"context_lag = {context_lag}: expected an integer >= 0")
+    n = psdm.address_dim(context_lag)
     if memory == "self-organizing":
-        return psdm.SelfOrganizingSDM(locations=locations, seed=seed, **params)
+        return psdm.SelfOrganizingSDM(locations=locations, input_dim=n, seed=seed, **params)
     if memory == "predictive":
-        return psdm.PredictiveSDM(locations=locations, history=history, gamma=parse_gamma(gamma), seed=seed, **params)
+        return psdm.PredictiveSDM(
+            locations=locations, input_dim=n, history=history, gamma=parse_gamma(gamma), seed=seed, **params
+        )
     if memory == "nearest-neighbour":
-        return psdm.NearestNeighbour()
+        return psdm.NearestNeighbour(input_dim=n)
     if memory == "kanerva":
         raise psdm.ParameterError(
             "memory 'kanerva': Kanerva's SDM stores binary words at binary addresses; the robot's perception "
@@ -92,18 +99,24 @@ def train_navigator(
     gamma: str = "uniform",
     demos_per_route: int = PROTOCOL.demos_per_route,
     seed: int = 0,
+    context_lag: int = 0,
     **params: Any,
 ) -> dict[str, Any]:
-    """Trains a navigator and writes it (atomically) to `output`; returns a summary."""
-    mem = make_memory(memory, locations=locations, history=history, gamma=gamma, seed=seed, **params)
+    """Trains a navigator and writes it (atomically) to `output`; returns a summary.
+    `context_lag` > 0 addresses the memory with the perception and the one that
+    many steps back (docs/memories.md, "Context address")."""
+    mem = make_memory(
+        memory, locations=locations, history=history, gamma=gamma, seed=seed, context_lag=context_lag, **params
+    )
     demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
-    nav = psdm.Navigator.fit(mem, demos, epochs=epochs)
+    nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag)
     err = training_error(nav, demos)
     trained = nav.memory
     temperature = getattr(trained, "temperature", None)
     steps = sum(len(d) for d in demos)
     meta: dict[str, Any] = {
         "memory": memory,
+        "context_lag": context_lag,
         "psdm_version": psdm.__version__,
         "trained_on": {
             "arena": str(arena) if arena is not None else None,
@@ -120,6 +133,7 @@ def train_navigator(
     return {
         "output": str(output),
         "memory": memory,
+        "context_lag": context_lag,
         "demonstrations": len(demos),
         "steps": steps,
         "temperature": temperature,

@@ -98,6 +98,9 @@ def train(
     gamma: str = typer.Option("uniform", "--gamma", help="uniform | learned | comma-separated weights"),
     demos_per_route: int = typer.Option(PROTOCOL.demos_per_route, "--demos-per-route"),
     seed: int = typer.Option(0, "--seed", help="Seed of the memory and of the recordings."),
+    context_lag: int = typer.Option(
+        0, "--context-lag", help="Address with the perception and the one N steps back (0: perception alone)."
+    ),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -120,6 +123,7 @@ def train(
         gamma=gamma,
         demos_per_route=demos_per_route,
         seed=seed,
+        context_lag=context_lag,
     )
     lines = [
         f"trained {summary['memory']} on {summary['demonstrations']} demonstrations, {summary['steps']} steps",

@@ -51,6 +51,7 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim_trial::PyTrialResult>()?;
     m.add_function(wrap_pyfunction!(sim_trial::run_trial, m)?)?;
     m.add_function(wrap_pyfunction!(sim_trial::run_trials, m)?)?;
+    m.add_function(wrap_pyfunction!(sim_trial::address_dim, m)?)?;
     errors::register(m)?;
     Ok(())
 }

@@ -54,17 +54,20 @@ fn fit_memory(
     memory: &Bound<'_, PyAny>,
     scaled: &[psdm_sim::controller::RowsPair],
     epochs: usize,
+    context_lag: usize,
 ) -> PyResult<()> {
+    let want = psdm_sim::controller::address_dim(context_lag);
     let dims = |n: usize, k: usize| -> PyResult<()> {
-        if n != PERCEPTION_DIM || k != 2 {
+        if n != want || k != 2 {
+            let ctx = if context_lag > 0 { format!(" with context_lag {context_lag}") } else { String::new() };
             return Err(ParameterError::new_err(format!(
-                "memory: input_dim {n} and output_dim {k}; a navigator needs {PERCEPTION_DIM} and 2"
+                "memory: input_dim {n} and output_dim {k}; a navigator{ctx} needs {want} and 2"
             )));
         }
         Ok(())
     };
     let demos = || -> psdm_core::Result<Vec<Demo>> {
-        scaled.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, PERCEPTION_DIM, 2, i)).collect()
+        scaled.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, want, 2, i)).collect()
     };
     if let Ok(t) = memory.cast::<PyNearest>() {
         let t = t.get();
@@ -138,39 +141,51 @@ fn scaler_from_json(v: &Value, what: &str) -> PyResult<Scaler> {
 
 #[pymethods]
 impl PyNavigator {
-    /// Wraps a copy of `memory` (input_dim 16, output_dim 2) with scalers: the memory
-    /// sees (perception - center) / scale, and its output o is turned into the motor
-    /// command o * motor_scale + motor_center. Defaults: identity.
+    /// Wraps a copy of `memory` with scalers: the memory sees (perception - center) /
+    /// scale, and its output o is turned into the motor command o * motor_scale +
+    /// motor_center. Defaults: identity. With `context_lag` L > 0 the memory is
+    /// addressed with the scaled perception and the one L steps back (input_dim 32);
+    /// with 0 (the default, the seed's navigator) with the perception alone (16).
     #[new]
-    #[pyo3(signature = (memory, *, perception_center=None, perception_scale=None, motor_center=None, motor_scale=None))]
+    #[pyo3(signature = (memory, *, perception_center=None, perception_scale=None, motor_center=None, motor_scale=None, context_lag=0))]
     fn new(
         memory: &Bound<'_, PyAny>,
         perception_center: Option<&Bound<'_, PyAny>>,
         perception_scale: Option<&Bound<'_, PyAny>>,
         motor_center: Option<&Bound<'_, PyAny>>,
         motor_scale: Option<&Bound<'_, PyAny>>,
+        context_lag: usize,
     ) -> PyResult<Self> {
         let mem = memory_of(memory)?;
         let ps = scaler_arg(perception_center, perception_scale, PERCEPTION_DIM, "perception")?;
         let ms = scaler_arg(motor_center, motor_scale, 2, "motor")?;
-        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms).map_err(sim_err)?)))
+        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, context_lag).map_err(sim_err)?)))
     }
 
     /// Fits scalers on the demonstrations (per-dimension mean and standard deviation
-    /// of perceptions and motors), then fits `memory` in place on the scaled data,
-    /// and returns the navigator around a copy of it.
+    /// of perceptions and motors), then fits `memory` in place on the scaled data
+    /// (with `context_lag` > 0: on the context addresses), and returns the navigator
+    /// around a copy of it.
     #[staticmethod]
-    #[pyo3(signature = (memory, demonstrations, *, epochs=1))]
+    #[pyo3(signature = (memory, demonstrations, *, epochs=1, context_lag=0))]
     fn fit(
         py: Python<'_>,
         memory: &Bound<'_, PyAny>,
         demonstrations: &Bound<'_, PyAny>,
         epochs: usize,
+        context_lag: usize,
     ) -> PyResult<Self> {
         let data = demos(demonstrations, None, PERCEPTION_DIM, 2)?;
-        let (ps, ms, scaled) = py.detach(|| scale_demonstrations(&data)).map_err(sim_err)?;
-        fit_memory(py, memory, &scaled, epochs)?;
-        Ok(PyNavigator(Mutex::new(Navigator::new(memory_of(memory)?, ps, ms).map_err(sim_err)?)))
+        let (ps, ms, scaled) = py.detach(|| scale_demonstrations(&data, context_lag)).map_err(sim_err)?;
+        fit_memory(py, memory, &scaled, epochs, context_lag)?;
+        Ok(PyNavigator(Mutex::new(Navigator::new(memory_of(memory)?, ps, ms, context_lag).map_err(sim_err)?)))
+    }
+
+    /// Steps back of the perception that joins the current one in the memory's
+    /// address (0: the perception alone).
+    #[getter]
+    fn context_lag(&self) -> usize {
+        self.lock().context_lag()
     }
 
     /// The motor command (speed, steering) for a raw perception (16,); extends the history.
@@ -245,7 +260,7 @@ impl PyNavigator {
                 NavMemory::SelfOrganizing(s) => Model::SelfOrganizing(s.clone()),
                 NavMemory::NearestNeighbour(t) => Model::NearestNeighbour(t.clone()),
             };
-            let user = json!({"navigator": {"perception": scaler_json(&g.perception), "motor": scaler_json(&g.motor)}, "extra": extra});
+            let user = json!({"navigator": {"perception": scaler_json(&g.perception), "motor": scaler_json(&g.motor), "context_lag": g.context_lag()}, "extra": extra});
             (model, user)
         };
         py.detach(|| model.save(&path, &user)).map_err(core_err)
@@ -263,6 +278,16 @@ impl PyNavigator {
         })?;
         let ps = scaler_from_json(&nav["perception"], "perception")?;
         let ms = scaler_from_json(&nav["motor"], "motor")?;
+        // Files written before the context address have no "context_lag": 0.
+        let lag = match nav.get("context_lag") {
+            None => 0,
+            Some(v) => v.as_u64().map(|l| l as usize).ok_or_else(|| {
+                crate::errors::ModelFileError::new_err(format!(
+                    "model file '{}': navigator.context_lag is not a non-negative integer",
+                    path.display()
+                ))
+            })?,
+        };
         let mem = match model {
             Model::Predictive(p) => NavMemory::Predictive(p),
             Model::SelfOrganizing(s) => NavMemory::SelfOrganizing(s),
@@ -274,7 +299,7 @@ impl PyNavigator {
                 )));
             }
         };
-        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms).map_err(sim_err)?)))
+        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, lag).map_err(sim_err)?)))
     }
 
     /// The metadata stored beside the scalers by `save(metadata=...)`.
@@ -283,6 +308,13 @@ impl PyNavigator {
         let (_, user) = py.detach(|| Model::load(&path)).map_err(core_err)?;
         from_json(py, user.get("extra").unwrap_or(&Value::Null))
     }
+}
+
+/// The input_dim of the memory a navigator with this `context_lag` drives: 16 for
+/// the perception alone (0), 32 for the perception and the one `context_lag` back.
+#[pyfunction]
+pub fn address_dim(context_lag: usize) -> usize {
+    psdm_sim::controller::address_dim(context_lag)
 }
 
 /// The controllers that run natively (in parallel, without the GIL).
@@ -355,8 +387,8 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
         return Ok(Ctl::Native(Native::Navigator(Box::new(n.get().lock().clone()))));
     }
     if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() || obj.cast::<PyNearest>().is_ok() {
-        let nav =
-            Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2)).map_err(sim_err)?;
+        let nav = Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2), 0)
+            .map_err(sim_err)?;
         return Ok(Ctl::Native(Native::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {

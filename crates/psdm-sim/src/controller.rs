@@ -1,5 +1,13 @@
 //! Controllers: what drives the navigation layer. The teacher, and a memory behind
 //! its perception and motor scalers (the controller that `psdm train` builds).
+//!
+//! A navigator can also address its memory with context: with `context_lag` L > 0
+//! the memory's address is the scaled perception of now followed by the scaled
+//! perception of L steps back, [p_t, p_{t-L}] (p_0 stands in while t < L), so
+//! that places that look alike but were reached along different routes are
+//! different addresses. This is an extension beyond the seed (docs/memories.md).
+
+use std::collections::VecDeque;
 
 use psdm_core::{NearestNeighbour, PredictiveSDM, SelfOrganizingSDM};
 
@@ -105,14 +113,40 @@ impl Scaler {
 pub type RowsPair = (Vec<f64>, Vec<f64>);
 
 /// The navigator's scalers fitted on demonstrations (row-major perceptions with
-/// PERCEPTION_DIM columns and motors with 2), and the demonstrations scaled by them.
-pub fn scale_demonstrations(demos: &[RowsPair]) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
+/// PERCEPTION_DIM columns and motors with 2), and the demonstrations as the memory
+/// sees them: scaled, and with `context_lag` > 0 each row followed by the scaled
+/// perception `context_lag` steps back (see [`context_rows`]).
+pub fn scale_demonstrations(demos: &[RowsPair], context_lag: usize) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
     let all_p: Vec<f64> = demos.iter().flat_map(|(p, _)| p.iter().copied()).collect();
     let all_m: Vec<f64> = demos.iter().flat_map(|(_, m)| m.iter().copied()).collect();
     let ps = Scaler::fit(&all_p, PERCEPTION_DIM)?;
     let ms = Scaler::fit(&all_m, 2)?;
-    let scaled = demos.iter().map(|(p, m)| (ps.forward_rows(p), ms.forward_rows(m))).collect();
+    let scaled =
+        demos.iter().map(|(p, m)| (context_rows(&ps.forward_rows(p), context_lag), ms.forward_rows(m))).collect();
     Ok((ps, ms, scaled))
+}
+
+/// The memory's address dimension for a navigator with this context lag.
+pub fn address_dim(context_lag: usize) -> usize {
+    if context_lag == 0 { PERCEPTION_DIM } else { 2 * PERCEPTION_DIM }
+}
+
+/// Rows [p_t, p_{t-L}] of a scaled sequence (PERCEPTION_DIM columns), with p_0 in
+/// place of p_{t-L} while t < L: what the navigator builds step by step in `act`.
+/// With L = 0 the rows are returned as they are.
+pub fn context_rows(scaled: &[f64], lag: usize) -> Vec<f64> {
+    if lag == 0 {
+        return scaled.to_vec();
+    }
+    let n = PERCEPTION_DIM;
+    let steps = scaled.len() / n;
+    let mut out = Vec::with_capacity(2 * scaled.len());
+    for t in 0..steps {
+        let back = t.saturating_sub(lag);
+        out.extend_from_slice(&scaled[t * n..(t + 1) * n]);
+        out.extend_from_slice(&scaled[back * n..(back + 1) * n]);
+    }
+    out
 }
 
 /// The memories a navigator can drive.
@@ -135,24 +169,35 @@ impl NavMemory {
     }
 }
 
-/// A memory behind its scalers: perception -> scaled -> memory -> unscaled motor.
+/// A memory behind its scalers: perception -> scaled (-> with context) -> memory ->
+/// unscaled motor.
 #[derive(Clone, Debug)]
 pub struct Navigator {
     pub memory: NavMemory,
     pub perception: Scaler,
     pub motor: Scaler,
-    scaled: Vec<f64>,
+    context_lag: usize,
+    /// The scaled perceptions of the last context_lag + 1 steps, newest first.
+    recent: VecDeque<[f64; PERCEPTION_DIM]>,
+    address: Vec<f64>,
     action: Vec<f64>,
 }
 
 impl Navigator {
-    pub fn new(memory: NavMemory, perception: Scaler, motor: Scaler) -> Result<Navigator> {
+    /// `context_lag` = 0 addresses the memory with the perception alone (the seed);
+    /// L > 0 with [p_t, p_{t-L}], and then the memory's input_dim must be 2 x 16.
+    pub fn new(memory: NavMemory, perception: Scaler, motor: Scaler, context_lag: usize) -> Result<Navigator> {
         let (n, k) = memory.dims();
-        if n != PERCEPTION_DIM {
-            return Err(SimError::argument(
-                "memory",
-                format!("input_dim is {n}; the robot's perception has {PERCEPTION_DIM} values"),
-            ));
+        let want = address_dim(context_lag);
+        if n != want {
+            let why = if context_lag == 0 {
+                format!("the robot's perception has {PERCEPTION_DIM} values")
+            } else {
+                format!(
+                    "a navigator with context_lag {context_lag} addresses it with {want} values (the perception and the one {context_lag} steps back)"
+                )
+            };
+            return Err(SimError::argument("memory", format!("input_dim is {n}; {why}")));
         }
         if k != 2 {
             return Err(SimError::argument(
@@ -160,19 +205,53 @@ impl Navigator {
                 format!("output_dim is {k}; the robot takes 2 (speed, steering)"),
             ));
         }
-        if perception.center.len() != n || motor.center.len() != k {
-            return Err(SimError::argument("scaler", format!("expected {n} perception and {k} motor dimensions")));
+        if perception.center.len() != PERCEPTION_DIM || motor.center.len() != k {
+            return Err(SimError::argument(
+                "scaler",
+                format!("expected {PERCEPTION_DIM} perception and {k} motor dimensions"),
+            ));
         }
-        Ok(Navigator { memory, perception, motor, scaled: vec![0.0; n], action: vec![0.0; k] })
+        Ok(Navigator {
+            memory,
+            perception,
+            motor,
+            context_lag,
+            recent: VecDeque::with_capacity(context_lag + 1),
+            address: vec![0.0; n],
+            action: vec![0.0; k],
+        })
     }
 
-    /// The motor command for a raw perception.
+    pub fn context_lag(&self) -> usize {
+        self.context_lag
+    }
+
+    /// The motor command for a raw perception; extends the perception history.
     pub fn act(&mut self, perception: &[f64]) -> Result<[f64; 2]> {
-        self.perception.forward(perception, &mut self.scaled);
+        if perception.len() != PERCEPTION_DIM {
+            return Err(SimError::argument(
+                "perception",
+                format!("expected {PERCEPTION_DIM} values, got {}", perception.len()),
+            ));
+        }
+        let n = PERCEPTION_DIM;
+        let mut now = if self.recent.len() > self.context_lag {
+            self.recent.pop_back().unwrap_or([0.0; PERCEPTION_DIM])
+        } else {
+            [0.0; PERCEPTION_DIM]
+        };
+        self.perception.forward(perception, &mut now);
+        self.recent.push_front(now);
+        self.address[..n].copy_from_slice(&now);
+        if self.context_lag > 0 {
+            // The oldest kept perception: L steps back once there are L + 1, else p_0.
+            let back = self.recent.back().copied().unwrap_or(now);
+            self.address[n..].copy_from_slice(&back);
+        }
         match &mut self.memory {
-            NavMemory::SelfOrganizing(m) => m.act_into(&self.scaled, None, &mut self.action)?,
-            NavMemory::Predictive(m) => m.act_into(&self.scaled, None, &mut self.action)?,
-            NavMemory::NearestNeighbour(t) => t.act_into(&self.scaled, &mut self.action)?,
+            NavMemory::SelfOrganizing(m) => m.act_into(&self.address, None, &mut self.action)?,
+            NavMemory::Predictive(m) => m.act_into(&self.address, None, &mut self.action)?,
+            NavMemory::NearestNeighbour(t) => t.act_into(&self.address, &mut self.action)?,
         }
         let mut out = [0.0; 2];
         self.motor.inverse(&self.action, &mut out);
@@ -182,6 +261,7 @@ impl Navigator {
 
 impl Controller for Navigator {
     fn reset(&mut self) {
+        self.recent.clear();
         match &mut self.memory {
             NavMemory::SelfOrganizing(m) => m.reset(),
             NavMemory::Predictive(m) => m.reset(),

@@ -16,9 +16,21 @@ class Method:
     kind: str  # "nearest-neighbour" | "self-organizing" | "predictive"
     history: int = 0
     gamma: str = "uniform"
+    #: Seconds back of the perception that joins the current one in the address (0: none).
+    context_secs: float = 0.0
 
     def describe(self) -> dict[str, Any]:
-        return {"name": self.name, "kind": self.kind, "history": self.history, "gamma": self.gamma}
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "history": self.history,
+            "gamma": self.gamma,
+            "context_secs": self.context_secs,
+        }
+
+    def context_lag(self, dt_secs: float) -> int:
+        """The context lag in steps of the arena's time step."""
+        return round(self.context_secs / dt_secs) if self.context_secs > 0 else 0
 
 
 def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
@@ -29,6 +41,12 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     for h in protocol.histories:
         for g in ("uniform", "learned"):
             out.append(Method(f"predictive-h{h}-{g}", "predictive", h, g))
+    # The context address, beyond the seed: the same memories with the perception of
+    # context_secs back in the address.
+    c = protocol.context_secs
+    out.append(Method("nearest-neighbour-ctx", "nearest-neighbour", context_secs=c))
+    out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c))
+    out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c))
     return out
 
 
@@ -36,13 +54,16 @@ METHODS = methods_for()
 
 
 def make_memory(
-    method: Method, *, seed: int, protocol: Protocol = PROTOCOL
+    method: Method, *, seed: int, context_lag: int = 0, protocol: Protocol = PROTOCOL
 ) -> psdm.NearestNeighbour | psdm.SelfOrganizingSDM | psdm.PredictiveSDM:
+    n = psdm.address_dim(context_lag)
     if method.kind == "nearest-neighbour":
-        return psdm.NearestNeighbour()
+        return psdm.NearestNeighbour(input_dim=n)
     if method.kind == "self-organizing":
-        return psdm.SelfOrganizingSDM(locations=protocol.locations, seed=seed)
-    return psdm.PredictiveSDM(locations=protocol.locations, history=method.history, gamma=method.gamma, seed=seed)
+        return psdm.SelfOrganizingSDM(locations=protocol.locations, input_dim=n, seed=seed)
+    return psdm.PredictiveSDM(
+        locations=protocol.locations, input_dim=n, history=method.history, gamma=method.gamma, seed=seed
+    )
 
 
 def build_navigator(
@@ -50,7 +71,10 @@ def build_navigator(
     demos: Sequence[psdm.Demonstration],
     *,
     seed: int,
+    dt_secs: float,
     protocol: Protocol = PROTOCOL,
 ) -> psdm.Navigator:
     """Trains the method's memory on the demonstrations behind the fitted scalers."""
-    return psdm.Navigator.fit(make_memory(method, seed=seed, protocol=protocol), demos, epochs=protocol.epochs)
+    lag = method.context_lag(dt_secs)
+    mem = make_memory(method, seed=seed, context_lag=lag, protocol=protocol)
+    return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag)

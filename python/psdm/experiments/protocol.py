@@ -15,6 +15,10 @@ class Protocol:
     epochs: int = 3
     locations: int = 1024
     histories: tuple[int, ...] = (2, 4, 8, 16)
+    # The context address (an extension beyond the seed): the perception of this many
+    # seconds back joins the current one in the memory's address, for the methods
+    # named "...-ctx"; the lag in steps is round(context_secs / the arena's dt).
+    context_secs: float = 6.0
     # Homing start sets (the seed's figure 4).
     homing_trials: int = 50
     near_route_lateral_m: float = 1.0

@@ -94,7 +94,7 @@ def _train_all(
     out = []
     for m in methods:
         t0 = time.perf_counter()
-        nav = build_navigator(m, demos, seed=seed, protocol=p)
+        nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
         info = m.describe() | {
             "train_secs": time.perf_counter() - t0,
             "training_error": _training_error(nav, demos),
