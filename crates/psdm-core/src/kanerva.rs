@@ -8,11 +8,14 @@ use std::collections::HashSet;
 use rayon::prelude::*;
 
 use crate::error::{CoreError, Result};
+use crate::hamming::Kernel;
 use crate::rng::Rng;
 
 /// Locations per scan task: large enough to amortise a rayon task, small enough to
 /// balance two to dozens of threads at m = 10^6.
 const SCAN_CHUNK: usize = 8192;
+/// Rows per call of the distance kernel: the distances of a block stay in L1.
+const BLOCK: usize = 256;
 
 #[derive(Clone, Debug)]
 pub struct KanervaSDM {
@@ -130,28 +133,33 @@ impl KanervaSDM {
 
     /// Hamming distance from `address` (packed) to every location, in index order.
     pub fn distances(&self, address: &[u64]) -> Vec<u32> {
-        let words = self.words;
-        let one = |row: &[u64]| row.iter().zip(address).map(|(a, b)| (a ^ b).count_ones()).sum::<u32>();
+        let (words, kernel) = (self.words, Kernel::detect());
+        let mut out = vec![0u32; self.locations];
         self.addresses
             .par_chunks(SCAN_CHUNK * words)
-            .flat_map_iter(|c| c.chunks_exact(words).map(one).collect::<Vec<_>>())
-            .collect()
+            .zip(out.par_chunks_mut(SCAN_CHUNK))
+            .for_each(|(c, o)| kernel.distances(c, words, address, o));
+        out
     }
 
     /// Indices of the locations within the radius (distance <= D), ascending.
     pub fn activated_packed(&self, address: &[u64]) -> Vec<usize> {
+        self.activated_with(address, Kernel::detect())
+    }
+
+    /// [`Self::activated_packed`] with a chosen distance kernel (benchmarks, tests):
+    /// every kernel gives the same result.
+    pub fn activated_with(&self, address: &[u64], kernel: Kernel) -> Vec<usize> {
         let words = self.words;
         let radius = self.radius as u32;
         let scan = |(ci, c): (usize, &[u64])| {
-            let base = ci * SCAN_CHUNK;
             let mut hits = Vec::new();
-            for (j, row) in c.chunks_exact(words).enumerate() {
-                // A branch-free sum over the words: with a radius near n/2 an early exit
-                // almost never fires, and the branch would keep the loop from unrolling.
-                let d: u32 = row.iter().zip(address).map(|(a, b)| (a ^ b).count_ones()).sum();
-                if d <= radius {
-                    hits.push(base + j);
-                }
+            let mut d = [0u32; BLOCK];
+            for (bi, block) in c.chunks(BLOCK * words).enumerate() {
+                kernel.distances(block, words, address, &mut d);
+                let base = ci * SCAN_CHUNK + bi * BLOCK;
+                let rows = block.len() / words;
+                hits.extend((0..rows).filter(|&j| d[j] <= radius).map(|j| base + j));
             }
             hits
         };
@@ -168,20 +176,18 @@ impl KanervaSDM {
     /// one pass over the m addresses instead of one per query; blocks are scanned in
     /// parallel and their hits concatenated in block order.
     pub fn activated_batch(&self, queries: &[Vec<u64>]) -> Vec<Vec<usize>> {
-        let words = self.words;
+        let (words, kernel) = (self.words, Kernel::detect());
         let radius = self.radius as u32;
         let scan = |(ci, c): (usize, &[u64])| {
-            let base = ci * SCAN_CHUNK;
             let mut hits: Vec<Vec<usize>> = vec![Vec::new(); queries.len()];
-            // Sub-blocks small enough to stay in L1/L2 while every query passes over them.
-            for (si, sub) in c.chunks(256 * words).enumerate() {
+            let mut d = [0u32; BLOCK];
+            // Blocks small enough to stay in L1/L2 while every query passes over them.
+            for (bi, block) in c.chunks(BLOCK * words).enumerate() {
+                let base = ci * SCAN_CHUNK + bi * BLOCK;
+                let rows = block.len() / words;
                 for (q, hq) in queries.iter().zip(hits.iter_mut()) {
-                    for (j, row) in sub.chunks_exact(words).enumerate() {
-                        let d: u32 = row.iter().zip(q).map(|(a, b)| (a ^ b).count_ones()).sum();
-                        if d <= radius {
-                            hq.push(base + si * 256 + j);
-                        }
-                    }
+                    kernel.distances(block, words, q, &mut d);
+                    hq.extend((0..rows).filter(|&j| d[j] <= radius).map(|j| base + j));
                 }
             }
             hits

@@ -11,6 +11,7 @@
 pub mod config;
 pub mod demo;
 pub mod error;
+pub mod hamming;
 pub mod kanerva;
 pub mod model_file;
 pub mod nearest;

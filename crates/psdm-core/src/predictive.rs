@@ -510,13 +510,11 @@ fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usiz
 }
 
 /// Equations 1 and 3: w_j += (1/n_j) P_j (p - w_j), then n_j += P_j.
-/// A location with P_j = 0 is left alone, which is exactly what the update would do.
+/// No test for P_j = 0: the update is then exactly w_j + 0 and n_j + 0, and a loop
+/// without the branch is one the compiler can unroll.
 fn update_addresses(w: &mut [f64], counts: &mut [f64], s: &[f64], p: &[f64], n: usize) {
     let rows = |wc: &mut [f64], cc: &mut [f64], sc: &[f64]| {
         for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
-            if sj == 0.0 {
-                continue;
-            }
             let g = sj / *nj;
             for (x, &pc) in wj.iter_mut().zip(p) {
                 *x += g * (pc - *x);
@@ -534,13 +532,25 @@ fn update_addresses(w: &mut [f64], counts: &mut [f64], s: &[f64], p: &[f64], n: 
     }
 }
 
-/// Equation 4 for one bank: b_j += beta P_j (m - b_j).
+/// Equation 4 for one bank: b_j += beta P_j (m - b_j). The motor dimension k is a
+/// compile-time constant for k = 2 (speed, steering: the navigator's case), so the
+/// row update is two lanes of one vector instead of a loop of unknown length.
 fn update_bank(bank: &mut [f64], s: &[f64], motor: &[f64], beta: f64, k: usize) {
-    let rows = |bc: &mut [f64], sc: &[f64]| {
-        for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
-            if sj == 0.0 {
-                continue;
+    #[inline(always)]
+    fn rows_k<const K: usize>(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64) {
+        let m: [f64; K] = std::array::from_fn(|c| motor[c]);
+        for (bj, &sj) in bc.chunks_exact_mut(K).zip(sc) {
+            let g = beta * sj;
+            for c in 0..K {
+                bj[c] += g * (m[c] - bj[c]);
             }
+        }
+    }
+    let rows = |bc: &mut [f64], sc: &[f64]| {
+        if k == 2 {
+            return rows_k::<2>(bc, sc, motor, beta);
+        }
+        for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
             let g = beta * sj;
             for (x, &mc) in bj.iter_mut().zip(motor) {
                 *x += g * (mc - *x);
