@@ -46,7 +46,9 @@ test-python: build
 test: test-rust test-python
 
 bench: build
+	VENV=$(VENV) bash benches/install_sdm.sh
 	$(PY) benches/bench_memories.py
+	cargo bench -p psdm-core --bench kanerva_scan
 
 # The main job on the embedded defaults: the aliasing suite (seed figure 5) on the
 # example arena that ships inside the package; results in results/.

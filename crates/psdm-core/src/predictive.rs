@@ -401,13 +401,17 @@ impl PredictiveSDM {
         s.resize(m, 0.0);
         // Equation 2 with the addresses w^t, before they move.
         saliency_into(&self.w, n, p, lambda, &mut s);
-        update_addresses(&mut self.w, &mut self.counts, &s, p, n);
         self.train_ring.push_front(s);
-        // Bank i learns m_t from the saliency of p_{t-i} (equation 4 per bank).
+        // Equations 1 and 3 with P(p_t); bank i learns m_t from the saliency of
+        // p_{t-i} (equation 4 per bank).
         let beta = self.cfg.beta;
-        for (i, s_past) in self.train_ring.iter().enumerate() {
-            let bank = &mut self.banks[i * m * k..(i + 1) * m * k];
-            update_bank(bank, s_past, motor, beta, k);
+        if parallel(m, n + h * k) {
+            update_fused(&mut self.w, &mut self.counts, &mut self.banks, &self.train_ring, p, motor, beta, n, k);
+        } else {
+            address_rows(&mut self.w, &mut self.counts, &self.train_ring[0], p, n);
+            for (i, s_past) in self.train_ring.iter().enumerate() {
+                bank_rows(&mut self.banks[i * m * k..(i + 1) * m * k], s_past, motor, beta, k);
+            }
         }
     }
 
@@ -509,33 +513,23 @@ fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usiz
     (lo, hi)
 }
 
-/// Equations 1 and 3: w_j += (1/n_j) P_j (p - w_j), then n_j += P_j.
-/// No test for P_j = 0: the update is then exactly w_j + 0 and n_j + 0, and a loop
-/// without the branch is one the compiler can unroll.
-fn update_addresses(w: &mut [f64], counts: &mut [f64], s: &[f64], p: &[f64], n: usize) {
-    let rows = |wc: &mut [f64], cc: &mut [f64], sc: &[f64]| {
-        for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
-            let g = sj / *nj;
-            for (x, &pc) in wj.iter_mut().zip(p) {
-                *x += g * (pc - *x);
-            }
-            *nj += sj;
+/// Equations 1 and 3 for a block of locations: w_j += (1/n_j) P_j (p - w_j), then
+/// n_j += P_j. No test for P_j = 0: the update is then exactly w_j + 0 and n_j + 0,
+/// and a loop without the branch is one the compiler can unroll.
+fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize) {
+    for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
+        let g = sj / *nj;
+        for (x, &pc) in wj.iter_mut().zip(p) {
+            *x += g * (pc - *x);
         }
-    };
-    if parallel(s.len(), n) {
-        w.par_chunks_mut(CHUNK * n)
-            .zip(counts.par_chunks_mut(CHUNK))
-            .zip(s.par_chunks(CHUNK))
-            .for_each(|((wc, cc), sc)| rows(wc, cc, sc));
-    } else {
-        rows(w, counts, s);
+        *nj += sj;
     }
 }
 
-/// Equation 4 for one bank: b_j += beta P_j (m - b_j). The motor dimension k is a
-/// compile-time constant for k = 2 (speed, steering: the navigator's case), so the
-/// row update is two lanes of one vector instead of a loop of unknown length.
-fn update_bank(bank: &mut [f64], s: &[f64], motor: &[f64], beta: f64, k: usize) {
+/// Equation 4 for a block of one bank: b_j += beta P_j (m - b_j). The motor
+/// dimension k is a compile-time constant for k = 2 (speed, steering: the
+/// navigator's case), so a row is two lanes of one vector instead of a loop.
+fn bank_rows(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64, k: usize) {
     #[inline(always)]
     fn rows_k<const K: usize>(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64) {
         let m: [f64; K] = std::array::from_fn(|c| motor[c]);
@@ -546,22 +540,50 @@ fn update_bank(bank: &mut [f64], s: &[f64], motor: &[f64], beta: f64, k: usize) 
             }
         }
     }
-    let rows = |bc: &mut [f64], sc: &[f64]| {
-        if k == 2 {
-            return rows_k::<2>(bc, sc, motor, beta);
-        }
-        for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
-            let g = beta * sj;
-            for (x, &mc) in bj.iter_mut().zip(motor) {
-                *x += g * (mc - *x);
-            }
-        }
-    };
-    if parallel(s.len(), k) {
-        bank.par_chunks_mut(CHUNK * k).zip(s.par_chunks(CHUNK)).for_each(|(bc, sc)| rows(bc, sc));
-    } else {
-        rows(bank, s);
+    if k == 2 {
+        return rows_k::<2>(bc, sc, motor, beta);
     }
+    for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
+        let g = beta * sj;
+        for (x, &mc) in bj.iter_mut().zip(motor) {
+            *x += g * (mc - *x);
+        }
+    }
+}
+
+/// Equations 1, 3 and 4 in one parallel pass over blocks of locations: each task
+/// updates its block's addresses, counters and the block in every bank (one
+/// fork-join per step instead of one per bank). Every location is updated exactly
+/// as on the serial path, so the result is the same bits.
+#[allow(clippy::too_many_arguments)]
+fn update_fused(
+    w: &mut [f64],
+    counts: &mut [f64],
+    banks: &mut [f64],
+    ring: &VecDeque<Vec<f64>>,
+    p: &[f64],
+    motor: &[f64],
+    beta: f64,
+    n: usize,
+    k: usize,
+) {
+    let m = counts.len();
+    // Per block of locations, that block's slice of each bank that learns this step.
+    let mut per_block: Vec<Vec<&mut [f64]>> = (0..m.div_ceil(CHUNK)).map(|_| Vec::with_capacity(ring.len())).collect();
+    for bank in banks.chunks_mut(m * k).take(ring.len()) {
+        for (bi, c) in bank.chunks_mut(CHUNK * k).enumerate() {
+            per_block[bi].push(c);
+        }
+    }
+    w.par_chunks_mut(CHUNK * n).zip(counts.par_chunks_mut(CHUNK)).zip(per_block).enumerate().for_each(
+        |(bi, ((wc, cc), bcs))| {
+            let (lo, hi) = (bi * CHUNK, bi * CHUNK + cc.len());
+            address_rows(wc, cc, &ring[0][lo..hi], p, n);
+            for (i, bc) in bcs.into_iter().enumerate() {
+                bank_rows(bc, &ring[i][lo..hi], motor, beta, k);
+            }
+        },
+    );
 }
 
 /// Equation 5 for every bank: est[i] = sum_j P_j bank_i[j]. Partial sums per fixed

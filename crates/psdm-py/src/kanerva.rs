@@ -32,6 +32,14 @@ impl PyKanerva {
 
 #[pymethods]
 impl PyKanerva {
+    /// The Hamming-distance kernel this CPU runs the scans with: "avx512"
+    /// (VPOPCNTDQ), "avx2" or "portable" (`PSDM_HAMMING` forces one it supports).
+    /// Every kernel gives the same results.
+    #[staticmethod]
+    fn kernel() -> &'static str {
+        psdm_core::hamming::Kernel::detect().name()
+    }
+
     /// m random hard locations of `address_bits` bits; `data_bits` defaults to
     /// `address_bits` (an autoassociative memory); activation radius D inclusive.
     #[new]
