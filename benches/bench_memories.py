@@ -81,7 +81,7 @@ def bench_training(m: int, n: int, k: int, history: int, steps: int, bw: float) 
     t_partial = best_of(per_step)
     W, c, B = mem.addresses.copy(), mem.counts.copy(), mem.banks.copy()
     np_steps = max(20, min(steps, 2_000_000 // (m * (n + history * k))))
-    t_np = best_of(lambda: numpy_fit(W, c, B, P[:np_steps], M[:np_steps], 1.0, 0.2), 1)
+    t_np = best_of(lambda: numpy_fit(W, c, B, P[:np_steps], M[:np_steps], 1.0, 0.2), 3)
     rate = lambda t, s=steps: s / t  # noqa: E731
     gbs = rate(t_fit) * step_bytes(m, n, k, history)
     print(

@@ -405,7 +405,9 @@ impl PredictiveSDM {
         // Equations 1 and 3 with P(p_t); bank i learns m_t from the saliency of
         // p_{t-i} (equation 4 per bank).
         let beta = self.cfg.beta;
-        if parallel(m, n + h * k) {
+        // Parallel where the address update alone pays for a fork-join (the banks'
+        // k-wide rows add little work per location).
+        if parallel(m, n) {
             update_fused(&mut self.w, &mut self.counts, &mut self.banks, &self.train_ring, p, motor, beta, n, k);
         } else {
             address_rows(&mut self.w, &mut self.counts, &self.train_ring[0], p, n);
@@ -633,6 +635,38 @@ fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
         let wgt = if den > 0.0 { gamma[i] / den } else { 1.0 / ring.len() as f64 };
         for c in 0..k {
             out[c] += wgt * e[i * k + c];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fused parallel update (large m) and the serial per-bank passes give the
+    /// same bits, with a full and with a partial saliency history, for k = 2 and 3.
+    #[test]
+    fn fused_update_equals_serial_passes() {
+        let mut rng = Rng::with_stream(7, 0);
+        let (m, n) = (3 * CHUNK + 17, 5);
+        for (k, kept) in [(2usize, 4usize), (3, 2)] {
+            let h = 4;
+            let w0: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+            let c0: Vec<f64> = (0..m).map(|_| 1.0 + rng.uniform()).collect();
+            let b0: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
+            let ring: VecDeque<Vec<f64>> =
+                (0..kept).map(|_| (0..m).map(|_| rng.uniform() / m as f64).collect()).collect();
+            let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+            let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
+            update_fused(&mut w1, &mut c1, &mut b1, &ring, &p, &motor, 0.2, n, k);
+            let (mut w2, mut c2, mut b2) = (w0, c0, b0);
+            address_rows(&mut w2, &mut c2, &ring[0], &p, n);
+            for (i, s) in ring.iter().enumerate() {
+                bank_rows(&mut b2[i * m * k..(i + 1) * m * k], s, &motor, 0.2, k);
+            }
+            assert_eq!((w1, c1), (w2, c2));
+            assert_eq!(b1, b2);
         }
     }
 }
