@@ -78,6 +78,26 @@ def test_save_load_keeps_the_lag(demos, tmp_path):
     np.testing.assert_array_equal(back.predict(p), nav.predict(p))
 
 
+def test_files_without_a_lag_load_with_0_and_a_bad_lag_is_refused(demos, tmp_path):
+    from test_model_file import _rewrite_header
+
+    nav = psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=32, seed=0), demos)
+    nav.save(tmp_path / "m.psdm")
+    data = (tmp_path / "m.psdm").read_bytes()
+    (tmp_path / "old.psdm").write_bytes(_rewrite_header(data, lambda m: m["user"]["navigator"].pop("context_lag")))
+    old = psdm.Navigator.load(tmp_path / "old.psdm")
+    assert old.context_lag == 0
+    np.testing.assert_array_equal(old.predict(demos[0].perception), nav.predict(demos[0].perception))
+    bad = _rewrite_header(data, lambda m: m["user"]["navigator"].update(context_lag=-2))
+    (tmp_path / "bad.psdm").write_bytes(bad)
+    with pytest.raises(psdm.ModelFileError, match="context_lag is not a non-negative integer"):
+        psdm.Navigator.load(tmp_path / "bad.psdm")
+    # A lag that does not fit the memory's input_dim is refused with the memory's error.
+    (tmp_path / "odd.psdm").write_bytes(_rewrite_header(data, lambda m: m["user"]["navigator"].update(context_lag=4)))
+    with pytest.raises(psdm.ModelFileError, match="odd.psdm.*input_dim is 16"):
+        psdm.Navigator.load(tmp_path / "odd.psdm")
+
+
 def test_wrong_input_dim_is_one_clear_error(demos):
     with pytest.raises(psdm.ParameterError, match="context_lag 6 needs 32"):
         psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=16, seed=0), demos, context_lag=6)

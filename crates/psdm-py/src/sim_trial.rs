@@ -299,7 +299,9 @@ impl PyNavigator {
                 )));
             }
         };
-        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, lag).map_err(sim_err)?)))
+        let nav = Navigator::new(mem, ps, ms, lag)
+            .map_err(|e| crate::errors::ModelFileError::new_err(format!("model file '{}': {e}", path.display())))?;
+        Ok(PyNavigator(Mutex::new(nav)))
     }
 
     /// The metadata stored beside the scalers by `save(metadata=...)`.
