@@ -293,6 +293,8 @@ impl Arena {
         };
         let mounts = Mounts::new(&f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
         check_robot(&f.robot).map_err(|(field, m)| err(format!("robot.{field}"), m))?;
+        check_behaviours(&f.behaviours).map_err(|(field, m)| err(format!("behaviours.{field}"), m))?;
+        check_trial(&f.trial).map_err(|(field, m)| err(format!("trial.{field}"), m))?;
         let bump_sectors = crate::robot::bump_sectors(&f.robot, &mounts.bump_angles);
         Ok(Arena {
             bump_sectors,
@@ -368,6 +370,44 @@ fn check_robot(r: &RobotConfig) -> std::result::Result<(), (String, String)> {
         }
     }
     Ok(())
+}
+
+/// Every value in `positive` must be finite and > 0, in `non_negative` finite and >= 0.
+fn check_values(positive: &[(&str, f64)], non_negative: &[(&str, f64)]) -> std::result::Result<(), (String, String)> {
+    for &(name, v) in positive {
+        if !(v > 0.0 && v.is_finite()) {
+            return Err((name.into(), format!("{v}: must be > 0")));
+        }
+    }
+    for &(name, v) in non_negative {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err((name.into(), format!("{v}: must be >= 0")));
+        }
+    }
+    Ok(())
+}
+
+fn check_behaviours(b: &BehaviourConfig) -> std::result::Result<(), (String, String)> {
+    check_values(
+        &[
+            ("cruise_speed_m_per_s", b.cruise_speed_m_per_s),
+            ("avoid_speed_m_per_s", b.avoid_speed_m_per_s),
+            ("obstacle_threshold", b.obstacle_threshold),
+            ("recovery_speed_m_per_s", b.recovery_speed_m_per_s),
+            ("lookahead_m", b.lookahead_m),
+            ("teacher_wander_secs", b.teacher_wander_secs),
+        ],
+        &[("teacher_wander_rad", b.teacher_wander_rad)],
+    )
+}
+
+fn check_trial(t: &TrialConfig) -> std::result::Result<(), (String, String)> {
+    for (name, v) in [("max_steps", t.max_steps), ("stuck_window", t.stuck_window)] {
+        if v == 0 {
+            return Err((name.into(), "0: must be >= 1".into()));
+        }
+    }
+    check_values(&[("goal_radius_m", t.goal_radius_m)], &[("stuck_distance_m", t.stuck_distance_m)])
 }
 
 /// The corners of a square of side `side` centred at `c`, rotated by `angle`.

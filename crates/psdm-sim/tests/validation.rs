@@ -95,3 +95,15 @@ fn polygon_obstacles_of_either_orientation() {
         assert!(!a.world.in_obstacle(1.2, 1.8));
     }
 }
+
+#[test]
+fn behaviours_and_trial_values() {
+    has(&err("[behaviours]\nlookahead_m = -0.5\n"), &["v.toml", "behaviours.lookahead_m", "-0.5: must be > 0"]);
+    has(&err("[behaviours]\nteacher_wander_rad = -0.1\n"), &["behaviours.teacher_wander_rad", "must be >= 0"]);
+    has(&err("[behaviours]\ncruise_speed_m_per_s = 0.0\n"), &["behaviours.cruise_speed_m_per_s", "must be > 0"]);
+    has(&err("[trial]\nmax_steps = 0\n"), &["trial.max_steps", "must be >= 1"]);
+    has(&err("[trial]\ngoal_radius_m = 0.0\n"), &["trial.goal_radius_m", "must be > 0"]);
+    has(&err("[trial]\nstuck_distance_m = -1.0\n"), &["trial.stuck_distance_m", "must be >= 0"]);
+    // Zero wander is allowed: a teacher that does not drift.
+    Arena::from_toml(&format!("{BASE}[behaviours]\nteacher_wander_rad = 0.0\n"), "v.toml").unwrap();
+}
