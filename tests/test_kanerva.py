@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import ast
+import os
+import subprocess
+import sys
 from math import comb
 
 import numpy as np
@@ -89,3 +93,24 @@ def test_small_address_spaces_have_unique_addresses():
     assert len({tuple(r) for r in mem.addresses}) == 1024
     with pytest.raises(psdm.ParameterError, match="locations = 1025"):
         psdm.KanervaSDM(locations=1025, address_bits=10, radius=3)
+
+
+def test_every_hamming_kernel_activates_the_same_locations():
+    """The scan's kernel is chosen per CPU; forcing each one the CPU supports (in a
+    child process, since the choice is made once) gives the same activations."""
+    code = (
+        "import numpy as np, psdm\n"
+        "k = psdm.KanervaSDM(locations=20000, address_bits=300, radius=135, seed=3)\n"
+        "q = np.random.default_rng(1).integers(0, 2, (4, 300), dtype=np.uint8)\n"
+        "print(psdm.KanervaSDM.kernel(), [k.activated(r).tolist() for r in q])\n"
+    )
+    seen = {}
+    for name in ("portable", "avx2", "avx512"):
+        env = dict(os.environ, PSDM_HAMMING=name)
+        out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True)
+        used, hits = out.stdout.split(" ", 1)
+        assert used in ("portable", "avx2", "avx512")
+        seen[used] = hits
+    assert "portable" in seen
+    assert len(set(seen.values())) == 1, seen.keys()
+    assert len(ast.literal_eval(next(iter(seen.values())))[0]) > 0
