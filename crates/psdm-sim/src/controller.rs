@@ -216,7 +216,7 @@ impl Navigator {
             perception,
             motor,
             context_lag,
-            recent: VecDeque::with_capacity(context_lag + 1),
+            recent: VecDeque::new(),
             address: vec![0.0; n],
             action: vec![0.0; k],
         })
