@@ -3,7 +3,6 @@ navigation trial, and re-render saved documents."""
 
 from __future__ import annotations
 
-import hashlib
 import os
 from collections.abc import Sequence
 from dataclasses import replace
@@ -14,8 +13,10 @@ import drawsvg as dw
 import numpy as np
 
 import psdm
+from psdm.experiments.methods import new_memory
 from psdm.experiments.protocol import PROTOCOL
 from psdm.experiments.report import sweep_plot
+from psdm.experiments.suites import arena_info, record_demos, training_error
 from psdm.render import render_arena
 
 MEMORIES = ("self-organizing", "predictive", "nearest-neighbour")
@@ -39,15 +40,11 @@ def make_memory(
     `psdm.address_dim(context_lag)`)."""
     if context_lag < 0:
         raise psdm.ParameterError(f"context_lag = {context_lag}: expected an integer >= 0")
-    n = psdm.address_dim(context_lag)
-    if memory == "self-organizing":
-        return psdm.SelfOrganizingSDM(locations=locations, input_dim=n, seed=seed, **params)
-    if memory == "predictive":
-        return psdm.PredictiveSDM(
-            locations=locations, input_dim=n, history=history, gamma=parse_gamma(gamma), seed=seed, **params
+    if memory in MEMORIES:
+        g = parse_gamma(gamma) if memory == "predictive" else "uniform"
+        return new_memory(
+            memory, locations=locations, seed=seed, history=history, gamma=g, context_lag=context_lag, **params
         )
-    if memory == "nearest-neighbour":
-        return psdm.NearestNeighbour(input_dim=n)
     if memory == "kanerva":
         raise psdm.ParameterError(
             "memory 'kanerva': Kanerva's SDM stores binary words at binary addresses; the robot's perception "
@@ -56,19 +53,12 @@ def make_memory(
     raise psdm.ParameterError(f"memory {memory!r}: expected one of {', '.join(MEMORIES)}")
 
 
-def arena_info(path: PathLike) -> dict[str, Any]:
-    text = Path(path).read_text()
-    return {"source": str(path), "sha256": hashlib.sha256(text.encode()).hexdigest(), "toml": text}
-
-
 def demonstrations(
     *, arena: PathLike | None, logs: Sequence[PathLike], routes: Sequence[str] | None, per_route: int, seed: int
 ) -> list[psdm.Demonstration]:
     """Records an arena's routes with the teacher (noise on; a recording that does not
     reach its goal is driven again with the next seed, as in the suites), or reads logs."""
     if arena is not None:
-        from psdm.experiments.suites import record_demos
-
         a = psdm.Arena.load(arena)
         names = list(routes) if routes else a.route_names
         if not names:
@@ -78,12 +68,6 @@ def demonstrations(
         demos, _ = record_demos(a, seed, replace(PROTOCOL, demos_per_route=per_route), names)
         return demos
     return [psdm.load_log(p) for p in logs]
-
-
-def training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
-    """RMS over all steps and motor components of the navigator's open-loop output."""
-    err = sum(float(np.sum((nav.predict(d.perception) - d.motor) ** 2)) for d in demos)
-    return float(np.sqrt(err / sum(d.motor.size for d in demos)))
 
 
 def train_navigator(
@@ -164,7 +148,7 @@ def navigate_run(
         "kind": "run",
         "psdm_version": psdm.__version__,
         "model": str(model),
-        "arena": {"name": a.name} | arena_info(arena),
+        "arena": {"name": a.name} | arena_info(Path(arena).read_text(), str(arena)),
         "start": list(start),
         "goal": goal,
         "seed": seed,

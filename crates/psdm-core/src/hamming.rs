@@ -49,13 +49,10 @@ impl Kernel {
     pub fn detect() -> Kernel {
         static CHOSEN: std::sync::OnceLock<Kernel> = std::sync::OnceLock::new();
         *CHOSEN.get_or_init(|| {
-            let best = Kernel::available().last().copied().unwrap_or(Kernel::Portable);
-            match std::env::var("PSDM_HAMMING").ok().as_deref() {
-                Some("portable") => Kernel::Portable,
-                Some("avx2") if Kernel::available().contains(&Kernel::Avx2) => Kernel::Avx2,
-                Some("avx512") if Kernel::available().contains(&Kernel::Avx512) => Kernel::Avx512,
-                _ => best,
-            }
+            let available = Kernel::available();
+            let best = available.last().copied().unwrap_or(Kernel::Portable);
+            let forced = std::env::var("PSDM_HAMMING").ok();
+            available.into_iter().find(|k| forced.as_deref() == Some(k.name())).unwrap_or(best)
         })
     }
 

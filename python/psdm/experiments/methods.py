@@ -53,16 +53,37 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
 METHODS = methods_for()
 
 
+def new_memory(
+    kind: str,
+    *,
+    locations: int,
+    seed: int,
+    history: int = 0,
+    gamma: str | list[float] = "uniform",
+    context_lag: int = 0,
+    **params: Any,
+) -> psdm.NearestNeighbour | psdm.SelfOrganizingSDM | psdm.PredictiveSDM:
+    """A fresh memory of `kind` ("nearest-neighbour" | "self-organizing" |
+    "predictive") for a navigator with this `context_lag` (its input_dim is
+    `psdm.address_dim(context_lag)`); `params` go to the SDM constructors."""
+    n = psdm.address_dim(context_lag)
+    if kind == "nearest-neighbour":
+        return psdm.NearestNeighbour(input_dim=n)
+    if kind == "self-organizing":
+        return psdm.SelfOrganizingSDM(locations=locations, input_dim=n, seed=seed, **params)
+    return psdm.PredictiveSDM(locations=locations, input_dim=n, history=history, gamma=gamma, seed=seed, **params)
+
+
 def make_memory(
     method: Method, *, seed: int, context_lag: int = 0, protocol: Protocol = PROTOCOL
 ) -> psdm.NearestNeighbour | psdm.SelfOrganizingSDM | psdm.PredictiveSDM:
-    n = psdm.address_dim(context_lag)
-    if method.kind == "nearest-neighbour":
-        return psdm.NearestNeighbour(input_dim=n)
-    if method.kind == "self-organizing":
-        return psdm.SelfOrganizingSDM(locations=protocol.locations, input_dim=n, seed=seed)
-    return psdm.PredictiveSDM(
-        locations=protocol.locations, input_dim=n, history=method.history, gamma=method.gamma, seed=seed
+    return new_memory(
+        method.kind,
+        locations=protocol.locations,
+        seed=seed,
+        history=method.history,
+        gamma=method.gamma,
+        context_lag=context_lag,
     )
 
 

@@ -30,7 +30,8 @@ def builtin_arena(suite: str) -> Path:
     return EXAMPLES / f"{'homing' if suite == 'homing' else 'aliasing'}.toml"
 
 
-def _arena_info(text: str, source: str) -> dict[str, Any]:
+def arena_info(text: str, source: str) -> dict[str, Any]:
+    """An arena as a results document records it: where it came from, its hash, its text."""
     return {"source": source, "sha256": hashlib.sha256(text.encode()).hexdigest(), "toml": text}
 
 
@@ -63,7 +64,7 @@ def record_demos(
     return demos, discarded
 
 
-def _training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
+def training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
     """RMS over all steps and motor components of the navigator's open-loop output."""
     err, count = 0.0, 0
     for d in demos:
@@ -97,7 +98,7 @@ def _train_all(
         nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
         info = m.describe() | {
             "train_secs": time.perf_counter() - t0,
-            "training_error": _training_error(nav, demos),
+            "training_error": training_error(nav, demos),
         }
         out.append((m, nav, info))
     return out
@@ -195,7 +196,7 @@ def _homing(
         ("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
         ("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
     ]
-    out = _suite_record("homing", arena, _arena_info(text, str(arena_path)), seed, p)
+    out = _suite_record("homing", arena, arena_info(text, str(arena_path)), seed, p)
     return out | {"trials_per_start_set": n} | _run_sets(arena, sets, seed, p, progress)
 
 
@@ -218,7 +219,7 @@ def _aliasing(
     text = arena_path.read_text()
     arena = psdm.Arena.from_toml(text, str(arena_path))
     out = _aliasing_on(arena, trials=trials, seed=seed, p=p, progress=progress)
-    return _suite_record("aliasing", arena, _arena_info(text, str(arena_path)), seed, p) | out
+    return _suite_record("aliasing", arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
 def _aliasing_on(
@@ -255,7 +256,7 @@ def _sweep(
         text = fork_toml(L)
         arena = psdm.Arena.from_toml(text, f"fork-{L:g}m")
         part = _aliasing_on(arena, trials=trials or p.sweep_trials_per_route, seed=seed, p=p, progress=progress)
-        arenas.append({"shared_length_m": L, "name": arena.name} | _arena_info(text, "generated"))
+        arenas.append({"shared_length_m": L, "name": arena.name} | arena_info(text, "generated"))
         for row in part["results"]:
             rows.append({"shared_length_m": L} | row)
     return {
