@@ -49,6 +49,7 @@ bench: build
 	VENV=$(VENV) bash benches/install_sdm.sh
 	$(PY) benches/bench_memories.py
 	cargo bench -p psdm-core --bench kanerva_scan
+	cargo bench -p psdm-core --bench sdm_train
 
 # The main job on the embedded defaults: the aliasing suite (seed figure 5) on the
 # example arena that ships inside the package; results in results/.

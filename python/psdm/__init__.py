@@ -34,6 +34,7 @@ from psdm._psdm import (
     load,
     run_trial,
     run_trials,
+    simd_level,
 )
 from psdm.logs import load_log, save_log
 from psdm.render import render_arena, save_svg
@@ -70,4 +71,5 @@ __all__ = [
     "address_dim",
     "save_log",
     "save_svg",
+    "simd_level",
 ]

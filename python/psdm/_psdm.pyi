@@ -34,6 +34,7 @@ __all__ = [
     "run_trial",
     "run_trials",
     "address_dim",
+    "simd_level",
 ]
 
 __version__: str
@@ -415,6 +416,7 @@ def run_trial(
     max_steps: int | None = None,
 ) -> TrialResult: ...
 def address_dim(context_lag: int) -> int: ...
+def simd_level() -> Literal["avx512", "avx2", "portable"]: ...
 def run_trials(
     arena: Arena,
     controller: _Controller,

@@ -21,6 +21,7 @@ pub mod rng;
 pub mod saliency;
 pub mod schedule;
 pub mod self_organizing;
+pub mod simd;
 
 pub use config::{InitKind, SdmConfig};
 pub use demo::Demo;

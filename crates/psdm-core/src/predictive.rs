@@ -410,10 +410,15 @@ impl PredictiveSDM {
         if parallel(m, n) {
             update_fused(&mut self.w, &mut self.counts, &mut self.banks, &self.train_ring, p, motor, beta, n, k);
         } else {
-            address_rows(&mut self.w, &mut self.counts, &self.train_ring[0], p, n);
-            for (i, s_past) in self.train_ring.iter().enumerate() {
-                bank_rows(&mut self.banks[i * m * k..(i + 1) * m * k], s_past, motor, beta, k);
-            }
+            crate::simd::Level::detect().update(
+                &mut self.w,
+                &mut self.counts,
+                &mut self.banks,
+                &self.train_ring,
+                p,
+                motor,
+                beta,
+            );
         }
     }
 
@@ -515,9 +520,31 @@ fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usiz
     (lo, hi)
 }
 
+/// Equations 1, 3 and 4 for all m locations on the calling thread: the addresses
+/// and counters from the newest saliency in `ring`, bank i from `ring[i]`; n and k
+/// follow from the lengths (w is m x n, the motor k). The body that
+/// [`crate::simd`] compiles per CPU level.
+#[inline(always)]
+pub(crate) fn update_serial(
+    w: &mut [f64],
+    counts: &mut [f64],
+    banks: &mut [f64],
+    ring: &VecDeque<Vec<f64>>,
+    p: &[f64],
+    motor: &[f64],
+    beta: f64,
+) {
+    let (m, k) = (counts.len(), motor.len());
+    address_rows(w, counts, &ring[0], p, w.len() / m);
+    for (i, s_past) in ring.iter().enumerate() {
+        bank_rows(&mut banks[i * m * k..(i + 1) * m * k], s_past, motor, beta, k);
+    }
+}
+
 /// Equations 1 and 3 for a block of locations: w_j += (1/n_j) P_j (p - w_j), then
 /// n_j += P_j. No test for P_j = 0: the update is then exactly w_j + 0 and n_j + 0,
 /// and a loop without the branch is one the compiler can unroll.
+#[inline(always)]
 fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize) {
     for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
         let g = sj / *nj;
@@ -531,6 +558,7 @@ fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize)
 /// Equation 4 for a block of one bank: b_j += beta P_j (m - b_j). The motor
 /// dimension k is a compile-time constant for k = 2 (speed, steering: the
 /// navigator's case), so a row is two lanes of one vector instead of a loop.
+#[inline(always)]
 fn bank_rows(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64, k: usize) {
     #[inline(always)]
     fn rows_k<const K: usize>(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64) {

@@ -44,16 +44,68 @@ pub fn squared_distance(w: &[f64], p: &[f64]) -> f64 {
 
 /// Writes d_j^2 = ||w_j - p||^2 for every location into `out` (length m).
 pub fn squared_distances(w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
-    let rows = |o: &mut [f64], wc: &[f64]| {
-        for (oj, wj) in o.iter_mut().zip(wc.chunks_exact(n)) {
-            *oj = squared_distance(wj, p);
-        }
-    };
     if parallel(out.len(), n) {
-        out.par_chunks_mut(CHUNK).zip(w.par_chunks(CHUNK * n)).for_each(|(o, wc)| rows(o, wc));
+        out.par_chunks_mut(CHUNK).zip(w.par_chunks(CHUNK * n)).for_each(|(o, wc)| distance_rows(o, wc, n, p));
     } else {
-        out.chunks_mut(CHUNK).zip(w.chunks(CHUNK * n)).for_each(|(o, wc)| rows(o, wc));
+        distance_rows(out, w, n, p);
     }
+}
+
+#[inline(always)]
+fn distance_rows(out: &mut [f64], w: &[f64], n: usize, p: &[f64]) {
+    for (oj, wj) in out.iter_mut().zip(w.chunks_exact(n)) {
+        *oj = squared_distance(wj, p);
+    }
+}
+
+/// exp(x) for x <= 0 (the only exponents a saliency has), to within about one
+/// unit in the last place of `f64::exp`, in straight-line arithmetic the compiler
+/// vectorises: a call into libm per location was a fifth of a training step at
+/// m = 256. The same operations in the same order on every machine and thread
+/// count, so its bits are as deterministic as the rest of the step.
+///
+/// x = n ln 2 + r with n = round(x / ln 2) and |r| <= ln 2 / 2 (Cody-Waite: ln 2
+/// in two parts, the first with trailing zero bits so n * LN2_HI is exact); e^r by
+/// its Taylor series to r^13 (the first omitted term is below 2^-60 of e^r), in
+/// Horner form; e^x = e^r * 2^a * 2^b with a + b = n, both halves normal numbers
+/// for every n down to -1075, so results in the subnormal range need no branch.
+/// Below -745.2 (where e^x rounds to 0) the result is 0; above 0 it is not used.
+#[inline(always)]
+pub fn exp_nonpositive(x: f64) -> f64 {
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000); // 0.693147180369123816...
+    const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76); // ln 2 - LN2_HI, 1.9082149e-10
+    // 1.5 * 2^52: adding it rounds to an integer (to nearest, ties to even), and
+    // the integer sits in the low bits of the sum.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let xc = x.max(-746.0);
+    let t = xc * LOG2E + SHIFTER;
+    let nf = t - SHIFTER;
+    let n = t.to_bits() as i64 - SHIFTER.to_bits() as i64;
+    let r = (xc - nf * LN2_HI) - nf * LN2_LO;
+    let mut e = 1.0 / 6_227_020_800.0; // 1/13!
+    for c in [
+        1.0 / 479_001_600.0,
+        1.0 / 39_916_800.0,
+        1.0 / 3_628_800.0,
+        1.0 / 362_880.0,
+        1.0 / 40_320.0,
+        1.0 / 5_040.0,
+        1.0 / 720.0,
+        1.0 / 120.0,
+        1.0 / 24.0,
+        1.0 / 6.0,
+        0.5,
+        1.0,
+        1.0,
+    ] {
+        e = e * r + c;
+    }
+    let a = n >> 1;
+    let b = n - a;
+    let pow2 = |k: i64| f64::from_bits(((k + 1023) as u64) << 52);
+    let v = e * pow2(a) * pow2(b);
+    if x < -745.2 { 0.0 } else { v }
 }
 
 /// Turns squared distances (in `out`) into saliencies P_j in place (equation 2):
@@ -62,32 +114,74 @@ pub fn squared_distances(w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
 /// exponent <= 0, so nothing overflows, the winner's term is exactly 1 and the
 /// normaliser is >= 1: no NaN or inf for any finite lambda > 0.
 pub fn softmax_in_place(out: &mut [f64], lambda: f64, par: bool) {
-    let d2_min = out.iter().copied().fold(f64::INFINITY, f64::min);
-    let exp_chunk = |c: &mut [f64]| {
-        let mut s = 0.0;
-        for v in c.iter_mut() {
-            *v = (-(*v - d2_min) / lambda).exp();
-            s += *v;
-        }
-        s
-    };
+    if !par {
+        return softmax_serial(out, lambda);
+    }
+    let d2_min = out.par_chunks(CHUNK).map(chunk_min).collect::<Vec<f64>>().into_iter().fold(f64::INFINITY, f64::min);
     // The normaliser: chunk sums added in chunk order on both paths, so the bits agree.
-    let total: f64 = if par {
-        out.par_chunks_mut(CHUNK).map(exp_chunk).collect::<Vec<f64>>().iter().sum()
+    let total: f64 = out.par_chunks_mut(CHUNK).map(|c| exp_chunk(c, d2_min, lambda)).collect::<Vec<f64>>().iter().sum();
+    out.par_chunks_mut(CHUNK).for_each(|c| c.iter_mut().for_each(|v| *v /= total));
+}
+
+/// [`softmax_in_place`] on the calling thread.
+#[inline(always)]
+fn softmax_serial(out: &mut [f64], lambda: f64) {
+    let d2_min = chunk_min(out);
+    // A plain loop, not an iterator fold: a fold over a closure may be outlined into
+    // a function of its own, which would not be compiled for the caller's CPU level.
+    let mut total = 0.0;
+    for c in out.chunks_mut(CHUNK) {
+        total += exp_chunk(c, d2_min, lambda);
+    }
+    out.iter_mut().for_each(|v| *v /= total);
+}
+
+/// The smallest value (min is exact, so any split of the scan gives the same value).
+#[inline(always)]
+fn chunk_min(c: &[f64]) -> f64 {
+    c.iter().copied().fold(f64::INFINITY, f64::min)
+}
+
+/// exp(-(d^2 - d2_min) / lambda) in place; returns the chunk's sum. The sum keeps
+/// eight partial sums (value j goes to sum j mod 8) added pairwise at the end: a
+/// fixed order, so the same bits on every path, and eight independent additions
+/// per round instead of one chain of dependent ones.
+#[inline(always)]
+fn exp_chunk(c: &mut [f64], d2_min: f64, lambda: f64) -> f64 {
+    for v in c.iter_mut() {
+        *v = exp_nonpositive(-(*v - d2_min) / lambda);
+    }
+    let mut acc = [0.0f64; 8];
+    let mut rows = c.chunks_exact(8);
+    for r in &mut rows {
+        for l in 0..8 {
+            acc[l] += r[l];
+        }
+    }
+    for (l, v) in rows.remainder().iter().enumerate() {
+        acc[l] += v;
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
+}
+
+/// The saliency vector of perception `p` over addresses `w` (m x n) at temperature
+/// `lambda`: spread over threads where it pays, else the serial loops compiled for
+/// this CPU's vectors ([`crate::simd::Level`]).
+pub fn saliency_into(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+    if parallel(out.len(), n) {
+        squared_distances(w, n, p, out);
+        softmax_in_place(out, lambda, true);
     } else {
-        out.chunks_mut(CHUNK).map(exp_chunk).fold(0.0, |acc, s| acc + s)
-    };
-    if par {
-        out.par_chunks_mut(CHUNK).for_each(|c| c.iter_mut().for_each(|v| *v /= total));
-    } else {
-        out.iter_mut().for_each(|v| *v /= total);
+        crate::simd::Level::detect().saliency(w, n, p, lambda, out);
     }
 }
 
-/// The saliency vector of perception `p` over addresses `w` (m x n) at temperature `lambda`.
-pub fn saliency_into(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
-    squared_distances(w, n, p, out);
-    softmax_in_place(out, lambda, parallel(out.len(), n));
+/// [`saliency_into`] on the calling thread, the body that [`crate::simd`] compiles
+/// per CPU level.
+#[inline(always)]
+pub fn saliency_serial(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+    distance_rows(out, w, n, p);
+    softmax_serial(out, lambda);
 }
 
 #[cfg(test)]
@@ -120,6 +214,31 @@ mod tests {
         softmax_in_place(&mut a, 0.7, true);
         softmax_in_place(&mut b, 0.7, false);
         assert_eq!(a, b);
+    }
+
+    /// exp_nonpositive against libm's exp: within 2 ulp in relative terms over the
+    /// normal range, exact at 0, 0 below the underflow, monotone.
+    #[test]
+    fn exp_matches_libm() {
+        let mut worst = 0.0f64;
+        let mut prev = 0.0;
+        for i in 0..=2_000_000 {
+            let x = -745.0 * (i as f64 / 2_000_000.0).powf(1.7);
+            let (got, want) = (exp_nonpositive(x), x.exp());
+            if want > f64::MIN_POSITIVE {
+                worst = worst.max(((got - want) / want).abs());
+            } else {
+                assert!((got - want).abs() <= 2.0 * 4.9e-324, "x {x}: {got} vs {want}");
+            }
+            assert!(got <= prev || i == 0, "not monotone at {x}");
+            prev = got;
+        }
+        assert!(worst <= 2.0 * f64::EPSILON, "worst relative error {worst:e}");
+        assert_eq!(exp_nonpositive(0.0), 1.0);
+        assert_eq!(exp_nonpositive(-0.0), 1.0);
+        for x in [-745.3, -800.0, -1e300, f64::NEG_INFINITY] {
+            assert_eq!(exp_nonpositive(x), 0.0, "x {x}");
+        }
     }
 
     #[test]

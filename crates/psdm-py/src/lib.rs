@@ -20,6 +20,13 @@ use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
 
 /// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM, PredictiveSDM
 /// or NearestNeighbour.
+/// Which compiled variant ("avx512", "avx2" or "portable") the self-organizing and
+/// predictive memories' serial loops use on this CPU (`PSDM_SIMD` forces one).
+#[pyfunction]
+fn simd_level() -> &'static str {
+    psdm_core::simd::Level::detect().name()
+}
+
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
     let (model, user) = py.detach(|| Model::load(&path)).map_err(core_err)?;
@@ -43,6 +50,7 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPredictive>()?;
     m.add_class::<lookup::PyNearest>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_level, m)?)?;
     m.add_class::<sim_arena::PyArena>()?;
     m.add_class::<sim_arena::PyReadings>()?;
     m.add_class::<sim_arena::PyDemonstration>()?;

@@ -1,0 +1,184 @@
+//! The serial inner loops of the self-organizing / predictive SDM (the saliency of
+//! equation 2, the updates of equations 1, 3 and 4), compiled up to three times:
+//! for the crate's x86-64-v2 target (two f64 lanes), for AVX2 (four) and for
+//! AVX-512 (eight), the widest one the CPU has chosen at run time once. The
+//! bodies are the portable `#[inline(always)]` loops of `saliency` and
+//! `predictive`; a wrapper with `#[target_feature]` only lets the compiler use
+//! the wider registers for them. At m = 256, n = 16 (a step that lives in the L2
+//! cache) this is a quarter of the step time.
+//!
+//! Rust never fuses a multiply and an add on its own, and none of these loops
+//! reorders a floating-point reduction, so every variant computes the same
+//! operations in the same order: the same bits (a test trains with each).
+
+use std::collections::VecDeque;
+
+/// Which compiled variant the serial SDM loops use on this CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    Portable,
+    Avx2,
+    Avx512,
+}
+
+impl Level {
+    /// The widest variant this CPU runs (`PSDM_SIMD=portable|avx2|avx512` forces
+    /// one that the CPU supports, for benchmarks and tests).
+    pub fn detect() -> Level {
+        static CHOSEN: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
+        *CHOSEN.get_or_init(|| {
+            let available = Level::available();
+            let best = available.last().copied().unwrap_or(Level::Portable);
+            let forced = std::env::var("PSDM_SIMD").ok();
+            available.into_iter().find(|l| forced.as_deref() == Some(l.name())).unwrap_or(best)
+        })
+    }
+
+    /// Every variant this CPU can run, narrowest first.
+    pub fn available() -> Vec<Level> {
+        #[allow(unused_mut)]
+        let mut out = vec![Level::Portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                out.push(Level::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                out.push(Level::Avx512);
+            }
+        }
+        out
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Portable => "portable",
+            Level::Avx2 => "avx2",
+            Level::Avx512 => "avx512",
+        }
+    }
+
+    /// The saliency of `p` over all m rows of `w` on the calling thread
+    /// (`saliency::saliency_serial`).
+    // Unsafe code is allowed here and in `hamming` only: calling a function
+    // compiled for CPU features is unsafe in Rust until the CPU is known to have them.
+    #[allow(unsafe_code)]
+    pub fn saliency(self, w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+        match self {
+            Level::Portable => crate::saliency::saliency_serial(w, n, p, lambda, out),
+            // SAFETY: these variants are only chosen by `detect`/`available`, after
+            // the CPU was checked for the features they were compiled for.
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx2 => unsafe { saliency_avx2(w, n, p, lambda, out) },
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx512 => unsafe { saliency_avx512(w, n, p, lambda, out) },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => crate::saliency::saliency_serial(w, n, p, lambda, out),
+        }
+    }
+
+    /// Equations 1, 3 and 4 over all locations on the calling thread
+    /// (`predictive::update_serial`).
+    #[allow(unsafe_code, clippy::too_many_arguments)]
+    pub fn update(
+        self,
+        w: &mut [f64],
+        counts: &mut [f64],
+        banks: &mut [f64],
+        ring: &VecDeque<Vec<f64>>,
+        p: &[f64],
+        motor: &[f64],
+        beta: f64,
+    ) {
+        use crate::predictive::update_serial;
+        match self {
+            Level::Portable => update_serial(w, counts, banks, ring, p, motor, beta),
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx2 => unsafe { update_avx2(w, counts, banks, ring, p, motor, beta) },
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx512 => unsafe { update_avx512(w, counts, banks, ring, p, motor, beta) },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => update_serial(w, counts, banks, ring, p, motor, beta),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn saliency_avx2(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+    crate::saliency::saliency_serial(w, n, p, lambda, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn saliency_avx512(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+    crate::saliency::saliency_serial(w, n, p, lambda, out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_avx2(
+    w: &mut [f64],
+    counts: &mut [f64],
+    banks: &mut [f64],
+    ring: &VecDeque<Vec<f64>>,
+    p: &[f64],
+    motor: &[f64],
+    beta: f64,
+) {
+    crate::predictive::update_serial(w, counts, banks, ring, p, motor, beta)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+fn update_avx512(
+    w: &mut [f64],
+    counts: &mut [f64],
+    banks: &mut [f64],
+    ring: &VecDeque<Vec<f64>>,
+    p: &[f64],
+    motor: &[f64],
+    beta: f64,
+) {
+    crate::predictive::update_serial(w, counts, banks, ring, p, motor, beta)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// Every compiled variant gives the same bits as the portable loops: the
+    /// saliency at temperatures from sharp to flat, and the updates of a full and
+    /// a partial history, for k = 2 and 3 and row lengths that leave remainders.
+    #[test]
+    fn every_level_gives_the_same_bits() {
+        let mut rng = Rng::with_stream(11, 0);
+        for (m, n, k, kept) in [(256usize, 16usize, 2usize, 9usize), (37, 5, 2, 3), (100, 7, 3, 4)] {
+            let w0: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+            let c0: Vec<f64> = (0..m).map(|_| 1.0 + rng.uniform()).collect();
+            let b0: Vec<f64> = (0..kept * m * k).map(|_| rng.normal()).collect();
+            let ring: VecDeque<Vec<f64>> =
+                (0..kept).map(|_| (0..m).map(|_| rng.uniform() / m as f64).collect()).collect();
+            let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+            for lambda in [1e-3, 0.5, 1e3] {
+                let mut want = vec![0.0; m];
+                Level::Portable.saliency(&w0, n, &p, lambda, &mut want);
+                for level in Level::available() {
+                    let mut got = vec![0.0; m];
+                    level.saliency(&w0, n, &p, lambda, &mut got);
+                    assert_eq!(got, want, "saliency, {}, m {m}, lambda {lambda}", level.name());
+                }
+            }
+            let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
+            Level::Portable.update(&mut w1, &mut c1, &mut b1, &ring, &p, &motor, 0.2);
+            for level in Level::available() {
+                let (mut w2, mut c2, mut b2) = (w0.clone(), c0.clone(), b0.clone());
+                level.update(&mut w2, &mut c2, &mut b2, &ring, &p, &motor, 0.2);
+                assert_eq!((&w2, &c2, &b2), (&w1, &c1, &b1), "update, {}, m {m}", level.name());
+            }
+        }
+    }
+}
