@@ -58,15 +58,15 @@ fn distance_rows(out: &mut [f64], w: &[f64], n: usize, p: &[f64]) {
     }
 }
 
-/// exp(x) for x <= 0 (the only exponents a saliency has), to within about one
-/// unit in the last place of `f64::exp`, in straight-line arithmetic the compiler
+/// exp(x) for x <= 0 (the only exponents a saliency has), within two units in the
+/// last place of `f64::exp` (tested), in straight-line arithmetic the compiler
 /// vectorises: a call into libm per location was a fifth of a training step at
 /// m = 256. The same operations in the same order on every machine and thread
 /// count, so its bits are as deterministic as the rest of the step.
 ///
 /// x = n ln 2 + r with n = round(x / ln 2) and |r| <= ln 2 / 2 (Cody-Waite: ln 2
 /// in two parts, the first with trailing zero bits so n * LN2_HI is exact); e^r by
-/// its Taylor series to r^13 (the first omitted term is below 2^-60 of e^r), in
+/// its Taylor series to r^13 (the first omitted term is below 2^-57 of e^r), in
 /// Horner form; e^x = e^r * 2^a * 2^b with a + b = n, both halves normal numbers
 /// for every n down to -1075, so results in the subnormal range need no branch.
 /// Below -745.2 (where e^x rounds to 0) the result is 0; above 0 it is not used.
