@@ -69,9 +69,9 @@ impl Level {
             // SAFETY: these variants are only chosen by `detect`/`available`, after
             // the CPU was checked for the features they were compiled for.
             #[cfg(target_arch = "x86_64")]
-            Level::Avx2 => unsafe { saliency_avx2(w, n, p, lambda, out) },
+            Level::Avx2 => unsafe { avx2::saliency(w, n, p, lambda, out) },
             #[cfg(target_arch = "x86_64")]
-            Level::Avx512 => unsafe { saliency_avx512(w, n, p, lambda, out) },
+            Level::Avx512 => unsafe { avx512::saliency(w, n, p, lambda, out) },
             #[cfg(not(target_arch = "x86_64"))]
             _ => crate::saliency::saliency_serial(w, n, p, lambda, out),
         }
@@ -95,54 +95,45 @@ impl Level {
             Level::Portable => update_serial(w, counts, banks, ring, p, motor, beta),
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Level::Avx2 => unsafe { update_avx2(w, counts, banks, ring, p, motor, beta) },
+            Level::Avx2 => unsafe { avx2::update(w, counts, banks, ring, p, motor, beta) },
             #[cfg(target_arch = "x86_64")]
-            Level::Avx512 => unsafe { update_avx512(w, counts, banks, ring, p, motor, beta) },
+            Level::Avx512 => unsafe { avx512::update(w, counts, banks, ring, p, motor, beta) },
             #[cfg(not(target_arch = "x86_64"))]
             _ => update_serial(w, counts, banks, ring, p, motor, beta),
         }
     }
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn saliency_avx2(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
-    crate::saliency::saliency_serial(w, n, p, lambda, out)
+/// One copy of the serial loops compiled with `$features` enabled, as module `$m`.
+macro_rules! compiled_with {
+    ($m:ident, $features:literal) => {
+        #[cfg(target_arch = "x86_64")]
+        mod $m {
+            use std::collections::VecDeque;
+
+            #[target_feature(enable = $features)]
+            pub(super) fn saliency(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+                crate::saliency::saliency_serial(w, n, p, lambda, out)
+            }
+
+            #[target_feature(enable = $features)]
+            pub(super) fn update(
+                w: &mut [f64],
+                counts: &mut [f64],
+                banks: &mut [f64],
+                ring: &VecDeque<Vec<f64>>,
+                p: &[f64],
+                motor: &[f64],
+                beta: f64,
+            ) {
+                crate::predictive::update_serial(w, counts, banks, ring, p, motor, beta)
+            }
+        }
+    };
 }
 
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn saliency_avx512(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
-    crate::saliency::saliency_serial(w, n, p, lambda, out)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn update_avx2(
-    w: &mut [f64],
-    counts: &mut [f64],
-    banks: &mut [f64],
-    ring: &VecDeque<Vec<f64>>,
-    p: &[f64],
-    motor: &[f64],
-    beta: f64,
-) {
-    crate::predictive::update_serial(w, counts, banks, ring, p, motor, beta)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx512f")]
-fn update_avx512(
-    w: &mut [f64],
-    counts: &mut [f64],
-    banks: &mut [f64],
-    ring: &VecDeque<Vec<f64>>,
-    p: &[f64],
-    motor: &[f64],
-    beta: f64,
-) {
-    crate::predictive::update_serial(w, counts, banks, ring, p, motor, beta)
-}
+compiled_with!(avx2, "avx2");
+compiled_with!(avx512, "avx512f");
 
 #[cfg(test)]
 mod tests {
