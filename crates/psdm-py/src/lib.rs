@@ -18,8 +18,6 @@ use crate::errors::core_err;
 use crate::kanerva::PyKanerva;
 use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
 
-/// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM, PredictiveSDM
-/// or NearestNeighbour.
 /// Which compiled variant ("avx512", "avx2" or "portable") the self-organizing and
 /// predictive memories' serial loops use on this CPU (`PSDM_SIMD` forces one).
 #[pyfunction]
@@ -27,6 +25,8 @@ fn simd_level() -> &'static str {
     psdm_core::simd::Level::detect().name()
 }
 
+/// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM, PredictiveSDM
+/// or NearestNeighbour.
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
     let (model, user) = py.detach(|| Model::load(&path)).map_err(core_err)?;
