@@ -48,12 +48,7 @@ impl Kernel {
     /// forces one that the CPU supports, for benchmarks and tests).
     pub fn detect() -> Kernel {
         static CHOSEN: std::sync::OnceLock<Kernel> = std::sync::OnceLock::new();
-        *CHOSEN.get_or_init(|| {
-            let available = Kernel::available();
-            let best = available.last().copied().unwrap_or(Kernel::Portable);
-            let forced = std::env::var("PSDM_HAMMING").ok();
-            available.into_iter().find(|k| forced.as_deref() == Some(k.name())).unwrap_or(best)
-        })
+        *CHOSEN.get_or_init(|| crate::simd::choose(Kernel::available(), "PSDM_HAMMING", Kernel::name))
     }
 
     /// Every variant this CPU can run, slowest first.

@@ -13,6 +13,15 @@
 
 use std::collections::VecDeque;
 
+/// The variant named by environment variable `var` if it is among `available`
+/// (slowest first, never empty), else the last, fastest one. Shared by this
+/// module's [`Level`] and [`crate::hamming::Kernel`].
+pub(crate) fn choose<T: Copy>(available: Vec<T>, var: &str, name: fn(T) -> &'static str) -> T {
+    let forced = std::env::var(var).ok();
+    let best = *available.last().expect("the portable variant is always available");
+    available.into_iter().find(|&v| forced.as_deref() == Some(name(v))).unwrap_or(best)
+}
+
 /// Which compiled variant the serial SDM loops use on this CPU.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Level {
@@ -26,12 +35,7 @@ impl Level {
     /// one that the CPU supports, for benchmarks and tests).
     pub fn detect() -> Level {
         static CHOSEN: std::sync::OnceLock<Level> = std::sync::OnceLock::new();
-        *CHOSEN.get_or_init(|| {
-            let available = Level::available();
-            let best = available.last().copied().unwrap_or(Level::Portable);
-            let forced = std::env::var("PSDM_SIMD").ok();
-            available.into_iter().find(|l| forced.as_deref() == Some(l.name())).unwrap_or(best)
-        })
+        *CHOSEN.get_or_init(|| choose(Level::available(), "PSDM_SIMD", Level::name))
     }
 
     /// Every variant this CPU can run, narrowest first.
