@@ -94,7 +94,8 @@ def test_train_from_arena_and_from_logs(tmp_path, model):
     assert "trained self-organizing on 1 demonstrations" in r.stdout
     assert isinstance(psdm.Navigator.load(out).memory, psdm.SelfOrganizingSDM)
     nn = tmp_path / "nn.psdm"
-    assert run("train", SMALL, "-o", nn, "--memory", "nearest-neighbour", *FAST).returncode == 0
+    nn_fast = ["--epochs", "1", "--demos-per-route", "1"]  # the lookup table has no --locations
+    assert run("train", SMALL, "-o", nn, "--memory", "nearest-neighbour", *nn_fast).returncode == 0
     assert isinstance(psdm.Navigator.load(nn).memory, psdm.NearestNeighbour)
 
 
@@ -107,6 +108,13 @@ def test_train_errors(tmp_path):
     assert_fails(run("train", SMALL, "--memory", "lstm", "-o", out), "memory 'lstm'")
     assert_fails(run("train", SMALL, "--beta", "1.5", "-o", out), "beta = 1.5")
     assert_fails(run("train", SMALL, "--gamma", "0.5,x", "-o", out), "gamma")
+    # An option the memory does not use is an error, not silently ignored.
+    nn = ["--memory", "nearest-neighbour", "-o", out]
+    assert_fails(run("train", SMALL, *nn, "--locations", "64"), "--locations = 64: not used by the nearest-neighbour")
+    assert_fails(run("train", SMALL, *nn, "--beta", "0.5"), "--beta = 0.5: not used by the nearest-neighbour")
+    so = ["--memory", "self-organizing", "-o", out]
+    assert_fails(run("train", SMALL, *so, "--history", "4"), "--history = 4: not used by the self-organizing")
+    assert_fails(run("train", SMALL, *so, "--gamma", "learned"), "--gamma = learned: not used by the self-organizing")
     nan_log = tmp_path / "nan.csv"
     text = psdm.Arena.load(SMALL).record("up").to_csv().splitlines()
     fields = text[2].split(",")

@@ -53,6 +53,23 @@ def make_memory(
     raise psdm.ParameterError(f"memory {memory!r}: expected one of {', '.join(MEMORIES)}")
 
 
+#: Options of `train_navigator` that only the predictive memory uses.
+PREDICTIVE_ONLY = ("history", "gamma")
+
+
+def check_options(memory: str, options: dict[str, Any]) -> None:
+    """One clear error for an option the memory does not use, instead of ignoring
+    it: the lookup table uses none of the SDM options, the self-organizing memory
+    has no history and no gamma. `options` holds what the caller gave (None: not
+    given)."""
+    for name, value in options.items():
+        if value is None:
+            continue
+        if memory == "nearest-neighbour" or (memory == "self-organizing" and name in PREDICTIVE_ONLY):
+            flag = "--" + name.replace("_", "-")
+            raise psdm.ParameterError(f"{flag} = {value}: not used by the {memory} memory")
+
+
 def demonstrations(
     *, arena: PathLike | None, logs: Sequence[PathLike], routes: Sequence[str] | None, per_route: int, seed: int
 ) -> list[psdm.Demonstration]:
@@ -77,10 +94,10 @@ def train_navigator(
     logs: Sequence[PathLike] = (),
     routes: Sequence[str] | None = None,
     memory: str = "predictive",
-    locations: int = PROTOCOL.locations,
-    history: int = 8,
+    locations: int | None = None,
+    history: int | None = None,
     epochs: int = PROTOCOL.epochs,
-    gamma: str = "uniform",
+    gamma: str | None = None,
     demos_per_route: int = PROTOCOL.demos_per_route,
     seed: int = 0,
     context_lag: int = 0,
@@ -88,9 +105,19 @@ def train_navigator(
 ) -> dict[str, Any]:
     """Trains a navigator and writes it (atomically) to `output`; returns a summary.
     `context_lag` > 0 addresses the memory with the perception and the one that
-    many steps back (docs/memories.md, "Context address")."""
+    many steps back (docs/memories.md, "Context address"). The SDM options
+    (`locations`, `history`, `gamma` and `params` such as `beta`) default to the
+    protocol's and the memories' defaults when None; giving one that `memory`
+    does not use is a `psdm.ParameterError`."""
+    check_options(memory, {"locations": locations, "history": history, "gamma": gamma, **params})
     mem = make_memory(
-        memory, locations=locations, history=history, gamma=gamma, seed=seed, context_lag=context_lag, **params
+        memory,
+        locations=PROTOCOL.locations if locations is None else locations,
+        history=psdm.DEFAULTS["history"] if history is None else history,
+        gamma="uniform" if gamma is None else gamma,
+        seed=seed,
+        context_lag=context_lag,
+        **{k: v for k, v in params.items() if v is not None},
     )
     demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
     nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag)

@@ -88,14 +88,28 @@ def train(
     output: Path = typer.Option(..., "-o", "--output", help="The model file to write."),
     routes: str | None = typer.Option(None, "--routes", help="Comma-separated route names (default: all)."),
     memory: str = typer.Option("predictive", "--memory", help="self-organizing | predictive | nearest-neighbour"),
-    locations: int = typer.Option(PROTOCOL.locations, "--locations", help="Number of memory locations."),
-    history: int = typer.Option(psdm.DEFAULTS["history"], "--history", help="Predictive history length."),
+    locations: int | None = typer.Option(
+        None, "--locations", help=f"Number of memory locations [SDMs; default: {PROTOCOL.locations}]"
+    ),
+    history: int | None = typer.Option(
+        None, "--history", help=f"History length [predictive; default: {psdm.DEFAULTS['history']}]"
+    ),
     epochs: int = typer.Option(PROTOCOL.epochs, "--epochs", help="Passes over the demonstrations."),
-    temperature_start: float = typer.Option(psdm.DEFAULTS["temperature_start"], "--temperature-start"),
-    temperature_end: float = typer.Option(psdm.DEFAULTS["temperature_end"], "--temperature-end"),
-    schedule: str = typer.Option(psdm.DEFAULTS["schedule"], "--schedule", help="geometric | linear"),
-    beta: float = typer.Option(psdm.DEFAULTS["beta"], "--beta", help="Motor gain of eq. 4, in (0, 1)."),
-    gamma: str = typer.Option("uniform", "--gamma", help="uniform | learned | comma-separated weights"),
+    temperature_start: float | None = typer.Option(
+        None, "--temperature-start", help=f"[SDMs; default: {psdm.DEFAULTS['temperature_start']}]"
+    ),
+    temperature_end: float | None = typer.Option(
+        None, "--temperature-end", help=f"[SDMs; default: {psdm.DEFAULTS['temperature_end']}]"
+    ),
+    schedule: str | None = typer.Option(
+        None, "--schedule", help=f"geometric | linear [SDMs; default: {psdm.DEFAULTS['schedule']}]"
+    ),
+    beta: float | None = typer.Option(
+        None, "--beta", help=f"Motor gain of eq. 4, in (0, 1) [SDMs; default: {psdm.DEFAULTS['beta']}]"
+    ),
+    gamma: str | None = typer.Option(
+        None, "--gamma", help="uniform | learned | comma-separated weights [predictive; default: uniform]"
+    ),
     demos_per_route: int = typer.Option(PROTOCOL.demos_per_route, "--demos-per-route"),
     seed: int = typer.Option(0, "--seed", help="Seed of the memory and of the recordings."),
     context_lag: int = typer.Option(
