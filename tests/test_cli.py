@@ -197,6 +197,20 @@ def test_eval_homing_on_a_users_arena(tmp_path):
     assert sets == {"near-route", "anywhere"}
 
 
+def test_eval_protocol_overrides(tmp_path):
+    out = tmp_path / "res"
+    args = ["--methods", "self-organizing,nearest-neighbour-ctx", "--demos-per-route", "2", "--locations", "64"]
+    r = run("eval", "--suite", "aliasing", "--arena", SMALL, "--trials", "1", *args, "-o", out, "-q")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((out / "results.json").read_text())
+    jsonschema.validate(doc, SCHEMA)
+    (suite,) = doc["suites"]
+    assert [m["name"] for m in suite["methods"]] == ["self-organizing", "nearest-neighbour-ctx"]
+    assert suite["protocol"]["locations"] == 64 and suite["protocol"]["demos_per_route"] == 2
+    assert suite["training"]["demonstrations"] == 2 * 2  # 2 routes x 2 recordings
+    assert doc["command"].endswith("--demos-per-route 2 --locations 64 --methods self-organizing,nearest-neighbour-ctx")
+
+
 def test_eval_errors(tmp_path):
     out = tmp_path / "res"
     assert_fails(run("eval", "--suite", "bogus", "-o", out), "--suite 'bogus'")
@@ -206,6 +220,10 @@ def test_eval_errors(tmp_path):
     assert_fails(run("eval", "--arena", bad, "-o", out), "bad.toml")
     assert_fails(run("eval", "--trials", "0", "-o", out), "--trials 0")
     assert_fails(run("eval", "--jobs", "0", "-o", out), "--jobs 0")
+    assert_fails(run("eval", "--methods", "self-organizing,zz", "-o", out), "--methods: 'zz' is not a method")
+    assert_fails(run("eval", "--methods", ",", "-o", out), "--methods: expected at least one")
+    assert_fails(run("eval", "--locations", "0", "-o", out), "--locations 0")
+    assert_fails(run("eval", "--demos-per-route", "0", "-o", out), "--demos-per-route 0")
     no_home = tmp_path / "nohome.toml"
     no_home.write_text(SMALL.read_text().split("[home]")[0])
     assert_fails(run("eval", "--suite", "homing", "--arena", no_home, "-o", out), "needs a [home]")

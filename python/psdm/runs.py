@@ -13,8 +13,8 @@ import drawsvg as dw
 import numpy as np
 
 import psdm
-from psdm.experiments.methods import new_memory
-from psdm.experiments.protocol import PROTOCOL
+from psdm.experiments.methods import methods_for, new_memory
+from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.suites import arena_info, record_demos, training_error
 from psdm.render import render_arena
@@ -68,6 +68,34 @@ def check_options(memory: str, options: dict[str, Any]) -> None:
         if memory == "nearest-neighbour" or (memory == "self-organizing" and name in PREDICTIVE_ONLY):
             flag = "--" + name.replace("_", "-")
             raise psdm.ParameterError(f"{flag} = {value}: not used by the {memory} memory")
+
+
+def eval_protocol(*, methods: str | None, demos_per_route: int | None, locations: int | None) -> tuple[Protocol, str]:
+    """The suites' protocol with `psdm eval`'s overrides (None: the protocol's value),
+    and the overrides as command-line text for the results' `command`."""
+    changes: dict[str, Any] = {}
+    text = ""
+    if demos_per_route is not None:
+        if demos_per_route < 1:
+            raise psdm.ParameterError(f"--demos-per-route {demos_per_route}: expected an integer >= 1")
+        changes["demos_per_route"] = demos_per_route
+        text += f" --demos-per-route {demos_per_route}"
+    if locations is not None:
+        if locations < 1:
+            raise psdm.ParameterError(f"--locations {locations}: expected an integer >= 1")
+        changes["locations"] = locations
+        text += f" --locations {locations}"
+    if methods is not None:
+        names = tuple(v.strip() for v in methods.split(",") if v.strip())
+        known = [m.name for m in methods_for(PROTOCOL)]
+        for name in names:
+            if name not in known:
+                raise psdm.ParameterError(f"--methods: {name!r} is not a method (expected some of {', '.join(known)})")
+        if not names:
+            raise psdm.ParameterError("--methods: expected at least one method name")
+        changes["methods"] = names
+        text += f" --methods {','.join(names)}"
+    return replace(PROTOCOL, **changes), text
 
 
 def demonstrations(

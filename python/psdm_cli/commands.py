@@ -17,7 +17,7 @@ import psdm
 from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
-from psdm.runs import navigate_run, render_document, train_navigator
+from psdm.runs import eval_protocol, navigate_run, render_document, train_navigator
 from psdm_cli.errors import fail, one_line_errors
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
@@ -189,10 +189,22 @@ def evaluate(
     trials: int | None = typer.Option(None, "--trials", help="Trials per start set / route (default: the protocol's)."),
     seed: int = typer.Option(0, "--seed", help="Seed of recordings, start poses, noise and memories."),
     jobs: int | None = typer.Option(None, "--jobs", help="Threads (default: all cores)."),
+    methods: str | None = typer.Option(
+        None, "--methods", help="Comma-separated method names to run (default: all; `psdm info` lists them)."
+    ),
+    demos_per_route: int | None = typer.Option(
+        None,
+        "--demos-per-route",
+        help=f"Teacher recordings per route [default: {PROTOCOL.demos_per_route}]; changes the protocol.",
+    ),
+    locations: int | None = typer.Option(
+        None, "--locations", help=f"Locations of every SDM [default: {PROTOCOL.locations}]; changes the protocol."
+    ),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
-    """Run an evaluation suite and write DIR/results.json, DIR/*.svg and DIR/summary.md."""
+    """Run an evaluation suite and write DIR/results.json, DIR/*.svg and DIR/summary.md.
+    The options after --jobs change the protocol; results.json records the protocol used."""
     names = list(SUITES) if suite == "all" else [suite]
     if any(n not in SUITES for n in names):
         raise fail(f"--suite {suite!r}: expected homing, aliasing, sweep or all")
@@ -204,6 +216,7 @@ def evaluate(
         check_suite(n, arena if n != "sweep" else None)
     if trials is not None and trials < 1:
         raise fail(f"--trials {trials}: expected an integer >= 1")
+    protocol, overrides = eval_protocol(methods=methods, demos_per_route=demos_per_route, locations=locations)
     t0 = time.perf_counter()
     records = []
     with Progress(
@@ -215,7 +228,7 @@ def evaluate(
         disable=quiet or as_json or not console.is_terminal,
     ) as bar:
         for n in names:
-            total = suite_size(n, arena if n != "sweep" else None, trials)
+            total = suite_size(n, arena if n != "sweep" else None, trials, protocol)
             task = bar.add_task(n, total=total)
 
             def advance(desc: str, k: int, task: Any = task, n: str = n) -> None:
@@ -227,10 +240,12 @@ def evaluate(
                     arena=arena if n != "sweep" else None,
                     trials=trials,
                     seed=seed,
+                    protocol=protocol,
                     progress=advance,
                 )
             )
-    doc = results_document(records, command=f"psdm eval --suite {suite}" + (f" --arena {arena}" if arena else ""))
+    command = f"psdm eval --suite {suite}" + (f" --arena {arena}" if arena else "") + overrides
+    doc = results_document(records, command=command)
     doc["elapsed_secs"] = time.perf_counter() - t0
     write_results(doc, output)
     if as_json:

@@ -47,7 +47,13 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     out.append(Method("nearest-neighbour-ctx", "nearest-neighbour", context_secs=c))
     out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c))
     out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c))
-    return out
+    if not protocol.methods:
+        return out
+    known = {m.name for m in out}
+    for name in protocol.methods:
+        if name not in known:
+            raise psdm.ParameterError(f"method {name!r}: expected one of {', '.join(m.name for m in out)}")
+    return [m for m in out if m.name in protocol.methods]
 
 
 METHODS = methods_for()

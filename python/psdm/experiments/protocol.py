@@ -33,6 +33,8 @@ class Protocol:
     sweep_trials_per_route: int = 10
     # Trajectories kept per method and start set for figures and `psdm show`.
     trajectories_kept: int = 4
+    # The methods to run, by name (empty: every method; `psdm eval --methods`).
+    methods: tuple[str, ...] = ()
     extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
