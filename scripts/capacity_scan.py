@@ -1,0 +1,68 @@
+"""The aliasing suite's route-start trials for a few methods as the amount of
+training data and the number of memory locations grow (docs/results.md, "Data
+and capacity").
+
+    .venv/bin/python scripts/capacity_scan.py [--methods self-organizing-ctx,nearest-neighbour-ctx]
+        [--demos 6,24] [--locations 1024,16384] [--seeds 0,1,2]
+
+Each (demonstrations per route, locations, method, seed) records the
+demonstrations and draws the starts exactly as `psdm eval --suite aliasing --seed S`
+does with `demos_per_route` and `locations` replaced, and prints the successes out
+of the trials per seed and their mean. Method names are those of
+`psdm.experiments.METHODS`. Large memories are slow: 16384 locations with 24
+demonstrations per route take about 30 s per method and seed on 2 cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import replace
+
+import numpy as np
+
+import psdm
+from psdm.experiments import METHODS, PROTOCOL, build_navigator, starts
+from psdm.experiments.suites import builtin_arena, record_demos
+
+
+def successes(method_name: str, demos_per_route: int, locations: int, seed: int) -> int:
+    arena = psdm.Arena.load(builtin_arena("aliasing"))
+    method = next((m for m in METHODS if m.name == method_name), None)
+    if method is None:
+        raise psdm.ParameterError(f"--methods: {method_name!r} is not a method of the suites")
+    protocol = replace(PROTOCOL, demos_per_route=demos_per_route, locations=locations)
+    demos, _ = record_demos(arena, seed, protocol)
+    rng = np.random.default_rng(seed)
+    names = arena.route_names
+    sets = [(r, starts.route_start(arena, r, protocol.aliasing_trials_per_route, rng, protocol)) for r in names]
+    nav = build_navigator(method, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=protocol)
+    ok = 0
+    for idx, (route, poses) in enumerate(sets):
+        others = [o for o in names if o != route]
+        res = psdm.run_trials(arena, nav, poses, goal=route, other_goals=others, seeds=seed * 1_000_003 + 10_000 * idx)
+        ok += sum(r.success for r in res)
+    return ok
+
+
+if __name__ == "__main__":
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--methods", default="self-organizing-ctx,nearest-neighbour-ctx")
+    ap.add_argument("--demos", default="6,24")
+    ap.add_argument("--locations", default="1024,16384")
+    ap.add_argument("--seeds", default="0,1,2")
+    a = ap.parse_args()
+    seeds = [int(v) for v in a.seeds.split(",")]
+    n = len(psdm.Arena.load(builtin_arena("aliasing")).route_names) * PROTOCOL.aliasing_trials_per_route
+    location_counts = [int(v) for v in a.locations.split(",")]
+    print("| method | demos per route | locations | " + " | ".join(f"seed {s}" for s in seeds) + " | mean |")
+    print("|---|---|---|" + "---|" * (len(seeds) + 1))
+    for d in (int(v) for v in a.demos.split(",")):
+        for m in location_counts:
+            for name in a.methods.split(","):
+                lookup = name.startswith("nearest-neighbour")
+                if lookup and m != location_counts[0]:
+                    continue  # the lookup table has no locations: one row per data size
+                out = [successes(name, d, m, s) for s in seeds]
+                cells = " | ".join(f"{100 * k / n:.0f}%" for k in out)
+                loc = "-" if lookup else str(m)
+                print(f"| {name} | {d} | {loc} | {cells} | {100 * sum(out) / (n * len(out)):.0f}% |", flush=True)
