@@ -3,11 +3,12 @@ training data and the number of memory locations grow (docs/results.md, "Data
 and capacity").
 
     .venv/bin/python scripts/capacity_scan.py [--methods self-organizing-ctx,nearest-neighbour-ctx]
-        [--demos 6,24] [--locations 1024,16384] [--seeds 0,1,2]
+        [--demos 6,24] [--locations 1024,16384,pairs] [--epochs 1] [--seeds 0,1,2]
 
 Each (demonstrations per route, locations, method, seed) records the
 demonstrations and draws the starts exactly as `psdm eval --suite aliasing --seed S`
-does with `demos_per_route` and `locations` replaced, and prints the successes out
+does with `demos_per_route`, `locations` ("pairs": one per training pair) and
+`epochs` replaced, and prints the successes out
 of the trials per seed and their mean. Method names are those of
 `psdm.experiments.METHODS`. Large memories are slow: 16384 locations with 24
 demonstrations per route take about 30 s per method and seed on 2 cores.
@@ -25,12 +26,12 @@ from psdm.experiments import METHODS, PROTOCOL, build_navigator, starts
 from psdm.experiments.suites import builtin_arena, record_demos
 
 
-def successes(method_name: str, demos_per_route: int, locations: int, seed: int) -> int:
+def successes(method_name: str, demos_per_route: int, locations: int | None, epochs: int, seed: int) -> int:
     arena = psdm.Arena.load(builtin_arena("aliasing"))
     method = next((m for m in METHODS if m.name == method_name), None)
     if method is None:
         raise psdm.ParameterError(f"--methods: {method_name!r} is not a method of the suites")
-    protocol = replace(PROTOCOL, demos_per_route=demos_per_route, locations=locations)
+    protocol = replace(PROTOCOL, demos_per_route=demos_per_route, locations=locations, epochs=epochs)
     demos, _ = record_demos(arena, seed, protocol)
     rng = np.random.default_rng(seed)
     names = arena.route_names
@@ -49,11 +50,12 @@ if __name__ == "__main__":
     ap.add_argument("--methods", default="self-organizing-ctx,nearest-neighbour-ctx")
     ap.add_argument("--demos", default="6,24")
     ap.add_argument("--locations", default="1024,16384")
+    ap.add_argument("--epochs", type=int, default=PROTOCOL.epochs)
     ap.add_argument("--seeds", default="0,1,2")
     a = ap.parse_args()
     seeds = [int(v) for v in a.seeds.split(",")]
     n = len(psdm.Arena.load(builtin_arena("aliasing")).route_names) * PROTOCOL.aliasing_trials_per_route
-    location_counts = [int(v) for v in a.locations.split(",")]
+    location_counts = [None if v == "pairs" else int(v) for v in a.locations.split(",")]
     print("| method | demos per route | locations | " + " | ".join(f"seed {s}" for s in seeds) + " | mean |")
     print("|---|---|---|" + "---|" * (len(seeds) + 1))
     for d in (int(v) for v in a.demos.split(",")):
@@ -62,7 +64,7 @@ if __name__ == "__main__":
                 lookup = name.startswith("nearest-neighbour")
                 if lookup and m != location_counts[0]:
                     continue  # the lookup table has no locations: one row per data size
-                out = [successes(name, d, m, s) for s in seeds]
+                out = [successes(name, d, m, a.epochs, s) for s in seeds]
                 cells = " | ".join(f"{100 * k / n:.0f}%" for k in out)
-                loc = "-" if lookup else str(m)
+                loc = "-" if lookup else ("one per pair" if m is None else str(m))
                 print(f"| {name} | {d} | {loc} | {cells} | {100 * sum(out) / (n * len(out)):.0f}% |", flush=True)

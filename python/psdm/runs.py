@@ -13,7 +13,7 @@ import drawsvg as dw
 import numpy as np
 
 import psdm
-from psdm.experiments.methods import methods_for, new_memory
+from psdm.experiments.methods import locations_for, methods_for, new_memory
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.suites import arena_info, record_demos, training_error
@@ -70,7 +70,9 @@ def check_options(memory: str, options: dict[str, Any]) -> None:
             raise psdm.ParameterError(f"{flag} = {value}: not used by the {memory} memory")
 
 
-def eval_protocol(*, methods: str | None, demos_per_route: int | None, locations: int | None) -> tuple[Protocol, str]:
+def eval_protocol(
+    *, methods: str | None, demos_per_route: int | None, locations: int | None, epochs: int | None = None
+) -> tuple[Protocol, str]:
     """The suites' protocol with `psdm eval`'s overrides (None: the protocol's value),
     and the overrides as command-line text for the results' `command`."""
     changes: dict[str, Any] = {}
@@ -85,6 +87,11 @@ def eval_protocol(*, methods: str | None, demos_per_route: int | None, locations
             raise psdm.ParameterError(f"--locations {locations}: expected an integer >= 1")
         changes["locations"] = locations
         text += f" --locations {locations}"
+    if epochs is not None:
+        if epochs < 1:
+            raise psdm.ParameterError(f"--epochs {epochs}: expected an integer >= 1")
+        changes["epochs"] = epochs
+        text += f" --epochs {epochs}"
     if methods is not None:
         names = tuple(v.strip() for v in methods.split(",") if v.strip())
         known = [m.name for m in methods_for(PROTOCOL)]
@@ -135,19 +142,25 @@ def train_navigator(
     `context_lag` > 0 addresses the memory with the perception and the one that
     many steps back (docs/memories.md, "Context address"). The SDM options
     (`locations`, `history`, `gamma` and `params` such as `beta`) default to the
-    protocol's and the memories' defaults when None; giving one that `memory`
-    does not use is a `psdm.ParameterError`."""
+    protocol's and the memories' defaults when None (`locations`: one location per
+    training pair); giving one that `memory` does not use is a
+    `psdm.ParameterError`."""
     check_options(memory, {"locations": locations, "history": history, "gamma": gamma, **params})
-    mem = make_memory(
-        memory,
-        locations=PROTOCOL.locations if locations is None else locations,
-        history=psdm.DEFAULTS["history"] if history is None else history,
-        gamma="uniform" if gamma is None else gamma,
-        seed=seed,
-        context_lag=context_lag,
-        **{k: v for k, v in params.items() if v is not None},
-    )
+
+    def memory_with(count: int) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
+        return make_memory(
+            memory,
+            locations=count,
+            history=psdm.DEFAULTS["history"] if history is None else history,
+            gamma="uniform" if gamma is None else gamma,
+            seed=seed,
+            context_lag=context_lag,
+            **{k: v for k, v in params.items() if v is not None},
+        )
+
+    memory_with(locations or 1)  # every parameter is checked before any recording
     demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
+    mem = memory_with(locations_for(demos, locations))
     nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag)
     err = training_error(nav, demos)
     trained = nav.memory

@@ -89,7 +89,7 @@ def train(
     routes: str | None = typer.Option(None, "--routes", help="Comma-separated route names (default: all)."),
     memory: str = typer.Option("predictive", "--memory", help="self-organizing | predictive | nearest-neighbour"),
     locations: int | None = typer.Option(
-        None, "--locations", help=f"Number of memory locations [SDMs; default: {PROTOCOL.locations}]"
+        None, "--locations", help="Number of memory locations [SDMs; default: one per training pair]"
     ),
     history: int | None = typer.Option(
         None, "--history", help=f"History length [predictive; default: {psdm.DEFAULTS['history']}]"
@@ -198,7 +198,10 @@ def evaluate(
         help=f"Teacher recordings per route [default: {PROTOCOL.demos_per_route}]; changes the protocol.",
     ),
     locations: int | None = typer.Option(
-        None, "--locations", help=f"Locations of every SDM [default: {PROTOCOL.locations}]; changes the protocol."
+        None, "--locations", help="Locations of every SDM [default: one per training pair]; changes the protocol."
+    ),
+    epochs: int | None = typer.Option(
+        None, "--epochs", help=f"Training passes of every SDM [default: {PROTOCOL.epochs}]; changes the protocol."
     ),
     quiet: bool = QUIET,
     as_json: bool = JSON,
@@ -216,7 +219,9 @@ def evaluate(
         check_suite(n, arena if n != "sweep" else None)
     if trials is not None and trials < 1:
         raise fail(f"--trials {trials}: expected an integer >= 1")
-    protocol, overrides = eval_protocol(methods=methods, demos_per_route=demos_per_route, locations=locations)
+    protocol, overrides = eval_protocol(
+        methods=methods, demos_per_route=demos_per_route, locations=locations, epochs=epochs
+    )
     t0 = time.perf_counter()
     records = []
     with Progress(

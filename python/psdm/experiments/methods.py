@@ -80,12 +80,20 @@ def new_memory(
     return psdm.PredictiveSDM(locations=locations, input_dim=n, history=history, gamma=gamma, seed=seed, **params)
 
 
+def locations_for(demos: Sequence[psdm.Demonstration], locations: int | None) -> int:
+    """The number of memory locations: `locations`, or when None one location per
+    training pair (the protocol's default, see docs/experiments.md)."""
+    if locations is not None:
+        return locations
+    return max(1, sum(len(d) for d in demos))
+
+
 def make_memory(
-    method: Method, *, seed: int, context_lag: int = 0, protocol: Protocol = PROTOCOL
+    method: Method, *, seed: int, locations: int, context_lag: int = 0
 ) -> psdm.NearestNeighbour | psdm.SelfOrganizingSDM | psdm.PredictiveSDM:
     return new_memory(
         method.kind,
-        locations=protocol.locations,
+        locations=locations,
         seed=seed,
         history=method.history,
         gamma=method.gamma,
@@ -103,5 +111,5 @@ def build_navigator(
 ) -> psdm.Navigator:
     """Trains the method's memory on the demonstrations behind the fitted scalers."""
     lag = method.context_lag(dt_secs)
-    mem = make_memory(method, seed=seed, context_lag=lag, protocol=protocol)
+    mem = make_memory(method, seed=seed, locations=locations_for(demos, protocol.locations), context_lag=lag)
     return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag)

@@ -11,9 +11,11 @@ from typing import Any
 class Protocol:
     # Training data: each route driven by the teacher this many times, with sensor and
     # actuator noise and the operator's wander (arena [behaviours] teacher_wander_*).
-    demos_per_route: int = 6
-    epochs: int = 3
-    locations: int = 1024
+    demos_per_route: int = 12
+    epochs: int = 1
+    # Locations of every SDM; None: one location per training pair (docs/experiments.md
+    # says why: docs/results.md, "Data and capacity").
+    locations: int | None = None
     histories: tuple[int, ...] = (2, 4, 8, 16)
     # The context address (an extension beyond the seed): the perception of this many
     # seconds back joins the current one in the memory's address, for the methods
