@@ -77,21 +77,14 @@ def eval_protocol(
     and the overrides as command-line text for the results' `command`."""
     changes: dict[str, Any] = {}
     text = ""
-    if demos_per_route is not None:
-        if demos_per_route < 1:
-            raise psdm.ParameterError(f"--demos-per-route {demos_per_route}: expected an integer >= 1")
-        changes["demos_per_route"] = demos_per_route
-        text += f" --demos-per-route {demos_per_route}"
-    if locations is not None:
-        if locations < 1:
-            raise psdm.ParameterError(f"--locations {locations}: expected an integer >= 1")
-        changes["locations"] = locations
-        text += f" --locations {locations}"
-    if epochs is not None:
-        if epochs < 1:
-            raise psdm.ParameterError(f"--epochs {epochs}: expected an integer >= 1")
-        changes["epochs"] = epochs
-        text += f" --epochs {epochs}"
+    for field, value in (("demos_per_route", demos_per_route), ("locations", locations), ("epochs", epochs)):
+        if value is None:
+            continue
+        flag = "--" + field.replace("_", "-")
+        if value < 1:
+            raise psdm.ParameterError(f"{flag} {value}: expected an integer >= 1")
+        changes[field] = value
+        text += f" {flag} {value}"
     if methods is not None:
         names = tuple(v.strip() for v in methods.split(",") if v.strip())
         known = [m.name for m in methods_for(PROTOCOL)]
