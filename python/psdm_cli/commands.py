@@ -44,7 +44,12 @@ def info(as_json: bool = JSON) -> None:
     }
     lines = [f"psdm {psdm.__version__} (model format {psdm.FORMAT_VERSION})", "memory defaults:"]
     lines += [f"  {k} = {v}" for k, v in psdm.DEFAULTS.items()]
-    lines += ["evaluation protocol:"] + [f"  {k} = {v}" for k, v in PROTOCOL.to_dict().items()]
+    protocol = PROTOCOL.to_dict()
+    if protocol["locations"] is None:
+        protocol["locations"] = "one per training pair"
+    if not protocol["methods"]:
+        protocol["methods"] = "all"
+    lines += ["evaluation protocol:"] + [f"  {k} = {v}" for k, v in protocol.items()]
     _emit(data, as_json, False, lines)
 
 
