@@ -151,7 +151,7 @@ def train_navigator(
             **{k: v for k, v in params.items() if v is not None},
         )
 
-    memory_with(locations or 1)  # every parameter is checked before any recording
+    memory_with(1 if locations is None else locations)  # every parameter is checked before any recording
     demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
     mem = memory_with(locations_for(demos, locations))
     nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag)
