@@ -394,7 +394,7 @@ impl PredictiveSDM {
 
     /// Equations 1-4 for one training pair (p_t, m_t) at temperature lambda.
     fn train_step(&mut self, p: &[f64], motor: &[f64], lambda: f64) {
-        let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
+        let (m, n) = (self.cfg.locations, self.cfg.input_dim);
         let h = self.banks_count();
         let mut s =
             if self.train_ring.len() == h { self.train_ring.pop_back().unwrap_or_default() } else { Vec::new() };
@@ -404,21 +404,13 @@ impl PredictiveSDM {
         self.train_ring.push_front(s);
         // Equations 1 and 3 with P(p_t); bank i learns m_t from the saliency of
         // p_{t-i} (equation 4 per bank).
-        let beta = self.cfg.beta;
+        let pair = Pair { ring: &self.train_ring, p, motor, beta: self.cfg.beta };
         // Parallel where the address update alone pays for a fork-join (the banks'
         // k-wide rows add little work per location).
         if parallel(m, n) {
-            update_fused(&mut self.w, &mut self.counts, &mut self.banks, &self.train_ring, p, motor, beta, n, k);
+            update_fused(&mut self.w, &mut self.counts, &mut self.banks, &pair);
         } else {
-            crate::simd::Level::detect().update(
-                &mut self.w,
-                &mut self.counts,
-                &mut self.banks,
-                &self.train_ring,
-                p,
-                motor,
-                beta,
-            );
+            crate::simd::Level::detect().update(&mut self.w, &mut self.counts, &mut self.banks, &pair);
         }
     }
 
@@ -520,24 +512,26 @@ fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usiz
     (lo, hi)
 }
 
+/// What one training step learns from: the saliencies of the perceptions p_t,
+/// p_{t-1}, ... (newest first, one per bank that learns), the perception p_t, the
+/// motor m_t and the gain beta of equation 4.
+pub(crate) struct Pair<'a> {
+    pub ring: &'a VecDeque<Vec<f64>>,
+    pub p: &'a [f64],
+    pub motor: &'a [f64],
+    pub beta: f64,
+}
+
 /// Equations 1, 3 and 4 for all m locations on the calling thread: the addresses
-/// and counters from the newest saliency in `ring`, bank i from `ring[i]`; n and k
-/// follow from the lengths (w is m x n, the motor k). The body that
+/// and counters from the newest saliency in the ring, bank i from `ring[i]`; n and
+/// k follow from the lengths (w is m x n, the motor k). The body that
 /// [`crate::simd`] compiles per CPU level.
 #[inline(always)]
-pub(crate) fn update_serial(
-    w: &mut [f64],
-    counts: &mut [f64],
-    banks: &mut [f64],
-    ring: &VecDeque<Vec<f64>>,
-    p: &[f64],
-    motor: &[f64],
-    beta: f64,
-) {
-    let (m, k) = (counts.len(), motor.len());
-    address_rows(w, counts, &ring[0], p, w.len() / m);
-    for (i, s_past) in ring.iter().enumerate() {
-        bank_rows(&mut banks[i * m * k..(i + 1) * m * k], s_past, motor, beta, k);
+pub(crate) fn update_serial(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
+    let (m, k) = (counts.len(), pair.motor.len());
+    address_rows(w, counts, &pair.ring[0], pair.p, w.len() / m);
+    for (i, s_past) in pair.ring.iter().enumerate() {
+        bank_rows(&mut banks[i * m * k..(i + 1) * m * k], s_past, pair.motor, pair.beta, k);
     }
 }
 
@@ -585,19 +579,10 @@ fn bank_rows(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64, k: usize) {
 /// updates its block's addresses, counters and the block in every bank (one
 /// fork-join per step instead of one per bank). Every location is updated exactly
 /// as on the serial path, so the result is the same bits.
-#[allow(clippy::too_many_arguments)]
-fn update_fused(
-    w: &mut [f64],
-    counts: &mut [f64],
-    banks: &mut [f64],
-    ring: &VecDeque<Vec<f64>>,
-    p: &[f64],
-    motor: &[f64],
-    beta: f64,
-    n: usize,
-    k: usize,
-) {
-    let m = counts.len();
+fn update_fused(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
+    let Pair { ring, p, motor, beta } = *pair;
+    let (m, k) = (counts.len(), motor.len());
+    let n = w.len() / m;
     // Per block of locations, that block's slice of each bank that learns this step.
     let mut per_block: Vec<Vec<&mut [f64]>> = (0..m.div_ceil(CHUNK)).map(|_| Vec::with_capacity(ring.len())).collect();
     for bank in banks.chunks_mut(m * k).take(ring.len()) {
@@ -686,13 +671,11 @@ mod tests {
                 (0..kept).map(|_| (0..m).map(|_| rng.uniform() / m as f64).collect()).collect();
             let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
             let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+            let pair = Pair { ring: &ring, p: &p, motor: &motor, beta: 0.2 };
             let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
-            update_fused(&mut w1, &mut c1, &mut b1, &ring, &p, &motor, 0.2, n, k);
+            update_fused(&mut w1, &mut c1, &mut b1, &pair);
             let (mut w2, mut c2, mut b2) = (w0, c0, b0);
-            address_rows(&mut w2, &mut c2, &ring[0], &p, n);
-            for (i, s) in ring.iter().enumerate() {
-                bank_rows(&mut b2[i * m * k..(i + 1) * m * k], s, &motor, 0.2, k);
-            }
+            update_serial(&mut w2, &mut c2, &mut b2, &pair);
             assert_eq!((w1, c1), (w2, c2));
             assert_eq!(b1, b2);
         }

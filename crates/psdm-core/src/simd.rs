@@ -11,7 +11,7 @@
 //! reorders a floating-point reduction, so every variant computes the same
 //! operations in the same order: the same bits (a test trains with each).
 
-use std::collections::VecDeque;
+use crate::predictive::{Pair, update_serial};
 
 /// The variant named by environment variable `var` if it is among `available`
 /// (slowest first, never empty), else the last, fastest one. Shared by this
@@ -83,27 +83,17 @@ impl Level {
 
     /// Equations 1, 3 and 4 over all locations on the calling thread
     /// (`predictive::update_serial`).
-    #[allow(unsafe_code, clippy::too_many_arguments)]
-    pub fn update(
-        self,
-        w: &mut [f64],
-        counts: &mut [f64],
-        banks: &mut [f64],
-        ring: &VecDeque<Vec<f64>>,
-        p: &[f64],
-        motor: &[f64],
-        beta: f64,
-    ) {
-        use crate::predictive::update_serial;
+    #[allow(unsafe_code)]
+    pub(crate) fn update(self, w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
         match self {
-            Level::Portable => update_serial(w, counts, banks, ring, p, motor, beta),
+            Level::Portable => update_serial(w, counts, banks, pair),
             // SAFETY: as above.
             #[cfg(target_arch = "x86_64")]
-            Level::Avx2 => unsafe { avx2::update(w, counts, banks, ring, p, motor, beta) },
+            Level::Avx2 => unsafe { avx2::update(w, counts, banks, pair) },
             #[cfg(target_arch = "x86_64")]
-            Level::Avx512 => unsafe { avx512::update(w, counts, banks, ring, p, motor, beta) },
+            Level::Avx512 => unsafe { avx512::update(w, counts, banks, pair) },
             #[cfg(not(target_arch = "x86_64"))]
-            _ => update_serial(w, counts, banks, ring, p, motor, beta),
+            _ => update_serial(w, counts, banks, pair),
         }
     }
 }
@@ -113,7 +103,7 @@ macro_rules! compiled_with {
     ($m:ident, $features:literal) => {
         #[cfg(target_arch = "x86_64")]
         mod $m {
-            use std::collections::VecDeque;
+            use crate::predictive::Pair;
 
             #[target_feature(enable = $features)]
             pub(super) fn saliency(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
@@ -121,16 +111,8 @@ macro_rules! compiled_with {
             }
 
             #[target_feature(enable = $features)]
-            pub(super) fn update(
-                w: &mut [f64],
-                counts: &mut [f64],
-                banks: &mut [f64],
-                ring: &VecDeque<Vec<f64>>,
-                p: &[f64],
-                motor: &[f64],
-                beta: f64,
-            ) {
-                crate::predictive::update_serial(w, counts, banks, ring, p, motor, beta)
+            pub(super) fn update(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
+                crate::predictive::update_serial(w, counts, banks, pair)
             }
         }
     };
@@ -143,6 +125,7 @@ compiled_with!(avx512, "avx512f");
 mod tests {
     use super::*;
     use crate::rng::Rng;
+    use std::collections::VecDeque;
 
     /// Every compiled variant gives the same bits as the portable loops: the
     /// saliency at temperatures from sharp to flat, and the updates of a full and
@@ -167,11 +150,12 @@ mod tests {
                     assert_eq!(got, want, "saliency, {}, m {m}, lambda {lambda}", level.name());
                 }
             }
+            let pair = Pair { ring: &ring, p: &p, motor: &motor, beta: 0.2 };
             let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
-            Level::Portable.update(&mut w1, &mut c1, &mut b1, &ring, &p, &motor, 0.2);
+            Level::Portable.update(&mut w1, &mut c1, &mut b1, &pair);
             for level in Level::available() {
                 let (mut w2, mut c2, mut b2) = (w0.clone(), c0.clone(), b0.clone());
-                level.update(&mut w2, &mut c2, &mut b2, &ring, &p, &motor, 0.2);
+                level.update(&mut w2, &mut c2, &mut b2, &pair);
                 assert_eq!((&w2, &c2, &b2), (&w1, &c1, &b1), "update, {}, m {m}", level.name());
             }
         }
