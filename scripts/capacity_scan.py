@@ -5,13 +5,13 @@ and capacity").
     .venv/bin/python scripts/capacity_scan.py [--methods self-organizing-ctx,nearest-neighbour-ctx]
         [--demos 6,24] [--locations 1024,16384,pairs] [--epochs 1] [--seeds 0,1,2]
 
-Each (demonstrations per route, locations, method, seed) records the
-demonstrations and draws the starts exactly as `psdm eval --suite aliasing --seed S`
-does with `demos_per_route`, `locations` ("pairs": one per training pair) and
-`epochs` replaced, and prints the successes out
-of the trials per seed and their mean. Method names are those of
-`psdm.experiments.METHODS`. Large memories are slow: 16384 locations with 24
-demonstrations per route take about 30 s per method and seed on 2 cores.
+Each (demonstrations per route, locations, method, seed) is
+`psdm eval --suite aliasing --seed S --methods M` with `demos_per_route`,
+`locations` ("pairs": one per training pair) and `epochs` replaced; it prints the
+successes out of the trials per seed and their mean. Method names are those of
+`psdm info`'s suites (`psdm.experiments.METHODS`). Large memories are slow: 16384
+locations with 24 demonstrations per route take about 30 s per method and seed
+on 2 cores.
 """
 
 from __future__ import annotations
@@ -19,30 +19,20 @@ from __future__ import annotations
 import argparse
 from dataclasses import replace
 
-import numpy as np
-
 import psdm
-from psdm.experiments import METHODS, PROTOCOL, build_navigator, starts
-from psdm.experiments.suites import builtin_arena, record_demos
+from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments.suites import builtin_arena
+from psdm.runs import eval_protocol
 
 
 def successes(method_name: str, demos_per_route: int, locations: int | None, epochs: int, seed: int) -> int:
-    arena = psdm.Arena.load(builtin_arena("aliasing"))
-    method = next((m for m in METHODS if m.name == method_name), None)
-    if method is None:
-        raise psdm.ParameterError(f"--methods: {method_name!r} is not a method of the suites")
-    protocol = replace(PROTOCOL, demos_per_route=demos_per_route, locations=locations, epochs=epochs)
-    demos, _ = record_demos(arena, seed, protocol)
-    rng = np.random.default_rng(seed)
-    names = arena.route_names
-    sets = [(r, starts.route_start(arena, r, protocol.aliasing_trials_per_route, rng, protocol)) for r in names]
-    nav = build_navigator(method, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=protocol)
-    ok = 0
-    for idx, (route, poses) in enumerate(sets):
-        others = [o for o in names if o != route]
-        res = psdm.run_trials(arena, nav, poses, goal=route, other_goals=others, seeds=seed * 1_000_003 + 10_000 * idx)
-        ok += sum(r.success for r in res)
-    return ok
+    """The method's successes in `psdm eval --suite aliasing --seed S` with the
+    protocol's data size, memory size and passes replaced."""
+    protocol = replace(
+        PROTOCOL, demos_per_route=demos_per_route, locations=locations, epochs=epochs, methods=(method_name,)
+    )
+    record = run_suite("aliasing", seed=seed, protocol=protocol)
+    return sum(row["successes"] for row in record["results"])
 
 
 if __name__ == "__main__":
@@ -53,6 +43,7 @@ if __name__ == "__main__":
     ap.add_argument("--epochs", type=int, default=PROTOCOL.epochs)
     ap.add_argument("--seeds", default="0,1,2")
     a = ap.parse_args()
+    eval_protocol(methods=a.methods, demos_per_route=None, locations=None)  # unknown method names fail before any work
     seeds = [int(v) for v in a.seeds.split(",")]
     n = len(psdm.Arena.load(builtin_arena("aliasing")).route_names) * PROTOCOL.aliasing_trials_per_route
     location_counts = [None if v == "pairs" else int(v) for v in a.locations.split(",")]

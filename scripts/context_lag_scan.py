@@ -3,43 +3,30 @@ several context lags and seeds (docs/results.md, "Context address: lag scan").
 
     .venv/bin/python scripts/context_lag_scan.py [--lags 0,16,24,32] [--seeds 0,1,2]
 
-Each (lag, seed) records the demonstrations and draws the starts exactly as
-`psdm eval --suite aliasing --seed S` does, and prints successes out of the trials.
+Each (lag, seed) is `psdm eval --suite aliasing --seed S --methods
+self-organizing-ctx` with the protocol's `context_secs` set to the lag, and prints
+the successes out of the trials.
 """
 
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
+from dataclasses import replace
 
 import psdm
-from psdm.experiments import starts
-from psdm.experiments.methods import Method, build_navigator
-from psdm.experiments.protocol import PROTOCOL
-from psdm.experiments.suites import builtin_arena, record_demos
+from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments.suites import builtin_arena
 
 
 def scan(lags: list[int], seeds: list[int]) -> dict[tuple[int, int], tuple[int, int]]:
-    arena = psdm.Arena.load(builtin_arena("aliasing"))
-    dt = arena.config["robot"]["dt_secs"]
-    names = arena.route_names
+    dt = psdm.Arena.load(builtin_arena("aliasing")).config["robot"]["dt_secs"]
     out = {}
     for seed in seeds:
-        demos, _ = record_demos(arena, seed, PROTOCOL)
-        rng = np.random.default_rng(seed)
-        sets = [(r, starts.route_start(arena, r, PROTOCOL.aliasing_trials_per_route, rng, PROTOCOL)) for r in names]
         for lag in lags:
-            method = Method(f"self-organizing-lag{lag}", "self-organizing", context_secs=lag * dt)
-            nav = build_navigator(method, demos, seed=seed, dt_secs=dt)
-            ok = n = 0
-            for idx, (route, poses) in enumerate(sets):
-                others = [o for o in names if o != route]
-                res = psdm.run_trials(
-                    arena, nav, poses, goal=route, other_goals=others, seeds=seed * 1_000_003 + 10_000 * idx
-                )
-                ok += sum(r.success for r in res)
-                n += len(res)
+            # The suite's self-organizing-ctx method with its context lag replaced.
+            protocol = replace(PROTOCOL, context_secs=lag * dt, methods=("self-organizing-ctx",))
+            rows = run_suite("aliasing", seed=seed, protocol=protocol)["results"]
+            ok, n = sum(r["successes"] for r in rows), sum(r["n"] for r in rows)
             out[(lag, seed)] = (ok, n)
             print(f"lag {lag:3d} steps  seed {seed}: {ok}/{n}", flush=True)
     return out
