@@ -117,7 +117,6 @@ def test_cli_train_with_context(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     assert psdm.Navigator.load(model).context_lag == 8
-    assert psdm.Navigator.load_metadata(model)["context_lag"] == 8
     start = ",".join(str(v) for v in psdm.Arena.load(SMALL).start_pose(psdm.Arena.load(SMALL).route_names[0]))
     r = subprocess.run(
         [*base, "navigate", str(model), str(SMALL), "--start", start, "-o", str(run), "--quiet"],

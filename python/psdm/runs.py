@@ -129,6 +129,7 @@ def train_navigator(
     demos_per_route: int = PROTOCOL.demos_per_route,
     seed: int = 0,
     context_lag: int = 0,
+    destination: str | None = None,
     **params: Any,
 ) -> dict[str, Any]:
     """Trains a navigator and writes it (atomically) to `output`; returns a summary.
@@ -137,8 +138,11 @@ def train_navigator(
     (`locations`, `history`, `gamma` and `params` such as `beta`) default to the
     protocol's and the memories' defaults when None (`locations`: one location per
     training pair); giving one that `memory` does not use is a
-    `psdm.ParameterError`."""
+    `psdm.ParameterError`. `destination` ("belief" or "goal") adds the destination
+    code to the address (docs/memories.md, "The destination navigator")."""
     check_options(memory, {"locations": locations, "history": history, "gamma": gamma, **params})
+    if destination not in (None, "belief", "goal"):
+        raise psdm.ParameterError(f"--destination {destination!r}: expected belief or goal")
 
     def memory_with(count: int) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
         return make_memory(
@@ -154,14 +158,13 @@ def train_navigator(
     memory_with(1 if locations is None else locations)  # every parameter is checked before any recording
     demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
     mem = memory_with(locations_for(demos, locations))
-    nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag)
+    nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag, destination=destination)
     err = training_error(nav, demos)
     trained = nav.memory
     temperature = getattr(trained, "temperature", None)
     steps = sum(len(d) for d in demos)
     meta: dict[str, Any] = {
         "memory": memory,
-        "context_lag": context_lag,
         "psdm_version": psdm.__version__,
         "trained_on": {
             "arena": str(arena) if arena is not None else None,
@@ -179,6 +182,8 @@ def train_navigator(
         "output": str(output),
         "memory": memory,
         "context_lag": context_lag,
+        "destination": destination,
+        "destinations": [name for name, _ in nav.destinations],
         "demonstrations": len(demos),
         "steps": steps,
         "temperature": temperature,
@@ -218,7 +223,15 @@ def navigate_run(
             "poses": np.round(res.poses, 4).tolist(),
             "behaviours": res.behaviours.tolist(),
             "motors": np.round(res.motors, 5).tolist(),
-        },
+        }
+        | (
+            {}
+            if res.beliefs is None
+            else {
+                "destinations": [name for name, _ in nav.destinations],
+                "beliefs": np.round(res.beliefs, 4).tolist(),
+            }
+        ),
     }
 
 

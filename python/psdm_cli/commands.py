@@ -120,6 +120,12 @@ def train(
     context_lag: int = typer.Option(
         0, "--context-lag", help="Address with the perception and the one N steps back (0: perception alone)."
     ),
+    destination: str | None = typer.Option(
+        None,
+        "--destination",
+        help="belief | goal: a destination code in the address, inferred by the route belief from the "
+        "perceptions alone, or told by `navigate --goal` (default: none, the seed's navigator).",
+    ),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -143,6 +149,7 @@ def train(
         demos_per_route=demos_per_route,
         seed=seed,
         context_lag=context_lag,
+        destination=destination,
     )
     lines = [
         f"trained {summary['memory']} on {summary['demonstrations']} demonstrations, {summary['steps']} steps",
@@ -186,7 +193,7 @@ def navigate(
 
 @one_line_errors
 def evaluate(
-    suite: str = typer.Option("aliasing", "--suite", help="homing | aliasing | sweep | all"),
+    suite: str = typer.Option("aliasing", "--suite", help="homing | aliasing | sweep | branching | one-one | all"),
     output: Path = typer.Option(
         Path("results"), "-o", "--output", help="Directory for results.json, figures, summary.md."
     ),
@@ -215,7 +222,7 @@ def evaluate(
     The options after --jobs change the protocol; results.json records the protocol used."""
     names = list(SUITES) if suite == "all" else [suite]
     if any(n not in SUITES for n in names):
-        raise fail(f"--suite {suite!r}: expected homing, aliasing, sweep or all")
+        raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
     if jobs is not None:
         if jobs < 1:
             raise fail(f"--jobs {jobs}: expected an integer >= 1")

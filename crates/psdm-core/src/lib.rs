@@ -27,7 +27,7 @@ pub use config::{InitKind, SdmConfig};
 pub use demo::Demo;
 pub use error::{CoreError, Result};
 pub use kanerva::KanervaSDM;
-pub use model_file::{FORMAT_VERSION, Model};
+pub use model_file::{Extra, FORMAT_VERSION, Model};
 pub use nearest::NearestNeighbour;
 pub use predictive::{GammaMode, PredictiveSDM};
 pub use schedule::ScheduleKind;

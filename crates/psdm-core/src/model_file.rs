@@ -21,6 +21,17 @@ use crate::self_organizing::SelfOrganizingSDM;
 pub const FORMAT_VERSION: u64 = 1;
 const KEY: &str = "psdm";
 
+/// A named f64 array stored beside a memory by the layers above (a navigator's
+/// index, say); its tensor is named "x." + `name` in the file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Extra {
+    pub name: String,
+    pub shape: Vec<usize>,
+    pub data: Vec<f64>,
+}
+
+const EXTRA_PREFIX: &str = "x.";
+
 /// Any memory that can live in a model file.
 #[derive(Clone, Debug)]
 pub enum Model {
@@ -89,6 +100,11 @@ impl Model {
 
     /// The model file's bytes; `user` is stored as the header's "user" object.
     pub fn to_bytes(&self, user: &Value) -> Result<Vec<u8>> {
+        self.to_bytes_with(user, &[])
+    }
+
+    /// The model file's bytes with `extra` arrays stored beside the memory's.
+    pub fn to_bytes_with(&self, user: &Value, extra: &[Extra]) -> Result<Vec<u8>> {
         let mut header = Header {
             format_version: FORMAT_VERSION,
             kind: self.kind().to_string(),
@@ -100,7 +116,7 @@ impl Model {
             table: None,
             user: user.clone(),
         };
-        let mut arrays: Vec<(&str, Dtype, Vec<usize>, Vec<u8>)> = Vec::new();
+        let mut arrays: Vec<(String, Dtype, Vec<usize>, Vec<u8>)> = Vec::new();
         match self {
             Model::Kanerva(k) => {
                 header.kanerva = Some(KanervaParams {
@@ -112,16 +128,25 @@ impl Model {
                 });
                 let a: Vec<u8> = k.addresses.iter().flat_map(|x| x.to_le_bytes()).collect();
                 let c: Vec<u8> = k.counters.iter().flat_map(|x| x.to_le_bytes()).collect();
-                arrays.push(("addresses", Dtype::U64, vec![k.locations, k.words], a));
-                arrays.push(("counters", Dtype::I32, vec![k.locations, k.data_bits], c));
+                arrays.push(("addresses".into(), Dtype::U64, vec![k.locations, k.words], a));
+                arrays.push(("counters".into(), Dtype::I32, vec![k.locations, k.data_bits], c));
             }
             Model::SelfOrganizing(s) => predictive_parts(&s.inner, &mut header, &mut arrays),
             Model::Predictive(p) => predictive_parts(p, &mut header, &mut arrays),
             Model::NearestNeighbour(t) => {
                 header.table = Some(TableParams { input_dim: t.input_dim(), output_dim: t.output_dim(), len: t.len() });
-                arrays.push(("keys", Dtype::F64, vec![t.len(), t.input_dim()], f64_bytes(t.keys())));
-                arrays.push(("values", Dtype::F64, vec![t.len(), t.output_dim()], f64_bytes(t.values())));
+                arrays.push(("keys".into(), Dtype::F64, vec![t.len(), t.input_dim()], f64_bytes(t.keys())));
+                arrays.push(("values".into(), Dtype::F64, vec![t.len(), t.output_dim()], f64_bytes(t.values())));
             }
+        }
+        for x in extra {
+            if x.shape.iter().product::<usize>() != x.data.len() {
+                return Err(CoreError::ModelFile {
+                    origin: "<memory>".into(),
+                    reason: format!("extra array '{}': shape {:?} but {} values", x.name, x.shape, x.data.len()),
+                });
+            }
+            arrays.push((format!("{EXTRA_PREFIX}{}", x.name), Dtype::F64, x.shape.clone(), f64_bytes(&x.data)));
         }
         let json = serde_json::to_string(&header).map_err(|e| CoreError::ModelFile {
             origin: "<memory>".into(),
@@ -130,9 +155,8 @@ impl Model {
         let views: Vec<(&str, TensorView)> = arrays
             .iter()
             .map(|(name, dt, shape, data)| {
-                TensorView::new(*dt, shape.clone(), data).map(|v| (*name, v)).map_err(|e| CoreError::ModelFile {
-                    origin: "<memory>".into(),
-                    reason: format!("array '{name}': {e}"),
+                TensorView::new(*dt, shape.clone(), data).map(|v| (name.as_str(), v)).map_err(|e| {
+                    CoreError::ModelFile { origin: "<memory>".into(), reason: format!("array '{name}': {e}") }
                 })
             })
             .collect::<Result<_>>()?;
@@ -143,6 +167,11 @@ impl Model {
 
     /// Reads a model from bytes; `origin` (a path) names it in errors.
     pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Model, Value)> {
+        Model::from_bytes_with(bytes, origin).map(|(m, u, _)| (m, u))
+    }
+
+    /// Reads a model and the extra arrays stored beside it.
+    pub fn from_bytes_with(bytes: &[u8], origin: &str) -> Result<(Model, Value, Vec<Extra>)> {
         let bad = |reason: String| CoreError::ModelFile { origin: origin.to_string(), reason };
         let st =
             SafeTensors::deserialize(bytes).map_err(|e| bad(format!("not a safetensors file or truncated ({e})")))?;
@@ -224,36 +253,55 @@ impl Model {
             }
             other => return Err(bad(format!("unknown model kind '{other}'"))),
         };
-        Ok((model, header.user))
+        let mut extra = Vec::new();
+        let mut names: Vec<String> =
+            st.names().into_iter().filter(|n| n.starts_with(EXTRA_PREFIX)).map(str::to_string).collect();
+        names.sort();
+        for full in names {
+            let t = st.tensor(&full).map_err(|e| bad(format!("array '{full}': {e}")))?;
+            if t.dtype() != Dtype::F64 {
+                return Err(bad(format!("array '{full}' is {:?}; expected F64", t.dtype())));
+            }
+            let shape = t.shape().to_vec();
+            let data = f64s(&full, &shape)?;
+            extra.push(Extra { name: full[EXTRA_PREFIX.len()..].to_string(), shape, data });
+        }
+        Ok((model, header.user, extra))
     }
 
     /// Writes the model atomically: to a temporary file beside `path`, then renamed.
     pub fn save(&self, path: &Path, user: &Value) -> Result<()> {
-        let bytes = self.to_bytes(user)?;
+        self.save_with(path, user, &[])
+    }
+
+    /// `save` with extra arrays beside the memory's.
+    pub fn save_with(&self, path: &Path, user: &Value, extra: &[Extra]) -> Result<()> {
+        let bytes = self.to_bytes_with(user, extra)?;
         write_atomic(path, &bytes)
     }
 
     pub fn load(path: &Path) -> Result<(Model, Value)> {
+        Model::load_with(path).map(|(m, u, _)| (m, u))
+    }
+
+    /// `load`, with the extra arrays stored beside the memory.
+    pub fn load_with(path: &Path) -> Result<(Model, Value, Vec<Extra>)> {
         let bytes = std::fs::read(path).map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
-        Model::from_bytes(&bytes, &path.display().to_string())
+        Model::from_bytes_with(&bytes, &path.display().to_string())
     }
 }
 
-fn predictive_parts(
-    p: &PredictiveSDM,
-    header: &mut Header,
-    arrays: &mut Vec<(&'static str, Dtype, Vec<usize>, Vec<u8>)>,
-) {
+fn predictive_parts(p: &PredictiveSDM, header: &mut Header, arrays: &mut Vec<(String, Dtype, Vec<usize>, Vec<u8>)>) {
     let c = &p.cfg;
     let (m, n, k, h) = (c.locations, c.input_dim, c.output_dim, p.history + 1);
     header.config = Some(c.clone());
     header.history = Some(p.history);
     header.gamma_mode = Some(p.gamma_mode);
     header.state = Some(State { temperature: p.temperature, steps_trained: p.steps_trained, fitted: p.fitted });
-    arrays.push(("addresses", Dtype::F64, vec![m, n], f64_bytes(&p.w)));
-    arrays.push(("counts", Dtype::F64, vec![m], f64_bytes(&p.counts)));
-    arrays.push(("banks", Dtype::F64, vec![h, m, k], f64_bytes(&p.banks)));
-    arrays.push(("gamma", Dtype::F64, vec![h], f64_bytes(&p.gamma)));
+    arrays.push(("addresses".into(), Dtype::F64, vec![m, n], f64_bytes(&p.w)));
+    arrays.push(("counts".into(), Dtype::F64, vec![m], f64_bytes(&p.counts)));
+    arrays.push(("banks".into(), Dtype::F64, vec![h, m, k], f64_bytes(&p.banks)));
+    arrays.push(("gamma".into(), Dtype::F64, vec![h], f64_bytes(&p.gamma)));
 }
 
 /// Writes `bytes` to `path` so that a reader sees the old file or the whole new

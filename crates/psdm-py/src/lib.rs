@@ -6,6 +6,7 @@ mod json;
 mod kanerva;
 mod lookup;
 mod memories;
+mod navigator;
 mod sim_arena;
 mod sim_trial;
 
@@ -55,11 +56,11 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim_arena::PyReadings>()?;
     m.add_class::<sim_arena::PyDemonstration>()?;
     m.add_class::<sim_trial::PyTeacher>()?;
-    m.add_class::<sim_trial::PyNavigator>()?;
+    m.add_class::<navigator::PyNavigator>()?;
     m.add_class::<sim_trial::PyTrialResult>()?;
     m.add_function(wrap_pyfunction!(sim_trial::run_trial, m)?)?;
     m.add_function(wrap_pyfunction!(sim_trial::run_trials, m)?)?;
-    m.add_function(wrap_pyfunction!(sim_trial::address_dim, m)?)?;
+    m.add_function(wrap_pyfunction!(navigator::address_dim, m)?)?;
     errors::register(m)?;
     Ok(())
 }

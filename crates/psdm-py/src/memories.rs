@@ -76,7 +76,7 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     Ok(out)
 }
 
-pub(crate) type OwnedDemo = psdm_sim::controller::RowsPair;
+pub(crate) type OwnedDemo = psdm_sim::navigator::RowsPair;
 
 fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
     let (pv, _) = floats(p, &format!("demonstration {i}: perceptions"), 2, &[n])?;

@@ -98,7 +98,7 @@ impl PyArena {
     /// The teacher's start pose (x, y, heading) of a route.
     fn start_pose(&self, route: &str) -> PyResult<(f64, f64, f64)> {
         let r = self.0.route(route).map_err(sim_err)?;
-        let p = crate::sim_trial::teacher_for(&self.0, r).start_pose();
+        let p = psdm_sim::PurePursuit::for_arena(&self.0, r).start_pose();
         Ok((p.x, p.y, p.heading))
     }
     /// (x, y, radius) of the home, or None.

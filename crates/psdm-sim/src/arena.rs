@@ -388,6 +388,10 @@ fn check_values(positive: &[(&str, f64)], non_negative: &[(&str, f64)]) -> std::
 }
 
 fn check_behaviours(b: &BehaviourConfig) -> std::result::Result<(), (String, String)> {
+    let f = b.teacher_goal_fraction;
+    if !(f > 0.0 && f <= 1.0) {
+        return Err(("teacher_goal_fraction".into(), format!("{f}: must be in (0, 1]")));
+    }
     check_values(
         &[
             ("cruise_speed_m_per_s", b.cruise_speed_m_per_s),

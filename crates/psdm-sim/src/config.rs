@@ -109,6 +109,11 @@ pub struct BehaviourConfig {
     /// corrections back onto the route, as a human operator's would.
     pub teacher_wander_rad: f64,
     pub teacher_wander_secs: f64,
+    /// A recording ends within this fraction of the goal radius of the goal's
+    /// centre: the operator drives into the goal, not to its edge, so that a robot
+    /// that follows the demonstrations a little off still enters it (1: stop at
+    /// the edge). A pass that only grazes the goal comes round again.
+    pub teacher_goal_fraction: f64,
 }
 
 impl Default for BehaviourConfig {
@@ -122,6 +127,7 @@ impl Default for BehaviourConfig {
             lookahead_m: 0.5,
             teacher_wander_rad: 0.3,
             teacher_wander_secs: 2.0,
+            teacher_goal_fraction: 0.5,
         }
     }
 }

@@ -197,6 +197,7 @@ pub fn record(
         ));
     }
     let goal = arena.route_goal(route);
+    let deep = goal.radius * b.teacher_goal_fraction;
     let mut rng = seed.map(|s| Rng::with_stream(s, 11));
     let mut d = Demonstration::default();
     let mut collisions = 0;
@@ -207,7 +208,9 @@ pub fn record(
     let wander_kick = b.teacher_wander_rad * (1.0 - decay * decay).sqrt();
     let mut wander = 0.0;
     for step in 0..limit {
-        if goal.contains(pose.xy()) {
+        // The operator drives into the goal, to within `teacher_goal_fraction` of
+        // its radius of the centre (a pass that only grazes it comes round again).
+        if crate::arena::dist(pose.xy(), goal.center) <= deep {
             reached = true;
             break;
         }

@@ -56,6 +56,9 @@ pub struct TrialResult {
     /// The executed commands (after the layers, before actuator noise).
     pub motors: Vec<[f64; 2]>,
     pub behaviours: Vec<Behaviour>,
+    /// The controller's belief over destinations after each step (empty for
+    /// controllers without one).
+    pub beliefs: Vec<Vec<f64>>,
     pub outcome: Outcome,
     pub steps: usize,
     pub time_secs: f64,
@@ -83,12 +86,14 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
     let mut rng = spec.seed.map(|s| Rng::with_stream(s, 13));
     let mut layers = Layers::new();
     controller.reset();
+    controller.set_goal(&spec.goal)?;
     let mut pose = spec.start;
     let mut res = TrialResult {
         poses: vec![[pose.x, pose.y, pose.heading]],
         perceptions: Vec::with_capacity(max_steps.min(1 << 16)),
         motors: Vec::with_capacity(max_steps.min(1 << 16)),
         behaviours: Vec::with_capacity(max_steps.min(1 << 16)),
+        beliefs: Vec::new(),
         outcome: Outcome::Timeout,
         steps: 0,
         time_secs: 0.0,
@@ -111,6 +116,9 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
         let perception = readings.perception(&arena.sensors);
         let nav =
             controller.command(&Observation { step, pose: &pose, readings: &readings, perception: &perception })?;
+        if let Some(b) = controller.belief() {
+            res.beliefs.push(b);
+        }
         let nav = [
             nav[0].clamp(-r.max_speed_m_per_s, r.max_speed_m_per_s),
             nav[1].clamp(-r.max_steering_rad, r.max_steering_rad),

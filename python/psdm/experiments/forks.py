@@ -1,19 +1,28 @@
 """The generated family of fork arenas for the aliasing sweep: two routes from
 different starts merge, share a straight stretch of length L, and split to
-different goals. Only L changes from one arena to the next."""
+different goals. Only L changes from one arena to the next, and with it the
+width once the goals would come nearer than `WALL_M` to the right wall
+(L > 4 m; the arenas up to 4 m are 11 m wide)."""
 
 from __future__ import annotations
 
-WIDTH_M = 11.0
+MIN_WIDTH_M = 11.0
 HEIGHT_M = 7.0
 MERGE_X = 3.0
 BRANCH_M = 2.5
+WALL_M = 1.5
+
+
+def width_m(shared_m: float) -> float:
+    """The arena's width for a shared stretch of `shared_m` metres."""
+    return max(MIN_WIDTH_M, MERGE_X + shared_m + BRANCH_M + WALL_M)
 
 
 def fork_toml(shared_m: float) -> str:
     """The TOML of the fork arena with a shared stretch of `shared_m` metres."""
-    if not 0 <= shared_m <= WIDTH_M - MERGE_X - BRANCH_M - 1.0:
-        raise ValueError(f"shared length {shared_m} m does not fit the fork arena")
+    if not 0 <= shared_m <= 20.0:
+        raise ValueError(f"shared length {shared_m} m: expected 0 to 20 m")
+    w = width_m(shared_m)
     y = HEIGHT_M / 2
     split = MERGE_X + shared_m
     goal_x = split + BRANCH_M
@@ -22,23 +31,23 @@ def fork_toml(shared_m: float) -> str:
 name = "fork-{shared_m:g}m"
 
 [arena]
-size = [{WIDTH_M}, {HEIGHT_M}]
+size = [{w}, {HEIGHT_M}]
 
 [floor]
 grey = 0.5
-patches = [ {{ rect = [0.0, 0.0, {WIDTH_M / 2}, {HEIGHT_M}], grey = 0.35 }} ]
+patches = [ {{ rect = [0.0, 0.0, {w / 2}, {HEIGHT_M}], grey = 0.35 }} ]
 
 [light]
-position = [{WIDTH_M / 2}, {HEIGHT_M + 0.5}]
+position = [{w / 2}, {HEIGHT_M + 0.5}]
 
 [[beacons]]
 position = [0.0, 0.0]
 
 [[beacons]]
-position = [{WIDTH_M}, 0.0]
+position = [{w}, 0.0]
 
 [[beacons]]
-position = [{WIDTH_M}, {HEIGHT_M}]
+position = [{w}, {HEIGHT_M}]
 
 [[beacons]]
 position = [0.0, {HEIGHT_M}]

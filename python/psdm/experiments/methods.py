@@ -18,6 +18,9 @@ class Method:
     gamma: str = "uniform"
     #: Seconds back of the perception that joins the current one in the address (0: none).
     context_secs: float = 0.0
+    #: The destination code in the address: None (none), "belief" (inferred from the
+    #: perceptions alone) or "goal" (told the goal; the method's name ends in "-goal").
+    destination: str | None = None
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -26,6 +29,8 @@ class Method:
             "history": self.history,
             "gamma": self.gamma,
             "context_secs": self.context_secs,
+            "destination": self.destination,
+            "told_goal": self.destination == "goal",
         }
 
     def context_lag(self, dt_secs: float) -> int:
@@ -47,6 +52,11 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     out.append(Method("nearest-neighbour-ctx", "nearest-neighbour", context_secs=c))
     out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c))
     out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c))
+    # The destination navigator, beyond the seed: the seed's predictive memory with a
+    # destination code in its address; the route belief infers it from the
+    # perceptions alone ("-belief"), or the navigator is told the goal ("-goal").
+    out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief"))
+    out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal"))
     if not protocol.methods:
         return out
     known = {m.name for m in out}
@@ -112,4 +122,4 @@ def build_navigator(
     """Trains the method's memory on the demonstrations behind the fitted scalers."""
     lag = method.context_lag(dt_secs)
     mem = make_memory(method, seed=seed, locations=locations_for(demos, protocol.locations), context_lag=lag)
-    return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag)
+    return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag, destination=method.destination)

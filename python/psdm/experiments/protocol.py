@@ -3,7 +3,7 @@ values serve every arena; nothing here knows which arena a suite runs on."""
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from typing import Any
 
 
@@ -30,19 +30,20 @@ class Protocol:
     aliasing_trials_per_route: int = 25
     start_jitter_m: float = 0.15
     start_jitter_deg: float = 10.0
+    # One-one (the seed's figure 3(a)): one route followed from perturbed starts.
+    one_one_trials: int = 50
+    one_one_lateral_m: float = 0.5
+    one_one_heading_deg: float = 30.0
     # The sweep over fork arenas: shared stretch lengths and trials per route.
-    sweep_lengths_m: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 3.0, 4.0)
+    sweep_lengths_m: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0)
     sweep_trials_per_route: int = 10
     # Trajectories kept per method and start set for figures and `psdm show`.
     trajectories_kept: int = 4
     # The methods to run, by name (empty: every method; `psdm eval --methods`).
     methods: tuple[str, ...] = ()
-    extra: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        d = asdict(self)
-        d.pop("extra")
-        return d
+        return asdict(self)
 
 
 PROTOCOL = Protocol()

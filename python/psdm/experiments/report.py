@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 import drawsvg as dw
+import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
@@ -91,12 +92,27 @@ def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
             continue
         arena = psdm.Arena.from_toml(s["arena"]["toml"], s["arena"]["source"])
         methods = sorted({t["method"] for t in s["trajectories"]}, key=[m["name"] for m in s["methods"]].index)
+        dt = float(arena.config["robot"]["dt_secs"])
         for m in methods:
             traj = [t for t in s["trajectories"] if t["method"] == m]
             name = f"{s['suite']}-{m}.svg"
             save_svg(render_arena(arena, trajectories=traj, title=f"{s['suite']}: {m}"), out_dir / name)
             names.append(name)
+            shown = belief_examples(traj)
+            if shown:
+                name = f"{s['suite']}-{m}-belief.svg"
+                save_svg(belief_plot(shown, dt, title=f"{s['suite']}: {m}"), out_dir / name)
+                names.append(name)
     return names
+
+
+def belief_examples(traj: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One success and one failure (where there is one) among kept trajectories
+    that carry a belief."""
+    with_belief = [t for t in traj if t.get("beliefs")]
+    ok = [t for t in with_belief if t["outcome"] == "success"]
+    bad = [t for t in with_belief if t["outcome"] != "success"]
+    return ok[:1] + bad[:1]
 
 
 COLOURS = [
@@ -157,6 +173,48 @@ def sweep_plot(s: dict[str, Any], width: float = 720, height: float = 440) -> dw
         lines.append(dw.Line(left + pw + 15, ly, left + pw + 40, ly, stroke=colour))
         lines.append(dw.Text(m, 11, left + pw + 45, ly + 4))
     d.append(lines)
+    return d
+
+
+def belief_plot(
+    trajectories: list[dict[str, Any]], dt_secs: float, *, title: str = "", width: float = 720, panel: float = 180
+) -> dw.Drawing:
+    """The belief over destinations against time, one panel per trajectory (its
+    route, outcome and the goal it reached in the panel's title)."""
+    left, right, top, gap = 60.0, 150.0, 30.0, 50.0
+    height = top + len(trajectories) * (panel + gap)
+    pw = width - left - right
+    d = dw.Drawing(width, height, id_prefix="belief")
+    d.append(dw.Rectangle(0, 0, width, height, fill="white"))
+    d.append(dw.Text(title, 14, left, 18))
+    for k, t in enumerate(trajectories):
+        b = np.asarray(t["beliefs"], dtype=float)
+        names = t["destinations"]
+        y0 = top + k * (panel + gap) + 20
+        tmax = max(len(b) * dt_secs, dt_secs)
+        what = f"route {t['route']}: {t['outcome']}" + (f" (reached {t['reached']})" if t.get("reached") else "")
+        d.append(dw.Text(what, 12, left, y0 - 6))
+        axes = dw.Group(stroke="black")
+        axes.append(dw.Line(left, y0 + panel, left + pw, y0 + panel))
+        axes.append(dw.Line(left, y0, left, y0 + panel))
+        d.append(axes)
+        for v in (0, 0.5, 1.0):
+            d.append(dw.Text(f"{v:g}", 11, left - 28, y0 + panel * (1 - v) + 4))
+        for sec in np.linspace(0, tmax, 5):
+            d.append(dw.Text(f"{sec:.0f}", 11, left + pw * sec / tmax - 6, y0 + panel + 16))
+        d.append(dw.Text("time (s)", 11, left + pw / 2 - 20, y0 + panel + 32))
+        for g, name in enumerate(names):
+            pts: list[float] = []
+            for i, v in enumerate(b[:, g]):
+                pts.extend((left + pw * (i + 1) * dt_secs / tmax, y0 + panel * (1 - v)))
+            colour = COLOURS[(g + 1) % len(COLOURS)]
+            line = dw.Lines(*pts, fill="none", stroke=colour)
+            line.args["stroke-width"] = 2
+            line.args["class"] = f"belief-{name}"
+            d.append(line)
+            ly = y0 + 16 * g
+            d.append(dw.Line(left + pw + 15, ly, left + pw + 40, ly, stroke=colour))
+            d.append(dw.Text(f"P({name})", 11, left + pw + 45, ly + 4))
     return d
 
 

@@ -1,4 +1,5 @@
-"""Seeded start poses: near a route, anywhere, and at a route's start (jittered)."""
+"""Seeded start poses: near a route, anywhere, at a route's start (jittered), and
+around a route's start (perturbed)."""
 
 from __future__ import annotations
 
@@ -95,3 +96,19 @@ def route_start(arena: psdm.Arena, route: str, n: int, rng: np.random.Generator,
         return pose if _free(arena, pose) else None
 
     return _sample(n, draw, f"route '{route}': its start is not free for the robot")
+
+
+def perturbed_start(
+    arena: psdm.Arena, route: str, n: int, rng: np.random.Generator, p: Protocol = PROTOCOL
+) -> np.ndarray:
+    """Around the route's start: uniform in the disc of `one_one_lateral_m`, heading
+    along the route within `one_one_heading_deg`."""
+    x, y, h = arena.start_pose(route)
+
+    def draw() -> Pose | None:
+        a, r = rng.uniform(0, 2 * math.pi), p.one_one_lateral_m * math.sqrt(rng.uniform())
+        heading = h + math.radians(rng.uniform(-p.one_one_heading_deg, p.one_one_heading_deg))
+        pose = (x + r * math.cos(a), y + r * math.sin(a), math.atan2(math.sin(heading), math.cos(heading)))
+        return pose if _free(arena, pose) else None
+
+    return _sample(n, draw, f"route '{route}': no room for {n} perturbed start poses")

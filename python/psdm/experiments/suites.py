@@ -1,4 +1,5 @@
-"""The suites: homing, aliasing and the aliasing sweep. Each returns a plain dict
+"""The suites: homing, aliasing, the aliasing sweep, branching and one-one (the
+seed's four cases of its figure 3(a)). Each returns a plain dict
 (the schema in docs/results-format.md) and never looks at which arena it runs."""
 
 from __future__ import annotations
@@ -19,15 +20,25 @@ from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.stats import Geodesic, summarise
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
-SUITES = ("homing", "aliasing", "sweep")
+SUITES = ("homing", "aliasing", "sweep", "branching", "one-one")
+#: The seed's figure 3(a) case each suite covers.
+CASES = {
+    "homing": "many-one",
+    "aliasing": "many-many",
+    "sweep": "many-many",
+    "branching": "one-many",
+    "one-one": "one-one",
+}
 Progress = Callable[[str, int], None]
 #: A start set: (name, route or None, start poses (N, 3), goal, other goals).
 StartSet = tuple[str, str | None, np.ndarray, str, list[str]]
 
 
 def builtin_arena(suite: str) -> Path:
-    """The example arena a suite runs on by default."""
-    return EXAMPLES / f"{'homing' if suite == 'homing' else 'aliasing'}.toml"
+    """The example arena a suite runs on by default: the one-one suite follows the
+    first route of the homing arena."""
+    name = {"homing": "homing", "one-one": "homing", "branching": "branching"}.get(suite, "aliasing")
+    return EXAMPLES / f"{name}.toml"
 
 
 def arena_info(text: str, source: str) -> dict[str, Any]:
@@ -68,21 +79,31 @@ def training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> 
     """RMS over all steps and motor components of the navigator's open-loop output."""
     err, count = 0.0, 0
     for d in demos:
-        out = nav.predict(d.perception)
+        # A navigator told the goal is told where the demonstration ended.
+        goal = (*d.pose[-1, :2], 1e-3) if nav.destination == "goal" else None
+        out = nav.predict(d.perception, goal=goal)
         err += float(np.sum((out - d.motor) ** 2))
         count += out.size
     return float(np.sqrt(err / count))
 
 
-def _keep(result: psdm.TrialResult, method: str, start_set: str, route: str | None) -> dict[str, Any]:
-    return {
+def _keep(
+    result: psdm.TrialResult, method: str, start_set: str, route: str | None, nav: psdm.Navigator
+) -> dict[str, Any]:
+    out = {
         "method": method,
         "start_set": start_set,
         "route": route,
         "outcome": result.outcome,
+        "reached": result.reached,
         "poses": np.round(result.poses, 3).tolist(),
         "behaviours": result.behaviours.tolist(),
     }
+    if result.beliefs is not None:
+        # The belief over the navigator's destinations after every step.
+        out["destinations"] = [name for name, _ in nav.destinations]
+        out["beliefs"] = np.round(result.beliefs, 4).tolist()
+    return out
 
 
 def _train_all(
@@ -136,7 +157,10 @@ def _batches(
             shortest = [geo[goal].length(s[:2], gr) for s in poses]
             by_set.setdefault(set_name, []).extend(zip(res, shortest, strict=True))
             per = p.trajectories_kept if route is None else 1
-            kept.extend(_keep(r, method.name, set_name, route) for r in res[:per])
+            chosen = list(res[:per])
+            # The first failure too, so that the figures can show what went wrong.
+            chosen += [r for r in res[per:] if not r.success][:1]
+            kept.extend(_keep(r, method.name, set_name, route, nav) for r in chosen)
             if route is not None:
                 reached: dict[str, int] = {}
                 for r in res:
@@ -161,11 +185,17 @@ def _suite_record(name: str, arena: psdm.Arena, info: dict[str, Any], seed: int,
 
 
 def _run_sets(
-    arena: psdm.Arena, sets: Sequence[StartSet], seed: int, p: Protocol, progress: Progress | None
+    arena: psdm.Arena,
+    sets: Sequence[StartSet],
+    seed: int,
+    p: Protocol,
+    progress: Progress | None,
+    routes: Sequence[str] | None = None,
 ) -> dict[str, Any]:
-    """The part every suite shares: record, train every method, run every start set."""
+    """The part every suite shares: record (every route, or those named), train
+    every method, run every start set."""
     t0 = time.perf_counter()
-    demos, discarded = record_demos(arena, seed, p)
+    demos, discarded = record_demos(arena, seed, p, routes)
     trained = _train_all(arena, demos, methods_for(p), seed, p)
     rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
     out: dict[str, Any] = {
@@ -241,6 +271,42 @@ def _aliasing_on(
     return {"trials_per_route": n} | _run_sets(arena, sets, seed, p, progress)
 
 
+def _branching(
+    arena_path: Path,
+    *,
+    trials: int | None,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """One-many: the aliasing suite's start sets on an arena whose routes leave one
+    shared start for different goals."""
+    text = arena_path.read_text()
+    arena = psdm.Arena.from_toml(text, str(arena_path))
+    out = _aliasing_on(arena, trials=trials, seed=seed, p=p, progress=progress)
+    return _suite_record("branching", arena, arena_info(text, str(arena_path)), seed, p) | out
+
+
+def _one_one(
+    arena_path: Path,
+    *,
+    trials: int | None,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None = None,
+) -> dict[str, Any]:
+    """One-one: every method trained on the arena's first route alone, and started
+    from perturbed poses around the route's start."""
+    text = arena_path.read_text()
+    arena = psdm.Arena.from_toml(text, str(arena_path))
+    route = arena.route_names[0]
+    n = trials or p.one_one_trials
+    rng = np.random.default_rng(seed)
+    sets: list[StartSet] = [("perturbed-starts", route, starts.perturbed_start(arena, route, n, rng, p), route, [])]
+    out = _suite_record("one-one", arena, arena_info(text, str(arena_path)), seed, p)
+    return out | {"route": route, "trials_per_route": n} | _run_sets(arena, sets, seed, p, progress, [route])
+
+
 def _sweep(
     arena_path: Path | None,
     *,
@@ -261,6 +327,7 @@ def _sweep(
             rows.append({"shared_length_m": L} | row)
     return {
         "suite": "sweep",
+        "case": CASES["sweep"],
         "seed": seed,
         "protocol": p.to_dict(),
         "arenas": arenas,
@@ -281,8 +348,10 @@ def check_suite(name: str, arena_path: Path | None) -> None:
         raise psdm.ParameterError(f"{path}: the homing suite needs a [home]")
     if name == "homing" and not arena.route_names:
         raise psdm.ParameterError(f"{path}: the homing suite needs routes to train on")
-    if name == "aliasing" and len(arena.route_names) < 2:
-        raise psdm.ParameterError(f"{path}: the aliasing suite needs at least two routes")
+    if name in ("aliasing", "branching") and len(arena.route_names) < 2:
+        raise psdm.ParameterError(f"{path}: the {name} suite needs at least two routes")
+    if name == "one-one" and not arena.route_names:
+        raise psdm.ParameterError(f"{path}: the one-one suite needs a route to follow")
 
 
 def suite_size(name: str, arena_path: Path | None, trials: int | None, p: Protocol = PROTOCOL) -> int:
@@ -290,9 +359,11 @@ def suite_size(name: str, arena_path: Path | None, trials: int | None, p: Protoc
     m = len(methods_for(p))
     if name == "homing":
         return m * 2 * (trials or p.homing_trials)
-    if name == "aliasing":
-        arena = psdm.Arena.load(arena_path or builtin_arena("aliasing"))
+    if name in ("aliasing", "branching"):
+        arena = psdm.Arena.load(arena_path or builtin_arena(name))
         return m * len(arena.route_names) * (trials or p.aliasing_trials_per_route)
+    if name == "one-one":
+        return m * (trials or p.one_one_trials)
     return m * 2 * (trials or p.sweep_trials_per_route) * len(p.sweep_lengths_m)
 
 
@@ -305,12 +376,12 @@ def run_suite(
     protocol: Protocol = PROTOCOL,
     progress: Progress | None = None,
 ) -> dict[str, Any]:
-    """Runs one suite ("homing", "aliasing" or "sweep") and returns its record."""
+    """Runs one suite (one of `SUITES`) and returns its record."""
     if trials is not None and trials < 1:
         raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
     path = Path(arena) if arena is not None else builtin_arena(name)
     check_suite(name, path)  # the suite name, the arena file, its home and routes
     if name == "sweep":
         return _sweep(None, trials=trials, seed=seed, p=protocol, progress=progress)
-    run = _homing if name == "homing" else _aliasing
-    return run(path, trials=trials, seed=seed, p=protocol, progress=progress)
+    run = {"homing": _homing, "aliasing": _aliasing, "branching": _branching, "one-one": _one_one}[name]
+    return run(path, trials=trials, seed=seed, p=protocol, progress=progress) | {"case": CASES[name]}

@@ -1,0 +1,348 @@
+//! The Navigator class: conversions around psdm_sim::Navigator.
+
+use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+use psdm_sim::navigator_file;
+use psdm_sim::{
+    Controller, DestinationConfig, DestinationMode, NavMemory, Navigator, PERCEPTION_DIM, Region, Scaler, TrainingDemo,
+};
+use pyo3::prelude::*;
+use serde_json::Value;
+
+use crate::convert::{floats, owned, readonly};
+use crate::errors::{ParameterError, core_err, sim_err};
+use crate::json::{from_json, to_json};
+use crate::lookup::PyNearest;
+use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
+
+pub fn memory_of(obj: &Bound<'_, PyAny>) -> PyResult<NavMemory> {
+    if let Ok(t) = obj.cast::<PyNearest>() {
+        return Ok(NavMemory::NearestNeighbour(t.get().lock().clone()));
+    }
+    if let Ok(p) = obj.cast::<PyPredictive>() {
+        return Ok(NavMemory::Predictive(p.get().0.lock().clone()));
+    }
+    if let Ok(s) = obj.cast::<PySelfOrganizing>() {
+        let inner = s.get().0.lock().clone();
+        return Ok(NavMemory::SelfOrganizing(psdm_core::SelfOrganizingSDM::from_predictive(inner).map_err(core_err)?));
+    }
+    Err(ParameterError::new_err("memory: expected a SelfOrganizingSDM, a PredictiveSDM or a NearestNeighbour"))
+}
+
+/// Puts a fitted memory back into the Python object it was copied from.
+fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
+    match mem {
+        NavMemory::NearestNeighbour(t) => {
+            if let Ok(o) = obj.cast::<PyNearest>() {
+                *o.get().lock() = t.clone();
+            }
+        }
+        NavMemory::Predictive(p) => {
+            if let Ok(o) = obj.cast::<PyPredictive>() {
+                *o.get().0.lock() = p.clone();
+            }
+        }
+        NavMemory::SelfOrganizing(s) => {
+            if let Ok(o) = obj.cast::<PySelfOrganizing>() {
+                *o.get().0.lock() = s.as_predictive().clone();
+            }
+        }
+    }
+}
+
+/// A demonstration as `fit` takes it: a (P, M) pair, or an object with
+/// `.perception` and `.motor` and, optionally, `.pose` (its last row is where the
+/// demonstration ended) and `.route`.
+fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> PyResult<TrainingDemo> {
+    let what = |s: &str| format!("demonstration {i}: {s}");
+    let (p, m, pose, route) = if item.hasattr("perception")? && item.hasattr("motor")? {
+        let pose = if item.hasattr("pose")? { Some(item.getattr("pose")?) } else { None };
+        let route: Option<String> =
+            if item.hasattr("route")? { item.getattr("route")?.extract().ok().flatten() } else { None };
+        (item.getattr("perception")?, item.getattr("motor")?, pose, route)
+    } else if let Ok((p, m)) = item.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
+        (p, m, None, None)
+    } else {
+        return Err(ParameterError::new_err(what(
+            "expected a (perceptions, motors) pair or an object with .perception and .motor",
+        )));
+    };
+    let (perception, t) = floats(&p, &what("perceptions"), 2, &[PERCEPTION_DIM])?;
+    let (motor, _) = floats(&m, &what("motors"), 2, &[2])?;
+    let end = match pose {
+        Some(o) => {
+            let (v, tp) = floats(&o, &what("pose"), 2, &[3])?;
+            if tp == 0 || tp != t {
+                return Err(crate::errors::DimensionError::new_err(what(&format!(
+                    "pose has {tp} rows and perceptions {t}; they must agree"
+                ))));
+            }
+            Some([v[3 * (tp - 1)], v[3 * (tp - 1) + 1]])
+        }
+        None => None,
+    };
+    Ok(TrainingDemo { perception, motor, end, route })
+}
+
+fn demos_arg(data: &Bound<'_, PyAny>) -> PyResult<Vec<TrainingDemo>> {
+    if data.hasattr("perception")? && data.hasattr("motor")? {
+        return Ok(vec![training_demo(data, 0)?]);
+    }
+    data.try_iter()?.enumerate().map(|(i, it)| training_demo(&it?, i)).collect()
+}
+
+fn scaler_arg(
+    center: Option<&Bound<'_, PyAny>>,
+    scale: Option<&Bound<'_, PyAny>>,
+    dim: usize,
+    what: &str,
+) -> PyResult<Scaler> {
+    let c = match center {
+        Some(o) => floats(o, &format!("{what}_center"), 1, &[dim])?.0,
+        None => vec![0.0; dim],
+    };
+    let s = match scale {
+        Some(o) => floats(o, &format!("{what}_scale"), 1, &[dim])?.0,
+        None => vec![1.0; dim],
+    };
+    Scaler::new(c, s).map_err(sim_err)
+}
+
+/// (x, y, radius) as a region.
+pub fn region_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Region> {
+    let (v, _) = floats(obj, what, 1, &[3])?;
+    if !(v[2] > 0.0 && v.iter().all(|x| x.is_finite())) {
+        return Err(ParameterError::new_err(format!("{what}: (x, y, radius) {v:?} needs a finite radius > 0")));
+    }
+    Ok(Region { center: [v[0], v[1]], radius: v[2] })
+}
+
+/// A memory behind its perception and motor scalers: the robot's navigation controller.
+#[pyclass(name = "Navigator", module = "psdm._psdm", frozen)]
+pub struct PyNavigator(pub Mutex<Navigator>);
+
+impl PyNavigator {
+    pub fn lock(&self) -> MutexGuard<'_, Navigator> {
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
+#[pymethods]
+impl PyNavigator {
+    /// Wraps a copy of `memory` with scalers: the memory sees (perception - center) /
+    /// scale, and its output o is turned into the motor command o * motor_scale +
+    /// motor_center. Defaults: identity. With `context_lag` L > 0 the memory is
+    /// addressed with the scaled perception and the one L steps back (input_dim 32);
+    /// with 0 (the default, the seed's navigator) with the perception alone (16).
+    #[new]
+    #[pyo3(signature = (memory, *, perception_center=None, perception_scale=None, motor_center=None, motor_scale=None, context_lag=0))]
+    fn new(
+        memory: &Bound<'_, PyAny>,
+        perception_center: Option<&Bound<'_, PyAny>>,
+        perception_scale: Option<&Bound<'_, PyAny>>,
+        motor_center: Option<&Bound<'_, PyAny>>,
+        motor_scale: Option<&Bound<'_, PyAny>>,
+        context_lag: usize,
+    ) -> PyResult<Self> {
+        let mem = memory_of(memory)?;
+        let ps = scaler_arg(perception_center, perception_scale, PERCEPTION_DIM, "perception")?;
+        let ms = scaler_arg(motor_center, motor_scale, 2, "motor")?;
+        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, context_lag).map_err(sim_err)?)))
+    }
+
+    /// Fits scalers on the demonstrations (per-dimension mean and standard deviation
+    /// of perceptions and motors), then fits `memory` in place on the scaled data
+    /// (with `context_lag` > 0: on the context addresses), and returns the navigator
+    /// around a copy of it.
+    ///
+    /// `destination`: None (the seed's navigator), "belief" (the destination code in
+    /// the address comes from the route belief, inferred from the perceptions alone)
+    /// or "goal" (told the goal by `set_goal` or `run_trial(goal=...)`). Destinations
+    /// are the groups of demonstrations that end within `destination_radius_m` of
+    /// each other, so each demonstration needs `.pose`; the fitted memory then has
+    /// one more input dimension per destination. docs/memories.md has the equations.
+    #[staticmethod]
+    #[pyo3(signature = (memory, demonstrations, *, epochs=1, context_lag=0, destination=None, destination_radius_m=None))]
+    fn fit(
+        py: Python<'_>,
+        memory: &Bound<'_, PyAny>,
+        demonstrations: &Bound<'_, PyAny>,
+        epochs: usize,
+        context_lag: usize,
+        destination: Option<&str>,
+        destination_radius_m: Option<f64>,
+    ) -> PyResult<Self> {
+        let data = demos_arg(demonstrations)?;
+        let template = memory_of(memory)?;
+        let dest = match destination {
+            None => {
+                if destination_radius_m.is_some() {
+                    return Err(ParameterError::new_err(
+                        "destination_radius_m: only used with destination='belief' or 'goal'",
+                    ));
+                }
+                None
+            }
+            Some(s) => {
+                let mut cfg = DestinationConfig::default();
+                if let Some(r) = destination_radius_m {
+                    cfg.radius_m = r;
+                }
+                Some((DestinationMode::parse(s).map_err(sim_err)?, cfg))
+            }
+        };
+        let nav = py.detach(|| Navigator::fit(&template, &data, epochs, context_lag, dest)).map_err(sim_err)?;
+        write_back(memory, &nav.memory);
+        Ok(PyNavigator(Mutex::new(nav)))
+    }
+
+    /// Steps back of the perception that joins the current one in the memory's
+    /// address (0: the perception alone).
+    #[getter]
+    fn context_lag(&self) -> usize {
+        self.lock().context_lag()
+    }
+
+    /// None, "belief" or "goal": where the destination code in the address comes from.
+    #[getter]
+    fn destination(&self) -> Option<&'static str> {
+        self.lock().destinations().map(|d| d.mode.name())
+    }
+
+    /// The destinations, as (name, (x, y)): the route names of the demonstrations
+    /// that end there and their mean final position. Empty without destinations.
+    #[getter]
+    fn destinations(&self) -> Vec<(String, (f64, f64))> {
+        self.lock()
+            .destinations()
+            .map(|d| d.list.iter().map(|x| (x.name.clone(), (x.center[0], x.center[1]))).collect())
+            .unwrap_or_default()
+    }
+
+    /// The route belief's noise floor tau (scaled perception units); None without destinations.
+    #[getter]
+    fn noise_floor(&self) -> Option<f64> {
+        self.lock().destinations().map(|d| d.noise_floor())
+    }
+
+    /// The belief over destinations after the last step (None without destinations).
+    #[getter]
+    fn belief<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let b = Controller::belief(&*self.lock());
+        b.map(|v| {
+            let n = v.len();
+            readonly(py, v, &[n])
+        })
+        .transpose()
+    }
+
+    /// Tells the navigator the goal (x, y, radius); only a navigator fitted with
+    /// destination="goal" uses it, the others ignore it.
+    fn set_goal(&self, goal: &Bound<'_, PyAny>) -> PyResult<()> {
+        let g = region_of(goal, "goal")?;
+        self.lock().set_goal(&g).map_err(sim_err)
+    }
+
+    /// The motor command (speed, steering) for a raw perception (16,); extends the history.
+    fn act<'py>(&self, py: Python<'py>, perception: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let (p, _) = floats(perception, "perception", 1, &[PERCEPTION_DIM])?;
+        let out = py.detach(|| self.lock().act(&p)).map_err(sim_err)?;
+        owned(py, out.to_vec(), &[2])
+    }
+
+    /// The commands (T, 2) for a sequence of raw perceptions (T, 16), from an empty
+    /// history (and, with `goal`, told that goal); the navigator's own state is left
+    /// untouched.
+    #[pyo3(signature = (perceptions, *, goal=None))]
+    fn predict<'py>(
+        &self,
+        py: Python<'py>,
+        perceptions: &Bound<'py, PyAny>,
+        goal: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
+        let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
+        let mut nav = self.lock().clone();
+        let out = py
+            .detach(|| -> psdm_sim::Result<Vec<f64>> {
+                Controller::reset(&mut nav);
+                if let Some(g) = &goal {
+                    nav.set_goal(g)?;
+                }
+                let mut out = Vec::with_capacity(t * 2);
+                for row in p.chunks(PERCEPTION_DIM) {
+                    out.extend_from_slice(&nav.act(row)?);
+                }
+                Ok(out)
+            })
+            .map_err(sim_err)?;
+        owned(py, out, &[t, 2])
+    }
+
+    /// Clears the perception history and the belief (a told goal stays).
+    fn reset(&self) {
+        Controller::reset(&mut *self.lock())
+    }
+
+    #[getter]
+    fn perception_center<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.lock().perception.center.clone(), &[PERCEPTION_DIM])
+    }
+    #[getter]
+    fn perception_scale<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.lock().perception.scale.clone(), &[PERCEPTION_DIM])
+    }
+    #[getter]
+    fn motor_center<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.lock().motor.center.clone(), &[2])
+    }
+    #[getter]
+    fn motor_scale<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        readonly(py, self.lock().motor.scale.clone(), &[2])
+    }
+
+    /// A copy of the memory: a SelfOrganizingSDM, PredictiveSDM or NearestNeighbour.
+    #[getter]
+    fn memory(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+        let mem = self.lock().memory.clone();
+        Ok(match mem {
+            NavMemory::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, Value::Null)))?.into_any(),
+            NavMemory::SelfOrganizing(s) => {
+                Py::new(py, PySelfOrganizing(Shared::new(s.as_predictive().clone(), Value::Null)))?.into_any()
+            }
+            NavMemory::NearestNeighbour(t) => Py::new(py, PyNearest::wrap(t, Value::Null))?.into_any(),
+        })
+    }
+
+    /// Saves the memory and the navigator's header in one model file (under the
+    /// header's user metadata "navigator"; `metadata` is stored beside it).
+    #[pyo3(signature = (path, *, metadata=None))]
+    fn save(&self, py: Python<'_>, path: PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+        let extra = to_json(metadata)?;
+        let nav = self.lock().clone();
+        py.detach(|| navigator_file::save(&nav, &path, &extra)).map_err(sim_err)
+    }
+
+    /// Loads a navigator saved by `save` (or by `psdm train`).
+    #[staticmethod]
+    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let (nav, _) = py.detach(|| navigator_file::load(&path)).map_err(sim_err)?;
+        Ok(PyNavigator(Mutex::new(nav)))
+    }
+
+    /// The metadata stored beside the navigator's header by `save(metadata=...)`.
+    #[staticmethod]
+    fn load_metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
+        let (_, user) = py.detach(|| psdm_core::Model::load(&path)).map_err(core_err)?;
+        from_json(py, user.get("extra").unwrap_or(&Value::Null))
+    }
+}
+
+/// The input_dim of the memory a navigator with this `context_lag` drives: 16 for
+/// the perception alone (0), 32 for the perception and the one `context_lag` back.
+/// A navigator with destinations adds one dimension per destination when it fits.
+#[pyfunction]
+pub fn address_dim(context_lag: usize) -> usize {
+    psdm_sim::navigator::address_dim(context_lag)
+}

@@ -1,0 +1,496 @@
+//! The navigator: a memory behind its perception and motor scalers, the controller
+//! that `psdm train` builds, and how it is fitted on demonstrations.
+//!
+//! The memory's address is built per step from
+//! - the scaled perception p_t (always);
+//! - with `context_lag` L > 0, the scaled perception of L steps back, p_{t-L}
+//!   (p_0 while t < L): the context address, beyond the seed;
+//! - with destinations, a one-hot code of the destination, scaled by `code_scale`:
+//!   the one the route belief infers from the perceptions alone ("belief"), or the
+//!   one the goal names ("goal", the navigator told the goal). Beyond the seed too.
+//!
+//! docs/memories.md gives the equations.
+
+use std::collections::VecDeque;
+
+use psdm_core::{Demo, NearestNeighbour, PredictiveSDM, SelfOrganizingSDM};
+
+use crate::arena::Region;
+use crate::controller::{Controller, Observation};
+use crate::destination::{Destination, DestinationConfig, RouteBelief, destinations_for, group_ends, noise_floor};
+use crate::error::{Result, SimError};
+use crate::scaler::Scaler;
+use crate::sensors::PERCEPTION_DIM;
+
+/// The lowest log-belief a code carries (a destination a goal rules out: weight
+/// e^(-1000 kappa), nothing).
+const LOG_FLOOR: f64 = 1000.0;
+
+/// A demonstration as owned row-major (perceptions, motors).
+pub type RowsPair = (Vec<f64>, Vec<f64>);
+
+/// A demonstration as the navigator trains on it: raw perceptions (T x 16) and
+/// motors (T x 2), row-major, where it ended (needed by the destinations) and the
+/// route it followed, if known (names the destination).
+#[derive(Clone, Debug, Default)]
+pub struct TrainingDemo {
+    pub perception: Vec<f64>,
+    pub motor: Vec<f64>,
+    pub end: Option<[f64; 2]>,
+    pub route: Option<String>,
+}
+
+/// The navigator's scalers fitted on demonstrations (row-major perceptions with
+/// PERCEPTION_DIM columns and motors with 2), and the demonstrations as the memory
+/// sees them: scaled, and with `context_lag` > 0 each row followed by the scaled
+/// perception `context_lag` steps back (see [`context_rows`]).
+pub fn scale_demonstrations(demos: &[RowsPair], context_lag: usize) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
+    let all_p: Vec<f64> = demos.iter().flat_map(|(p, _)| p.iter().copied()).collect();
+    let all_m: Vec<f64> = demos.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+    let ps = Scaler::fit(&all_p, PERCEPTION_DIM)?;
+    let ms = Scaler::fit(&all_m, 2)?;
+    let scaled =
+        demos.iter().map(|(p, m)| (context_rows(&ps.forward_rows(p), context_lag), ms.forward_rows(m))).collect();
+    Ok((ps, ms, scaled))
+}
+
+/// The memory's address dimension for a navigator with this context lag and no
+/// destinations; destinations add one dimension each.
+pub fn address_dim(context_lag: usize) -> usize {
+    if context_lag == 0 { PERCEPTION_DIM } else { 2 * PERCEPTION_DIM }
+}
+
+/// Rows [p_t, p_{t-L}] of a scaled sequence (PERCEPTION_DIM columns), with p_0 in
+/// place of p_{t-L} while t < L: what the navigator builds step by step in `act`.
+/// With L = 0 the rows are returned as they are.
+pub fn context_rows(scaled: &[f64], lag: usize) -> Vec<f64> {
+    if lag == 0 {
+        return scaled.to_vec();
+    }
+    let n = PERCEPTION_DIM;
+    let steps = scaled.len() / n;
+    let mut out = Vec::with_capacity(2 * scaled.len());
+    for t in 0..steps {
+        let back = t.saturating_sub(lag);
+        out.extend_from_slice(&scaled[t * n..(t + 1) * n]);
+        out.extend_from_slice(&scaled[back * n..(back + 1) * n]);
+    }
+    out
+}
+
+/// Appends `scale` times the one-hot code of `g` (of `count`) to every row of `n` values.
+fn with_code(rows: &[f64], n: usize, g: usize, count: usize, scale: f64) -> Vec<f64> {
+    let mut out = Vec::with_capacity(rows.len() / n * (n + count));
+    for r in rows.chunks_exact(n) {
+        out.extend_from_slice(r);
+        out.extend((0..count).map(|h| if h == g { scale } else { 0.0 }));
+    }
+    out
+}
+
+/// The memories a navigator can drive.
+#[derive(Clone, Debug)]
+pub enum NavMemory {
+    SelfOrganizing(SelfOrganizingSDM),
+    Predictive(PredictiveSDM),
+    /// The seed's straw man: the motor of the closest stored perception.
+    NearestNeighbour(NearestNeighbour),
+}
+
+impl NavMemory {
+    pub fn dims(&self) -> (usize, usize) {
+        let c = match self {
+            NavMemory::SelfOrganizing(m) => m.config(),
+            NavMemory::Predictive(m) => m.config(),
+            NavMemory::NearestNeighbour(t) => return (t.input_dim(), t.output_dim()),
+        };
+        (c.input_dim, c.output_dim)
+    }
+
+    /// Fits the memory on demonstrations of its own dimensions (from scratch).
+    pub fn fit(&mut self, demos: &[Demo], epochs: usize) -> Result<()> {
+        match self {
+            NavMemory::SelfOrganizing(m) => m.fit(demos, epochs, false)?,
+            NavMemory::Predictive(m) => m.fit(demos, epochs, false)?,
+            NavMemory::NearestNeighbour(t) => t.fit(demos)?,
+        }
+        Ok(())
+    }
+
+    /// A fresh memory with every parameter of this one but the input dimension.
+    pub fn with_input_dim(&self, n: usize) -> Result<NavMemory> {
+        Ok(match self {
+            NavMemory::SelfOrganizing(m) => {
+                let mut cfg = m.config().clone();
+                cfg.input_dim = n;
+                NavMemory::SelfOrganizing(SelfOrganizingSDM::new(cfg)?)
+            }
+            NavMemory::Predictive(m) => {
+                let mut cfg = m.config().clone();
+                cfg.input_dim = n;
+                let (gamma, learned) = match m.gamma_mode() {
+                    psdm_core::GammaMode::Uniform => (None, false),
+                    psdm_core::GammaMode::Given => (Some(m.gamma().to_vec()), false),
+                    psdm_core::GammaMode::Learned => (None, true),
+                };
+                NavMemory::Predictive(PredictiveSDM::new(cfg, m.history(), gamma, learned)?)
+            }
+            NavMemory::NearestNeighbour(t) => NavMemory::NearestNeighbour(NearestNeighbour::new(n, t.output_dim())?),
+        })
+    }
+
+    /// The memory's sensory addresses (locations x input_dim, row-major).
+    pub fn addresses(&self) -> &[f64] {
+        match self {
+            NavMemory::SelfOrganizing(m) => m.addresses(),
+            NavMemory::Predictive(m) => m.addresses(),
+            NavMemory::NearestNeighbour(t) => t.keys(),
+        }
+    }
+
+    /// The recall temperature lambda of an SDM; None for the lookup table.
+    pub fn recall_temperature(&self) -> Option<f64> {
+        match self {
+            NavMemory::SelfOrganizing(m) => Some(m.temperature()),
+            NavMemory::Predictive(m) => Some(m.temperature()),
+            NavMemory::NearestNeighbour(_) => None,
+        }
+    }
+
+    fn reset(&mut self) {
+        match self {
+            NavMemory::SelfOrganizing(m) => m.reset(),
+            NavMemory::Predictive(m) => m.reset(),
+            NavMemory::NearestNeighbour(_) => {}
+        }
+    }
+
+    fn act_into(&mut self, address: &[f64], out: &mut [f64]) -> Result<()> {
+        match self {
+            NavMemory::SelfOrganizing(m) => m.act_into(address, None, out)?,
+            NavMemory::Predictive(m) => m.act_into(address, None, out)?,
+            NavMemory::NearestNeighbour(t) => t.act_into(address, out)?,
+        }
+        Ok(())
+    }
+}
+
+/// Where the destination code in the address comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DestinationMode {
+    /// Inferred from the perceptions alone by the route belief.
+    Belief,
+    /// Told: the destinations the trial's goal names (method names end in "-goal").
+    Goal,
+}
+
+impl DestinationMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            DestinationMode::Belief => "belief",
+            DestinationMode::Goal => "goal",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<DestinationMode> {
+        match s {
+            "belief" => Ok(DestinationMode::Belief),
+            "goal" => Ok(DestinationMode::Goal),
+            other => Err(SimError::argument("destination", format!("'{other}': expected 'belief' or 'goal'"))),
+        }
+    }
+}
+
+/// A navigator's destinations: what it was shown, how it picks one, and its belief.
+#[derive(Clone, Debug)]
+pub struct Destinations {
+    pub mode: DestinationMode,
+    pub list: Vec<Destination>,
+    pub config: DestinationConfig,
+    belief: RouteBelief,
+    /// Goal mode: the destinations the goal names (None: no goal told yet).
+    told: Option<Vec<usize>>,
+}
+
+impl Destinations {
+    pub fn noise_floor(&self) -> f64 {
+        self.belief.tau()
+    }
+
+    /// Per destination, the scaled training perceptions the belief measures against.
+    pub fn index(&self) -> &[Vec<f64>] {
+        self.belief.index()
+    }
+
+    /// The belief over destinations after the last step.
+    pub fn probabilities(&self) -> Vec<f64> {
+        self.belief.probabilities()
+    }
+}
+
+/// A memory behind its scalers: perception -> scaled (-> with context, -> with the
+/// destination code) -> memory -> unscaled motor.
+#[derive(Clone, Debug)]
+pub struct Navigator {
+    pub memory: NavMemory,
+    pub perception: Scaler,
+    pub motor: Scaler,
+    context_lag: usize,
+    destinations: Option<Destinations>,
+    /// The scaled perceptions of the last context_lag + 1 steps, newest first.
+    recent: VecDeque<[f64; PERCEPTION_DIM]>,
+    address: Vec<f64>,
+    action: Vec<f64>,
+}
+
+impl Navigator {
+    /// `context_lag` = 0 addresses the memory with the perception alone (the seed);
+    /// L > 0 with [p_t, p_{t-L}], and then the memory's input_dim must be 2 x 16.
+    pub fn new(memory: NavMemory, perception: Scaler, motor: Scaler, context_lag: usize) -> Result<Navigator> {
+        Navigator::build(memory, perception, motor, context_lag, None)
+    }
+
+    /// A navigator whose address ends in a destination code: `list` the
+    /// destinations, `index[g]` the scaled training perceptions of destination g
+    /// (rows of 16) and `noise_floor` tau of the route belief (docs/memories.md).
+    #[allow(clippy::too_many_arguments)] // each is one part of the navigator's state
+    pub fn with_destinations(
+        memory: NavMemory,
+        scalers: (Scaler, Scaler),
+        context_lag: usize,
+        mode: DestinationMode,
+        list: Vec<Destination>,
+        config: DestinationConfig,
+        index: Vec<Vec<f64>>,
+        noise_floor: f64,
+    ) -> Result<Navigator> {
+        config.validate()?;
+        let (n, _) = memory.dims();
+        let g = list.len();
+        let base = address_dim(context_lag);
+        if g == 0 || n != base + g || index.len() != g {
+            return Err(SimError::argument(
+                "memory",
+                format!(
+                    "input_dim is {n} and the index holds {} destinations; a navigator with {g} destinations addresses it with {} values",
+                    index.len(),
+                    base + g
+                ),
+            ));
+        }
+        let belief = RouteBelief::new(index, noise_floor, config.cap)?;
+        let dest = Destinations { mode, list, config, belief, told: None };
+        Navigator::build(memory, scalers.0, scalers.1, context_lag, Some(dest))
+    }
+
+    fn build(
+        memory: NavMemory,
+        perception: Scaler,
+        motor: Scaler,
+        context_lag: usize,
+        destinations: Option<Destinations>,
+    ) -> Result<Navigator> {
+        let (n, k) = memory.dims();
+        let codes = destinations.as_ref().map_or(0, |d| d.list.len());
+        let want = address_dim(context_lag) + codes;
+        if n != want {
+            let why = if context_lag == 0 && codes == 0 {
+                format!("the robot's perception has {PERCEPTION_DIM} values")
+            } else if codes == 0 {
+                format!(
+                    "a navigator with context_lag {context_lag} addresses it with {want} values (the perception and the one {context_lag} steps back)"
+                )
+            } else {
+                format!(
+                    "a navigator with context_lag {context_lag} and {codes} destinations addresses it with {want} values"
+                )
+            };
+            return Err(SimError::argument("memory", format!("input_dim is {n}; {why}")));
+        }
+        if k != 2 {
+            return Err(SimError::argument(
+                "memory",
+                format!("output_dim is {k}; the robot takes 2 (speed, steering)"),
+            ));
+        }
+        if perception.center.len() != PERCEPTION_DIM || motor.center.len() != k {
+            return Err(SimError::argument(
+                "scaler",
+                format!("expected {PERCEPTION_DIM} perception and {k} motor dimensions"),
+            ));
+        }
+        Ok(Navigator {
+            memory,
+            perception,
+            motor,
+            context_lag,
+            destinations,
+            recent: VecDeque::new(),
+            address: vec![0.0; n],
+            action: vec![0.0; k],
+        })
+    }
+
+    /// Fits scalers on the demonstrations, then a fresh copy of `memory` on the
+    /// scaled data (with context and destination codes as asked), and returns the
+    /// navigator around it. `memory`'s input_dim must be `address_dim(context_lag)`;
+    /// with destinations the fitted memory has one more dimension per destination.
+    pub fn fit(
+        memory: &NavMemory,
+        demos: &[TrainingDemo],
+        epochs: usize,
+        context_lag: usize,
+        destinations: Option<(DestinationMode, DestinationConfig)>,
+    ) -> Result<Navigator> {
+        let (n, k) = memory.dims();
+        let want = address_dim(context_lag);
+        if n != want || k != 2 {
+            let ctx = if context_lag > 0 { format!(" with context_lag {context_lag}") } else { String::new() };
+            return Err(SimError::argument(
+                "memory",
+                format!("input_dim {n} and output_dim {k}; a navigator{ctx} needs {want} and 2"),
+            ));
+        }
+        let pairs: Vec<RowsPair> = demos.iter().map(|d| (d.perception.clone(), d.motor.clone())).collect();
+        let (ps, ms, scaled) = scale_demonstrations(&pairs, context_lag)?;
+        let Some((mode, config)) = destinations else {
+            let mut mem = memory.clone();
+            mem.fit(&borrowed(&scaled, want)?, epochs)?;
+            return Navigator::new(mem, ps, ms, context_lag);
+        };
+        config.validate()?;
+        let mut ends = Vec::with_capacity(demos.len());
+        for (i, d) in demos.iter().enumerate() {
+            ends.push(d.end.ok_or_else(|| {
+                SimError::argument(
+                    "demonstrations",
+                    format!("demonstration {i} has no final position; the destination navigator groups demonstrations by where they end"),
+                )
+            })?);
+        }
+        let routes: Vec<Option<String>> = demos.iter().map(|d| d.route.clone()).collect();
+        let (list, of) = group_ends(&ends, &routes, config.radius_m);
+        let g = list.len();
+        let perceptions: Vec<Vec<f64>> = pairs.iter().map(|(p, _)| ps.forward_rows(p)).collect();
+        let views: Vec<&[f64]> = perceptions.iter().map(|p| p.as_slice()).collect();
+        let tau = noise_floor(&views, &of, config.noise_quantile)?;
+        let coded: Vec<RowsPair> = scaled
+            .iter()
+            .zip(&of)
+            .map(|((p, m), &d)| (with_code(p, want, d, g, config.code_scale), m.clone()))
+            .collect();
+        let mut mem = memory.with_input_dim(want + g)?;
+        mem.fit(&borrowed(&coded, want + g)?, epochs)?;
+        let mut index = vec![Vec::new(); g];
+        for (p, &d) in perceptions.iter().zip(&of) {
+            index[d].extend_from_slice(p);
+        }
+        Navigator::with_destinations(mem, (ps, ms), context_lag, mode, list, config, index, tau)
+    }
+
+    pub fn context_lag(&self) -> usize {
+        self.context_lag
+    }
+
+    pub fn destinations(&self) -> Option<&Destinations> {
+        self.destinations.as_ref()
+    }
+
+    /// Tells a goal-mode navigator the goal: the destinations whose demonstrations
+    /// end in or next to `goal`. A belief-mode navigator, or one without
+    /// destinations, is not told (it ignores the goal).
+    pub fn set_goal(&mut self, goal: &Region) -> Result<()> {
+        if let Some(d) = self.destinations.as_mut()
+            && d.mode == DestinationMode::Goal
+        {
+            let hit = destinations_for(&d.list, goal, d.config.radius_m)?;
+            d.belief.restrict(Some(&hit));
+            d.told = Some(hit);
+        }
+        Ok(())
+    }
+
+    /// The motor command for a raw perception; extends the perception history.
+    pub fn act(&mut self, perception: &[f64]) -> Result<[f64; 2]> {
+        if perception.len() != PERCEPTION_DIM {
+            return Err(SimError::argument(
+                "perception",
+                format!("expected {PERCEPTION_DIM} values, got {}", perception.len()),
+            ));
+        }
+        let n = PERCEPTION_DIM;
+        if let Some(d) = &self.destinations
+            && d.mode == DestinationMode::Goal
+            && d.told.is_none()
+        {
+            return Err(SimError::argument(
+                "goal",
+                "this navigator is told the goal: call set_goal((x, y, radius)) or run it with run_trial(goal=...)",
+            ));
+        }
+        let mut now = if self.recent.len() > self.context_lag {
+            self.recent.pop_back().unwrap_or([0.0; PERCEPTION_DIM])
+        } else {
+            [0.0; PERCEPTION_DIM]
+        };
+        self.perception.forward(perception, &mut now);
+        self.recent.push_front(now);
+        self.address[..n].copy_from_slice(&now);
+        let base = address_dim(self.context_lag);
+        if self.context_lag > 0 {
+            // The oldest kept perception: L steps back once there are L + 1, else p_0.
+            let back = self.recent.back().copied().unwrap_or(now);
+            self.address[n..base].copy_from_slice(&back);
+        }
+        if let Some(d) = self.destinations.as_mut() {
+            let g = d.belief.update(&now);
+            let beta = d.config.code_scale;
+            let code = &mut self.address[base..];
+            match self.memory.recall_temperature() {
+                // The saliency of location j of destination h becomes proportional to
+                // b_h^kappa exp(-d_j^2 / lambda): with the code q_h = lambda kappa s_h /
+                // (2 beta), ||q - beta e_h||^2 = ||q||^2 + beta^2 - lambda kappa s_h
+                // (docs/memories.md).
+                Some(lambda) => {
+                    let k = d.config.sharpness;
+                    for (c, s) in code.iter_mut().zip(d.belief.scores()) {
+                        *c = lambda * k * s.max(-LOG_FLOOR) / (2.0 * beta);
+                    }
+                }
+                // A nearest-neighbour table has no temperature: the believed code.
+                None => {
+                    for (h, c) in code.iter_mut().enumerate() {
+                        *c = if h == g { beta } else { 0.0 };
+                    }
+                }
+            }
+        }
+        self.memory.act_into(&self.address, &mut self.action)?;
+        let mut out = [0.0; 2];
+        self.motor.inverse(&self.action, &mut out);
+        Ok(out)
+    }
+}
+
+fn borrowed(rows: &[RowsPair], n: usize) -> Result<Vec<Demo<'_>>> {
+    Ok(rows.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, 2, i)).collect::<psdm_core::Result<_>>()?)
+}
+
+impl Controller for Navigator {
+    fn reset(&mut self) {
+        self.recent.clear();
+        self.memory.reset();
+        if let Some(d) = self.destinations.as_mut() {
+            d.belief.reset();
+        }
+    }
+    fn set_goal(&mut self, goal: &Region) -> Result<()> {
+        Navigator::set_goal(self, goal)
+    }
+    fn command(&mut self, obs: &Observation) -> Result<[f64; 2]> {
+        self.act(obs.perception)
+    }
+    fn belief(&self) -> Option<Vec<f64>> {
+        self.destinations.as_ref().map(|d| d.probabilities())
+    }
+}
