@@ -48,6 +48,7 @@ test: test-rust test-python
 bench: build
 	VENV=$(VENV) bash benches/install_sdm.sh
 	$(PY) benches/bench_memories.py
+	RAYON_NUM_THREADS=1 $(PY) benches/bench_navigators.py
 	cargo bench -p psdm-core --bench kanerva_scan
 	cargo bench -p psdm-core --bench sdm_train
 

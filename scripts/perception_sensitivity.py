@@ -22,7 +22,8 @@ import numpy as np
 
 import psdm
 from psdm.experiments.protocol import PROTOCOL
-from psdm.experiments.suites import builtin_arena, record_demos
+from psdm.experiments.suites import builtin_arena
+from psdm.experiments.training import record_demos
 
 DISPLACEMENTS = [
     ("along the route", "along", 0.25),

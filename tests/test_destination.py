@@ -175,3 +175,16 @@ def test_cli_train_and_navigate_told_the_goal(tmp_path):
     r = run("train", BRANCHING, "-o", tmp_path / "x.psdm", "--destination", "somewhere", *fast)
     assert r.returncode == 2 and "--destination" in r.stderr
     assert not (tmp_path / "x.psdm").exists()
+
+
+def test_predict_many_is_predict_per_sequence(arena, demos):
+    nav = fit(demos, "goal")
+    seqs = [d.perception for d in demos[:4]]
+    goals = [(*d.pose[-1, :2], 1e-3) for d in demos[:4]]
+    many = nav.predict_many(seqs, goals=goals)
+    for out, p, g in zip(many, seqs, goals, strict=True):
+        np.testing.assert_array_equal(out, nav.predict(p, goal=g))
+    with pytest.raises(psdm.ParameterError, match="one goal per sequence"):
+        nav.predict_many(seqs, goals=goals[:2])
+    with pytest.raises(psdm.ParameterError, match="told the goal"):
+        nav.predict_many(seqs)

@@ -16,7 +16,7 @@ import psdm
 from psdm.experiments.methods import locations_for, methods_for, new_memory
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
-from psdm.experiments.suites import arena_info, record_demos, training_error
+from psdm.experiments.training import arena_info, record_demos, training_error
 from psdm.render import render_arena
 
 MEMORIES = ("self-organizing", "predictive", "nearest-neighbour")
@@ -33,7 +33,7 @@ def parse_gamma(text: str) -> str | list[float]:
         raise psdm.ParameterError(f"gamma {text!r}: expected uniform, learned or comma-separated weights") from None
 
 
-def make_memory(
+def cli_memory(
     memory: str, *, locations: int, history: int, gamma: str, seed: int, context_lag: int = 0, **params: Any
 ) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
     """The memory a navigator with this `context_lag` drives (its input_dim is
@@ -145,7 +145,7 @@ def train_navigator(
         raise psdm.ParameterError(f"--destination {destination!r}: expected belief or goal")
 
     def memory_with(count: int) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
-        return make_memory(
+        return cli_memory(
             memory,
             locations=count,
             history=psdm.DEFAULTS["history"] if history is None else history,

@@ -4,6 +4,9 @@ use crate::error::{CoreError, Result};
 use crate::schedule::ScheduleKind;
 use serde::{Deserialize, Serialize};
 
+/// K of a predictive memory built without a history: 8 past perceptions, 9 banks.
+pub const DEFAULT_HISTORY: usize = 8;
+
 /// How the sensory addresses (and motor prototypes) are initialised by `fit`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -23,7 +23,7 @@ pub mod schedule;
 pub mod self_organizing;
 pub mod simd;
 
-pub use config::{InitKind, SdmConfig};
+pub use config::{DEFAULT_HISTORY, InitKind, SdmConfig};
 pub use demo::Demo;
 pub use error::{CoreError, Result};
 pub use kanerva::KanervaSDM;

@@ -13,9 +13,6 @@ use crate::convert::{floats, owned, readonly};
 use crate::errors::{ParameterError, core_err};
 use crate::json::{metadata_of, save_model};
 
-/// The default history length of a PredictiveSDM.
-pub const DEFAULT_HISTORY: usize = 8;
-
 pub struct Shared {
     pub mem: Mutex<PredictiveSDM>,
     pub user: Mutex<Value>,
@@ -64,7 +61,7 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     out.set_item("locations", d.locations)?;
     out.set_item("input_dim", d.input_dim)?;
     out.set_item("output_dim", d.output_dim)?;
-    out.set_item("history", DEFAULT_HISTORY)?;
+    out.set_item("history", psdm_core::DEFAULT_HISTORY)?;
     out.set_item("seed", d.seed)?;
     out.set_item("temperature_start", d.temperature_start)?;
     out.set_item("temperature_end", d.temperature_end)?;
@@ -480,7 +477,7 @@ impl PyPredictive {
             init,
         )?;
         let (given, learned) = gamma_arg(gamma)?;
-        let history = history.unwrap_or(DEFAULT_HISTORY);
+        let history = history.unwrap_or(psdm_core::DEFAULT_HISTORY);
         let mem = PredictiveSDM::new(cfg, history, given, learned).map_err(core_err)?;
         Ok(PyPredictive(Shared::new(mem, Value::Null)))
     }

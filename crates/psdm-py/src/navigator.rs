@@ -263,21 +263,37 @@ impl PyNavigator {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
-        let mut nav = self.lock().clone();
-        let out = py
-            .detach(|| -> psdm_sim::Result<Vec<f64>> {
-                Controller::reset(&mut nav);
-                if let Some(g) = &goal {
-                    nav.set_goal(g)?;
-                }
-                let mut out = Vec::with_capacity(t * 2);
-                for row in p.chunks(PERCEPTION_DIM) {
-                    out.extend_from_slice(&nav.act(row)?);
-                }
-                Ok(out)
-            })
-            .map_err(sim_err)?;
+        let nav = self.lock().clone();
+        let out = py.detach(|| nav.predict(&p, goal.as_ref())).map_err(sim_err)?;
         owned(py, out, &[t, 2])
+    }
+
+    /// `predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one
+    /// (x, y, radius) per sequence for a navigator told the goal.
+    #[pyo3(signature = (sequences, *, goals=None))]
+    fn predict_many<'py>(
+        &self,
+        py: Python<'py>,
+        sequences: &Bound<'py, PyAny>,
+        goals: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        let mut seqs = Vec::new();
+        for (i, s) in sequences.try_iter()?.enumerate() {
+            seqs.push(floats(&s?, &format!("sequences[{i}]"), 2, &[PERCEPTION_DIM])?);
+        }
+        let goals: Option<Vec<Region>> = match goals {
+            None => None,
+            Some(g) => Some(
+                g.try_iter()?
+                    .enumerate()
+                    .map(|(i, x)| region_of(&x?, &format!("goals[{i}]")))
+                    .collect::<PyResult<_>>()?,
+            ),
+        };
+        let nav = self.lock().clone();
+        let views: Vec<&[f64]> = seqs.iter().map(|(p, _)| p.as_slice()).collect();
+        let out = py.detach(|| nav.predict_many(&views, goals.as_deref())).map_err(sim_err)?;
+        out.into_iter().zip(&seqs).map(|(o, (_, t))| owned(py, o, &[*t, 2])).collect()
     }
 
     /// Clears the perception history and the belief (a told goal stays).

@@ -95,6 +95,11 @@ impl PyArena {
         let g = self.0.route_goal(r);
         Ok((g.center[0], g.center[1], g.radius))
     }
+    /// (x, y, radius) of a goal by name: "home" or a route's name.
+    fn goal_region(&self, name: &str) -> PyResult<(f64, f64, f64)> {
+        let g = self.0.goal_region(name).map_err(sim_err)?;
+        Ok((g.center[0], g.center[1], g.radius))
+    }
     /// The teacher's start pose (x, y, heading) of a route.
     fn start_pose(&self, route: &str) -> PyResult<(f64, f64, f64)> {
         let r = self.0.route(route).map_err(sim_err)?;

@@ -127,14 +127,8 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
 fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(String, Region)> {
     if let Ok(s) = obj.cast::<PyString>() {
         let name = s.to_str()?;
-        if name == "home" {
-            let h = arena
-                .home
-                .ok_or_else(|| ParameterError::new_err(format!("{what}: arena '{}' has no [home]", arena.name)))?;
-            return Ok(("home".into(), h));
-        }
-        let r = arena.route(name).map_err(sim_err)?;
-        return Ok((name.into(), arena.route_goal(r)));
+        let r = arena.goal_region(name).map_err(|e| ParameterError::new_err(format!("{what}: {e}")))?;
+        return Ok((name.into(), r));
     }
     let r = region_of(obj, what)?;
     Ok((format!("({}, {})", r.center[0], r.center[1]), r))

@@ -337,6 +337,16 @@ impl Arena {
     pub fn route_goal(&self, route: &Route) -> Region {
         Region { center: route.goal(), radius: self.trial.goal_radius_m }
     }
+
+    /// A goal by name: "home" (the arena's [home]) or a route's name (its goal).
+    pub fn goal_region(&self, name: &str) -> Result<Region> {
+        if name == "home" {
+            return self
+                .home
+                .ok_or_else(|| SimError::argument("goal", format!("'home': arena '{}' has no [home]", self.name)));
+        }
+        Ok(self.route_goal(self.route(name)?))
+    }
 }
 
 fn check_grey(g: f64, name: &str) -> std::result::Result<(), String> {

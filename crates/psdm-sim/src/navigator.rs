@@ -14,6 +14,7 @@
 use std::collections::VecDeque;
 
 use psdm_core::{Demo, NearestNeighbour, PredictiveSDM, SelfOrganizingSDM};
+use rayon::prelude::*;
 
 use crate::arena::Region;
 use crate::controller::{Controller, Observation};
@@ -469,6 +470,37 @@ impl Navigator {
         let mut out = [0.0; 2];
         self.motor.inverse(&self.action, &mut out);
         Ok(out)
+    }
+}
+
+impl Navigator {
+    /// The commands (T x 2, row-major) for raw perceptions (T x 16, row-major) from
+    /// an empty history, told `goal` if given; `self` is left untouched.
+    pub fn predict(&self, perceptions: &[f64], goal: Option<&Region>) -> Result<Vec<f64>> {
+        let mut nav = self.clone();
+        Controller::reset(&mut nav);
+        if let Some(g) = goal {
+            nav.set_goal(g)?;
+        }
+        let mut out = Vec::with_capacity(perceptions.len() / PERCEPTION_DIM * 2);
+        for row in perceptions.chunks(PERCEPTION_DIM) {
+            out.extend_from_slice(&nav.act(row)?);
+        }
+        Ok(out)
+    }
+
+    /// `predict` for many sequences, each from an empty history, in parallel (each
+    /// sequence on its own copy, so the results do not depend on the threads).
+    pub fn predict_many(&self, sequences: &[&[f64]], goals: Option<&[Region]>) -> Result<Vec<Vec<f64>>> {
+        if let Some(g) = goals
+            && g.len() != sequences.len()
+        {
+            return Err(SimError::argument(
+                "goals",
+                format!("expected one goal per sequence ({}), got {}", sequences.len(), g.len()),
+            ));
+        }
+        sequences.par_iter().enumerate().map(|(i, p)| self.predict(p, goals.map(|g| &g[i]))).collect()
     }
 }
 

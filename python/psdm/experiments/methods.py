@@ -98,19 +98,6 @@ def locations_for(demos: Sequence[psdm.Demonstration], locations: int | None) ->
     return max(1, sum(len(d) for d in demos))
 
 
-def make_memory(
-    method: Method, *, seed: int, locations: int, context_lag: int = 0
-) -> psdm.NearestNeighbour | psdm.SelfOrganizingSDM | psdm.PredictiveSDM:
-    return new_memory(
-        method.kind,
-        locations=locations,
-        seed=seed,
-        history=method.history,
-        gamma=method.gamma,
-        context_lag=context_lag,
-    )
-
-
 def build_navigator(
     method: Method,
     demos: Sequence[psdm.Demonstration],
@@ -121,5 +108,12 @@ def build_navigator(
 ) -> psdm.Navigator:
     """Trains the method's memory on the demonstrations behind the fitted scalers."""
     lag = method.context_lag(dt_secs)
-    mem = make_memory(method, seed=seed, locations=locations_for(demos, protocol.locations), context_lag=lag)
+    mem = new_memory(
+        method.kind,
+        locations=locations_for(demos, protocol.locations),
+        seed=seed,
+        history=method.history,
+        gamma=method.gamma,
+        context_lag=lag,
+    )
     return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag, destination=method.destination)

@@ -31,7 +31,10 @@ def _pct(x: float) -> str:
 
 
 def table_rows(suite: dict[str, Any]) -> list[list[str]]:
-    """One row per method and start set (the printed and the markdown table)."""
+    """One row per method and start set (the printed and the markdown table); a
+    method told the goal is marked so."""
+    told = {m["name"] for m in suite.get("methods", []) if m.get("told_goal")}
+    told |= {r["method"] for r in suite["results"] if r["method"].endswith("-goal")}
     rows = []
     for r in suite["results"]:
         lo, hi = r["success_ci95"]
@@ -39,7 +42,7 @@ def table_rows(suite: dict[str, Any]) -> list[list[str]]:
         rows.append(
             [
                 (f"L={r['shared_length_m']:g} " if "shared_length_m" in r else "") + r["start_set"],
-                r["method"],
+                r["method"] + (" (told the goal)" if r["method"] in told else ""),
                 f"{_pct(r['success_rate'])} [{_pct(lo)}, {_pct(hi)}]",
                 _pct(r["wrong_goal_rate"]),
                 "-" if t is None else f"{t:.1f}",
@@ -182,7 +185,7 @@ def belief_plot(
     """The belief over destinations against time, one panel per trajectory (its
     route, outcome and the goal it reached in the panel's title)."""
     left, right, top, gap = 60.0, 150.0, 30.0, 50.0
-    height = top + len(trajectories) * (panel + gap)
+    height = top + len(trajectories) * (panel + gap) + 10
     pw = width - left - right
     d = dw.Drawing(width, height, id_prefix="belief")
     d.append(dw.Rectangle(0, 0, width, height, fill="white"))

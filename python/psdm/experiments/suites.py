@@ -4,7 +4,6 @@ seed's four cases of its figure 3(a)). Each returns a plain dict
 
 from __future__ import annotations
 
-import hashlib
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -18,6 +17,7 @@ from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.stats import Geodesic, summarise
+from psdm.experiments.training import arena_info, record_demos, training_error
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
 SUITES = ("homing", "aliasing", "sweep", "branching", "one-one")
@@ -39,52 +39,6 @@ def builtin_arena(suite: str) -> Path:
     first route of the homing arena."""
     name = {"homing": "homing", "one-one": "homing", "branching": "branching"}.get(suite, "aliasing")
     return EXAMPLES / f"{name}.toml"
-
-
-def arena_info(text: str, source: str) -> dict[str, Any]:
-    """An arena as a results document records it: where it came from, its hash, its text."""
-    return {"source": source, "sha256": hashlib.sha256(text.encode()).hexdigest(), "toml": text}
-
-
-#: A recording that does not reach its goal (the wander pushed the robot into a wall)
-#: is discarded and driven again with the next seed, at most this many times.
-MAX_RECORDING_TRIES = 10
-
-
-def record_demos(
-    arena: psdm.Arena, seed: int, p: Protocol, routes: Sequence[str] | None = None
-) -> tuple[list[psdm.Demonstration], int]:
-    """Every route (or those named), `demos_per_route` times, with noise (seeded per
-    route and repeat). Returns the demonstrations and how many failed recordings
-    were discarded."""
-    demos, discarded = [], 0
-    for i, route in enumerate(arena.route_names):
-        if routes is not None and route not in routes:
-            continue
-        for k in range(p.demos_per_route):
-            for attempt in range(MAX_RECORDING_TRIES):
-                d = arena.record(route, noise=True, seed=seed * 10007 + 101 * i + k + 1_000_003 * attempt)
-                if d.reached_goal:
-                    demos.append(d)
-                    break
-                discarded += 1
-            else:
-                raise psdm.ParameterError(
-                    f"route '{route}': the teacher did not reach its goal in {MAX_RECORDING_TRIES} noisy recordings"
-                )
-    return demos, discarded
-
-
-def training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> float:
-    """RMS over all steps and motor components of the navigator's open-loop output."""
-    err, count = 0.0, 0
-    for d in demos:
-        # A navigator told the goal is told where the demonstration ended.
-        goal = (*d.pose[-1, :2], 1e-3) if nav.destination == "goal" else None
-        out = nav.predict(d.perception, goal=goal)
-        err += float(np.sum((out - d.motor) ** 2))
-        count += out.size
-    return float(np.sqrt(err / count))
 
 
 def _keep(
@@ -143,7 +97,7 @@ def _batches(
     for method, nav, _ in trained:
         by_set: dict[str, list[tuple[psdm.TrialResult, float]]] = {}
         for idx, (set_name, route, poses, goal, others) in enumerate(sets):
-            gx, gy, gr = arena.home if goal == "home" and arena.home else arena.goal(goal)
+            gx, gy, gr = arena.goal_region(goal)
             if goal not in geo:
                 geo[goal] = Geodesic(arena, (gx, gy))
             res = psdm.run_trials(

@@ -1,0 +1,141 @@
+"""The aliasing suite on a generated family of arenas that no default was tuned on
+(docs/results.md, "Generality"): curved shared stretches, three routes sharing one
+stretch, an obstacle beside the merge, a merge with a crossing route, a long
+vertical split. Each kind is drawn with a seeded jitter of its geometry, light,
+beacons and floor, so `--variants` gives new arenas.
+
+    .venv/bin/python scripts/generality.py [--variants 2] [--seeds 0,1,2] [--methods A,B]
+        [--write DIR]   # also keep the generated arena files
+
+Prints one markdown table: per arena (kind-variant) and method, the success over
+the seeds (25 trials per route each) and the worst seed.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+from psdm.experiments import PROTOCOL, run_suite
+
+KINDS = ("curved", "three-share", "obstacle-merge", "merge-cross", "vertical-4m")
+
+
+def _toml(name: str, size: tuple[float, float], rng: np.random.Generator, routes: dict[str, list], obstacles) -> str:
+    w, h = size
+    light = (float(rng.uniform(0.3, 0.7)) * w, h + float(rng.uniform(0.3, 0.8)))
+    split = float(rng.uniform(0.3, 0.7)) * w
+    lines = [
+        f'name = "{name}"',
+        "",
+        "[arena]",
+        f"size = [{w:.2f}, {h:.2f}]",
+        "",
+        "[floor]",
+        f"grey = {rng.uniform(0.45, 0.55):.2f}",
+        f"patches = [ {{ rect = [0.0, 0.0, {split:.2f}, {h:.2f}], grey = {rng.uniform(0.25, 0.4):.2f} }} ]",
+        "",
+        "[light]",
+        f"position = [{light[0]:.2f}, {light[1]:.2f}]",
+    ]
+    for x, y in ((0.0, 0.0), (w, 0.0), (w, h), (0.0, h)):
+        lines += ["", "[[beacons]]", f"position = [{x:.2f}, {y:.2f}]"]
+    for (x, y), side in obstacles:
+        lines += ["", "[[obstacles]]", f"center = [{x:.2f}, {y:.2f}]", f"side = {side:.2f}"]
+    for r, pts in routes.items():
+        wp = ", ".join(f"[{x:.2f}, {y:.2f}]" for x, y in pts)
+        lines += ["", "[[routes]]", f'name = "{r}"', f"waypoints = [{wp}]"]
+    return "\n".join(lines) + "\n"
+
+
+def arena_toml(kind: str, variant: int) -> str:
+    """The TOML of one generated arena."""
+    rng = np.random.default_rng(1000 + 17 * KINDS.index(kind) + variant)
+    j = lambda s=0.2: float(rng.uniform(-s, s))  # noqa: E731
+    name = f"{kind}-{variant}"
+    if kind == "curved":
+        # Two starts merge onto an arc of about 3 m, then split to two goals.
+        cx, cy, r = 6.0 + j(), 1.0 + j(), 4.0 + j(0.3)
+        arc = [
+            (cx + r * math.cos(a), cy + r * math.sin(a)) for a in np.linspace(math.radians(150), math.radians(105), 4)
+        ]
+        end = arc[-1]
+        routes = {
+            "A": [(1.0, 6.5 + j()), arc[0], *arc[1:], (end[0] + 2.5, end[1] + 2.0 + j())],
+            "B": [(1.0, 1.5 + j()), arc[0], *arc[1:], (end[0] + 3.0, end[1] - 1.5 + j())],
+        }
+        return _toml(name, (12.0, 8.5), rng, routes, [])
+    if kind == "three-share":
+        y = 4.5 + j()
+        x0, x1 = 3.5 + j(), 6.5 + j()
+        routes = {
+            "A": [(1.0, 8.0 + j()), (x0, y), (x1, y), (10.5, 8.0 + j())],
+            "B": [(1.0, y + j()), (x0 - 1.0, y), (x0, y), (x1, y), (11.0, y + j(0.3))],
+            "C": [(1.0, 1.0 + j()), (x0, y), (x1, y), (10.5, 1.0 + j())],
+        }
+        return _toml(name, (12.0, 9.0), rng, routes, [])
+    if kind == "obstacle-merge":
+        y, mx, L = 4.0 + j(), 3.5 + j(), 2.0 + j(0.3)
+        routes = {
+            "A": [(1.0, 7.0 + j()), (mx, y), (mx + L, y), (mx + L + 2.5, 7.0 + j())],
+            "B": [(1.0, 1.0 + j()), (mx, y), (mx + L, y), (mx + L + 2.5, 1.0 + j())],
+        }
+        return _toml(name, (11.0, 8.0), rng, routes, [((mx + 0.8, y - 1.0 + j(0.1)), 0.6)])
+    if kind == "merge-cross":
+        y, mx, L = 4.0 + j(), 3.0 + j(), 2.0 + j(0.2)
+        cx = mx + L / 2 + j()
+        routes = {
+            "A": [(1.0, 6.8 + j()), (mx, y), (mx + L, y), (mx + L + 2.5, 6.8 + j())],
+            "B": [(1.0, 1.2 + j()), (mx, y), (mx + L, y), (mx + L + 2.5, 1.2 + j())],
+            "C": [(cx, 7.3), (cx + 0.3 * j(1), 0.8)],
+        }
+        return _toml(name, (11.0, 8.0), rng, routes, [])
+    if kind == "vertical-4m":
+        x, my, L = 4.5 + j(), 2.5 + j(), 4.0
+        routes = {
+            "A": [(1.0, 0.8), (x, my), (x, my + L), (1.5 + j(), my + L + 2.2)],
+            "B": [(8.0, 0.8), (x, my), (x, my + L), (7.5 + j(), my + L + 2.2)],
+        }
+        return _toml(name, (9.0, 11.0), rng, routes, [])
+    raise ValueError(kind)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--variants", type=int, default=2)
+    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument(
+        "--methods",
+        default="self-organizing,predictive-h8-uniform,predictive-h2-learned-ctx,"
+        "predictive-h8-uniform-belief,predictive-h8-uniform-goal",
+    )
+    ap.add_argument("--write", type=Path, default=None)
+    a = ap.parse_args()
+    seeds = [int(s) for s in a.seeds.split(",")]
+    protocol = replace(PROTOCOL, methods=tuple(a.methods.split(",")))
+    out_dir = a.write or Path(tempfile.mkdtemp(prefix="psdm-generality-"))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    print("| arena | method | success (all seeds) | worst seed |")
+    print("|---|---|---|---|")
+    for kind in KINDS:
+        for v in range(a.variants):
+            path = out_dir / f"{kind}-{v}.toml"
+            path.write_text(arena_toml(kind, v))
+            per: dict[str, list[tuple[int, int]]] = {}
+            for seed in seeds:
+                rec = run_suite("aliasing", arena=path, seed=seed, protocol=protocol)
+                for row in rec["results"]:
+                    per.setdefault(row["method"], []).append((row["successes"], row["n"]))
+            for m, counts in per.items():
+                s, n = sum(c[0] for c in counts), sum(c[1] for c in counts)
+                worst = min(c[0] / c[1] for c in counts)
+                print(f"| {path.stem} | {m} | {100 * s / n:.0f}% ({s}/{n}) | {100 * worst:.0f}% |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
