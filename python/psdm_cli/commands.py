@@ -17,8 +17,9 @@ import psdm
 from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
+from psdm.jsonout import dumps
 from psdm.runs import eval_protocol, navigate_run, render_document, train_navigator
-from psdm_cli.errors import fail, one_line_errors
+from psdm_cli.errors import check_seed, fail, one_line_errors
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
 JSON = typer.Option(False, "--json", help="Print machine-readable JSON on stdout.")
@@ -27,7 +28,7 @@ console = Console(stderr=True)
 
 def _emit(data: dict[str, Any], as_json: bool, quiet: bool, lines: list[str]) -> None:
     if as_json:
-        typer.echo(json.dumps(data, indent=1))
+        typer.echo(dumps(data, "--json output"))
     elif not quiet:
         for line in lines:
             typer.echo(line)
@@ -71,6 +72,7 @@ def record(
     as_json: bool = JSON,
 ) -> None:
     """The teacher drives a route: the teleoperation log."""
+    check_seed(seed)
     _log_suffix(output)
     a = psdm.Arena.load(arena)
     demo = a.record(route, noise=noise, seed=seed)
@@ -130,6 +132,7 @@ def train(
     as_json: bool = JSON,
 ) -> None:
     """Train a navigator (memory + scalers) on an arena's routes or on logs."""
+    check_seed(seed)
     if (arena is None) == (not log):
         raise fail("train: give an ARENA or --log FILE..., not both and not neither")
     summary = train_navigator(
@@ -182,8 +185,12 @@ def navigate(
     as_json: bool = JSON,
 ) -> None:
     """One trial of a trained navigator; prints the outcome."""
+    check_seed(seed)
+    if max_steps is not None and max_steps < 1:
+        raise fail(f"--max-steps {max_steps}: expected an integer >= 1")
     run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
-    psdm.atomic.write_atomic(output, json.dumps(run, indent=1).encode())
+    text = dumps(run, str(output))
+    psdm.atomic.write_atomic(output, text.encode())
     if svg is not None:
         psdm.save_svg(render_document(run), svg)
     m = run["metrics"]
@@ -220,6 +227,7 @@ def evaluate(
 ) -> None:
     """Run an evaluation suite and write DIR/results.json, DIR/*.svg and DIR/summary.md.
     The options after --jobs change the protocol; results.json records the protocol used."""
+    check_seed(seed)
     names = list(SUITES) if suite == "all" else [suite]
     if any(n not in SUITES for n in names):
         raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
@@ -267,7 +275,7 @@ def evaluate(
     write_results(doc, output)
     if as_json:
         typer.echo(
-            json.dumps(
+            dumps(
                 {
                     "output": str(output),
                     "elapsed_secs": doc["elapsed_secs"],
@@ -289,7 +297,7 @@ def evaluate(
                         for r in s["results"]
                     ],
                 },
-                indent=1,
+                "--json output",
             )
         )
         return

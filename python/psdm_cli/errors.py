@@ -19,6 +19,17 @@ def fail(message: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
+#: Seeds are integers in [0, 2^32): the suites derive many seeds from one by
+#: multiplication, and those must stay below 2^64.
+SEED_MAX = 2**32 - 1
+
+
+def check_seed(seed: int) -> None:
+    """One clear error for a seed outside [0, 2^32)."""
+    if not 0 <= seed <= SEED_MAX:
+        raise fail(f"--seed {seed}: expected an integer from 0 to {SEED_MAX}")
+
+
 def one_line_errors(fn: F) -> F:
     """Turns psdm's errors and file errors into one line and exit status 2."""
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -12,6 +11,7 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.jsonout import dumps
 from psdm.render import render_arena, save_svg
 
 SCHEMA_VERSION = 1
@@ -226,6 +226,6 @@ def write_results(doc: dict[str, Any], out_dir: Path) -> list[str]:
     out_dir.mkdir(parents=True, exist_ok=True)
     names = figures(doc, out_dir)
     doc["figures"] = names
-    write_atomic(out_dir / "results.json", json.dumps(doc, indent=1).encode())
+    write_atomic(out_dir / "results.json", dumps(doc, str(out_dir / "results.json")).encode())
     write_atomic(out_dir / "summary.md", markdown(doc).encode())
     return names

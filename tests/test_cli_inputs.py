@@ -1,0 +1,63 @@
+"""Command-line arguments out of range end with one `psdm: error:` line and exit
+status 2, before any work and with no output file; JSON outputs are strict."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import psdm
+from psdm.jsonout import dumps
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = ROOT / "tests" / "data" / "small.toml"
+
+
+def run(*args: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "psdm_cli", *map(str, args)], capture_output=True, text=True, check=False
+    )
+
+
+def one_line(r: subprocess.CompletedProcess[str], needle: str) -> None:
+    assert r.returncode == 2, r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("psdm: error:") and needle in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.parametrize("seed", [-1, 2**32, 2**63])
+def test_seeds_out_of_range(tmp_path, seed):
+    out = tmp_path / "out"
+    one_line(run("record", SMALL, "--route", "up", "-o", out.with_suffix(".csv"), "--seed", seed), "--seed")
+    one_line(run("train", SMALL, "-o", out.with_suffix(".psdm"), "--seed", seed), "--seed")
+    one_line(run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", out, "--seed", seed), "--seed")
+    model = tmp_path / "m.psdm"
+    r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
+    assert r.returncode == 0, r.stderr
+    start = "0.8,0.8,0.8"
+    one_line(run("navigate", model, SMALL, "--start", start, "-o", out.with_suffix(".json"), "--seed", seed), "--seed")
+    assert not list(tmp_path.glob("out*"))
+
+
+def test_max_steps_below_one(tmp_path):
+    model = tmp_path / "m.psdm"
+    r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
+    assert r.returncode == 0, r.stderr
+    out = tmp_path / "run.json"
+    for steps in (0, -5):
+        r = run("navigate", model, SMALL, "--start", "0.8,0.8,0.8", "-o", out, "--max-steps", steps)
+        one_line(r, "--max-steps")
+    assert not out.exists()
+
+
+def test_json_outputs_refuse_nan():
+    assert json.loads(dumps({"a": [1.5, None]}, "x")) == {"a": [1.5, None]}
+    for bad in (math.nan, math.inf, -math.inf):
+        with pytest.raises(psdm.NonFiniteError, match="run.json: holds NaN or infinity"):
+            dumps({"poses": [[0.0, bad, 1.0]]}, "run.json")
