@@ -188,3 +188,27 @@ def test_predict_many_is_predict_per_sequence(arena, demos):
         nav.predict_many(seqs, goals=goals[:2])
     with pytest.raises(psdm.ParameterError, match="told the goal"):
         nav.predict_many(seqs)
+
+
+@pytest.mark.parametrize("suite", ["branching", "one-one"])
+def test_cli_eval_new_suites(tmp_path, suite):
+    import jsonschema
+
+    out = tmp_path / "res"
+    methods = "self-organizing,predictive-h8-uniform-belief,predictive-h8-uniform-goal"
+    fast = ["--trials", "2", "--demos-per-route", "2", "--locations", "200", "--methods", methods]
+    r = run("eval", "--suite", suite, "-o", out, "-q", *fast)
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((out / "results.json").read_text())
+    schema = json.loads((ROOT / "docs" / "results.schema.json").read_text())
+    jsonschema.validate(doc, schema)
+    s = doc["suites"][0]
+    assert s["suite"] == suite and s["case"] == {"branching": "one-many", "one-one": "one-one"}[suite]
+    assert [m["told_goal"] for m in s["methods"]] == [False, False, True]
+    kept = [t for t in s["trajectories"] if t["method"].endswith("-belief")]
+    assert kept and all(len(t["beliefs"]) == len(t["poses"]) - 1 for t in kept)
+    assert (out / f"{suite}-predictive-h8-uniform-belief-belief.svg").exists()
+    if suite == "one-one":
+        assert {pr["route"] for pr in s["per_route"]} == {"south_west"}
+    else:
+        assert "(told the goal)" in (out / "summary.md").read_text()

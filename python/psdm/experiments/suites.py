@@ -199,11 +199,14 @@ def _aliasing(
     seed: int,
     p: Protocol,
     progress: Progress | None = None,
+    name: str = "aliasing",
 ) -> dict[str, Any]:
+    """Every route from its start (jittered), to its own goal. The branching suite
+    (one-many) is the same on an arena whose routes share their start."""
     text = arena_path.read_text()
     arena = psdm.Arena.from_toml(text, str(arena_path))
     out = _aliasing_on(arena, trials=trials, seed=seed, p=p, progress=progress)
-    return _suite_record("aliasing", arena, arena_info(text, str(arena_path)), seed, p) | out
+    return _suite_record(name, arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
 def _aliasing_on(
@@ -223,22 +226,6 @@ def _aliasing_on(
         for r in names
     ]
     return {"trials_per_route": n} | _run_sets(arena, sets, seed, p, progress)
-
-
-def _branching(
-    arena_path: Path,
-    *,
-    trials: int | None,
-    seed: int,
-    p: Protocol,
-    progress: Progress | None = None,
-) -> dict[str, Any]:
-    """One-many: the aliasing suite's start sets on an arena whose routes leave one
-    shared start for different goals."""
-    text = arena_path.read_text()
-    arena = psdm.Arena.from_toml(text, str(arena_path))
-    out = _aliasing_on(arena, trials=trials, seed=seed, p=p, progress=progress)
-    return _suite_record("branching", arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
 def _one_one(
@@ -337,5 +324,9 @@ def run_suite(
     check_suite(name, path)  # the suite name, the arena file, its home and routes
     if name == "sweep":
         return _sweep(None, trials=trials, seed=seed, p=protocol, progress=progress)
-    run = {"homing": _homing, "aliasing": _aliasing, "branching": _branching, "one-one": _one_one}[name]
-    return run(path, trials=trials, seed=seed, p=protocol, progress=progress) | {"case": CASES[name]}
+    if name in ("aliasing", "branching"):
+        out = _aliasing(path, trials=trials, seed=seed, p=protocol, progress=progress, name=name)
+    else:
+        run = _homing if name == "homing" else _one_one
+        out = run(path, trials=trials, seed=seed, p=protocol, progress=progress)
+    return out | {"case": CASES[name]}
