@@ -1,6 +1,6 @@
 """An independent numpy transcription of the seed's equations 1-6 (Rao & Fuentes).
 
-Written from the paper's text (sections 3.2, 3.3 and 4.2) and DESIGN.md, not from
+Written from the paper's text (sections 3.2, 3.3 and 4.2) and docs/memories.md, not from
 the Rust code: one plain, obviously-correct step at a time.
 """
 
@@ -19,7 +19,7 @@ def saliency(W: np.ndarray, p: np.ndarray, lam: float) -> np.ndarray:
 
 
 def schedule(start: float, end: float, total: int, kind: str = "geometric") -> np.ndarray:
-    """The temperature at each of `total` training steps (DESIGN.md)."""
+    """The temperature at each of `total` training steps (docs/memories.md, the schedule)."""
     if total == 1 or start == end:
         return np.full(total, start)
     f = np.arange(total) / (total - 1)

@@ -61,3 +61,48 @@ def test_json_outputs_refuse_nan():
     for bad in (math.nan, math.inf, -math.inf):
         with pytest.raises(psdm.NonFiniteError, match="run.json: holds NaN or infinity"):
             dumps({"poses": [[0.0, bad, 1.0]]}, "run.json")
+
+
+def test_bad_logs_are_log_errors(tmp_path):
+    binary = tmp_path / "x.csv"
+    binary.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(psdm.LogError, match="not a text CSV"):
+        psdm.load_log(binary)
+    notzip = tmp_path / "x.npz"
+    notzip.write_bytes(b"PK\x03\x04 this is not a zip archive at all")
+    with pytest.raises(psdm.LogError, match="not a readable NPZ"):
+        psdm.load_log(notzip)
+    for p in (binary, notzip):
+        one_line(run("train", "--log", p, "-o", tmp_path / "m.psdm"), str(p))
+    assert not (tmp_path / "m.psdm").exists()
+
+
+@pytest.mark.parametrize("text", ["[]", "null", "3", '{"kind": "run"}', '{"kind": "run", "arena": 1}'])
+def test_show_refuses_what_it_cannot_draw(tmp_path, text):
+    src = tmp_path / "doc.json"
+    src.write_text(text)
+    out = tmp_path / "fig.svg"
+    r = run("show", src, "-o", out)
+    assert r.returncode == 2 and r.stderr.startswith("psdm: error:") and "Traceback" not in r.stderr, r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_show_refuses_a_model_file(tmp_path):
+    model = tmp_path / "m.psdm"
+    r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
+    assert r.returncode == 0, r.stderr
+    one_line(run("show", model, "-o", tmp_path / "fig.svg"), "not JSON")
+
+
+def test_outputs_are_checked_before_any_work(tmp_path):
+    model = tmp_path / "m.psdm"
+    r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
+    assert r.returncode == 0, r.stderr
+    ok = tmp_path / "ok.json"
+    r = run("navigate", model, SMALL, "--start", "0.8,0.8,0.8", "-o", ok, "--svg", tmp_path / "nowhere" / "run.svg")
+    one_line(r, "nowhere")
+    assert not ok.exists()
+    a_file = tmp_path / "file"
+    a_file.write_text("x")
+    one_line(run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", a_file, "--trials", "1"), "not a directory")

@@ -1,9 +1,10 @@
-"""Teleoperation logs on disk: CSV (columns in DESIGN.md) and NPZ (arrays
+"""Teleoperation logs on disk: CSV (columns in docs/simulator.md) and NPZ (arrays
 ``perception``, ``motor``, ``pose`` and optionally ``time``)."""
 
 from __future__ import annotations
 
 import os
+import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -17,12 +18,13 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
     p = Path(path)
     if p.suffix.lower() == ".npz":
         try:
-            with np.load(p, allow_pickle=False) as z:
+            # Our own handle, so that a file numpy cannot parse is closed all the same.
+            with open(p, "rb") as f, np.load(f, allow_pickle=False) as z:
                 missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
                 if missing:
                     raise LogError(f"{p}: missing array(s) {missing}; expected perception, motor, pose")
                 arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files}
-        except (OSError, ValueError) as e:
+        except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:
             if isinstance(e, LogError):
                 raise
             if isinstance(e, FileNotFoundError):
@@ -30,7 +32,11 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
             raise LogError(f"{p}: not a readable NPZ file ({e})") from e
         return Demonstration(arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time"))
     if p.suffix.lower() == ".csv":
-        return Demonstration.from_csv(p.read_text(), str(p))
+        try:
+            text = p.read_text()
+        except UnicodeDecodeError:
+            raise LogError(f"{p}: not a text CSV file (it holds bytes that are not UTF-8)") from None
+        return Demonstration.from_csv(text, str(p))
     raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
 
 

@@ -238,9 +238,15 @@ def navigate_run(
 def render_document(doc: dict[str, Any], *, suite: str | None = None, method: str | None = None) -> dw.Drawing:
     """The figure of a run document or of one suite of a results document."""
     if doc.get("kind") == "run":
-        a = psdm.Arena.from_toml(doc["arena"]["toml"], doc["arena"]["source"])
-        t = doc["trajectory"]
-        title = f"{a.name}: {doc['metrics']['outcome']} ({Path(doc['model']).name})"
+        try:
+            a = psdm.Arena.from_toml(doc["arena"]["toml"], doc["arena"]["source"])
+            t = doc["trajectory"]
+            title = f"{a.name}: {doc['metrics']['outcome']} ({Path(doc['model']).name})"
+            missing = [k for k in ("poses", "behaviours") if k not in t]
+        except (KeyError, TypeError) as e:
+            raise psdm.ParameterError(f"not a complete run.json: {e} is missing or malformed") from None
+        if missing:
+            raise psdm.ParameterError(f"not a complete run.json: trajectory.{missing[0]} is missing")
         return render_arena(a, trajectories=[t], title=title)
     if "suites" not in doc:
         raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no 'suites')")

@@ -170,6 +170,20 @@ def _pose(text: str) -> tuple[float, float, float]:
     return (x, y, h)
 
 
+def _check_writable(path: Path | None, *, create_dirs: bool = False) -> None:
+    """Fails before any work if `path` could not be written: its directory must
+    exist and be writable (with `create_dirs`, its nearest existing parent)."""
+    if path is None:
+        return
+    parent = path.parent
+    while create_dirs and not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise fail(f"{path}: cannot be written ({parent} is not a directory)")
+    if not os.access(parent, os.W_OK):
+        raise fail(f"{path}: cannot be written ({parent} is not writable)")
+
+
 @one_line_errors
 def navigate(
     model: Path = typer.Argument(..., help="A model file written by `psdm train`."),
@@ -188,11 +202,19 @@ def navigate(
     check_seed(seed)
     if max_steps is not None and max_steps < 1:
         raise fail(f"--max-steps {max_steps}: expected an integer >= 1")
+    for path in (output, svg):
+        _check_writable(path)
     run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
     text = dumps(run, str(output))
-    psdm.atomic.write_atomic(output, text.encode())
+    # Both outputs or neither: the figure first, removed again if the run cannot be written.
     if svg is not None:
         psdm.save_svg(render_document(run), svg)
+    try:
+        psdm.atomic.write_atomic(output, text.encode())
+    except OSError:
+        if svg is not None:
+            svg.unlink(missing_ok=True)
+        raise
     m = run["metrics"]
     lines = [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]
     _emit(m, as_json, quiet, lines)
@@ -228,6 +250,9 @@ def evaluate(
     """Run an evaluation suite and write DIR/results.json, DIR/*.svg and DIR/summary.md.
     The options after --jobs change the protocol; results.json records the protocol used."""
     check_seed(seed)
+    if output.exists() and not output.is_dir():
+        raise fail(f"-o {output}: exists and is not a directory")
+    _check_writable(output / "results.json", create_dirs=True)
     names = list(SUITES) if suite == "all" else [suite]
     if any(n not in SUITES for n in names):
         raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
@@ -330,4 +355,8 @@ def show(
         doc = json.loads(source.read_text())
     except json.JSONDecodeError as e:
         raise fail(f"{source}: not JSON ({e})") from None
+    except UnicodeDecodeError:
+        raise fail(f"{source}: not JSON (a binary file; a model file is drawn by `psdm navigate --svg`)") from None
+    if not isinstance(doc, dict):
+        raise fail(f"{source}: not a psdm run.json or results.json (a JSON {type(doc).__name__})")
     psdm.save_svg(render_document(doc, suite=suite, method=method), output)

@@ -269,7 +269,7 @@ impl PyDemonstration {
         Ok(PyDemonstration { d, route: None, reached_goal: None, collisions: None })
     }
 
-    /// The CSV text of the log (columns in DESIGN.md; floats round-trip exactly).
+    /// The CSV text of the log (columns in docs/simulator.md; floats round-trip exactly).
     fn to_csv(&self) -> String {
         self.d.to_csv()
     }
