@@ -103,3 +103,17 @@ def test_kanerva_errors():
         k.write(np.array([0, 1, 2, 0, 0, 0, 0, 0]), np.zeros(4, dtype=np.uint8))
     with pytest.raises(psdm.ParameterError, match="iterations"):
         k.read(np.zeros(8, dtype=np.uint8), iterations=3)
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: psdm.SelfOrganizingSDM(locations=10**9),
+        lambda: psdm.SelfOrganizingSDM(input_dim=10**12),
+        lambda: psdm.PredictiveSDM(history=10**9),
+        lambda: psdm.KanervaSDM(locations=10**12, address_bits=256, radius=100),
+    ],
+)
+def test_memories_too_large_for_the_machine_are_errors_not_aborts(make):
+    with pytest.raises(psdm.ParameterError, match="a size this machine can allocate"):
+        make()

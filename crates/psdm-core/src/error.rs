@@ -61,3 +61,39 @@ pub fn check_len(what: &str, got: usize, expected: usize) -> Result<()> {
         Err(CoreError::dimension(what, format!("length {expected}"), format!("length {got}")))
     }
 }
+
+/// An empty vector with room for `len` values, or a `Parameter` error naming
+/// `what` and the size where the size overflows (`len` None) or the machine cannot
+/// allocate it, instead of the process aborting.
+pub fn try_capacity<T>(len: Option<usize>, what: &str) -> Result<Vec<T>> {
+    let too_big = |size: String| CoreError::parameter(what, size, "a size this machine can allocate");
+    let len = len.ok_or_else(|| too_big("more values than fit in memory".into()))?;
+    let mut v = Vec::new();
+    v.try_reserve_exact(len).map_err(|_| {
+        let bytes = (len as u128) * (std::mem::size_of::<T>() as u128);
+        too_big(format!("{len} values ({:.1} GB)", bytes as f64 / 1e9))
+    })?;
+    Ok(v)
+}
+
+/// `len` copies of `value`, with the errors of [`try_capacity`].
+pub fn try_vec<T: Clone>(len: Option<usize>, value: T, what: &str) -> Result<Vec<T>> {
+    let mut v = try_capacity(len, what)?;
+    // try_capacity refused a None.
+    v.resize(len.unwrap_or_default(), value);
+    Ok(v)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn impossible_sizes_are_errors_not_aborts() {
+        let e = try_vec::<f64>(Some(usize::MAX / 4), 0.0, "locations x input_dim").unwrap_err().to_string();
+        assert!(e.starts_with("locations x input_dim = ") && e.contains("GB"), "{e}");
+        let e = try_vec::<f64>(None, 0.0, "history").unwrap_err().to_string();
+        assert!(e.contains("more values than fit in memory"), "{e}");
+        assert_eq!(try_vec(Some(3), 1.5, "x").unwrap(), vec![1.5; 3]);
+    }
+}

@@ -7,7 +7,7 @@ use std::collections::HashSet;
 
 use rayon::prelude::*;
 
-use crate::error::{CoreError, Result};
+use crate::error::{CoreError, Result, try_capacity, try_vec};
 use crate::hamming::Kernel;
 use crate::rng::Rng;
 
@@ -58,8 +58,10 @@ impl KanervaSDM {
             ));
         }
         let words = address_bits.div_ceil(64);
+        // Sized before anything is filled: an impossible size is one error, not an abort.
+        let counters = try_vec(locations.checked_mul(data_bits), 0, "locations x data_bits")?;
+        let mut addresses = try_capacity(locations.checked_mul(words), "locations x address words")?;
         let mut rng = Rng::with_stream(seed, 0);
-        let mut addresses = Vec::with_capacity(locations * words);
         let last_mask = mask_of(address_bits);
         if address_bits < 64 {
             // Small spaces: reject duplicates so the m addresses are unique (seed 2.1).
@@ -79,16 +81,7 @@ impl KanervaSDM {
                 }
             }
         }
-        Ok(KanervaSDM {
-            locations,
-            address_bits,
-            data_bits,
-            radius,
-            seed,
-            words,
-            addresses,
-            counters: vec![0; locations * data_bits],
-        })
+        Ok(KanervaSDM { locations, address_bits, data_bits, radius, seed, words, addresses, counters })
     }
 
     pub fn locations(&self) -> usize {

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::{InitKind, SdmConfig, check_temperature};
 use crate::demo::Demo;
-use crate::error::{CoreError, Result, check_finite, check_len};
+use crate::error::{CoreError, Result, check_finite, check_len, try_vec};
 use crate::nnls::nnls_gram;
 use crate::rng::Rng;
 use crate::saliency::{CHUNK, parallel, saliency_into};
@@ -69,26 +69,33 @@ impl PredictiveSDM {
     /// the data; `partial_fit` trains from this state.
     pub fn new(cfg: SdmConfig, history: usize, gamma: Option<Vec<f64>>, learned: bool) -> Result<Self> {
         cfg.validate()?;
-        let h = history + 1;
+        let h = history.checked_add(1).ok_or_else(|| CoreError::parameter("history", history, "a smaller integer"))?;
+        let (m, n, k) = (cfg.locations, cfg.input_dim, cfg.output_dim);
+        // Every array is sized before any is filled: an impossible size is one error.
+        let mut w = try_vec(m.checked_mul(n), 0.0, "locations x input_dim")?;
+        let banks =
+            try_vec(h.checked_mul(m).and_then(|x| x.checked_mul(k)), 0.0, "(history + 1) x locations x output_dim")?;
+        let counts = try_vec(Some(m), cfg.initial_count, "locations")?;
         let (gamma_mode, gamma) = match (gamma, learned) {
             (Some(_), true) => {
                 return Err(CoreError::parameter("gamma", "a list and 'learned'", "one of the two"));
             }
             (Some(g), false) => (GammaMode::Given, check_gamma(g, h)?),
-            (None, true) => (GammaMode::Learned, vec![1.0 / h as f64; h]),
-            (None, false) => (GammaMode::Uniform, vec![1.0 / h as f64; h]),
+            (None, true) => (GammaMode::Learned, try_vec(Some(h), 1.0 / h as f64, "history + 1")?),
+            (None, false) => (GammaMode::Uniform, try_vec(Some(h), 1.0 / h as f64, "history + 1")?),
         };
-        let (m, n, k) = (cfg.locations, cfg.input_dim, cfg.output_dim);
         let mut rng = Rng::with_stream(cfg.seed, 0);
-        let w = (0..m * n).map(|_| rng.uniform()).collect();
+        w.iter_mut().for_each(|x| *x = rng.uniform());
         Ok(PredictiveSDM {
-            counts: vec![cfg.initial_count; m],
-            banks: vec![0.0; h * m * k],
+            counts,
+            banks,
             temperature: cfg.temperature_start,
             steps_trained: 0,
             fitted: false,
-            train_ring: VecDeque::with_capacity(h),
-            nav_ring: VecDeque::with_capacity(h),
+            // The rings grow to H as the steps come; reserving H up front would
+            // allocate for a history the memory may never see.
+            train_ring: VecDeque::new(),
+            nav_ring: VecDeque::new(),
             w,
             cfg,
             history,
