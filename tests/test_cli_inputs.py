@@ -106,3 +106,21 @@ def test_outputs_are_checked_before_any_work(tmp_path):
     a_file = tmp_path / "file"
     a_file.write_text("x")
     one_line(run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", a_file, "--trials", "1"), "not a directory")
+
+
+def test_a_corrupted_model_file_is_refused(tmp_path):
+    model = tmp_path / "m.psdm"
+    r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
+    assert r.returncode == 0, r.stderr
+    data = bytearray(model.read_bytes())
+    start = 8 + int.from_bytes(data[:8], "little")  # after the safetensors header
+    data[start + 100] ^= 0x20
+    bad = tmp_path / "bad.psdm"
+    bad.write_bytes(bytes(data))
+    with pytest.raises(psdm.ModelFileError, match="checksum mismatch"):
+        psdm.Navigator.load(bad)
+    with pytest.raises(psdm.ModelFileError, match="checksum mismatch"):
+        psdm.load(bad)
+    out = tmp_path / "run.json"
+    one_line(run("navigate", bad, SMALL, "--start", "0.8,0.8,0.8", "-o", out), "checksum mismatch")
+    assert not out.exists()

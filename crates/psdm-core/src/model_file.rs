@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::config::SdmConfig;
-use crate::error::{CoreError, Result};
+use crate::error::{CoreError, Result, check_finite};
 use crate::kanerva::KanervaSDM;
 use crate::nearest::NearestNeighbour;
 use crate::predictive::{GammaMode, PredictiveSDM};
@@ -59,6 +59,33 @@ struct Header {
     table: Option<TableParams>,
     #[serde(default)]
     user: Value,
+    /// FNV-1a (64 bits, hex) over every array: name, dtype, shape and bytes, in
+    /// name order. Files written before it have none and load unchecked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    checksum: Option<String>,
+}
+
+/// The integrity check of a file's arrays (docs/model-format.md: it catches
+/// corruption, it is not a signature).
+fn checksum<'a>(arrays: impl Iterator<Item = (&'a str, Dtype, &'a [usize], &'a [u8])>) -> String {
+    let mut all: Vec<(&str, Dtype, &[usize], &[u8])> = arrays.collect();
+    all.sort_by(|a, b| a.0.cmp(b.0));
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bytes: &[u8]| {
+        for &b in bytes {
+            h ^= u64::from(b);
+            h = h.wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    for (name, dtype, shape, data) in all {
+        eat(name.as_bytes());
+        eat(format!("{dtype:?}").as_bytes());
+        for d in shape {
+            eat(&(*d as u64).to_le_bytes());
+        }
+        eat(data);
+    }
+    format!("{h:016x}")
 }
 
 #[derive(Serialize, Deserialize)]
@@ -115,6 +142,7 @@ impl Model {
             kanerva: None,
             table: None,
             user: user.clone(),
+            checksum: None,
         };
         let mut arrays: Vec<(String, Dtype, Vec<usize>, Vec<u8>)> = Vec::new();
         match self {
@@ -148,6 +176,8 @@ impl Model {
             }
             arrays.push((format!("{EXTRA_PREFIX}{}", x.name), Dtype::F64, x.shape.clone(), f64_bytes(&x.data)));
         }
+        header.checksum =
+            Some(checksum(arrays.iter().map(|(n, d, sh, b)| (n.as_str(), *d, sh.as_slice(), b.as_slice()))));
         let json = serde_json::to_string(&header).map_err(|e| CoreError::ModelFile {
             origin: "<memory>".into(),
             reason: format!("cannot encode the header: {e}"),
@@ -194,6 +224,15 @@ impl Model {
             });
         }
         let header: Header = serde_json::from_value(raw).map_err(|e| bad(format!("psdm header: {e}")))?;
+        if let Some(want) = &header.checksum {
+            let tensors = st.tensors();
+            let got = checksum(tensors.iter().map(|(n, t)| (n.as_str(), t.dtype(), t.shape(), t.data())));
+            if &got != want {
+                return Err(bad(format!(
+                    "checksum mismatch (header {want}, arrays {got}): the arrays were changed or corrupted"
+                )));
+            }
+        }
         let array = |name: &str, dtype: Dtype, shape: &[usize]| -> Result<Vec<u8>> {
             let t = st.tensor(name).map_err(|_| bad(format!("array '{name}' is missing")))?;
             if t.dtype() != dtype || t.shape() != shape {
@@ -207,7 +246,9 @@ impl Model {
         };
         let f64s = |name: &str, shape: &[usize]| -> Result<Vec<f64>> {
             let b = array(name, Dtype::F64, shape)?;
-            Ok(b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect())
+            let v: Vec<f64> = b.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap_or([0; 8]))).collect();
+            check_finite(&format!("model file '{origin}': array '{name}'"), &v)?;
+            Ok(v)
         };
         let model = match header.kind.as_str() {
             "kanerva" => {
@@ -324,4 +365,51 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result.map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn memory() -> PredictiveSDM {
+        let cfg = SdmConfig { locations: 8, input_dim: 3, ..SdmConfig::default() };
+        PredictiveSDM::new(cfg, 2, None, false).unwrap()
+    }
+
+    /// The offset of the first data byte: 8 bytes of header length, then the header.
+    fn data_start(bytes: &[u8]) -> usize {
+        8 + u64::from_le_bytes(bytes[..8].try_into().unwrap()) as usize
+    }
+
+    #[test]
+    fn a_flipped_data_byte_is_a_checksum_mismatch() {
+        let mut bytes = Model::Predictive(memory()).to_bytes(&Value::Null).unwrap();
+        assert!(Model::from_bytes(&bytes, "f").is_ok());
+        let at = data_start(&bytes) + 17;
+        bytes[at] ^= 0x40;
+        let e = Model::from_bytes(&bytes, "f").unwrap_err().to_string();
+        assert!(e.contains("model file 'f'") && e.contains("checksum mismatch"), "{e}");
+    }
+
+    #[test]
+    fn a_non_finite_array_is_refused_by_name() {
+        let mut m = memory();
+        m.w[5] = f64::NAN;
+        let bytes = Model::Predictive(m).to_bytes(&Value::Null).unwrap();
+        match Model::from_bytes(&bytes, "f").unwrap_err() {
+            CoreError::NonFinite { what, index, .. } => {
+                assert_eq!(what, "model file 'f': array 'addresses'");
+                assert_eq!(index, 5);
+            }
+            other => panic!("{other}"),
+        }
+    }
+
+    #[test]
+    fn extra_arrays_round_trip_under_the_checksum() {
+        let x = Extra { name: "destination.0".into(), shape: vec![2, 2], data: vec![1.0, 2.0, 3.0, 4.0] };
+        let bytes = Model::Predictive(memory()).to_bytes_with(&Value::Null, std::slice::from_ref(&x)).unwrap();
+        let (_, _, back) = Model::from_bytes_with(&bytes, "f").unwrap();
+        assert_eq!(back, vec![x]);
+    }
 }
