@@ -124,3 +124,13 @@ def test_a_corrupted_model_file_is_refused(tmp_path):
     out = tmp_path / "run.json"
     one_line(run("navigate", bad, SMALL, "--start", "0.8,0.8,0.8", "-o", out), "checksum mismatch")
     assert not out.exists()
+
+
+def test_jobs_are_bounded(tmp_path):
+    import os
+
+    most = 4 * (os.cpu_count() or 1)
+    for jobs in (0, most + 1, 10000):
+        r = run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", tmp_path / "res", "--jobs", jobs)
+        one_line(r, "--jobs")
+    assert not (tmp_path / "res").exists()

@@ -257,8 +257,10 @@ def evaluate(
     if any(n not in SUITES for n in names):
         raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
     if jobs is not None:
-        if jobs < 1:
-            raise fail(f"--jobs {jobs}: expected an integer >= 1")
+        # More threads than four per core only thrash (and 10,000 froze the machine).
+        most = 4 * (os.cpu_count() or 1)
+        if not 1 <= jobs <= most:
+            raise fail(f"--jobs {jobs}: expected an integer from 1 to {most} (4 per core on this machine)")
         os.environ["RAYON_NUM_THREADS"] = str(jobs)  # before the first parallel call
     for n in names:  # validate everything before any work
         check_suite(n, arena if n != "sweep" else None)
