@@ -210,6 +210,9 @@ def test_eval_protocol_overrides(tmp_path):
     assert suite["protocol"]["locations"] == 64 and suite["protocol"]["demos_per_route"] == 2
     assert suite["training"]["demonstrations"] == 2 * 2  # 2 routes x 2 recordings
     assert doc["command"].endswith("--demos-per-route 2 --locations 64 --methods self-organizing,nearest-neighbour-ctx")
+    # Provenance: every argument that decides the results, and the trial count that ran.
+    assert f"--arena {SMALL} --trials 1 --seed 0 " in doc["command"]
+    assert suite["protocol"]["aliasing_trials_per_route"] == 1 and suite["protocol"]["homing_trials"] == 1
 
 
 def test_eval_errors(tmp_path):

@@ -296,7 +296,9 @@ def evaluate(
                     progress=advance,
                 )
             )
-    command = f"psdm eval --suite {suite}" + (f" --arena {arena}" if arena else "") + overrides
+    command = f"psdm eval --suite {suite}" + (f" --arena {arena}" if arena else "")
+    command += (f" --trials {trials}" if trials is not None else "") + f" --seed {seed}"
+    command += (f" --jobs {jobs}" if jobs is not None else "") + overrides
     doc = results_document(records, command=command)
     doc["elapsed_secs"] = time.perf_counter() - t0
     write_results(doc, output)

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -317,9 +318,19 @@ def run_suite(
     protocol: Protocol = PROTOCOL,
     progress: Progress | None = None,
 ) -> dict[str, Any]:
-    """Runs one suite (one of `SUITES`) and returns its record."""
+    """Runs one suite (one of `SUITES`) and returns its record. `trials` replaces
+    every trial count of the protocol, so that the record's protocol says what ran."""
     if trials is not None and trials < 1:
         raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
+    if trials is not None:
+        protocol = replace(
+            protocol,
+            homing_trials=trials,
+            aliasing_trials_per_route=trials,
+            sweep_trials_per_route=trials,
+            one_one_trials=trials,
+        )
+        trials = None
     path = Path(arena) if arena is not None else builtin_arena(name)
     check_suite(name, path)  # the suite name, the arena file, its home and routes
     if name == "sweep":
