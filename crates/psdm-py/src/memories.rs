@@ -82,7 +82,7 @@ fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: u
 }
 
 /// A demonstration is a (P, M) pair or an object with `.perception` and `.motor`.
-fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
+pub(crate) fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
     if item.hasattr("perception")? && item.hasattr("motor")? {
         return one_demo(&item.getattr("perception")?, &item.getattr("motor")?, i, n, k);
     }

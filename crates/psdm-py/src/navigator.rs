@@ -14,7 +14,7 @@ use crate::convert::{floats, owned, readonly};
 use crate::errors::{ParameterError, core_err, sim_err};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
-use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
+use crate::memories::{PyPredictive, PySelfOrganizing, Shared, demo_item};
 
 pub fn memory_of(obj: &Bound<'_, PyAny>) -> PyResult<NavMemory> {
     if let Ok(t) = obj.cast::<PyNearest>() {
@@ -51,43 +51,43 @@ fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
     }
 }
 
-/// A demonstration as `fit` takes it: a (P, M) pair, or an object with
-/// `.perception` and `.motor` and, optionally, `.pose` (its last row is where the
-/// demonstration ended) and `.route`.
+/// A demonstration as `fit` takes it: what `demo_item` takes (a (P, M) pair or an
+/// object with `.perception` and `.motor`) and, from an object, `.pose` (its last
+/// row is where the demonstration ended) and `.route`.
 fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> PyResult<TrainingDemo> {
-    let what = |s: &str| format!("demonstration {i}: {s}");
-    let (p, m, pose, route) = if item.hasattr("perception")? && item.hasattr("motor")? {
-        let pose = if item.hasattr("pose")? { Some(item.getattr("pose")?) } else { None };
-        let route: Option<String> =
-            if item.hasattr("route")? { item.getattr("route")?.extract().ok().flatten() } else { None };
-        (item.getattr("perception")?, item.getattr("motor")?, pose, route)
-    } else if let Ok((p, m)) = item.extract::<(Bound<'_, PyAny>, Bound<'_, PyAny>)>() {
-        (p, m, None, None)
-    } else {
-        return Err(ParameterError::new_err(what(
-            "expected a (perceptions, motors) pair or an object with .perception and .motor",
-        )));
-    };
-    let (perception, t) = floats(&p, &what("perceptions"), 2, &[PERCEPTION_DIM])?;
-    let (motor, _) = floats(&m, &what("motors"), 2, &[2])?;
-    let end = match pose {
-        Some(o) => {
-            let (v, tp) = floats(&o, &what("pose"), 2, &[3])?;
-            if tp == 0 || tp != t {
-                return Err(crate::errors::DimensionError::new_err(what(&format!(
-                    "pose has {tp} rows and perceptions {t}; they must agree"
-                ))));
+    let (perception, motor) = demo_item(item, i, PERCEPTION_DIM, 2)?;
+    let t = perception.len() / PERCEPTION_DIM;
+    let (end, route) = if item.hasattr("perception")? && item.hasattr("motor")? {
+        let end = match item.hasattr("pose")? {
+            false => None,
+            true => {
+                let what = format!("demonstration {i}: pose");
+                let (v, tp) = floats(&item.getattr("pose")?, &what, 2, &[3])?;
+                if tp == 0 || tp != t {
+                    return Err(crate::errors::DimensionError::new_err(format!(
+                        "{what} has {tp} rows and perceptions {t}; they must agree"
+                    )));
+                }
+                Some([v[3 * (tp - 1)], v[3 * (tp - 1) + 1]])
             }
-            Some([v[3 * (tp - 1)], v[3 * (tp - 1) + 1]])
-        }
-        None => None,
+        };
+        let route = if item.hasattr("route")? { item.getattr("route")?.extract().ok().flatten() } else { None };
+        (end, route)
+    } else {
+        (None, None)
     };
     Ok(TrainingDemo { perception, motor, end, route })
 }
 
+/// One demonstration or an iterable of them, as `memories::demos` takes them.
 fn demos_arg(data: &Bound<'_, PyAny>) -> PyResult<Vec<TrainingDemo>> {
     if data.hasattr("perception")? && data.hasattr("motor")? {
         return Ok(vec![training_demo(data, 0)?]);
+    }
+    if data.hasattr("ndim")? {
+        return Err(ParameterError::new_err(
+            "demonstrations: expected a list of demonstrations ((P, M) pairs or Demonstration objects), not one array",
+        ));
     }
     data.try_iter()?.enumerate().map(|(i, it)| training_demo(&it?, i)).collect()
 }
@@ -263,8 +263,8 @@ impl PyNavigator {
     ) -> PyResult<Bound<'py, PyAny>> {
         let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
-        let nav = self.lock().clone();
-        let out = py.detach(|| nav.predict(&p, goal.as_ref())).map_err(sim_err)?;
+        // Navigator::predict runs on its own copy: the navigator's state is untouched.
+        let out = py.detach(|| self.lock().predict(&p, goal.as_ref())).map_err(sim_err)?;
         owned(py, out, &[t, 2])
     }
 
@@ -290,9 +290,8 @@ impl PyNavigator {
                     .collect::<PyResult<_>>()?,
             ),
         };
-        let nav = self.lock().clone();
         let views: Vec<&[f64]> = seqs.iter().map(|(p, _)| p.as_slice()).collect();
-        let out = py.detach(|| nav.predict_many(&views, goals.as_deref())).map_err(sim_err)?;
+        let out = py.detach(|| self.lock().predict_many(&views, goals.as_deref())).map_err(sim_err)?;
         out.into_iter().zip(&seqs).map(|(o, (_, t))| owned(py, o, &[*t, 2])).collect()
     }
 

@@ -217,7 +217,6 @@ pub struct RouteBelief {
     /// The destinations that may be believed (all, unless a goal restricts them).
     allowed: Vec<bool>,
     scores: Vec<f64>,
-    distances: Vec<f64>,
 }
 
 impl RouteBelief {
@@ -234,8 +233,7 @@ impl RouteBelief {
             return Err(SimError::argument("destinations", "index rows must hold 16 values"));
         }
         let g = index.len();
-        let mut b =
-            RouteBelief { tau, cap, index, allowed: vec![true; g], scores: vec![0.0; g], distances: vec![0.0; g] };
+        let mut b = RouteBelief { tau, cap, index, allowed: vec![true; g], scores: vec![0.0; g] };
         b.reset();
         Ok(b)
     }
@@ -247,14 +245,6 @@ impl RouteBelief {
     /// The rows of every destination.
     pub fn index(&self) -> &[Vec<f64>] {
         &self.index
-    }
-
-    pub fn len(&self) -> usize {
-        self.index.len()
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.index.is_empty()
     }
 
     /// No evidence yet: every allowed destination with locations scores 0, the
@@ -279,7 +269,6 @@ impl RouteBelief {
     pub fn update(&mut self, p: &[f64]) -> usize {
         for (g, rows) in self.index.iter().enumerate() {
             let r = rows.chunks_exact(PERCEPTION_DIM).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min).sqrt();
-            self.distances[g] = r;
             if r.is_finite() && self.scores[g].is_finite() {
                 self.scores[g] -= ((r - self.tau).max(0.0) / self.tau).min(1.0);
             }
@@ -313,11 +302,6 @@ impl RouteBelief {
         let e: Vec<f64> = self.scores.iter().map(|s| s.exp()).collect();
         let z: f64 = e.iter().sum();
         e.iter().map(|x| x / z).collect()
-    }
-
-    /// r_g of the last update: the distance to each destination's nearest location.
-    pub fn distances(&self) -> &[f64] {
-        &self.distances
     }
 }
 

@@ -42,16 +42,14 @@ pub struct TrainingDemo {
 }
 
 /// The navigator's scalers fitted on demonstrations (row-major perceptions with
-/// PERCEPTION_DIM columns and motors with 2), and the demonstrations as the memory
-/// sees them: scaled, and with `context_lag` > 0 each row followed by the scaled
-/// perception `context_lag` steps back (see [`context_rows`]).
-pub fn scale_demonstrations(demos: &[RowsPair], context_lag: usize) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
-    let all_p: Vec<f64> = demos.iter().flat_map(|(p, _)| p.iter().copied()).collect();
-    let all_m: Vec<f64> = demos.iter().flat_map(|(_, m)| m.iter().copied()).collect();
+/// PERCEPTION_DIM columns and motors with 2), and every demonstration scaled by
+/// them: (scaled perceptions, scaled motors).
+pub fn scale_demonstrations(demos: &[TrainingDemo]) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
+    let all_p: Vec<f64> = demos.iter().flat_map(|d| d.perception.iter().copied()).collect();
+    let all_m: Vec<f64> = demos.iter().flat_map(|d| d.motor.iter().copied()).collect();
     let ps = Scaler::fit(&all_p, PERCEPTION_DIM)?;
     let ms = Scaler::fit(&all_m, 2)?;
-    let scaled =
-        demos.iter().map(|(p, m)| (context_rows(&ps.forward_rows(p), context_lag), ms.forward_rows(m))).collect();
+    let scaled = demos.iter().map(|d| (ps.forward_rows(&d.perception), ms.forward_rows(&d.motor))).collect();
     Ok((ps, ms, scaled))
 }
 
@@ -138,15 +136,6 @@ impl NavMemory {
             }
             NavMemory::NearestNeighbour(t) => NavMemory::NearestNeighbour(NearestNeighbour::new(n, t.output_dim())?),
         })
-    }
-
-    /// The memory's sensory addresses (locations x input_dim, row-major).
-    pub fn addresses(&self) -> &[f64] {
-        match self {
-            NavMemory::SelfOrganizing(m) => m.addresses(),
-            NavMemory::Predictive(m) => m.addresses(),
-            NavMemory::NearestNeighbour(t) => t.keys(),
-        }
     }
 
     /// The recall temperature lambda of an SDM; None for the lookup table.
@@ -266,17 +255,12 @@ impl Navigator {
         noise_floor: f64,
     ) -> Result<Navigator> {
         config.validate()?;
-        let (n, _) = memory.dims();
+        // The memory's input_dim against the destinations is checked by `build`.
         let g = list.len();
-        let base = address_dim(context_lag);
-        if g == 0 || n != base + g || index.len() != g {
+        if g == 0 || index.len() != g {
             return Err(SimError::argument(
-                "memory",
-                format!(
-                    "input_dim is {n} and the index holds {} destinations; a navigator with {g} destinations addresses it with {} values",
-                    index.len(),
-                    base + g
-                ),
+                "destinations",
+                format!("{g} destinations and an index of {}; expected as many, at least one", index.len()),
             ));
         }
         let belief = RouteBelief::new(index, noise_floor, config.cap)?;
@@ -352,11 +336,12 @@ impl Navigator {
                 format!("input_dim {n} and output_dim {k}; a navigator{ctx} needs {want} and 2"),
             ));
         }
-        let pairs: Vec<RowsPair> = demos.iter().map(|d| (d.perception.clone(), d.motor.clone())).collect();
-        let (ps, ms, scaled) = scale_demonstrations(&pairs, context_lag)?;
+        let (ps, ms, scaled) = scale_demonstrations(demos)?;
+        // The memory's addresses: the scaled perceptions, with the context if asked.
+        let addressed: Vec<RowsPair> = scaled.iter().map(|(p, m)| (context_rows(p, context_lag), m.clone())).collect();
         let Some((mode, config)) = destinations else {
             let mut mem = memory.clone();
-            mem.fit(&borrowed(&scaled, want)?, epochs)?;
+            mem.fit(&borrowed(&addressed, want)?, epochs)?;
             return Navigator::new(mem, ps, ms, context_lag);
         };
         config.validate()?;
@@ -372,10 +357,9 @@ impl Navigator {
         let routes: Vec<Option<String>> = demos.iter().map(|d| d.route.clone()).collect();
         let (list, of) = group_ends(&ends, &routes, config.radius_m);
         let g = list.len();
-        let perceptions: Vec<Vec<f64>> = pairs.iter().map(|(p, _)| ps.forward_rows(p)).collect();
-        let views: Vec<&[f64]> = perceptions.iter().map(|p| p.as_slice()).collect();
+        let views: Vec<&[f64]> = scaled.iter().map(|(p, _)| p.as_slice()).collect();
         let tau = noise_floor(&views, &of, config.noise_quantile)?;
-        let coded: Vec<RowsPair> = scaled
+        let coded: Vec<RowsPair> = addressed
             .iter()
             .zip(&of)
             .map(|((p, m), &d)| (with_code(p, want, d, g, config.code_scale), m.clone()))
@@ -383,7 +367,7 @@ impl Navigator {
         let mut mem = memory.with_input_dim(want + g)?;
         mem.fit(&borrowed(&coded, want + g)?, epochs)?;
         let mut index = vec![Vec::new(); g];
-        for (p, &d) in perceptions.iter().zip(&of) {
+        for ((p, _), &d) in scaled.iter().zip(&of) {
             index[d].extend_from_slice(p);
         }
         Navigator::with_destinations(mem, (ps, ms), context_lag, mode, list, config, index, tau)
