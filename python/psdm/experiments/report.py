@@ -32,9 +32,8 @@ def _pct(x: float) -> str:
 
 def table_rows(suite: dict[str, Any]) -> list[list[str]]:
     """One row per method and start set (the printed and the markdown table); a
-    method told the goal is marked so."""
-    told = {m["name"] for m in suite.get("methods", []) if m.get("told_goal")}
-    told |= {r["method"] for r in suite["results"] if r["method"].endswith("-goal")}
+    method told the goal (its name ends in "-goal", as in every record, the sweep's
+    too, which lists no methods) is marked so."""
     rows = []
     for r in suite["results"]:
         lo, hi = r["success_ci95"]
@@ -42,7 +41,7 @@ def table_rows(suite: dict[str, Any]) -> list[list[str]]:
         rows.append(
             [
                 (f"L={r['shared_length_m']:g} " if "shared_length_m" in r else "") + r["start_set"],
-                r["method"] + (" (told the goal)" if r["method"] in told else ""),
+                r["method"] + (" (told the goal)" if r["method"].endswith("-goal") else ""),
                 f"{_pct(r['success_rate'])} [{_pct(lo)}, {_pct(hi)}]",
                 _pct(r["wrong_goal_rate"]),
                 "-" if t is None else f"{t:.1f}",

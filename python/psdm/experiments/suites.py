@@ -163,18 +163,22 @@ def _run_sets(
     return out | {"trajectories": kept, "elapsed_secs": time.perf_counter() - t0}
 
 
+def _load(arena_path: Path) -> tuple[str, psdm.Arena]:
+    """A suite's arena file: its text (recorded in the results) and the arena."""
+    text = arena_path.read_text()
+    return text, psdm.Arena.from_toml(text, str(arena_path))
+
+
 def _homing(
     arena_path: Path,
     *,
-    trials: int | None,
     seed: int,
     p: Protocol,
     progress: Progress | None = None,
 ) -> dict[str, Any]:
-    text = arena_path.read_text()
-    arena = psdm.Arena.from_toml(text, str(arena_path))
+    text, arena = _load(arena_path)
     assert arena.home is not None  # run_suite checked the arena (check_suite)
-    n = trials or p.homing_trials
+    n = p.homing_trials
     home = arena.home[:2]
     rng = np.random.default_rng(seed)
     sets: list[StartSet] = [
@@ -196,7 +200,6 @@ def _training_info(demos: list[psdm.Demonstration]) -> dict[str, Any]:
 def _aliasing(
     arena_path: Path,
     *,
-    trials: int | None,
     seed: int,
     p: Protocol,
     progress: Progress | None = None,
@@ -204,17 +207,14 @@ def _aliasing(
 ) -> dict[str, Any]:
     """Every route from its start (jittered), to its own goal. The branching suite
     (one-many) is the same on an arena whose routes share their start."""
-    text = arena_path.read_text()
-    arena = psdm.Arena.from_toml(text, str(arena_path))
-    out = _aliasing_on(arena, trials=trials, seed=seed, p=p, progress=progress)
+    text, arena = _load(arena_path)
+    out = _aliasing_on(arena, n=p.aliasing_trials_per_route, seed=seed, p=p, progress=progress)
     return _suite_record(name, arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
-def _aliasing_on(
-    arena: psdm.Arena, *, trials: int | None, seed: int, p: Protocol, progress: Progress | None
-) -> dict[str, Any]:
+def _aliasing_on(arena: psdm.Arena, *, n: int, seed: int, p: Protocol, progress: Progress | None) -> dict[str, Any]:
+    """From every route's start, `n` trials to its own goal."""
     names = arena.route_names
-    n = trials or p.aliasing_trials_per_route
     rng = np.random.default_rng(seed)
     sets = [
         (
@@ -232,38 +232,29 @@ def _aliasing_on(
 def _one_one(
     arena_path: Path,
     *,
-    trials: int | None,
     seed: int,
     p: Protocol,
     progress: Progress | None = None,
 ) -> dict[str, Any]:
     """One-one: every method trained on the arena's first route alone, and started
     from perturbed poses around the route's start."""
-    text = arena_path.read_text()
-    arena = psdm.Arena.from_toml(text, str(arena_path))
+    text, arena = _load(arena_path)
     route = arena.route_names[0]
-    n = trials or p.one_one_trials
+    n = p.one_one_trials
     rng = np.random.default_rng(seed)
     sets: list[StartSet] = [("perturbed-starts", route, starts.perturbed_start(arena, route, n, rng, p), route, [])]
     out = _suite_record("one-one", arena, arena_info(text, str(arena_path)), seed, p)
     return out | {"route": route, "trials_per_route": n} | _run_sets(arena, sets, seed, p, progress, [route])
 
 
-def _sweep(
-    arena_path: Path | None,
-    *,
-    trials: int | None,
-    seed: int,
-    p: Protocol,
-    progress: Progress | None = None,
-) -> dict[str, Any]:
+def _sweep(*, seed: int, p: Protocol, progress: Progress | None = None) -> dict[str, Any]:
     """Success against the shared length L on the generated fork arenas."""
     t0 = time.perf_counter()
     rows, arenas = [], []
     for L in p.sweep_lengths_m:
         text = fork_toml(L)
         arena = psdm.Arena.from_toml(text, f"fork-{L:g}m")
-        part = _aliasing_on(arena, trials=trials or p.sweep_trials_per_route, seed=seed, p=p, progress=progress)
+        part = _aliasing_on(arena, n=p.sweep_trials_per_route, seed=seed, p=p, progress=progress)
         arenas.append({"shared_length_m": L, "name": arena.name} | arena_info(text, "generated"))
         for row in part["results"]:
             rows.append({"shared_length_m": L} | row)
@@ -330,14 +321,13 @@ def run_suite(
             sweep_trials_per_route=trials,
             one_one_trials=trials,
         )
-        trials = None
     path = Path(arena) if arena is not None else builtin_arena(name)
     check_suite(name, path)  # the suite name, the arena file, its home and routes
     if name == "sweep":
-        return _sweep(None, trials=trials, seed=seed, p=protocol, progress=progress)
+        return _sweep(seed=seed, p=protocol, progress=progress)
     if name in ("aliasing", "branching"):
-        out = _aliasing(path, trials=trials, seed=seed, p=protocol, progress=progress, name=name)
+        out = _aliasing(path, seed=seed, p=protocol, progress=progress, name=name)
     else:
         run = _homing if name == "homing" else _one_one
-        out = run(path, trials=trials, seed=seed, p=protocol, progress=progress)
+        out = run(path, seed=seed, p=protocol, progress=progress)
     return out | {"case": CASES[name]}
