@@ -22,6 +22,7 @@ pub mod saliency;
 pub mod schedule;
 pub mod self_organizing;
 pub mod simd;
+pub mod update;
 
 pub use config::{DEFAULT_HISTORY, InitKind, SdmConfig};
 pub use demo::Demo;

@@ -4,7 +4,8 @@
 //! Work is split in fixed chunks of locations. Every value is computed from its own
 //! row only, and the one reduction (the normaliser) adds the per-chunk partial sums
 //! in chunk order, so the result is bit-identical whatever the number of threads,
-//! and whether or not rayon is used at all.
+//! and whether or not rayon is used at all. A leaf: [`crate::simd::saliency_into`]
+//! chooses between these loops' parallel and per-CPU serial forms.
 
 use rayon::prelude::*;
 
@@ -164,20 +165,8 @@ fn exp_chunk(c: &mut [f64], d2_min: f64, lambda: f64) -> f64 {
     ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
 }
 
-/// The saliency vector of perception `p` over addresses `w` (m x n) at temperature
-/// `lambda`: spread over threads where it pays, else the serial loops compiled for
-/// this CPU's vectors ([`crate::simd::Level`]).
-pub fn saliency_into(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
-    if parallel(out.len(), n) {
-        squared_distances(w, n, p, out);
-        softmax_in_place(out, lambda, true);
-    } else {
-        crate::simd::Level::detect().saliency(w, n, p, lambda, out);
-    }
-}
-
-/// [`saliency_into`] on the calling thread, the body that [`crate::simd`] compiles
-/// per CPU level.
+/// The saliency of `p` over all m rows of `w` on the calling thread, the body that
+/// [`crate::simd`] compiles per CPU level.
 #[inline(always)]
 pub fn saliency_serial(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
     distance_rows(out, w, n, p);
@@ -187,6 +176,7 @@ pub fn saliency_serial(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::simd::saliency_into;
 
     #[test]
     fn sums_to_one_for_extreme_temperatures() {

@@ -1,9 +1,10 @@
-//! The serial inner loops of the self-organizing / predictive SDM (the saliency of
-//! equation 2, the updates of equations 1, 3 and 4), compiled up to three times:
+//! The entry points of the SDM kernels ([`saliency_into`], [`update_into`]): a
+//! parallel pass where it pays, else the serial inner loops of `saliency` and
+//! `update` (equation 2; equations 1, 3 and 4), compiled up to three times:
 //! for the crate's x86-64-v2 target (two f64 lanes), for AVX2 (four) and for
 //! AVX-512 (eight), the widest one the CPU has chosen at run time once. The
 //! bodies are the portable `#[inline(always)]` loops of `saliency` and
-//! `predictive`; a wrapper with `#[target_feature]` only lets the compiler use
+//! `update`; a wrapper with `#[target_feature]` only lets the compiler use
 //! the wider registers for them. At m = 256, n = 16 (a step that lives in the L2
 //! cache) this is a quarter of the step time.
 //!
@@ -11,7 +12,8 @@
 //! reorders a floating-point reduction, so every variant computes the same
 //! operations in the same order: the same bits (a test trains with each).
 
-use crate::predictive::{Pair, update_serial};
+use crate::saliency::{parallel, saliency_serial, softmax_in_place, squared_distances};
+use crate::update::{Pair, update_fused, update_serial};
 
 /// The variant named by environment variable `var` if it is among `available`
 /// (slowest first, never empty), else the last, fastest one. Shared by this
@@ -69,7 +71,7 @@ impl Level {
     #[allow(unsafe_code)]
     pub fn saliency(self, w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
         match self {
-            Level::Portable => crate::saliency::saliency_serial(w, n, p, lambda, out),
+            Level::Portable => saliency_serial(w, n, p, lambda, out),
             // SAFETY: these variants are only chosen by `detect`/`available`, after
             // the CPU was checked for the features they were compiled for.
             #[cfg(target_arch = "x86_64")]
@@ -77,12 +79,12 @@ impl Level {
             #[cfg(target_arch = "x86_64")]
             Level::Avx512 => unsafe { avx512::saliency(w, n, p, lambda, out) },
             #[cfg(not(target_arch = "x86_64"))]
-            _ => crate::saliency::saliency_serial(w, n, p, lambda, out),
+            _ => saliency_serial(w, n, p, lambda, out),
         }
     }
 
     /// Equations 1, 3 and 4 over all locations on the calling thread
-    /// (`predictive::update_serial`).
+    /// (`update::update_serial`).
     #[allow(unsafe_code)]
     pub(crate) fn update(self, w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
         match self {
@@ -98,12 +100,37 @@ impl Level {
     }
 }
 
+/// The saliency vector of perception `p` over addresses `w` (m x n) at temperature
+/// `lambda`: spread over threads where it pays, else the serial loops compiled for
+/// this CPU's vectors ([`Level`]).
+pub fn saliency_into(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
+    if parallel(out.len(), n) {
+        squared_distances(w, n, p, out);
+        softmax_in_place(out, lambda, true);
+    } else {
+        Level::detect().saliency(w, n, p, lambda, out);
+    }
+}
+
+/// Equations 1, 3 and 4 for one training pair over all locations: one fused
+/// parallel pass where the address update alone pays for a fork-join (the banks'
+/// k-wide rows add little work per location), else the serial loops compiled for
+/// this CPU. The same bits either way (tested in `update`).
+pub fn update_into(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
+    let m = counts.len();
+    if parallel(m, w.len() / m.max(1)) {
+        update_fused(w, counts, banks, pair);
+    } else {
+        Level::detect().update(w, counts, banks, pair);
+    }
+}
+
 /// One copy of the serial loops compiled with `$features` enabled, as module `$m`.
 macro_rules! compiled_with {
     ($m:ident, $features:literal) => {
         #[cfg(target_arch = "x86_64")]
         mod $m {
-            use crate::predictive::Pair;
+            use crate::update::Pair;
 
             #[target_feature(enable = $features)]
             pub(super) fn saliency(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f64]) {
@@ -112,7 +139,7 @@ macro_rules! compiled_with {
 
             #[target_feature(enable = $features)]
             pub(super) fn update(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
-                crate::predictive::update_serial(w, counts, banks, pair)
+                crate::update::update_serial(w, counts, banks, pair)
             }
         }
     };

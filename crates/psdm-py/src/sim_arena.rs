@@ -104,7 +104,7 @@ impl PyArena {
     fn start_pose(&self, route: &str) -> PyResult<(f64, f64, f64)> {
         let r = self.0.route(route).map_err(sim_err)?;
         let p = psdm_sim::PurePursuit::for_arena(&self.0, r).start_pose();
-        Ok((p.x, p.y, p.heading))
+        Ok((p.x, p.y, p.heading_rad))
     }
     /// (x, y, radius) of the home, or None.
     #[getter]

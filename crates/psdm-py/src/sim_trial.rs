@@ -82,7 +82,7 @@ impl Controller for Callable<'_> {
         let py = self.f.py();
         let run = || -> PyResult<[f64; 2]> {
             let p = owned(py, obs.perception.to_vec(), &[PERCEPTION_DIM])?;
-            let pose = owned(py, vec![obs.pose.x, obs.pose.y, obs.pose.heading], &[3])?;
+            let pose = owned(py, vec![obs.pose.x, obs.pose.y, obs.pose.heading_rad], &[3])?;
             let out = self.f.call1((p, pose))?;
             let (v, _) = floats(&out, "controller output", 1, &[2])?;
             if v.iter().any(|x| !x.is_finite()) {

@@ -2,9 +2,9 @@
 
 use serde::Deserialize;
 
+use crate::body::Body;
 use crate::config::{BehaviourConfig, RobotConfig, SensorConfig, TrialConfig};
 use crate::error::{Result, SimError};
-use crate::sensors::Mounts;
 use crate::world::{World, is_convex};
 
 #[derive(Deserialize)]
@@ -169,9 +169,8 @@ pub struct Arena {
     pub behaviours: BehaviourConfig,
     pub trial: TrialConfig,
     pub world: World,
-    pub mounts: Mounts,
-    /// The outline piece of each bump switch, body frame.
-    pub bump_sectors: Vec<Vec<parry2d::shape::Segment>>,
+    /// The robot's body: outline, sensor mounts, bump sectors.
+    pub body: Body,
 }
 
 impl std::fmt::Debug for Arena {
@@ -291,13 +290,11 @@ impl Arena {
                 Some(Region { center: hf.position, radius: hf.radius })
             }
         };
-        let mounts = Mounts::new(&f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
+        let body = Body::new(&f.robot, &f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
         check_robot(&f.robot).map_err(|(field, m)| err(format!("robot.{field}"), m))?;
         check_behaviours(&f.behaviours).map_err(|(field, m)| err(format!("behaviours.{field}"), m))?;
         check_trial(&f.trial).map_err(|(field, m)| err(format!("trial.{field}"), m))?;
-        let bump_sectors = crate::robot::bump_sectors(&f.robot, &mounts.bump_angles);
         Ok(Arena {
-            bump_sectors,
             name: f.name,
             width: w,
             height: h,
@@ -313,7 +310,7 @@ impl Arena {
             behaviours: f.behaviours,
             trial: f.trial,
             world,
-            mounts,
+            body,
         })
     }
 

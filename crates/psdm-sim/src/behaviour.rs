@@ -2,7 +2,8 @@
 //! avoidance, which inhibits navigation (the learned memory, or any controller).
 
 use crate::arena::Arena;
-use crate::sensors::{BUMPS, Readings, TILTED};
+use crate::body::{BUMPS, TILTED};
+use crate::sensors::Readings;
 
 /// Which layer was in control of a step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -49,7 +50,7 @@ impl Layers {
     pub fn decide(&mut self, arena: &Arena, r: &Readings, navigation: [f64; 2]) -> Decision {
         let b = &arena.behaviours;
         let max_steer = arena.robot.max_steering_rad;
-        let angles = &arena.mounts.bump_angles;
+        let angles = &arena.body.mounts.bump_angles_rad;
         if let Some(i) = (0..BUMPS).find(|&i| r.bump[i]) {
             let a = angles[i];
             let front = a.cos() > 0.0;
@@ -96,7 +97,7 @@ impl Layers {
         let mut right = 0.0;
         for i in 0..TILTED {
             if r.tilted[i] >= th {
-                let a = arena.mounts.tilted_angles[i];
+                let a = arena.body.mounts.tilted_angles_rad[i];
                 // Nearer the heading weighs more: it is the more urgent spot.
                 let w = a.cos();
                 if a > 0.0 {

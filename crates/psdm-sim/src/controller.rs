@@ -2,9 +2,10 @@
 //! behind its scalers in `navigator`.
 
 use crate::arena::Region;
+use crate::body::PERCEPTION_DIM;
 use crate::error::Result;
-use crate::robot::Pose;
-use crate::sensors::{PERCEPTION_DIM, Readings};
+use crate::pose::Pose;
+use crate::sensors::Readings;
 use crate::teacher::PurePursuit;
 
 /// What a controller sees at a step.

@@ -6,9 +6,11 @@ use std::path::Path;
 use psdm_core::rng::Rng;
 
 use crate::arena::{Arena, Route};
+use crate::body::PERCEPTION_DIM;
 use crate::error::{Result, SimError};
-use crate::robot::{Pose, advance};
-use crate::sensors::{PERCEPTION_DIM, sense};
+use crate::pose::Pose;
+use crate::robot::advance;
+use crate::sensors::sense;
 use crate::teacher::PurePursuit;
 
 /// One demonstration: per step the pose, the perception and the motor command.
@@ -193,7 +195,7 @@ pub fn record(
     if !arena.world.inside_walls(pose.x, pose.y) || crate::robot::collides(arena, &pose) {
         return Err(SimError::argument(
             "start",
-            format!("pose ({}, {}, {}) puts the robot inside a wall or an obstacle", pose.x, pose.y, pose.heading),
+            format!("pose ({}, {}, {}) puts the robot inside a wall or an obstacle", pose.x, pose.y, pose.heading_rad),
         ));
     }
     let goal = arena.route_goal(route);
@@ -217,7 +219,7 @@ pub fn record(
         let readings = sense(arena, &pose, rng.as_mut());
         let cmd = teacher.command(&pose);
         d.time.push(step as f64 * r.dt_secs);
-        d.pose.push([pose.x, pose.y, pose.heading]);
+        d.pose.push([pose.x, pose.y, pose.heading_rad]);
         d.perception.push(readings.perception(&arena.sensors));
         d.motor.push(cmd);
         let (speed, steer) = match rng.as_mut() {

@@ -27,8 +27,8 @@
 use rayon::prelude::*;
 
 use crate::arena::{Region, dist};
+use crate::body::PERCEPTION_DIM;
 use crate::error::{Result, SimError};
-use crate::sensors::PERCEPTION_DIM;
 
 /// The defaults of the destination navigator; every arena uses the same.
 #[derive(Clone, Debug, PartialEq)]

@@ -4,6 +4,7 @@
 
 pub mod arena;
 pub mod behaviour;
+pub mod body;
 pub mod config;
 pub mod controller;
 pub mod demo;
@@ -11,6 +12,7 @@ pub mod destination;
 pub mod error;
 pub mod navigator;
 pub mod navigator_file;
+pub mod pose;
 pub mod robot;
 pub mod scaler;
 pub mod sensors;
@@ -20,13 +22,14 @@ pub mod world;
 
 pub use arena::{Arena, Region, Route};
 pub use behaviour::Behaviour;
+pub use body::{Body, PERCEPTION_DIM};
 pub use controller::{Controller, Observation};
 pub use demo::{Demonstration, RecordReport, record};
 pub use destination::{Destination, DestinationConfig, RouteBelief};
 pub use error::{Result, SimError};
 pub use navigator::{DestinationMode, NavMemory, Navigator, TrainingDemo};
-pub use robot::Pose;
+pub use pose::Pose;
 pub use scaler::Scaler;
-pub use sensors::{PERCEPTION_DIM, Readings, sense};
+pub use sensors::{Readings, sense};
 pub use teacher::PurePursuit;
 pub use trial::{Outcome, TrialResult, TrialSpec, run_trial, run_trials};

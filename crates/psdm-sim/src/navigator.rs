@@ -17,11 +17,11 @@ use psdm_core::{Demo, NearestNeighbour, PredictiveSDM, SelfOrganizingSDM};
 use rayon::prelude::*;
 
 use crate::arena::Region;
+use crate::body::PERCEPTION_DIM;
 use crate::controller::{Controller, Observation};
 use crate::destination::{Destination, DestinationConfig, RouteBelief, destinations_for, group_ends, noise_floor};
 use crate::error::{Result, SimError};
 use crate::scaler::Scaler;
-use crate::sensors::PERCEPTION_DIM;
 
 /// The lowest log-belief a code carries (a destination a goal rules out: weight
 /// e^(-1000 kappa), nothing).

@@ -7,7 +7,7 @@ use std::path::Path;
 
 use psdm_core::{CoreError, Extra, Model};
 
-use crate::sensors::PERCEPTION_DIM;
+use crate::body::PERCEPTION_DIM;
 use serde_json::{Value, json};
 
 use crate::destination::{Destination, DestinationConfig};

@@ -6,81 +6,9 @@
 use psdm_core::rng::Rng;
 
 use crate::arena::Arena;
+use crate::body::{BUMPS, IRS, PERCEPTION_DIM, PHOTOS, TILTED};
 use crate::config::SensorConfig;
-use crate::robot::Pose;
-
-pub const BUMPS: usize = 5;
-pub const PHOTOS: usize = 6;
-pub const TILTED: usize = 6;
-pub const IRS: usize = 4;
-/// The perception vector: 6 photo, 6 tilted, 4 IR.
-pub const PERCEPTION_DIM: usize = PHOTOS + TILTED + IRS;
-
-/// Mounting directions as unit vectors in the robot frame, computed once per arena.
-#[derive(Clone, Debug)]
-pub struct Mounts {
-    pub bump: [(f64, f64); BUMPS],
-    pub photo: [(f64, f64); PHOTOS],
-    pub tilted: [(f64, f64); TILTED],
-    pub ir: [(f64, f64); IRS],
-    pub bump_angles: [f64; BUMPS],
-    pub tilted_angles: [f64; TILTED],
-    pub ir_cos_half_fov: f64,
-}
-
-fn dirs<const N: usize>(angles_deg: &[f64], field: &str) -> Result<[(f64, f64); N], (String, String)> {
-    if angles_deg.len() != N {
-        return Err((field.into(), format!("{} angles given; the robot has exactly {N}", angles_deg.len())));
-    }
-    let mut out = [(0.0, 0.0); N];
-    for (o, a) in out.iter_mut().zip(angles_deg) {
-        let (s, c) = a.to_radians().sin_cos();
-        *o = (c, s);
-    }
-    Ok(out)
-}
-
-impl Mounts {
-    pub fn new(s: &SensorConfig) -> Result<Mounts, (String, String)> {
-        let non_negative = [
-            ("bump_reach_m", s.bump_reach_m),
-            ("photo_mount_radius_m", s.photo_mount_radius_m),
-            ("photo_noise", s.photo_noise),
-            ("tilted_noise", s.tilted_noise),
-            ("ir_noise", s.ir_noise),
-        ];
-        for (name, v) in non_negative {
-            if !(v >= 0.0 && v.is_finite()) {
-                return Err((name.into(), format!("{v}: must be >= 0")));
-            }
-        }
-        for (name, v) in [("tilted_reach_m", s.tilted_reach_m), ("reference_intensity", s.reference_intensity)] {
-            if !(v > 0.0 && v.is_finite()) {
-                return Err((name.into(), format!("{v}: must be > 0")));
-            }
-        }
-        if !(s.ir_half_fov_deg > 0.0 && s.ir_half_fov_deg <= 90.0) {
-            return Err(("ir_half_fov_deg".into(), format!("{}: must lie in (0, 90]", s.ir_half_fov_deg)));
-        }
-        let mut bump_angles = [0.0; BUMPS];
-        let mut tilted_angles = [0.0; TILTED];
-        Ok(Mounts {
-            bump: dirs(&s.bump_angles_deg, "bump_angles_deg")?,
-            photo: dirs(&s.photo_angles_deg, "photo_angles_deg")?,
-            tilted: dirs(&s.tilted_angles_deg, "tilted_angles_deg")?,
-            ir: dirs(&s.ir_angles_deg, "ir_angles_deg")?,
-            bump_angles: {
-                bump_angles.iter_mut().zip(&s.bump_angles_deg).for_each(|(o, a)| *o = a.to_radians());
-                bump_angles
-            },
-            tilted_angles: {
-                tilted_angles.iter_mut().zip(&s.tilted_angles_deg).for_each(|(o, a)| *o = a.to_radians());
-                tilted_angles
-            },
-            ir_cos_half_fov: s.ir_half_fov_deg.to_radians().cos(),
-        })
-    }
-}
+use crate::pose::Pose;
 
 /// The raw readings of one pose.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -115,7 +43,7 @@ impl Readings {
 /// Rotates a robot-frame direction into the world.
 #[inline]
 fn world_dir(pose: &Pose, d: (f64, f64)) -> (f64, f64) {
-    let (s, c) = pose.heading.sin_cos();
+    let (s, c) = pose.heading_rad.sin_cos();
     (c * d.0 - s * d.1, s * d.0 + c * d.1)
 }
 
@@ -133,7 +61,7 @@ pub fn lambert(at: [f64; 2], dir: (f64, f64), source: [f64; 2], intensity: f64) 
 /// Senses the arena from `pose`. With `noise`, readings get the configured noise.
 pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Readings {
     let cfg = &arena.sensors;
-    let m = &arena.mounts;
+    let m = &arena.body.mounts;
     let centre = pose.body_centre(&arena.robot);
     let mut r = Readings { bump: crate::robot::bumps(arena, pose), ..Readings::default() };
     for i in 0..PHOTOS {

@@ -1,7 +1,7 @@
 //! The teacher that stands in for teleoperation: pure pursuit along a route.
 
 use crate::arena::{Arena, Route, dist};
-use crate::robot::{Pose, wrap};
+use crate::pose::{Pose, wrap};
 
 #[derive(Clone, Debug)]
 pub struct PurePursuit {
@@ -100,7 +100,7 @@ impl PurePursuit {
         let target = self.point_at(self.progress + self.lookahead);
         let (dx, dy) = (target[0] - pose.x, target[1] - pose.y);
         let ld = (dx * dx + dy * dy).sqrt().max(1e-6);
-        let alpha = wrap(dy.atan2(dx) - pose.heading);
+        let alpha = wrap(dy.atan2(dx) - pose.heading_rad);
         let steering = if alpha.abs() > std::f64::consts::FRAC_PI_2 {
             self.max_steering * alpha.signum()
         } else {

@@ -6,10 +6,12 @@ use rayon::prelude::*;
 
 use crate::arena::{Arena, Region, dist};
 use crate::behaviour::{Behaviour, Layers};
+use crate::body::PERCEPTION_DIM;
 use crate::controller::{Controller, Observation};
 use crate::error::{Result, SimError};
-use crate::robot::{Pose, advance, collides};
-use crate::sensors::{PERCEPTION_DIM, sense};
+use crate::pose::Pose;
+use crate::robot::{advance, collides};
+use crate::sensors::sense;
 
 /// How a trial ended.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -76,7 +78,7 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
             "start",
             format!(
                 "pose ({}, {}, {}) puts the robot inside a wall or an obstacle",
-                spec.start.x, spec.start.y, spec.start.heading
+                spec.start.x, spec.start.y, spec.start.heading_rad
             ),
         ));
     }
@@ -89,7 +91,7 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
     controller.set_goal(&spec.goal)?;
     let mut pose = spec.start;
     let mut res = TrialResult {
-        poses: vec![[pose.x, pose.y, pose.heading]],
+        poses: vec![[pose.x, pose.y, pose.heading_rad]],
         perceptions: Vec::with_capacity(max_steps.min(1 << 16)),
         motors: Vec::with_capacity(max_steps.min(1 << 16)),
         behaviours: Vec::with_capacity(max_steps.min(1 << 16)),
@@ -142,7 +144,7 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
         res.motors.push(d.command);
         res.behaviours.push(d.behaviour);
         pose = next;
-        res.poses.push([pose.x, pose.y, pose.heading]);
+        res.poses.push([pose.x, pose.y, pose.heading_rad]);
         step += 1;
         outcome = ended(&pose);
         if outcome.is_none() {

@@ -1,0 +1,165 @@
+//! The update kernels of the self-organizing / predictive SDM: equations 1, 3 and
+//! 4 for every location (serially, or fused in one parallel pass) and the bank
+//! sums of equation 5. A leaf beside `saliency`: [`crate::simd`] compiles the
+//! serial loops per CPU level and chooses between them and the parallel pass.
+
+use std::collections::VecDeque;
+
+use rayon::prelude::*;
+
+use crate::saliency::{CHUNK, parallel};
+
+/// What one training step learns from: the saliencies of the perceptions p_t,
+/// p_{t-1}, ... (newest first, one per bank that learns), the perception p_t, the
+/// motor m_t and the gain beta of equation 4.
+pub struct Pair<'a> {
+    pub ring: &'a VecDeque<Vec<f64>>,
+    pub p: &'a [f64],
+    pub motor: &'a [f64],
+    pub beta: f64,
+}
+
+/// Equations 1, 3 and 4 for all m locations on the calling thread: the addresses
+/// and counters from the newest saliency in the ring, bank i from `ring[i]`; n and
+/// k follow from the lengths (w is m x n, the motor k). The body that
+/// [`crate::simd`] compiles per CPU level.
+#[inline(always)]
+pub(crate) fn update_serial(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
+    let (m, k) = (counts.len(), pair.motor.len());
+    address_rows(w, counts, &pair.ring[0], pair.p, w.len() / m);
+    for (i, s_past) in pair.ring.iter().enumerate() {
+        bank_rows(&mut banks[i * m * k..(i + 1) * m * k], s_past, pair.motor, pair.beta, k);
+    }
+}
+
+/// Equations 1 and 3 for a block of locations: w_j += (1/n_j) P_j (p - w_j), then
+/// n_j += P_j. No test for P_j = 0: the update is then exactly w_j + 0 and n_j + 0,
+/// and a loop without the branch is one the compiler can unroll.
+#[inline(always)]
+fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize) {
+    for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
+        let g = sj / *nj;
+        for (x, &pc) in wj.iter_mut().zip(p) {
+            *x += g * (pc - *x);
+        }
+        *nj += sj;
+    }
+}
+
+/// Equation 4 for a block of one bank: b_j += beta P_j (m - b_j). The motor
+/// dimension k is a compile-time constant for k = 2 (speed, steering: the
+/// navigator's case), so a row is two lanes of one vector instead of a loop.
+#[inline(always)]
+fn bank_rows(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64, k: usize) {
+    #[inline(always)]
+    fn rows_k<const K: usize>(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64) {
+        let m: [f64; K] = std::array::from_fn(|c| motor[c]);
+        for (bj, &sj) in bc.chunks_exact_mut(K).zip(sc) {
+            let g = beta * sj;
+            for c in 0..K {
+                bj[c] += g * (m[c] - bj[c]);
+            }
+        }
+    }
+    if k == 2 {
+        return rows_k::<2>(bc, sc, motor, beta);
+    }
+    for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
+        let g = beta * sj;
+        for (x, &mc) in bj.iter_mut().zip(motor) {
+            *x += g * (mc - *x);
+        }
+    }
+}
+
+/// Equations 1, 3 and 4 in one parallel pass over blocks of locations: each task
+/// updates its block's addresses, counters and the block in every bank (one
+/// fork-join per step instead of one per bank). Every location is updated exactly
+/// as on the serial path, so the result is the same bits.
+pub(crate) fn update_fused(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
+    let Pair { ring, p, motor, beta } = *pair;
+    let (m, k) = (counts.len(), motor.len());
+    let n = w.len() / m;
+    // Per block of locations, that block's slice of each bank that learns this step.
+    let mut per_block: Vec<Vec<&mut [f64]>> = (0..m.div_ceil(CHUNK)).map(|_| Vec::with_capacity(ring.len())).collect();
+    for bank in banks.chunks_mut(m * k).take(ring.len()) {
+        for (bi, c) in bank.chunks_mut(CHUNK * k).enumerate() {
+            per_block[bi].push(c);
+        }
+    }
+    w.par_chunks_mut(CHUNK * n).zip(counts.par_chunks_mut(CHUNK)).zip(per_block).enumerate().for_each(
+        |(bi, ((wc, cc), bcs))| {
+            let (lo, hi) = (bi * CHUNK, bi * CHUNK + cc.len());
+            address_rows(wc, cc, &ring[0][lo..hi], p, n);
+            for (i, bc) in bcs.into_iter().enumerate() {
+                bank_rows(bc, &ring[i][lo..hi], motor, beta, k);
+            }
+        },
+    );
+}
+
+/// Equation 5 for every bank: est[i] = sum_j P_j bank_i[j]. Partial sums per fixed
+/// chunk of locations, added in chunk order: the same bits with any thread count.
+pub(crate) fn weighted_banks(banks: &[f64], s: &[f64], m: usize, k: usize, est: &mut [f64]) {
+    let h = banks.len() / (m * k);
+    let chunk_sum = |ci: usize| {
+        let lo = ci * CHUNK;
+        let hi = (lo + CHUNK).min(m);
+        let mut acc = vec![0.0; h * k];
+        for i in 0..h {
+            let bank = &banks[i * m * k..(i + 1) * m * k];
+            for j in lo..hi {
+                let sj = s[j];
+                if sj == 0.0 {
+                    continue;
+                }
+                for c in 0..k {
+                    acc[i * k + c] += sj * bank[j * k + c];
+                }
+            }
+        }
+        acc
+    };
+    let chunks = m.div_ceil(CHUNK);
+    let partial: Vec<Vec<f64>> = if parallel(m, h * k) {
+        (0..chunks).into_par_iter().map(chunk_sum).collect()
+    } else {
+        (0..chunks).map(chunk_sum).collect()
+    };
+    est.iter_mut().for_each(|e| *e = 0.0);
+    for acc in partial {
+        for (e, a) in est.iter_mut().zip(acc) {
+            *e += a;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    /// The fused parallel update (large m) and the serial per-bank passes give the
+    /// same bits, with a full and with a partial saliency history, for k = 2 and 3.
+    #[test]
+    fn fused_update_equals_serial_passes() {
+        let mut rng = Rng::with_stream(7, 0);
+        let (m, n) = (3 * CHUNK + 17, 5);
+        for (k, kept) in [(2usize, 4usize), (3, 2)] {
+            let h = 4;
+            let w0: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+            let c0: Vec<f64> = (0..m).map(|_| 1.0 + rng.uniform()).collect();
+            let b0: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
+            let ring: VecDeque<Vec<f64>> =
+                (0..kept).map(|_| (0..m).map(|_| rng.uniform() / m as f64).collect()).collect();
+            let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+            let pair = Pair { ring: &ring, p: &p, motor: &motor, beta: 0.2 };
+            let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
+            update_fused(&mut w1, &mut c1, &mut b1, &pair);
+            let (mut w2, mut c2, mut b2) = (w0, c0, b0);
+            update_serial(&mut w2, &mut c2, &mut b2, &pair);
+            assert_eq!((w1, c1), (w2, c2));
+            assert_eq!(b1, b2);
+        }
+    }
+}
