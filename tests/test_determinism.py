@@ -7,6 +7,11 @@ import subprocess
 import sys
 import textwrap
 
+import numpy as np
+import pytest
+
+import psdm
+
 SCRIPT = textwrap.dedent(
     """
     import hashlib, numpy as np, psdm
@@ -71,3 +76,46 @@ def test_bit_identical_across_simd_levels():
         seen[used] = digest
     assert "portable" in seen
     assert len(set(seen.values())) == 1, seen
+
+
+def test_threads_block_sets_the_pool_and_restores_it():
+    from psdm.parallel import get_threads, max_threads, threads_in_use
+
+    assert get_threads() is None
+    with psdm.threads(1):
+        assert get_threads() == 1 and threads_in_use() == 1
+        with psdm.threads(3):
+            assert threads_in_use() == 3
+        assert threads_in_use() == 1
+    assert get_threads() is None
+    for bad in (0, max_threads() + 1):
+        with pytest.raises(psdm.ParameterError, match="threads"), psdm.threads(bad):
+            pass
+    assert get_threads() is None
+
+
+def test_threads_block_is_per_python_thread():
+    import threading
+
+    from psdm.parallel import threads_in_use
+
+    seen: list[int] = []
+    with psdm.threads(3):
+        t = threading.Thread(target=lambda: seen.append(threads_in_use()))
+        t.start()
+        t.join()
+        assert threads_in_use() == 3
+    assert seen == [threads_in_use()]  # the other thread kept the global pool
+
+
+def test_same_bits_in_one_and_three_thread_blocks():
+    rng = np.random.default_rng(2)
+    P = np.cumsum(rng.normal(size=(200, 16)), axis=0)
+    M = np.tanh(P[:, :2])
+    out = []
+    for n in (1, 3):
+        with psdm.threads(n):
+            mem = psdm.PredictiveSDM(locations=8192, history=3, seed=5)
+            mem.fit(P, M, epochs=1)
+            out.append((mem.addresses.tobytes(), mem.banks.tobytes(), mem.predict(P).tobytes()))
+    assert out[0] == out[1]

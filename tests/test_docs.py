@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 import re
+import subprocess
+import sys
 from pathlib import Path
 
 import psdm
@@ -26,3 +28,14 @@ def test_arena_format_lists_every_parameter_with_its_default():
         assert set(documented) == set(values), section
         for key, value in values.items():
             assert documented[key] == value, f"[{section}] {key}: docs {documented[key]} != {value}"
+
+
+def test_stub_docstrings_are_the_native_modules():
+    """The stubs carry the Rust doc comments (scripts/stub_docs.py writes them)."""
+    script = Path(__file__).resolve().parent.parent / "scripts" / "stub_docs.py"
+    r = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    stub = (script.parent.parent / "python" / "psdm" / "_psdm.pyi").read_text()
+    # The doc comment of one method, from the Rust source, is in the stub.
+    assert "Reads the word (data_bits,) at an address" in stub
+    assert psdm.KanervaSDM.read.__doc__ is not None and "Reads the word" in psdm.KanervaSDM.read.__doc__

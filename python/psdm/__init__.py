@@ -37,6 +37,7 @@ from psdm._psdm import (
     simd_level,
 )
 from psdm.logs import load_log, save_log
+from psdm.parallel import threads
 from psdm.render import render_arena, save_svg
 
 __all__ = [
@@ -72,4 +73,5 @@ __all__ = [
     "save_log",
     "save_svg",
     "simd_level",
+    "threads",
 ]

@@ -203,11 +203,9 @@ def navigate_run(
     """One trial of a saved navigator; the run document (docs/results-format.md)."""
     nav = psdm.Navigator.load(model)
     a = psdm.Arena.load(arena)
-    if goal is None:
-        if a.home is None:
-            raise psdm.ParameterError(f"--goal: arena '{a.name}' has no [home]; give a route name")
-        goal = "home"
-    others = [] if goal == "home" else [r for r in a.route_names if r != goal]
+    if goal is None and a.home is None:
+        raise psdm.ParameterError(f"--goal: arena '{a.name}' has no [home]; give a route name")
+    others = a.rival_goals(goal)
     res = psdm.run_trial(a, nav, start, goal=goal, other_goals=others, seed=seed, max_steps=max_steps)
     return {
         "schema_version": 1,
@@ -216,7 +214,7 @@ def navigate_run(
         "model": str(model),
         "arena": {"name": a.name} | arena_info(Path(arena).read_text(), str(arena)),
         "start": list(start),
-        "goal": goal,
+        "goal": res.goal,
         "seed": seed,
         "metrics": res.metrics(),
         "trajectory": {

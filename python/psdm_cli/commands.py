@@ -18,6 +18,7 @@ from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
 from psdm.jsonout import dumps
+from psdm.parallel import max_threads
 from psdm.runs import eval_protocol, navigate_run, render_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
 
@@ -258,10 +259,9 @@ def evaluate(
         raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
     if jobs is not None:
         # More threads than four per core only thrash (and 10,000 froze the machine).
-        most = 4 * (os.cpu_count() or 1)
+        most = max_threads()
         if not 1 <= jobs <= most:
             raise fail(f"--jobs {jobs}: expected an integer from 1 to {most} (4 per core on this machine)")
-        os.environ["RAYON_NUM_THREADS"] = str(jobs)  # before the first parallel call
     for n in names:  # validate everything before any work
         check_suite(n, arena if n != "sweep" else None)
     if trials is not None and trials < 1:
@@ -271,14 +271,17 @@ def evaluate(
     )
     t0 = time.perf_counter()
     records = []
-    with Progress(
-        TextColumn("{task.description:<28}"),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeElapsedColumn(),
-        console=console,
-        disable=quiet or as_json or not console.is_terminal,
-    ) as bar:
+    with (
+        psdm.threads(jobs),
+        Progress(
+            TextColumn("{task.description:<28}"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeElapsedColumn(),
+            console=console,
+            disable=quiet or as_json or not console.is_terminal,
+        ) as bar,
+    ):
         for n in names:
             total = suite_size(n, arena if n != "sweep" else None, trials, protocol)
             task = bar.add_task(n, total=total)

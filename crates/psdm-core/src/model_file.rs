@@ -14,7 +14,7 @@ use crate::config::SdmConfig;
 use crate::error::{CoreError, Result, check_finite};
 use crate::kanerva::KanervaSDM;
 use crate::nearest::NearestNeighbour;
-use crate::predictive::{GammaMode, PredictiveSDM};
+use crate::predictive::{GammaMode, Parts, PredictiveSDM};
 use crate::self_organizing::SelfOrganizingSDM;
 
 /// The version this psdm writes; it reads every version up to this one.
@@ -266,18 +266,17 @@ impl Model {
                 let gamma_mode = header.gamma_mode.ok_or_else(|| bad("no gamma_mode in the header".into()))?;
                 let state = header.state.ok_or_else(|| bad("no state in the header".into()))?;
                 let (m, n, k, h) = (cfg.locations, cfg.input_dim, cfg.output_dim, history + 1);
-                let parts = [f64s("addresses", &[m, n])?, f64s("counts", &[m])?, f64s("banks", &[h, m, k])?];
-                let gamma = f64s("gamma", &[h])?;
-                let p = PredictiveSDM::from_parts(
-                    cfg,
-                    history,
+                let parts = Parts {
+                    w: f64s("addresses", &[m, n])?,
+                    counts: f64s("counts", &[m])?,
+                    banks: f64s("banks", &[h, m, k])?,
                     gamma_mode,
-                    gamma,
-                    parts,
-                    state.temperature,
-                    state.steps_trained,
-                    state.fitted,
-                )?;
+                    gamma: f64s("gamma", &[h])?,
+                    temperature: state.temperature,
+                    steps_trained: state.steps_trained,
+                    fitted: state.fitted,
+                };
+                let p = PredictiveSDM::from_parts(cfg, history, parts)?;
                 if kind == "predictive" {
                     Model::Predictive(p)
                 } else if history == 0 {

@@ -42,6 +42,18 @@ impl GammaMode {
 }
 
 /// The predictive sparse distributed memory.
+/// A memory's saved state, as a model file holds it (see [`PredictiveSDM::from_parts`]).
+pub(crate) struct Parts {
+    pub w: Vec<f64>,
+    pub counts: Vec<f64>,
+    pub banks: Vec<f64>,
+    pub gamma_mode: GammaMode,
+    pub gamma: Vec<f64>,
+    pub temperature: f64,
+    pub steps_trained: u64,
+    pub fitted: bool,
+}
+
 #[derive(Clone, Debug)]
 pub struct PredictiveSDM {
     pub(crate) cfg: SdmConfig,
@@ -293,17 +305,8 @@ impl PredictiveSDM {
     }
 
     /// Reassembles a memory from its saved parts (see `model_file`); the history is empty.
-    pub(crate) fn from_parts(
-        cfg: SdmConfig,
-        history: usize,
-        gamma_mode: GammaMode,
-        gamma: Vec<f64>,
-        parts: [Vec<f64>; 3],
-        temperature: f64,
-        steps_trained: u64,
-        fitted: bool,
-    ) -> Result<Self> {
-        let [w, counts, banks] = parts;
+    pub(crate) fn from_parts(cfg: SdmConfig, history: usize, parts: Parts) -> Result<Self> {
+        let Parts { w, counts, banks, gamma_mode, gamma, temperature, steps_trained, fitted } = parts;
         let mut mem = PredictiveSDM::new(cfg, history, None, false)?;
         let (m, n, k) = (mem.cfg.locations, mem.cfg.input_dim, mem.cfg.output_dim);
         check_len("addresses", w.len(), m * n)?;

@@ -4,7 +4,7 @@ use numpy::ndarray::{Array, ArrayD, IxDyn};
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::errors::DimensionError;
+use crate::errors::{DimensionError, Result};
 
 fn shape_str(shape: &[usize]) -> String {
     match shape {
@@ -15,7 +15,7 @@ fn shape_str(shape: &[usize]) -> String {
 
 /// A float array of exactly `ndim` dimensions whose trailing dimensions are `tail`;
 /// returns the values in row-major order and the leading length.
-pub fn floats(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, tail: &[usize]) -> PyResult<(Vec<f64>, usize)> {
+pub fn floats(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, tail: &[usize]) -> Result<(Vec<f64>, usize)> {
     let arr: PyArrayLikeDyn<f64, AllowTypeChange> = obj.extract()?;
     let shape = arr.shape().to_vec();
     let want_tail_ok = shape.len() == ndim && shape[ndim - tail.len()..] == *tail;
@@ -25,14 +25,16 @@ pub fn floats(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, tail: &[usize]) -
             (2, [n]) => format!("shape (T, {n})"),
             _ => format!("{ndim} dimensions ending in {tail:?}"),
         };
-        return Err(DimensionError::new_err(format!("{what}: expected {expected}, got shape {}", shape_str(&shape))));
+        return Err(
+            DimensionError::new_err(format!("{what}: expected {expected}, got shape {}", shape_str(&shape))).into()
+        );
     }
     let lead = if ndim > tail.len() { shape[0] } else { 1 };
     Ok((arr.as_array().iter().copied().collect(), lead))
 }
 
 /// A 0/1 array (bool or integer) of `ndim` dimensions with trailing length `bits`.
-pub fn bits(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, bits: usize) -> PyResult<(Vec<u8>, usize)> {
+pub fn bits(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, bits: usize) -> Result<(Vec<u8>, usize)> {
     let arr: PyArrayLikeDyn<u8, AllowTypeChange> = obj.extract()?;
     let shape = arr.shape().to_vec();
     if shape.len() != ndim || shape[ndim - 1] != bits {
@@ -40,14 +42,15 @@ pub fn bits(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, bits: usize) -> PyR
         return Err(DimensionError::new_err(format!(
             "{what}: expected shape {expected}, got shape {}",
             shape_str(&shape)
-        )));
+        ))
+        .into());
     }
     let lead = if ndim == 2 { shape[0] } else { 1 };
     Ok((arr.as_array().iter().copied().collect(), lead))
 }
 
 /// A read-only numpy array of the given shape holding `data`.
-pub fn readonly<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+pub fn readonly<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> Result<Bound<'py, PyAny>> {
     let a: ArrayD<T> = Array::from_shape_vec(IxDyn(shape), data)
         .map_err(|e| DimensionError::new_err(format!("internal shape error: {e}")))?;
     let arr = a.into_pyarray(py);
@@ -56,7 +59,7 @@ pub fn readonly<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[
 }
 
 /// A writable numpy array of the given shape holding `data` (results the caller owns).
-pub fn owned<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+pub fn owned<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> Result<Bound<'py, PyAny>> {
     let a: ArrayD<T> = Array::from_shape_vec(IxDyn(shape), data)
         .map_err(|e| DimensionError::new_err(format!("internal shape error: {e}")))?;
     Ok(a.into_pyarray(py).into_any())

@@ -1,4 +1,7 @@
-//! The exception tree and the one place where core errors become Python exceptions.
+//! The exception tree and the one place where core and simulator errors become
+//! Python exceptions: [`Error`] takes either (and a `PyErr`) through `From`, so a
+//! binding writes `?` on any of them, and turns into the exception once, on the
+//! way out to Python.
 
 use psdm_core::CoreError;
 use psdm_sim::SimError;
@@ -17,7 +20,7 @@ create_exception!(_psdm, ModelVersionError, ModelFileError, "A model file writte
 create_exception!(_psdm, ArenaError, PsdmError, "An arena file that is malformed or inconsistent.");
 create_exception!(_psdm, LogError, PsdmError, "A teleoperation log that cannot be read.");
 
-pub fn core_err(e: CoreError) -> PyErr {
+fn core_err(e: CoreError) -> PyErr {
     let msg = e.to_string();
     match e {
         CoreError::Dimension { .. } => DimensionError::new_err(msg),
@@ -33,7 +36,7 @@ pub fn core_err(e: CoreError) -> PyErr {
     }
 }
 
-pub fn sim_err(e: SimError) -> PyErr {
+fn sim_err(e: SimError) -> PyErr {
     let msg = e.to_string();
     match e {
         SimError::Arena { .. } => ArenaError::new_err(msg),
@@ -44,6 +47,44 @@ pub fn sim_err(e: SimError) -> PyErr {
             PyFileNotFoundError::new_err(msg)
         }
         SimError::Io { .. } => PyOSError::new_err(msg),
+    }
+}
+
+/// Any error a binding meets; becomes the matching `psdm` exception.
+pub enum Error {
+    Core(CoreError),
+    Sim(SimError),
+    Py(PyErr),
+}
+
+/// What every binding returns.
+pub type Result<T> = std::result::Result<T, Error>;
+
+impl From<CoreError> for Error {
+    fn from(e: CoreError) -> Self {
+        Error::Core(e)
+    }
+}
+
+impl From<SimError> for Error {
+    fn from(e: SimError) -> Self {
+        Error::Sim(e)
+    }
+}
+
+impl From<PyErr> for Error {
+    fn from(e: PyErr) -> Self {
+        Error::Py(e)
+    }
+}
+
+impl From<Error> for PyErr {
+    fn from(e: Error) -> Self {
+        match e {
+            Error::Core(c) => core_err(c),
+            Error::Sim(s) => sim_err(s),
+            Error::Py(p) => p,
+        }
     }
 }
 

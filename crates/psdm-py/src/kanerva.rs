@@ -1,28 +1,22 @@
 //! Kanerva's binary SDM as a Python class.
 
-use std::sync::{Mutex, MutexGuard};
+use std::sync::MutexGuard;
 
 use psdm_core::{KanervaSDM, Model};
 use pyo3::prelude::*;
 use serde_json::Value;
 
 use crate::convert::{bits, owned, readonly};
-use crate::errors::core_err;
-use crate::json::{metadata_of, save_model};
+use crate::errors::Result;
+use crate::shared::Shared;
 
 /// Kanerva's sparse distributed memory (seed section 2.1).
 #[pyclass(name = "KanervaSDM", module = "psdm._psdm", frozen)]
-pub struct PyKanerva {
-    pub mem: Mutex<KanervaSDM>,
-    pub user: Mutex<Value>,
-}
+pub struct PyKanerva(pub Shared<KanervaSDM>);
 
 impl PyKanerva {
-    pub fn wrap(mem: KanervaSDM, user: Value) -> Self {
-        PyKanerva { mem: Mutex::new(mem), user: Mutex::new(user) }
-    }
     fn lock(&self) -> MutexGuard<'_, KanervaSDM> {
-        self.mem.lock().unwrap_or_else(|e| e.into_inner())
+        self.0.lock()
     }
     fn dims(&self) -> (usize, usize, usize) {
         let g = self.lock();
@@ -44,56 +38,45 @@ impl PyKanerva {
     /// `address_bits` (an autoassociative memory); activation radius D inclusive.
     #[new]
     #[pyo3(signature = (*, locations, address_bits, radius, data_bits=None, seed=0))]
-    fn new(
-        locations: usize,
-        address_bits: usize,
-        radius: usize,
-        data_bits: Option<usize>,
-        seed: u64,
-    ) -> PyResult<Self> {
+    fn new(locations: usize, address_bits: usize, radius: usize, data_bits: Option<usize>, seed: u64) -> Result<Self> {
         let k = data_bits.unwrap_or(address_bits);
-        let mem = KanervaSDM::new(locations, address_bits, k, radius, seed).map_err(core_err)?;
-        Ok(PyKanerva::wrap(mem, Value::Null))
+        let mem = KanervaSDM::new(locations, address_bits, k, radius, seed)?;
+        Ok(PyKanerva(Shared::new(mem, Value::Null)))
     }
 
     /// Adds the bipolar word to every location within the radius; returns how many.
-    fn write(&self, py: Python<'_>, address: &Bound<'_, PyAny>, data: &Bound<'_, PyAny>) -> PyResult<usize> {
+    fn write(&self, py: Python<'_>, address: &Bound<'_, PyAny>, data: &Bound<'_, PyAny>) -> Result<usize> {
         let (_, n, k) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
         let (d, _) = bits(data, "data", 1, k)?;
-        py.detach(|| self.lock().write(&a, &d)).map_err(core_err)
+        Ok(crate::threads::detach(py, || self.lock().write(&a, &d))?)
     }
 
     /// Reads the word (data_bits,) at an address; with iterations > 1, feeds it back
     /// until a fixed point or the count runs out.
     #[pyo3(signature = (address, *, iterations=1))]
-    fn read<'py>(
-        &self,
-        py: Python<'py>,
-        address: &Bound<'py, PyAny>,
-        iterations: usize,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn read<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>, iterations: usize) -> Result<Bound<'py, PyAny>> {
         let (_, n, k) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
-        let out = py.detach(|| self.lock().read(&a, iterations)).map_err(core_err)?;
+        let out = crate::threads::detach(py, || self.lock().read(&a, iterations))?;
         owned(py, out, &[k])
     }
 
     /// Indices of the locations within the radius of an address, ascending.
-    fn activated<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn activated<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
         let (_, n, _) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
-        let idx = py.detach(|| self.lock().activated(&a)).map_err(core_err)?;
+        let idx = crate::threads::detach(py, || self.lock().activated(&a))?;
         let len = idx.len();
         owned(py, idx.into_iter().map(|i| i as i64).collect::<Vec<_>>(), &[len])
     }
 
     /// Hamming distances (m,) from an address to every location.
-    fn distances<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn distances<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
         let (m, n, _) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
-        let packed = KanervaSDM::pack(&a, n, "address").map_err(core_err)?;
-        let d = py.detach(|| self.lock().distances(&packed));
+        let packed = KanervaSDM::pack(&a, n, "address")?;
+        let d = crate::threads::detach(py, || self.lock().distances(&packed));
         owned(py, d, &[m])
     }
 
@@ -103,11 +86,11 @@ impl PyKanerva {
         py: Python<'py>,
         addresses: &Bound<'py, PyAny>,
         data: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> Result<Bound<'py, PyAny>> {
         let (_, n, k) = self.dims();
         let (a, rows) = bits(addresses, "addresses", 2, n)?;
         let (d, _) = bits(data, "data", 2, k)?;
-        let counts = py.detach(|| self.lock().write_many(&a, &d)).map_err(core_err)?;
+        let counts = crate::threads::detach(py, || self.lock().write_many(&a, &d))?;
         owned(py, counts.into_iter().map(|c| c as i64).collect::<Vec<_>>(), &[rows])
     }
 
@@ -118,29 +101,35 @@ impl PyKanerva {
         py: Python<'py>,
         addresses: &Bound<'py, PyAny>,
         iterations: usize,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> Result<Bound<'py, PyAny>> {
         let (_, n, k) = self.dims();
         let (a, rows) = bits(addresses, "addresses", 2, n)?;
-        let out = py.detach(|| self.lock().read_many(&a, iterations)).map_err(core_err)?;
+        let out = crate::threads::detach(py, || self.lock().read_many(&a, iterations))?;
         owned(py, out, &[rows, k])
     }
+
+    /// m, the number of hard locations.
 
     #[getter]
     fn locations(&self) -> usize {
         self.dims().0
     }
+    /// n, the bits of an address.
     #[getter]
     fn address_bits(&self) -> usize {
         self.dims().1
     }
+    /// k, the bits of a stored word.
     #[getter]
     fn data_bits(&self) -> usize {
         self.dims().2
     }
+    /// The activation radius D (Hamming distance, inclusive).
     #[getter]
     fn radius(&self) -> usize {
         self.lock().radius()
     }
+    /// The seed the hard locations were drawn with.
     #[getter]
     fn seed(&self) -> u64 {
         self.lock().seed()
@@ -148,7 +137,7 @@ impl PyKanerva {
 
     /// The hard locations' addresses (m, address_bits) as 0/1 uint8, a read-only copy.
     #[getter]
-    fn addresses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn addresses<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.lock();
         let (m, n) = (g.locations(), g.address_bits());
         let words = n.div_ceil(64);
@@ -164,20 +153,22 @@ impl PyKanerva {
 
     /// The counters (m, data_bits), a read-only copy.
     #[getter]
-    fn counters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn counters<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.lock();
         readonly(py, g.counters().to_vec(), &[g.locations(), g.data_bits()])
     }
 
+    /// Free-form JSON metadata saved with the model (None if there is none).
+
     #[getter]
-    fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        metadata_of(py, &self.user)
+    fn metadata<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+        self.0.metadata(py)
     }
 
     /// Writes the memory to one safetensors file, atomically.
     #[pyo3(signature = (path, *, metadata=None))]
-    fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        save_model(py, Model::Kanerva(self.lock().clone()), &path, metadata, &self.user)
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> Result<()> {
+        self.0.save(py, Model::Kanerva(self.lock().clone()), &path, metadata)
     }
 
     fn __repr__(&self) -> String {

@@ -7,17 +7,19 @@ mod kanerva;
 mod lookup;
 mod memories;
 mod navigator;
+mod shared;
 mod sim_arena;
 mod sim_trial;
+mod threads;
 
 use std::path::PathBuf;
 
 use psdm_core::Model;
 use pyo3::prelude::*;
 
-use crate::errors::core_err;
 use crate::kanerva::PyKanerva;
-use crate::memories::{PyPredictive, PySelfOrganizing, Shared};
+use crate::memories::{PyPredictive, PySelfOrganizing};
+use crate::shared::Shared;
 
 /// Which compiled variant ("avx512", "avx2" or "portable") the self-organizing and
 /// predictive memories' serial loops use on this CPU (`PSDM_SIMD` forces one).
@@ -29,15 +31,13 @@ fn simd_level() -> &'static str {
 /// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM, PredictiveSDM
 /// or NearestNeighbour.
 #[pyfunction]
-fn load(py: Python<'_>, path: PathBuf) -> PyResult<Py<PyAny>> {
-    let (model, user) = py.detach(|| Model::load(&path)).map_err(core_err)?;
+fn load(py: Python<'_>, path: PathBuf) -> errors::Result<Py<PyAny>> {
+    let (model, user) = crate::threads::detach(py, || Model::load(&path))?;
     Ok(match model {
-        Model::Kanerva(k) => Py::new(py, PyKanerva::wrap(k, user))?.into_any(),
-        Model::SelfOrganizing(s) => {
-            Py::new(py, PySelfOrganizing(Shared::new(s.as_predictive().clone(), user)))?.into_any()
-        }
+        Model::Kanerva(k) => Py::new(py, PyKanerva(Shared::new(k, user)))?.into_any(),
+        Model::SelfOrganizing(s) => Py::new(py, PySelfOrganizing(Shared::new(s, user)))?.into_any(),
         Model::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, user)))?.into_any(),
-        Model::NearestNeighbour(t) => Py::new(py, lookup::PyNearest::wrap(t, user))?.into_any(),
+        Model::NearestNeighbour(t) => Py::new(py, lookup::PyNearest(Shared::new(t, user)))?.into_any(),
     })
 }
 
@@ -52,6 +52,10 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<lookup::PyNearest>()?;
     m.add_function(wrap_pyfunction!(load, m)?)?;
     m.add_function(wrap_pyfunction!(simd_level, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::set_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::get_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::max_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::threads_in_use, m)?)?;
     m.add_class::<sim_arena::PyArena>()?;
     m.add_class::<sim_arena::PyReadings>()?;
     m.add_class::<sim_arena::PyDemonstration>()?;

@@ -1,29 +1,23 @@
 //! The nearest-neighbour lookup table (the seed's straw man) as a Python class.
 
-use std::sync::{Mutex, MutexGuard};
+use std::sync::MutexGuard;
 
 use psdm_core::{Demo, Model, NearestNeighbour};
 use pyo3::prelude::*;
 use serde_json::Value;
 
 use crate::convert::{floats, owned, readonly};
-use crate::errors::core_err;
-use crate::json::{metadata_of, save_model};
+use crate::errors::Result;
 use crate::memories::demos;
+use crate::shared::Shared;
 
 /// Stores every training pair; answers with the motor of the closest stored perception.
 #[pyclass(name = "NearestNeighbour", module = "psdm._psdm", frozen)]
-pub struct PyNearest {
-    pub table: Mutex<NearestNeighbour>,
-    pub user: Mutex<Value>,
-}
+pub struct PyNearest(pub Shared<NearestNeighbour>);
 
 impl PyNearest {
-    pub fn wrap(t: NearestNeighbour, user: Value) -> Self {
-        PyNearest { table: Mutex::new(t), user: Mutex::new(user) }
-    }
     pub fn lock(&self) -> MutexGuard<'_, NearestNeighbour> {
-        self.table.lock().unwrap_or_else(|e| e.into_inner())
+        self.0.lock()
     }
     fn dims(&self) -> (usize, usize) {
         let g = self.lock();
@@ -35,8 +29,8 @@ impl PyNearest {
 impl PyNearest {
     #[new]
     #[pyo3(signature = (input_dim=16, output_dim=2))]
-    fn new(input_dim: usize, output_dim: usize) -> PyResult<Self> {
-        Ok(PyNearest::wrap(NearestNeighbour::new(input_dim, output_dim).map_err(core_err)?, Value::Null))
+    fn new(input_dim: usize, output_dim: usize) -> Result<Self> {
+        Ok(PyNearest(Shared::new(NearestNeighbour::new(input_dim, output_dim)?, Value::Null)))
     }
 
     /// Stores the pairs of one demonstration `fit(P, M)` or several. Returns self.
@@ -45,56 +39,52 @@ impl PyNearest {
         slf: Bound<'py, Self>,
         data: &Bound<'py, PyAny>,
         motors: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, Self>> {
+    ) -> Result<Bound<'py, Self>> {
         let (n, k) = slf.get().dims();
         let d = demos(data, motors, n, k)?;
         let this = slf.get();
-        slf.py()
-            .detach(|| {
-                let ds: Vec<Demo> = d
-                    .iter()
-                    .enumerate()
-                    .map(|(i, (p, m))| Demo::new(p, m, n, k, i))
-                    .collect::<psdm_core::Result<_>>()?;
-                this.lock().fit(&ds)
-            })
-            .map_err(core_err)?;
+        crate::threads::detach(slf.py(), || {
+            let ds: Vec<Demo> =
+                d.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, k, i)).collect::<psdm_core::Result<_>>()?;
+            this.lock().fit(&ds)
+        })?;
         Ok(slf)
     }
 
     /// The motor (k,) of the stored perception nearest to p.
-    fn act<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn act<'py>(&self, py: Python<'py>, p: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
         let (n, k) = self.dims();
         let (pv, _) = floats(p, "p", 1, &[n])?;
         let mut out = vec![0.0; k];
-        py.detach(|| self.lock().act_into(&pv, &mut out)).map_err(core_err)?;
+        crate::threads::detach(py, || self.lock().act_into(&pv, &mut out))?;
         owned(py, out, &[k])
     }
 
     /// The motors (T, k) for perceptions (T, n).
-    fn predict<'py>(&self, py: Python<'py>, perceptions: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn predict<'py>(&self, py: Python<'py>, perceptions: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
         let (n, k) = self.dims();
         let (pv, t) = floats(perceptions, "perceptions", 2, &[n])?;
-        let out = py
-            .detach(|| -> psdm_core::Result<Vec<f64>> {
-                let g = self.lock();
-                let mut out = vec![0.0; t * k];
-                for (p, o) in pv.chunks(n).zip(out.chunks_mut(k)) {
-                    g.act_into(p, o)?;
-                }
-                Ok(out)
-            })
-            .map_err(core_err)?;
+        let out = crate::threads::detach(py, || -> psdm_core::Result<Vec<f64>> {
+            let g = self.lock();
+            let mut out = vec![0.0; t * k];
+            for (p, o) in pv.chunks(n).zip(out.chunks_mut(k)) {
+                g.act_into(p, o)?;
+            }
+            Ok(out)
+        })?;
         owned(py, out, &[t, k])
     }
 
     /// Nothing to clear: the table keeps no history.
     fn reset(&self) {}
 
+    /// n, the length of a perception.
+
     #[getter]
     fn input_dim(&self) -> usize {
         self.dims().0
     }
+    /// k, the length of a motor command.
     #[getter]
     fn output_dim(&self) -> usize {
         self.dims().1
@@ -104,24 +94,25 @@ impl PyNearest {
     }
     /// Stored perceptions (N, n), a read-only copy.
     #[getter]
-    fn keys<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn keys<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.lock();
         readonly(py, g.keys().to_vec(), &[g.len(), g.input_dim()])
     }
     /// Stored motors (N, k), a read-only copy.
     #[getter]
-    fn values<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn values<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.lock();
         readonly(py, g.values().to_vec(), &[g.len(), g.output_dim()])
     }
+    /// Free-form JSON metadata saved with the model (None if there is none).
     #[getter]
-    fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        metadata_of(py, &self.user)
+    fn metadata<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+        self.0.metadata(py)
     }
     /// Writes the table to one safetensors file, atomically.
     #[pyo3(signature = (path, *, metadata=None))]
-    fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
-        save_model(py, Model::NearestNeighbour(self.lock().clone()), &path, metadata, &self.user)
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> Result<()> {
+        self.0.save(py, Model::NearestNeighbour(self.lock().clone()), &path, metadata)
     }
     fn __repr__(&self) -> String {
         let (n, k) = self.dims();

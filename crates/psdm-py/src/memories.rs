@@ -1,8 +1,6 @@
-//! The self-organizing and predictive memories as Python classes. Both hold a core
-//! `PredictiveSDM` (history 0 for the self-organizing one) behind a mutex, so that
-//! every long call runs with the GIL released and never meets a borrow error.
-
-use std::sync::{Mutex, MutexGuard};
+//! The self-organizing and predictive memories as Python classes: a core
+//! `SelfOrganizingSDM` or `PredictiveSDM` in a [`Shared`], with one set of shared
+//! methods (`shared_methods!`) for the surface both have.
 
 use psdm_core::{Demo, InitKind, Model, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM};
 use pyo3::prelude::*;
@@ -10,52 +8,44 @@ use pyo3::types::{PyDict, PyString, PyTuple};
 use serde_json::Value;
 
 use crate::convert::{floats, owned, readonly};
-use crate::errors::{ParameterError, core_err};
-use crate::json::{metadata_of, save_model};
+use crate::errors::{ParameterError, Result};
+use crate::shared::Shared;
 
-pub struct Shared {
-    pub mem: Mutex<PredictiveSDM>,
-    pub user: Mutex<Value>,
-}
-
-impl Shared {
-    pub fn new(mem: PredictiveSDM, user: Value) -> Self {
-        Shared { mem: Mutex::new(mem), user: Mutex::new(user) }
-    }
-    pub fn lock(&self) -> MutexGuard<'_, PredictiveSDM> {
-        self.mem.lock().unwrap_or_else(|e| e.into_inner())
-    }
-}
-
-fn config(
+/// The constructor arguments of both memories that make their `SdmConfig`; None
+/// takes the documented default.
+struct ConfigArgs<'a> {
     locations: Option<usize>,
     input_dim: Option<usize>,
     output_dim: Option<usize>,
     seed: Option<u64>,
     temperature_start: Option<f64>,
     temperature_end: Option<f64>,
-    schedule: Option<&str>,
+    schedule: Option<&'a str>,
     beta: Option<f64>,
     initial_count: Option<f64>,
-    init: Option<&str>,
-) -> PyResult<SdmConfig> {
-    let d = SdmConfig::default();
-    Ok(SdmConfig {
-        locations: locations.unwrap_or(d.locations),
-        input_dim: input_dim.unwrap_or(d.input_dim),
-        output_dim: output_dim.unwrap_or(d.output_dim),
-        seed: seed.unwrap_or(d.seed),
-        temperature_start: temperature_start.unwrap_or(d.temperature_start),
-        temperature_end: temperature_end.unwrap_or(d.temperature_end),
-        schedule: schedule.map(ScheduleKind::parse).transpose().map_err(core_err)?.unwrap_or(d.schedule),
-        beta: beta.unwrap_or(d.beta),
-        initial_count: initial_count.unwrap_or(d.initial_count),
-        init: init.map(InitKind::parse).transpose().map_err(core_err)?.unwrap_or(d.init),
-    })
+    init: Option<&'a str>,
+}
+
+impl ConfigArgs<'_> {
+    fn build(self) -> Result<SdmConfig> {
+        let d = SdmConfig::default();
+        Ok(SdmConfig {
+            locations: self.locations.unwrap_or(d.locations),
+            input_dim: self.input_dim.unwrap_or(d.input_dim),
+            output_dim: self.output_dim.unwrap_or(d.output_dim),
+            seed: self.seed.unwrap_or(d.seed),
+            temperature_start: self.temperature_start.unwrap_or(d.temperature_start),
+            temperature_end: self.temperature_end.unwrap_or(d.temperature_end),
+            schedule: self.schedule.map(ScheduleKind::parse).transpose()?.unwrap_or(d.schedule),
+            beta: self.beta.unwrap_or(d.beta),
+            initial_count: self.initial_count.unwrap_or(d.initial_count),
+            init: self.init.map(InitKind::parse).transpose()?.unwrap_or(d.init),
+        })
+    }
 }
 
 /// The documented defaults, for `psdm.DEFAULTS`.
-pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+pub fn defaults<'py>(py: Python<'py>) -> Result<Bound<'py, PyDict>> {
     let d = SdmConfig::default();
     let out = PyDict::new(py);
     out.set_item("locations", d.locations)?;
@@ -75,14 +65,14 @@ pub fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
 
 pub(crate) type OwnedDemo = psdm_sim::navigator::RowsPair;
 
-fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
+fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> Result<OwnedDemo> {
     let (pv, _) = floats(p, &format!("demonstration {i}: perceptions"), 2, &[n])?;
     let (mv, _) = floats(m, &format!("demonstration {i}: motors"), 2, &[k])?;
     Ok((pv, mv))
 }
 
 /// A demonstration is a (P, M) pair or an object with `.perception` and `.motor`.
-pub(crate) fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> PyResult<OwnedDemo> {
+pub(crate) fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> Result<OwnedDemo> {
     if item.hasattr("perception")? && item.hasattr("motor")? {
         return one_demo(&item.getattr("perception")?, &item.getattr("motor")?, i, n, k);
     }
@@ -93,7 +83,8 @@ pub(crate) fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -
     }
     Err(ParameterError::new_err(format!(
         "demonstration {i}: expected a (perceptions, motors) pair or an object with .perception and .motor"
-    )))
+    ))
+    .into())
 }
 
 pub(crate) fn demos(
@@ -101,7 +92,7 @@ pub(crate) fn demos(
     motors: Option<&Bound<'_, PyAny>>,
     n: usize,
     k: usize,
-) -> PyResult<Vec<OwnedDemo>> {
+) -> Result<Vec<OwnedDemo>> {
     if let Some(m) = motors {
         return Ok(vec![one_demo(data, m, 0, n, k)?]);
     }
@@ -111,40 +102,29 @@ pub(crate) fn demos(
     if data.hasattr("ndim")? {
         return Err(ParameterError::new_err(
             "motors: missing; call fit(P, M) with both arrays, or fit([(P1, M1), (P2, M2), ...])",
-        ));
+        )
+        .into());
     }
     data.try_iter()?.enumerate().map(|(i, it)| demo_item(&it?, i, n, k)).collect()
 }
 
-/// Runs `fit` (epochs = Some) or `initialize` (None) on owned demonstrations, detached.
-fn fit_owned(
-    py: Python<'_>,
-    s: &Shared,
-    data: Vec<OwnedDemo>,
-    epochs: Option<usize>,
-    warm_start: bool,
-) -> PyResult<()> {
-    py.detach(|| {
-        let mut mem = s.lock();
-        let (n, k) = (mem.config().input_dim, mem.config().output_dim);
-        let ds: Vec<Demo> =
-            data.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, k, i)).collect::<psdm_core::Result<_>>()?;
-        match epochs {
-            Some(e) => mem.fit(&ds, e, warm_start),
-            None => mem.initialize(&ds),
-        }
-    })
-    .map_err(core_err)
-}
-
-fn dims(s: &Shared) -> (usize, usize) {
-    let g = s.lock();
-    (g.config().input_dim, g.config().output_dim)
+/// Borrowed views of owned demonstrations, checked against the memory's n and k.
+fn borrowed(data: &[OwnedDemo], n: usize, k: usize) -> psdm_core::Result<Vec<Demo<'_>>> {
+    data.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, k, i)).collect()
 }
 
 /// The methods both memories share (seed sections 3 and 4 at the Python surface).
+/// `$g => $history` gives a memory's history for its repr.
 macro_rules! shared_methods {
-    ($cls:ty) => {
+    ($cls:ty, $g:ident => $history:expr) => {
+        impl $cls {
+            /// (input_dim, output_dim).
+            fn dims(&self) -> (usize, usize) {
+                let g = self.0.lock();
+                (g.config().input_dim, g.config().output_dim)
+            }
+        }
+
         #[pymethods]
         impl $cls {
             /// Trains on one demonstration `fit(P, M)` or several `fit([(P1, M1), ...])`,
@@ -156,10 +136,11 @@ macro_rules! shared_methods {
                 motors: Option<&Bound<'py, PyAny>>,
                 epochs: usize,
                 warm_start: bool,
-            ) -> PyResult<Bound<'py, Self>> {
-                let (n, k) = dims(&slf.get().0);
+            ) -> Result<Bound<'py, Self>> {
+                let (n, k) = slf.get().dims();
                 let d = demos(data, motors, n, k)?;
-                fit_owned(slf.py(), &slf.get().0, d, Some(epochs), warm_start)?;
+                let s = &slf.get().0;
+                crate::threads::detach(slf.py(), || s.lock().fit(&borrowed(&d, n, k)?, epochs, warm_start))?;
                 Ok(slf)
             }
 
@@ -169,10 +150,11 @@ macro_rules! shared_methods {
                 slf: Bound<'py, Self>,
                 data: &Bound<'py, PyAny>,
                 motors: Option<&Bound<'py, PyAny>>,
-            ) -> PyResult<Bound<'py, Self>> {
-                let (n, k) = dims(&slf.get().0);
+            ) -> Result<Bound<'py, Self>> {
+                let (n, k) = slf.get().dims();
                 let d = demos(data, motors, n, k)?;
-                fit_owned(slf.py(), &slf.get().0, d, None, false)?;
+                let s = &slf.get().0;
+                crate::threads::detach(slf.py(), || s.lock().initialize(&borrowed(&d, n, k)?))?;
                 Ok(slf)
             }
 
@@ -182,9 +164,9 @@ macro_rules! shared_methods {
                 slf: Bound<'py, Self>,
                 p: &Bound<'py, PyAny>,
                 m: &Bound<'py, PyAny>,
-            ) -> PyResult<Bound<'py, Self>> {
+            ) -> Result<Bound<'py, Self>> {
                 let py = slf.py();
-                let (n, k) = dims(&slf.get().0);
+                let (n, k) = slf.get().dims();
                 let ndim: usize = p.getattr("ndim").and_then(|v| v.extract()).unwrap_or(1);
                 let (pv, mv) = if ndim == 2 {
                     (floats(p, "p", 2, &[n])?.0, floats(m, "m", 2, &[k])?.0)
@@ -196,14 +178,14 @@ macro_rules! shared_methods {
                         "m: expected {} rows to match p, got {}",
                         pv.len() / n,
                         mv.len() / k
-                    )));
+                    ))
+                    .into());
                 }
                 let s = &slf.get().0;
-                py.detach(|| {
+                crate::threads::detach(py, || {
                     let mut mem = s.lock();
                     pv.chunks(n).zip(mv.chunks(k)).try_for_each(|(a, b)| mem.partial_fit(a, b))
-                })
-                .map_err(core_err)?;
+                })?;
                 Ok(slf)
             }
 
@@ -214,10 +196,10 @@ macro_rules! shared_methods {
                 py: Python<'py>,
                 p: &Bound<'py, PyAny>,
                 temperature: Option<f64>,
-            ) -> PyResult<Bound<'py, PyAny>> {
-                let (n, k) = dims(&self.0);
+            ) -> Result<Bound<'py, PyAny>> {
+                let (n, k) = self.dims();
                 let (pv, _) = floats(p, "p", 1, &[n])?;
-                let out = py.detach(|| self.0.lock().act(&pv, temperature)).map_err(core_err)?;
+                let out = crate::threads::detach(py, || self.0.lock().act(&pv, temperature))?;
                 owned(py, out, &[k])
             }
 
@@ -228,10 +210,10 @@ macro_rules! shared_methods {
                 py: Python<'py>,
                 perceptions: &Bound<'py, PyAny>,
                 temperature: Option<f64>,
-            ) -> PyResult<Bound<'py, PyAny>> {
-                let (n, k) = dims(&self.0);
+            ) -> Result<Bound<'py, PyAny>> {
+                let (n, k) = self.dims();
                 let (pv, t) = floats(perceptions, "perceptions", 2, &[n])?;
-                let out = py.detach(|| self.0.lock().predict(&pv, temperature)).map_err(core_err)?;
+                let out = crate::threads::detach(py, || self.0.lock().predict(&pv, temperature))?;
                 owned(py, out, &[t, k])
             }
 
@@ -247,19 +229,19 @@ macro_rules! shared_methods {
                 py: Python<'py>,
                 p: &Bound<'py, PyAny>,
                 temperature: Option<f64>,
-            ) -> PyResult<Bound<'py, PyAny>> {
+            ) -> Result<Bound<'py, PyAny>> {
                 let (n, m) = {
                     let g = self.0.lock();
                     (g.config().input_dim, g.config().locations)
                 };
                 let (pv, _) = floats(p, "p", 1, &[n])?;
-                let out = py.detach(|| self.0.lock().saliency(&pv, temperature)).map_err(core_err)?;
+                let out = crate::threads::detach(py, || self.0.lock().saliency(&pv, temperature))?;
                 owned(py, out, &[m])
             }
 
             /// Sensory addresses w (m, n), a read-only copy.
             #[getter]
-            fn addresses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+            fn addresses<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
                 let g = self.0.lock();
                 let c = g.config();
                 readonly(py, g.addresses().to_vec(), &[c.locations, c.input_dim])
@@ -267,7 +249,7 @@ macro_rules! shared_methods {
 
             /// Counters n_j (m,), a read-only copy.
             #[getter]
-            fn counts<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+            fn counts<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
                 let g = self.0.lock();
                 readonly(py, g.counts().to_vec(), &[g.config().locations])
             }
@@ -277,6 +259,8 @@ macro_rules! shared_methods {
             fn temperature(&self) -> f64 {
                 self.0.lock().temperature()
             }
+
+            /// Training steps taken so far (every pair of every epoch, and partial_fit steps).
 
             #[getter]
             fn steps_trained(&self) -> u64 {
@@ -289,15 +273,21 @@ macro_rules! shared_methods {
                 self.0.lock().is_fitted()
             }
 
+            /// m, the number of locations.
+
             #[getter]
             fn locations(&self) -> usize {
                 self.0.lock().config().locations
             }
 
+            /// n, the length of an address.
+
             #[getter]
             fn input_dim(&self) -> usize {
                 self.0.lock().config().input_dim
             }
+
+            /// k, the length of a motor command.
 
             #[getter]
             fn output_dim(&self) -> usize {
@@ -305,14 +295,14 @@ macro_rules! shared_methods {
             }
 
             /// Every constructor parameter, as a dict.
-            fn get_params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-                params(py, &self.0.lock())
+            fn get_params<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+                params(py, self.0.lock().config())
             }
 
             /// Free-form JSON metadata saved with the model (None if there is none).
             #[getter]
-            fn metadata<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-                metadata_of(py, &self.0.user)
+            fn metadata<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+                self.0.metadata(py)
             }
 
             /// Writes the model to one safetensors file, atomically; `metadata` is any
@@ -323,20 +313,24 @@ macro_rules! shared_methods {
                 py: Python<'_>,
                 path: std::path::PathBuf,
                 metadata: Option<&Bound<'_, PyAny>>,
-            ) -> PyResult<()> {
-                save_model(py, Self::model(&self.0.lock()), &path, metadata, &self.0.user)
+            ) -> Result<()> {
+                self.0.save(py, Self::model(&self.0.lock()), &path, metadata)
             }
 
             fn __repr__(&self) -> String {
                 let g = self.0.lock();
                 let c = g.config();
+                let history = {
+                    let $g = &*g;
+                    $history
+                };
                 format!(
                     "{}(locations={}, input_dim={}, output_dim={}, history={}, temperature={}, steps_trained={})",
                     Self::NAME,
                     c.locations,
                     c.input_dim,
                     c.output_dim,
-                    g.history(),
+                    history,
                     g.temperature(),
                     g.steps_trained()
                 )
@@ -345,8 +339,7 @@ macro_rules! shared_methods {
     };
 }
 
-fn params<'py>(py: Python<'py>, g: &PredictiveSDM) -> PyResult<Bound<'py, PyDict>> {
-    let c = g.config();
+fn params<'py>(py: Python<'py>, c: &SdmConfig) -> Result<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("locations", c.locations)?;
     d.set_item("input_dim", c.input_dim)?;
@@ -363,18 +356,19 @@ fn params<'py>(py: Python<'py>, g: &PredictiveSDM) -> PyResult<Bound<'py, PyDict
 
 /// Self-organizing SDM (seed section 3): soft competitive learning, output eq. 5.
 #[pyclass(name = "SelfOrganizingSDM", module = "psdm._psdm", frozen)]
-pub struct PySelfOrganizing(pub Shared);
+pub struct PySelfOrganizing(pub Shared<SelfOrganizingSDM>);
 
 impl PySelfOrganizing {
     const NAME: &'static str = "SelfOrganizingSDM";
-    fn model(g: &PredictiveSDM) -> Model {
-        Model::SelfOrganizing(SelfOrganizingSDM::from_predictive(g.clone()).expect("history 0 by construction"))
+    fn model(g: &SelfOrganizingSDM) -> Model {
+        Model::SelfOrganizing(g.clone())
     }
 }
 
 #[pymethods]
 impl PySelfOrganizing {
     #[new]
+    #[allow(clippy::too_many_arguments)] // one per Python argument
     #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, *, seed=None, temperature_start=None,
         temperature_end=None, schedule=None, beta=None, initial_count=None, init=None))]
     fn new(
@@ -388,8 +382,8 @@ impl PySelfOrganizing {
         beta: Option<f64>,
         initial_count: Option<f64>,
         init: Option<&str>,
-    ) -> PyResult<Self> {
-        let cfg = config(
+    ) -> Result<Self> {
+        let args = ConfigArgs {
             locations,
             input_dim,
             output_dim,
@@ -400,25 +394,25 @@ impl PySelfOrganizing {
             beta,
             initial_count,
             init,
-        )?;
-        let mem = PredictiveSDM::new(cfg, 0, None, false).map_err(core_err)?;
-        Ok(PySelfOrganizing(Shared::new(mem, Value::Null)))
+        };
+        let cfg = args.build()?;
+        Ok(PySelfOrganizing(Shared::new(SelfOrganizingSDM::new(cfg)?, Value::Null)))
     }
 
     /// Motor prototypes m_j (m, k), a read-only copy.
     #[getter]
-    fn motors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn motors<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.0.lock();
         let c = g.config();
-        readonly(py, g.banks().to_vec(), &[c.locations, c.output_dim])
+        readonly(py, g.motors().to_vec(), &[c.locations, c.output_dim])
     }
 }
 
-shared_methods!(PySelfOrganizing);
+shared_methods!(PySelfOrganizing, _g => 0);
 
 /// Predictive SDM (seed section 4): motor banks per time offset, fused by gamma (eq. 6).
 #[pyclass(name = "PredictiveSDM", module = "psdm._psdm", frozen)]
-pub struct PyPredictive(pub Shared);
+pub struct PyPredictive(pub Shared<PredictiveSDM>);
 
 impl PyPredictive {
     const NAME: &'static str = "PredictiveSDM";
@@ -427,7 +421,7 @@ impl PyPredictive {
     }
 }
 
-fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> PyResult<(Option<Vec<f64>>, bool)> {
+fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> Result<(Option<Vec<f64>>, bool)> {
     let Some(g) = gamma else {
         return Ok((None, false));
     };
@@ -437,7 +431,8 @@ fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> PyResult<(Option<Vec<f64>>, bo
             "learned" => Ok((None, true)),
             other => Err(ParameterError::new_err(format!(
                 "gamma = '{other}': expected 'uniform', 'learned' or a sequence of history + 1 weights"
-            ))),
+            ))
+            .into()),
         };
     }
     let (v, _) = floats(g, "gamma", 1, &[g.len()?])?;
@@ -447,6 +442,7 @@ fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> PyResult<(Option<Vec<f64>>, bo
 #[pymethods]
 impl PyPredictive {
     #[new]
+    #[allow(clippy::too_many_arguments)] // one per Python argument
     #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, history=None, *, seed=None,
         temperature_start=None, temperature_end=None, schedule=None, beta=None, initial_count=None, init=None,
         gamma=None))]
@@ -463,8 +459,8 @@ impl PyPredictive {
         initial_count: Option<f64>,
         init: Option<&str>,
         gamma: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
-        let cfg = config(
+    ) -> Result<Self> {
+        let args = ConfigArgs {
             locations,
             input_dim,
             output_dim,
@@ -475,12 +471,16 @@ impl PyPredictive {
             beta,
             initial_count,
             init,
-        )?;
+        };
+        let cfg = args.build()?;
         let (given, learned) = gamma_arg(gamma)?;
         let history = history.unwrap_or(psdm_core::DEFAULT_HISTORY);
-        let mem = PredictiveSDM::new(cfg, history, given, learned).map_err(core_err)?;
+        let mem = PredictiveSDM::new(cfg, history, given, learned)?;
         Ok(PyPredictive(Shared::new(mem, Value::Null)))
     }
+
+    /// How many past perceptions (offsets 1..history) predict the current action;
+    /// the memory has history + 1 motor banks.
 
     #[getter]
     fn history(&self) -> usize {
@@ -489,7 +489,7 @@ impl PyPredictive {
 
     /// Motor banks (H, m, k), H = history + 1, a read-only copy.
     #[getter]
-    fn banks<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn banks<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.0.lock();
         let c = g.config();
         readonly(py, g.banks().to_vec(), &[g.banks_count(), c.locations, c.output_dim])
@@ -497,7 +497,7 @@ impl PyPredictive {
 
     /// Fusion weights gamma (H,), a read-only copy.
     #[getter]
-    fn gamma<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn gamma<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         let g = self.0.lock();
         readonly(py, g.gamma().to_vec(), &[g.banks_count()])
     }
@@ -515,15 +515,15 @@ impl PyPredictive {
         py: Python<'py>,
         p: &Bound<'py, PyAny>,
         temperature: Option<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> Result<Bound<'py, PyAny>> {
         let (n, h, k) = {
             let g = self.0.lock();
             (g.config().input_dim, g.banks_count(), g.config().output_dim)
         };
         let (pv, _) = floats(p, "p", 1, &[n])?;
-        let out = py.detach(|| self.0.lock().bank_estimates(&pv, temperature)).map_err(core_err)?;
+        let out = crate::threads::detach(py, || self.0.lock().bank_estimates(&pv, temperature))?;
         owned(py, out, &[h, k])
     }
 }
 
-shared_methods!(PyPredictive);
+shared_methods!(PyPredictive, g => g.history());

@@ -11,12 +11,13 @@ use pyo3::prelude::*;
 use serde_json::Value;
 
 use crate::convert::{floats, owned, readonly};
-use crate::errors::{ParameterError, core_err, sim_err};
+use crate::errors::{ParameterError, Result};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
-use crate::memories::{PyPredictive, PySelfOrganizing, Shared, demo_item};
+use crate::memories::{PyPredictive, PySelfOrganizing, demo_item};
+use crate::shared::Shared;
 
-pub fn memory_of(obj: &Bound<'_, PyAny>) -> PyResult<NavMemory> {
+pub fn memory_of(obj: &Bound<'_, PyAny>) -> Result<NavMemory> {
     if let Ok(t) = obj.cast::<PyNearest>() {
         return Ok(NavMemory::NearestNeighbour(t.get().lock().clone()));
     }
@@ -24,10 +25,9 @@ pub fn memory_of(obj: &Bound<'_, PyAny>) -> PyResult<NavMemory> {
         return Ok(NavMemory::Predictive(p.get().0.lock().clone()));
     }
     if let Ok(s) = obj.cast::<PySelfOrganizing>() {
-        let inner = s.get().0.lock().clone();
-        return Ok(NavMemory::SelfOrganizing(psdm_core::SelfOrganizingSDM::from_predictive(inner).map_err(core_err)?));
+        return Ok(NavMemory::SelfOrganizing(s.get().0.lock().clone()));
     }
-    Err(ParameterError::new_err("memory: expected a SelfOrganizingSDM, a PredictiveSDM or a NearestNeighbour"))
+    Err(ParameterError::new_err("memory: expected a SelfOrganizingSDM, a PredictiveSDM or a NearestNeighbour").into())
 }
 
 /// Puts a fitted memory back into the Python object it was copied from.
@@ -45,7 +45,7 @@ fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
         }
         NavMemory::SelfOrganizing(s) => {
             if let Ok(o) = obj.cast::<PySelfOrganizing>() {
-                *o.get().0.lock() = s.as_predictive().clone();
+                *o.get().0.lock() = s.clone();
             }
         }
     }
@@ -54,7 +54,7 @@ fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
 /// A demonstration as `fit` takes it: what `demo_item` takes (a (P, M) pair or an
 /// object with `.perception` and `.motor`) and, from an object, `.pose` (its last
 /// row is where the demonstration ended) and `.route`.
-fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> PyResult<TrainingDemo> {
+fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
     let (perception, motor) = demo_item(item, i, PERCEPTION_DIM, 2)?;
     let t = perception.len() / PERCEPTION_DIM;
     let (end, route) = if item.hasattr("perception")? && item.hasattr("motor")? {
@@ -66,7 +66,8 @@ fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> PyResult<TrainingDemo> {
                 if tp == 0 || tp != t {
                     return Err(crate::errors::DimensionError::new_err(format!(
                         "{what} has {tp} rows and perceptions {t}; they must agree"
-                    )));
+                    ))
+                    .into());
                 }
                 Some([v[3 * (tp - 1)], v[3 * (tp - 1) + 1]])
             }
@@ -80,14 +81,15 @@ fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> PyResult<TrainingDemo> {
 }
 
 /// One demonstration or an iterable of them, as `memories::demos` takes them.
-fn demos_arg(data: &Bound<'_, PyAny>) -> PyResult<Vec<TrainingDemo>> {
+fn demos_arg(data: &Bound<'_, PyAny>) -> Result<Vec<TrainingDemo>> {
     if data.hasattr("perception")? && data.hasattr("motor")? {
         return Ok(vec![training_demo(data, 0)?]);
     }
     if data.hasattr("ndim")? {
         return Err(ParameterError::new_err(
             "demonstrations: expected a list of demonstrations ((P, M) pairs or Demonstration objects), not one array",
-        ));
+        )
+        .into());
     }
     data.try_iter()?.enumerate().map(|(i, it)| training_demo(&it?, i)).collect()
 }
@@ -97,7 +99,7 @@ fn scaler_arg(
     scale: Option<&Bound<'_, PyAny>>,
     dim: usize,
     what: &str,
-) -> PyResult<Scaler> {
+) -> Result<Scaler> {
     let c = match center {
         Some(o) => floats(o, &format!("{what}_center"), 1, &[dim])?.0,
         None => vec![0.0; dim],
@@ -106,14 +108,14 @@ fn scaler_arg(
         Some(o) => floats(o, &format!("{what}_scale"), 1, &[dim])?.0,
         None => vec![1.0; dim],
     };
-    Scaler::new(c, s).map_err(sim_err)
+    Ok(Scaler::new(c, s)?)
 }
 
 /// (x, y, radius) as a region.
-pub fn region_of(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Region> {
+pub fn region_of(obj: &Bound<'_, PyAny>, what: &str) -> Result<Region> {
     let (v, _) = floats(obj, what, 1, &[3])?;
     if !(v[2] > 0.0 && v.iter().all(|x| x.is_finite())) {
-        return Err(ParameterError::new_err(format!("{what}: (x, y, radius) {v:?} needs a finite radius > 0")));
+        return Err(ParameterError::new_err(format!("{what}: (x, y, radius) {v:?} needs a finite radius > 0")).into());
     }
     Ok(Region { center: [v[0], v[1]], radius: v[2] })
 }
@@ -144,11 +146,11 @@ impl PyNavigator {
         motor_center: Option<&Bound<'_, PyAny>>,
         motor_scale: Option<&Bound<'_, PyAny>>,
         context_lag: usize,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let mem = memory_of(memory)?;
         let ps = scaler_arg(perception_center, perception_scale, PERCEPTION_DIM, "perception")?;
         let ms = scaler_arg(motor_center, motor_scale, 2, "motor")?;
-        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, context_lag).map_err(sim_err)?)))
+        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, context_lag)?)))
     }
 
     /// Fits scalers on the demonstrations (per-dimension mean and standard deviation
@@ -172,7 +174,7 @@ impl PyNavigator {
         context_lag: usize,
         destination: Option<&str>,
         destination_radius_m: Option<f64>,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let data = demos_arg(demonstrations)?;
         let template = memory_of(memory)?;
         let dest = match destination {
@@ -180,7 +182,8 @@ impl PyNavigator {
                 if destination_radius_m.is_some() {
                     return Err(ParameterError::new_err(
                         "destination_radius_m: only used with destination='belief' or 'goal'",
-                    ));
+                    )
+                    .into());
                 }
                 None
             }
@@ -189,10 +192,10 @@ impl PyNavigator {
                 if let Some(r) = destination_radius_m {
                     cfg.radius_m = r;
                 }
-                Some((DestinationMode::parse(s).map_err(sim_err)?, cfg))
+                Some((DestinationMode::parse(s)?, cfg))
             }
         };
-        let nav = py.detach(|| Navigator::fit(&template, &data, epochs, context_lag, dest)).map_err(sim_err)?;
+        let nav = crate::threads::detach(py, || Navigator::fit(&template, &data, epochs, context_lag, dest))?;
         write_back(memory, &nav.memory);
         Ok(PyNavigator(Mutex::new(nav)))
     }
@@ -228,7 +231,7 @@ impl PyNavigator {
 
     /// The belief over destinations after the last step (None without destinations).
     #[getter]
-    fn belief<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+    fn belief<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
         let b = Controller::belief(&*self.lock());
         b.map(|v| {
             let n = v.len();
@@ -239,15 +242,15 @@ impl PyNavigator {
 
     /// Tells the navigator the goal (x, y, radius); only a navigator fitted with
     /// destination="goal" uses it, the others ignore it.
-    fn set_goal(&self, goal: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn set_goal(&self, goal: &Bound<'_, PyAny>) -> Result<()> {
         let g = region_of(goal, "goal")?;
-        self.lock().set_goal(&g).map_err(sim_err)
+        Ok(self.lock().set_goal(&g)?)
     }
 
     /// The motor command (speed, steering) for a raw perception (16,); extends the history.
-    fn act<'py>(&self, py: Python<'py>, perception: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    fn act<'py>(&self, py: Python<'py>, perception: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
         let (p, _) = floats(perception, "perception", 1, &[PERCEPTION_DIM])?;
-        let out = py.detach(|| self.lock().act(&p)).map_err(sim_err)?;
+        let out = crate::threads::detach(py, || self.lock().act(&p))?;
         owned(py, out.to_vec(), &[2])
     }
 
@@ -260,11 +263,11 @@ impl PyNavigator {
         py: Python<'py>,
         perceptions: &Bound<'py, PyAny>,
         goal: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> Result<Bound<'py, PyAny>> {
         let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
         // Navigator::predict runs on its own copy: the navigator's state is untouched.
-        let out = py.detach(|| self.lock().predict(&p, goal.as_ref())).map_err(sim_err)?;
+        let out = crate::threads::detach(py, || self.lock().predict(&p, goal.as_ref()))?;
         owned(py, out, &[t, 2])
     }
 
@@ -276,7 +279,7 @@ impl PyNavigator {
         py: Python<'py>,
         sequences: &Bound<'py, PyAny>,
         goals: Option<&Bound<'py, PyAny>>,
-    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    ) -> Result<Vec<Bound<'py, PyAny>>> {
         let mut seqs = Vec::new();
         for (i, s) in sequences.try_iter()?.enumerate() {
             seqs.push(floats(&s?, &format!("sequences[{i}]"), 2, &[PERCEPTION_DIM])?);
@@ -287,11 +290,11 @@ impl PyNavigator {
                 g.try_iter()?
                     .enumerate()
                     .map(|(i, x)| region_of(&x?, &format!("goals[{i}]")))
-                    .collect::<PyResult<_>>()?,
+                    .collect::<Result<_>>()?,
             ),
         };
         let views: Vec<&[f64]> = seqs.iter().map(|(p, _)| p.as_slice()).collect();
-        let out = py.detach(|| self.lock().predict_many(&views, goals.as_deref())).map_err(sim_err)?;
+        let out = crate::threads::detach(py, || self.lock().predict_many(&views, goals.as_deref()))?;
         out.into_iter().zip(&seqs).map(|(o, (_, t))| owned(py, o, &[*t, 2])).collect()
     }
 
@@ -300,56 +303,59 @@ impl PyNavigator {
         Controller::reset(&mut *self.lock())
     }
 
+    /// The perception scaler's centre (16,): the memory sees (p - center) / scale.
+
     #[getter]
-    fn perception_center<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn perception_center<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.lock().perception.center.clone(), &[PERCEPTION_DIM])
     }
+    /// The perception scaler's scale (16,).
     #[getter]
-    fn perception_scale<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn perception_scale<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.lock().perception.scale.clone(), &[PERCEPTION_DIM])
     }
+    /// The motor scaler's centre (2,): the command is o * scale + center.
     #[getter]
-    fn motor_center<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn motor_center<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.lock().motor.center.clone(), &[2])
     }
+    /// The motor scaler's scale (2,).
     #[getter]
-    fn motor_scale<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn motor_scale<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.lock().motor.scale.clone(), &[2])
     }
 
     /// A copy of the memory: a SelfOrganizingSDM, PredictiveSDM or NearestNeighbour.
     #[getter]
-    fn memory(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
+    fn memory(&self, py: Python<'_>) -> Result<Py<PyAny>> {
         let mem = self.lock().memory.clone();
         Ok(match mem {
             NavMemory::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, Value::Null)))?.into_any(),
-            NavMemory::SelfOrganizing(s) => {
-                Py::new(py, PySelfOrganizing(Shared::new(s.as_predictive().clone(), Value::Null)))?.into_any()
-            }
-            NavMemory::NearestNeighbour(t) => Py::new(py, PyNearest::wrap(t, Value::Null))?.into_any(),
+            NavMemory::SelfOrganizing(s) => Py::new(py, PySelfOrganizing(Shared::new(s, Value::Null)))?.into_any(),
+            NavMemory::NearestNeighbour(t) => Py::new(py, PyNearest(Shared::new(t, Value::Null)))?.into_any(),
         })
     }
 
     /// Saves the memory and the navigator's header in one model file (under the
     /// header's user metadata "navigator"; `metadata` is stored beside it).
     #[pyo3(signature = (path, *, metadata=None))]
-    fn save(&self, py: Python<'_>, path: PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    fn save(&self, py: Python<'_>, path: PathBuf, metadata: Option<&Bound<'_, PyAny>>) -> Result<()> {
         let extra = to_json(metadata)?;
         let nav = self.lock().clone();
-        py.detach(|| navigator_file::save(&nav, &path, &extra)).map_err(sim_err)
+        Ok(crate::threads::detach(py, || navigator_file::save(&nav, &path, &extra))?)
     }
 
     /// Loads a navigator saved by `save` (or by `psdm train`).
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let (nav, _) = py.detach(|| navigator_file::load(&path)).map_err(sim_err)?;
+    fn load(py: Python<'_>, path: PathBuf) -> Result<Self> {
+        let (nav, _) = crate::threads::detach(py, || navigator_file::load(&path))?;
         Ok(PyNavigator(Mutex::new(nav)))
     }
 
     /// The metadata stored beside the navigator's header by `save(metadata=...)`.
     #[staticmethod]
-    fn load_metadata<'py>(py: Python<'py>, path: PathBuf) -> PyResult<Bound<'py, PyAny>> {
-        let (_, user) = py.detach(|| psdm_core::Model::load(&path)).map_err(core_err)?;
+    fn load_metadata<'py>(py: Python<'py>, path: PathBuf) -> Result<Bound<'py, PyAny>> {
+        let (_, user) = crate::threads::detach(py, || psdm_core::Model::load(&path))?;
         from_json(py, user.get("extra").unwrap_or(&Value::Null))
     }
 }

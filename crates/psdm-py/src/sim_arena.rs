@@ -9,14 +9,14 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{floats, readonly};
-use crate::errors::sim_err;
+use crate::errors::Result;
 use crate::json::from_json;
 
 /// A pose from any sequence of three floats (x m, y m, heading rad).
-pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pose> {
+pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<Pose> {
     let (v, _) = floats(obj, what, 1, &[3])?;
     if v.iter().any(|x| !x.is_finite()) {
-        return Err(crate::errors::NonFiniteError::new_err(format!("{what}: {v:?} must be finite")));
+        return Err(crate::errors::NonFiniteError::new_err(format!("{what}: {v:?} must be finite")).into());
     }
     Ok(Pose::new(v[0], v[1], v[2]))
 }
@@ -25,7 +25,7 @@ pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Pose> {
 #[pyclass(name = "Arena", module = "psdm._psdm", frozen)]
 pub struct PyArena(pub Arc<Arena>);
 
-fn config_dict<'py, T: serde::Serialize>(py: Python<'py>, c: &T) -> PyResult<Bound<'py, PyAny>> {
+fn config_dict<'py, T: serde::Serialize>(py: Python<'py>, c: &T) -> Result<Bound<'py, PyAny>> {
     from_json(py, &serde_json::to_value(c).unwrap_or_default())
 }
 
@@ -33,17 +33,19 @@ fn config_dict<'py, T: serde::Serialize>(py: Python<'py>, c: &T) -> PyResult<Bou
 impl PyArena {
     /// Reads and validates an arena TOML file.
     #[staticmethod]
-    fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let a = py.detach(|| Arena::load(&path)).map_err(sim_err)?;
+    fn load(py: Python<'_>, path: PathBuf) -> Result<Self> {
+        let a = crate::threads::detach(py, || Arena::load(&path))?;
         Ok(PyArena(Arc::new(a)))
     }
 
     /// Parses an arena from TOML text; `origin` names it in errors.
     #[staticmethod]
     #[pyo3(signature = (text, origin="<string>"))]
-    fn from_toml(text: &str, origin: &str) -> PyResult<Self> {
-        Ok(PyArena(Arc::new(Arena::from_toml(text, origin).map_err(sim_err)?)))
+    fn from_toml(text: &str, origin: &str) -> Result<Self> {
+        Ok(PyArena(Arc::new(Arena::from_toml(text, origin)?)))
     }
+
+    /// The arena's name from its file.
 
     #[getter]
     fn name(&self) -> &str {
@@ -54,6 +56,7 @@ impl PyArena {
     fn size(&self) -> (f64, f64) {
         (self.0.width, self.0.height)
     }
+    /// The floor's base grey level (patches may differ).
     #[getter]
     fn floor_grey(&self) -> f64 {
         self.0.floor_grey
@@ -76,7 +79,7 @@ impl PyArena {
     }
     /// Each obstacle as a (V, 2) array of its vertices.
     #[getter]
-    fn obstacles<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
+    fn obstacles<'py>(&self, py: Python<'py>) -> Result<Vec<Bound<'py, PyAny>>> {
         self.0.obstacles.iter().map(|v| readonly(py, v.iter().flatten().copied().collect(), &[v.len(), 2])).collect()
     }
     /// Route names, in file order.
@@ -84,25 +87,31 @@ impl PyArena {
     fn route_names(&self) -> Vec<String> {
         self.0.routes.iter().map(|r| r.name.clone()).collect()
     }
+    /// The goals that end a trial toward `goal` (default "home") as a wrong goal:
+    /// every other route's when `goal` is a route, none toward home.
+    #[pyo3(signature = (goal=None))]
+    fn rival_goals(&self, goal: Option<&str>) -> Result<Vec<String>> {
+        Ok(self.0.rival_goals(goal.unwrap_or(psdm_sim::arena::DEFAULT_GOAL))?)
+    }
     /// The waypoints (W, 2) of a route.
-    fn waypoints<'py>(&self, py: Python<'py>, route: &str) -> PyResult<Bound<'py, PyAny>> {
-        let r = self.0.route(route).map_err(sim_err)?;
+    fn waypoints<'py>(&self, py: Python<'py>, route: &str) -> Result<Bound<'py, PyAny>> {
+        let r = self.0.route(route)?;
         readonly(py, r.waypoints.iter().flatten().copied().collect(), &[r.waypoints.len(), 2])
     }
     /// (x, y, radius) of a route's goal region.
-    fn goal(&self, route: &str) -> PyResult<(f64, f64, f64)> {
-        let r = self.0.route(route).map_err(sim_err)?;
+    fn goal(&self, route: &str) -> Result<(f64, f64, f64)> {
+        let r = self.0.route(route)?;
         let g = self.0.route_goal(r);
         Ok((g.center[0], g.center[1], g.radius))
     }
     /// (x, y, radius) of a goal by name: "home" or a route's name.
-    fn goal_region(&self, name: &str) -> PyResult<(f64, f64, f64)> {
-        let g = self.0.goal_region(name).map_err(sim_err)?;
+    fn goal_region(&self, name: &str) -> Result<(f64, f64, f64)> {
+        let g = self.0.goal_region(name)?;
         Ok((g.center[0], g.center[1], g.radius))
     }
     /// The teacher's start pose (x, y, heading) of a route.
-    fn start_pose(&self, route: &str) -> PyResult<(f64, f64, f64)> {
-        let r = self.0.route(route).map_err(sim_err)?;
+    fn start_pose(&self, route: &str) -> Result<(f64, f64, f64)> {
+        let r = self.0.route(route)?;
         let p = psdm_sim::PurePursuit::for_arena(&self.0, r).start_pose();
         Ok((p.x, p.y, p.heading_rad))
     }
@@ -113,7 +122,7 @@ impl PyArena {
     }
     /// The [robot], [sensors], [behaviours] and [trial] parameters in force, as dicts.
     #[getter]
-    fn config<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn config<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("robot", config_dict(py, &self.0.robot)?)?;
         d.set_item("sensors", config_dict(py, &self.0.sensors)?)?;
@@ -126,7 +135,7 @@ impl PyArena {
         self.0.floor_at(x, y)
     }
     /// Whether the robot's body at `pose` overlaps a wall or an obstacle.
-    fn collides(&self, pose: &Bound<'_, PyAny>) -> PyResult<bool> {
+    fn collides(&self, pose: &Bound<'_, PyAny>) -> Result<bool> {
         Ok(psdm_sim::robot::collides(&self.0, &pose_arg(pose, "pose")?))
     }
     /// Whether a point lies inside an obstacle.
@@ -136,7 +145,7 @@ impl PyArena {
 
     /// The raw readings of one pose; with `noise`, the configured noise drawn from `seed`.
     #[pyo3(signature = (pose, *, noise=false, seed=0))]
-    fn sense(&self, pose: &Bound<'_, PyAny>, noise: bool, seed: u64) -> PyResult<PyReadings> {
+    fn sense(&self, pose: &Bound<'_, PyAny>, noise: bool, seed: u64) -> Result<PyReadings> {
         let p = pose_arg(pose, "pose")?;
         let mut rng = Rng::with_stream(seed, 17);
         let r = psdm_sim::sense(&self.0, &p, if noise { Some(&mut rng) } else { None });
@@ -155,12 +164,11 @@ impl PyArena {
         noise: bool,
         seed: u64,
         max_steps: Option<usize>,
-    ) -> PyResult<PyDemonstration> {
+    ) -> Result<PyDemonstration> {
         let start = start.map(|s| pose_arg(s, "start")).transpose()?;
         let arena = self.0.clone();
-        let r = arena.route(route).map_err(sim_err)?.clone();
-        let rep =
-            py.detach(|| psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps)).map_err(sim_err)?;
+        let r = arena.route(route)?.clone();
+        let rep = crate::threads::detach(py, || psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps))?;
         Ok(PyDemonstration {
             d: rep.demonstration,
             route: Some(route.to_string()),
@@ -190,25 +198,29 @@ pub struct PyReadings {
 
 #[pymethods]
 impl PyReadings {
+    /// The five bump switches (5,), closed = True.
     #[getter]
-    fn bump<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn bump<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.bump.to_vec(), &[5])
     }
+    /// Light intensity at the six horizontal photoreceptors (6,), m^-2.
     #[getter]
-    fn photo<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn photo<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.photo.to_vec(), &[6])
     }
+    /// Grey level seen by the six tilted receptors (6,), or the obstacle value.
     #[getter]
-    fn tilted<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn tilted<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.tilted.to_vec(), &[6])
     }
+    /// Summed beacon intensity at the four infrared receivers (4,), m^-2.
     #[getter]
-    fn ir<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn ir<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.ir.to_vec(), &[4])
     }
     /// The 16 values the memory sees (log-compressed photo and IR, tilted greys).
     #[getter]
-    fn perception<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn perception<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.perception.to_vec(), &[PERCEPTION_DIM])
     }
 }
@@ -239,7 +251,7 @@ impl PyDemonstration {
         pose: Option<&Bound<'_, PyAny>>,
         time: Option<&Bound<'_, PyAny>>,
         route: Option<String>,
-    ) -> PyResult<Self> {
+    ) -> Result<Self> {
         let (p, t) = floats(perception, "perception", 2, &[PERCEPTION_DIM])?;
         let (m, tm) = floats(motor, "motor", 2, &[2])?;
         let (pose_v, tp) = match pose {
@@ -254,18 +266,18 @@ impl PyDemonstration {
         if tm != t || tp != t || tt != t {
             return Err(crate::errors::DimensionError::new_err(format!(
                 "demonstration: perception has {t} rows, motor {tm}, pose {tp}, time {tt}; they must agree"
-            )));
+            ))
+            .into());
         }
-        let d = Demonstration::from_parts(time_v, rows(pose_v, t), rows(p, t), rows(m, t), "demonstration")
-            .map_err(sim_err)?;
+        let d = Demonstration::from_parts(time_v, rows(pose_v, t), rows(p, t), rows(m, t), "demonstration")?;
         Ok(PyDemonstration { d, route, reached_goal: None, collisions: None })
     }
 
     /// Parses a CSV log; `origin` (a path) names it in errors.
     #[staticmethod]
     #[pyo3(signature = (text, origin="<string>"))]
-    fn from_csv(text: &str, origin: &str) -> PyResult<Self> {
-        let d = Demonstration::from_csv(text, origin).map_err(sim_err)?;
+    fn from_csv(text: &str, origin: &str) -> Result<Self> {
+        let d = Demonstration::from_csv(text, origin)?;
         Ok(PyDemonstration { d, route: None, reached_goal: None, collisions: None })
     }
 
@@ -280,20 +292,25 @@ impl PyDemonstration {
         psdm_sim::demo::csv_columns()
     }
 
+    /// Seconds since the start (T,).
+
     #[getter]
-    fn time<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn time<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.time.clone(), &[self.d.len()])
     }
+    /// Poses (T, 3): x, y (m) and heading (rad) of the rear axle.
     #[getter]
-    fn pose<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn pose<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.pose.iter().flatten().copied().collect(), &[self.d.len(), 3])
     }
+    /// Perceptions (T, 16), as the memory sees them.
     #[getter]
-    fn perception<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn perception<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.perception_flat(), &[self.d.len(), PERCEPTION_DIM])
     }
+    /// Motor commands (T, 2): speed (m/s) and steering (rad).
     #[getter]
-    fn motor<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn motor<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.motor_flat(), &[self.d.len(), 2])
     }
     /// The route the teacher drove, if recorded in an arena.

@@ -2,6 +2,7 @@
 
 use std::sync::Arc;
 
+use psdm_sim::arena::DEFAULT_GOAL;
 use psdm_sim::{
     Arena, Controller, Navigator, Observation, Outcome, PERCEPTION_DIM, PurePursuit, Region, Scaler, TrialResult,
     TrialSpec,
@@ -10,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::convert::{floats, owned, readonly};
-use crate::errors::{ParameterError, sim_err};
+use crate::errors::{Error, ParameterError, Result};
 use crate::lookup::PyNearest;
 use crate::memories::{PyPredictive, PySelfOrganizing};
 use crate::navigator::{PyNavigator, memory_of, region_of};
@@ -23,8 +24,8 @@ pub struct PyTeacher(PurePursuit);
 #[pymethods]
 impl PyTeacher {
     #[new]
-    fn new(arena: &PyArena, route: &str) -> PyResult<Self> {
-        let r = arena.0.route(route).map_err(sim_err)?;
+    fn new(arena: &PyArena, route: &str) -> Result<Self> {
+        let r = arena.0.route(route)?;
         Ok(PyTeacher(PurePursuit::for_arena(&arena.0, r)))
     }
 }
@@ -103,7 +104,7 @@ enum Ctl<'py> {
     Callable(Bound<'py, PyAny>),
 }
 
-fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
+fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> Result<Ctl<'py>> {
     if let Ok(t) = obj.cast::<PyTeacher>() {
         return Ok(Ctl::Native(Native::Teacher(t.get().0.clone())));
     }
@@ -111,8 +112,7 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
         return Ok(Ctl::Native(Native::Navigator(Box::new(n.get().lock().clone()))));
     }
     if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() || obj.cast::<PyNearest>().is_ok() {
-        let nav = Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2), 0)
-            .map_err(sim_err)?;
+        let nav = Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2), 0)?;
         return Ok(Ctl::Native(Native::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
@@ -120,11 +120,11 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> PyResult<Ctl<'py>> {
     }
     Err(ParameterError::new_err(
         "controller: expected a Teacher, a Navigator, a SelfOrganizingSDM/PredictiveSDM or a callable f(perception, pose) -> (speed, steering)",
-    ))
+    ).into())
 }
 
 /// A goal region from "home", a route name, or (x, y, radius).
-fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(String, Region)> {
+fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> Result<(String, Region)> {
     if let Ok(s) = obj.cast::<PyString>() {
         let name = s.to_str()?;
         let r = arena.goal_region(name).map_err(|e| ParameterError::new_err(format!("{what}: {e}")))?;
@@ -134,17 +134,17 @@ fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> PyResult<(St
     Ok((format!("({}, {})", r.center[0], r.center[1]), r))
 }
 
-fn goals(arena: &Arena, goal: Option<&Bound<'_, PyAny>>, others: Option<&Bound<'_, PyAny>>) -> PyResult<Goals> {
+fn goals(arena: &Arena, goal: Option<&Bound<'_, PyAny>>, others: Option<&Bound<'_, PyAny>>) -> Result<Goals> {
     let (name, region) = match goal {
         Some(g) => region_arg(arena, g, "goal")?,
         None => {
-            let h = arena.home.ok_or_else(|| {
+            let h = arena.goal_region(DEFAULT_GOAL).map_err(|_| {
                 ParameterError::new_err(format!(
                     "goal: not given, and arena '{}' has no [home]; pass a route name or (x, y, radius)",
                     arena.name
                 ))
             })?;
-            ("home".into(), h)
+            (DEFAULT_GOAL.into(), h)
         }
     };
     let mut other = Vec::new();
@@ -183,36 +183,40 @@ impl PyTrialResult {
             _ => None,
         }
     }
+    /// The goal the trial sought: "home", a route name or "(x, y)".
     #[getter]
     fn goal(&self) -> &str {
         &self.goal
     }
+    /// The noise seed of the trial (None: noise-free).
     #[getter]
     fn seed(&self) -> Option<u64> {
         self.seed
     }
+    /// Whether the trial ended in its goal.
     #[getter]
     fn success(&self) -> bool {
         self.r.outcome == Outcome::Success
     }
     /// Poses (steps + 1, 3): before every step, and the last.
     #[getter]
-    fn poses<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn poses<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.poses.iter().flatten().copied().collect(), &[self.r.poses.len(), 3])
     }
+    /// Perceptions (T, 16) along the trial, as the memory saw them.
     #[getter]
-    fn perceptions<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn perceptions<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.perceptions.iter().flatten().copied().collect(), &[self.r.steps, PERCEPTION_DIM])
     }
     /// Executed commands (steps, 2).
     #[getter]
-    fn motors<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn motors<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.motors.iter().flatten().copied().collect(), &[self.r.steps, 2])
     }
     /// The navigator's belief over its destinations after each step (steps, G);
     /// None for controllers without one (docs/memories.md).
     #[getter]
-    fn beliefs<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+    fn beliefs<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
         if self.r.beliefs.is_empty() {
             return Ok(None);
         }
@@ -221,29 +225,35 @@ impl PyTrialResult {
     }
     /// The behaviour in control per step: 0 navigation, 1 avoidance, 2 recovery.
     #[getter]
-    fn behaviours<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn behaviours<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.behaviours.iter().map(|b| *b as u8).collect(), &[self.r.steps])
     }
+    /// Steps taken.
     #[getter]
     fn steps(&self) -> usize {
         self.r.steps
     }
+    /// Simulated seconds taken.
     #[getter]
     fn time_secs(&self) -> f64 {
         self.r.time_secs
     }
+    /// Length of the path driven, m.
     #[getter]
     fn path_length_m(&self) -> f64 {
         self.r.path_length_m
     }
+    /// Steps that ended blocked by a wall or an obstacle.
     #[getter]
     fn collisions(&self) -> usize {
         self.r.collisions
     }
+    /// Steps in which the obstacle-avoidance layer was in charge.
     #[getter]
     fn avoidance_steps(&self) -> usize {
         self.r.avoidance_steps
     }
+    /// Steps in which the collision-recovery layer was in charge.
     #[getter]
     fn recovery_steps(&self) -> usize {
         self.r.recovery_steps
@@ -254,7 +264,7 @@ impl PyTrialResult {
         self.r.final_distance_m
     }
     /// The metrics as a dict (no arrays).
-    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    fn metrics<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("outcome", self.outcome())?;
         d.set_item("reached", self.reached())?;
@@ -279,6 +289,7 @@ impl PyTrialResult {
 /// `seed`: sensor and actuator noise (None: noise-free).
 #[pyfunction]
 #[pyo3(signature = (arena, controller, start, *, goal=None, other_goals=None, seed=None, max_steps=None))]
+#[allow(clippy::too_many_arguments)] // one per Python argument
 pub fn run_trial(
     py: Python<'_>,
     arena: &PyArena,
@@ -288,9 +299,10 @@ pub fn run_trial(
     other_goals: Option<&Bound<'_, PyAny>>,
     seed: Option<u64>,
     max_steps: Option<usize>,
-) -> PyResult<PyTrialResult> {
+) -> Result<PyTrialResult> {
     let starts = vec![pose_arg(start, "start")?];
-    let mut out = trials(py, arena, controller, starts, goal, other_goals, vec![seed], max_steps)?;
+    let ends = Ends { goal, other_goals, max_steps };
+    let mut out = trials(py, arena, controller, starts, vec![seed], ends)?;
     Ok(out.remove(0))
 }
 
@@ -299,6 +311,7 @@ pub fn run_trial(
 /// (noise-free), an int s (trial i gets s + i) or N ints.
 #[pyfunction]
 #[pyo3(signature = (arena, controller, starts, *, goal=None, other_goals=None, seeds=None, max_steps=None))]
+#[allow(clippy::too_many_arguments)] // one per Python argument
 pub fn run_trials(
     py: Python<'_>,
     arena: &PyArena,
@@ -308,7 +321,7 @@ pub fn run_trials(
     other_goals: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
     max_steps: Option<usize>,
-) -> PyResult<Vec<PyTrialResult>> {
+) -> Result<Vec<PyTrialResult>> {
     let (flat, n) = floats(starts, "starts", 2, &[3])?;
     let poses: Vec<psdm_sim::Pose> = flat.chunks(3).map(|c| psdm_sim::Pose::new(c[0], c[1], c[2])).collect();
     let seed_list: Vec<Option<u64>> = match seeds {
@@ -322,13 +335,21 @@ pub fn run_trials(
                     return Err(crate::errors::DimensionError::new_err(format!(
                         "seeds: expected {n} seeds (one per start), got {}",
                         v.len()
-                    )));
+                    ))
+                    .into());
                 }
                 v.into_iter().map(Some).collect()
             }
         }
     };
-    trials(py, arena, controller, poses, goal, other_goals, seed_list, max_steps)
+    trials(py, arena, controller, poses, seed_list, Ends { goal, other_goals, max_steps })
+}
+
+/// What ends every trial of a batch, as the Python arguments give it.
+struct Ends<'a, 'py> {
+    goal: Option<&'a Bound<'py, PyAny>>,
+    other_goals: Option<&'a Bound<'py, PyAny>>,
+    max_steps: Option<usize>,
 }
 
 fn trials(
@@ -336,30 +357,29 @@ fn trials(
     arena: &PyArena,
     controller: &Bound<'_, PyAny>,
     starts: Vec<psdm_sim::Pose>,
-    goal: Option<&Bound<'_, PyAny>>,
-    other_goals: Option<&Bound<'_, PyAny>>,
     seeds: Vec<Option<u64>>,
-    max_steps: Option<usize>,
-) -> PyResult<Vec<PyTrialResult>> {
+    ends: Ends<'_, '_>,
+) -> Result<Vec<PyTrialResult>> {
     let a: Arc<Arena> = arena.0.clone();
-    let (goal_name, region, others) = goals(&a, goal, other_goals)?;
+    let max_steps = ends.max_steps;
+    let (goal_name, region, others) = goals(&a, ends.goal, ends.other_goals)?;
     let specs: Vec<TrialSpec> = starts
         .iter()
         .zip(&seeds)
         .map(|(s, seed)| TrialSpec { start: *s, goal: region, other_goals: others.clone(), seed: *seed, max_steps })
         .collect();
     let results = match controller_arg(controller)? {
-        Ctl::Native(c) => py.detach(|| psdm_sim::run_trials(&a, &c, &specs)).map_err(sim_err)?,
+        Ctl::Native(c) => crate::threads::detach(py, || psdm_sim::run_trials(&a, &c, &specs))?,
         Ctl::Callable(f) => {
             let mut c = Callable { f, error: None };
             let mut out = Vec::with_capacity(specs.len());
             for s in &specs {
                 match psdm_sim::run_trial(&a, &mut c, s) {
                     Ok(r) => out.push(r),
-                    Err(e) => return Err(c.error.take().unwrap_or_else(|| sim_err(e))),
+                    Err(e) => return Err(c.error.take().map_or(Error::Sim(e), Error::Py)),
                 }
                 if let Some(e) = c.error.take() {
-                    return Err(e);
+                    return Err(e.into());
                 }
             }
             out

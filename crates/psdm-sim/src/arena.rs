@@ -151,6 +151,9 @@ pub fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
 }
 
+/// The goal a trial seeks when none is named: the arena's [home].
+pub const DEFAULT_GOAL: &str = "home";
+
 /// A validated arena with its parry world; immutable and shared between trials.
 pub struct Arena {
     pub name: String,
@@ -337,12 +340,24 @@ impl Arena {
 
     /// A goal by name: "home" (the arena's [home]) or a route's name (its goal).
     pub fn goal_region(&self, name: &str) -> Result<Region> {
-        if name == "home" {
+        if name == DEFAULT_GOAL {
             return self
                 .home
                 .ok_or_else(|| SimError::argument("goal", format!("'home': arena '{}' has no [home]", self.name)));
         }
         Ok(self.route_goal(self.route(name)?))
+    }
+
+    /// The goals that end a trial toward `goal` as a wrong goal: every other
+    /// route's when `goal` is a route (the aliasing suite's rule, and `psdm
+    /// navigate`'s), none toward home (every route ends there).
+    pub fn rival_goals(&self, goal: &str) -> Result<Vec<String>> {
+        if goal == DEFAULT_GOAL {
+            self.goal_region(goal)?;
+            return Ok(Vec::new());
+        }
+        self.route(goal)?;
+        Ok(self.routes.iter().filter(|r| r.name != goal).map(|r| r.name.clone()).collect())
     }
 }
 

@@ -233,6 +233,18 @@ pub struct Navigator {
     action: Vec<f64>,
 }
 
+/// What a navigator with destinations is built from: the destinations (`list`),
+/// how it picks one (`mode`) and the belief's settings (`config`), `index[g]` the
+/// scaled training perceptions of destination g (rows of 16) and `noise_floor`
+/// tau of the route belief (docs/memories.md).
+pub struct DestinationSetup {
+    pub mode: DestinationMode,
+    pub list: Vec<Destination>,
+    pub config: DestinationConfig,
+    pub index: Vec<Vec<f64>>,
+    pub noise_floor: f64,
+}
+
 impl Navigator {
     /// `context_lag` = 0 addresses the memory with the perception alone (the seed);
     /// L > 0 with [p_t, p_{t-L}], and then the memory's input_dim must be 2 x 16.
@@ -240,20 +252,14 @@ impl Navigator {
         Navigator::build(memory, perception, motor, context_lag, None)
     }
 
-    /// A navigator whose address ends in a destination code: `list` the
-    /// destinations, `index[g]` the scaled training perceptions of destination g
-    /// (rows of 16) and `noise_floor` tau of the route belief (docs/memories.md).
-    #[allow(clippy::too_many_arguments)] // each is one part of the navigator's state
+    /// A navigator whose address ends in a destination code (see [`DestinationSetup`]).
     pub fn with_destinations(
         memory: NavMemory,
         scalers: (Scaler, Scaler),
         context_lag: usize,
-        mode: DestinationMode,
-        list: Vec<Destination>,
-        config: DestinationConfig,
-        index: Vec<Vec<f64>>,
-        noise_floor: f64,
+        setup: DestinationSetup,
     ) -> Result<Navigator> {
+        let DestinationSetup { mode, list, config, index, noise_floor } = setup;
         config.validate()?;
         // The memory's input_dim against the destinations is checked by `build`.
         let g = list.len();
@@ -370,7 +376,8 @@ impl Navigator {
         for ((p, _), &d) in scaled.iter().zip(&of) {
             index[d].extend_from_slice(p);
         }
-        Navigator::with_destinations(mem, (ps, ms), context_lag, mode, list, config, index, tau)
+        let setup = DestinationSetup { mode, list, config, index, noise_floor: tau };
+        Navigator::with_destinations(mem, (ps, ms), context_lag, setup)
     }
 
     pub fn context_lag(&self) -> usize {

@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 
 use crate::destination::{Destination, DestinationConfig};
 use crate::error::Result;
-use crate::navigator::{DestinationMode, NavMemory, Navigator};
+use crate::navigator::{DestinationMode, DestinationSetup, NavMemory, Navigator};
 use crate::scaler::Scaler;
 
 fn scaler_json(s: &Scaler) -> Value {
@@ -144,7 +144,8 @@ pub fn load(path: &Path) -> Result<(Navigator, Value)> {
                 }
                 index.push(a.data.clone());
             }
-            Navigator::with_destinations(mem, (ps, ms), lag, mode, list, config, index, num("noise_floor")?)
+            let setup = DestinationSetup { mode, list, config, index, noise_floor: num("noise_floor")? };
+            Navigator::with_destinations(mem, (ps, ms), lag, setup)
         }
     };
     let nav = built.map_err(|e| bad(e.to_string()))?;

@@ -222,7 +222,7 @@ def _aliasing_on(arena: psdm.Arena, *, n: int, seed: int, p: Protocol, progress:
             r,
             starts.route_start(arena, r, n, rng, p),
             r,
-            [o for o in names if o != r],
+            arena.rival_goals(r),
         )
         for r in names
     ]
