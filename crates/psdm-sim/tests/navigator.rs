@@ -155,3 +155,45 @@ fn demonstrations_without_an_end_are_refused() {
         .to_string();
     assert!(e.contains("demonstration 0 has no final position"), "{e}");
 }
+
+/// The context address: rows [p_t, p_{t-L}], with p_0 standing in while t < L.
+#[test]
+fn context_rows_are_now_and_lag_back() {
+    let lag = 3;
+    let seq: Vec<f64> = (0..7 * PERCEPTION_DIM).map(|i| i as f64).collect();
+    let rows = psdm_sim::navigator::context_rows(&seq, lag);
+    assert_eq!(rows.len(), 2 * seq.len());
+    let step = |t: usize| &seq[t * PERCEPTION_DIM..(t + 1) * PERCEPTION_DIM];
+    for (t, row) in rows.chunks(2 * PERCEPTION_DIM).enumerate() {
+        assert_eq!(&row[..PERCEPTION_DIM], step(t), "now, t = {t}");
+        assert_eq!(&row[PERCEPTION_DIM..], step(t.saturating_sub(lag)), "back, t = {t}");
+    }
+    assert_eq!(psdm_sim::navigator::context_rows(&seq, 0), seq);
+}
+
+/// The navigator builds the same context address step by step in `act` as it
+/// trained on: a lookup table on it replays a demonstration whose perceptions
+/// repeat with different motors exactly, and without the context it cannot.
+#[test]
+fn navigator_acts_on_the_context_it_trained_on() {
+    // Dimension 0: 0, 1, 2, 3, 3, 4, 4, 5, 5, ...: p_t alone repeats, (p_t, p_{t-3}) does not.
+    let values: Vec<f64> =
+        (0..20).map(|t: usize| if t < 3 { t as f64 } else { (3 + t.saturating_sub(3) / 2) as f64 }).collect();
+    let mut demo = TrainingDemo::default();
+    for (t, v) in values.iter().enumerate() {
+        let mut row = [0.0; PERCEPTION_DIM];
+        row[0] = *v;
+        row[1] = 1.0;
+        demo.perception.extend_from_slice(&row);
+        demo.motor.extend_from_slice(&[0.1 + 0.01 * t as f64, -0.02 * t as f64]);
+    }
+    let replay = |lag: usize| {
+        let table = psdm_core::NearestNeighbour::new(address_dim(lag), 2).unwrap();
+        let nav =
+            Navigator::fit(&NavMemory::NearestNeighbour(table), std::slice::from_ref(&demo), 1, lag, None).unwrap();
+        nav.predict(&demo.perception, None).unwrap()
+    };
+    let err = |got: Vec<f64>| got.iter().zip(&demo.motor).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(err(replay(3)) < 1e-9, "with the context: {}", err(replay(3)));
+    assert!(err(replay(0)) > 0.005, "without it the repeats alias: {}", err(replay(0)));
+}
