@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -117,3 +119,69 @@ def test_kanerva_errors():
 def test_memories_too_large_for_the_machine_are_errors_not_aborts(make):
     with pytest.raises(psdm.ParameterError, match="a size this machine can allocate"):
         make()
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda: psdm.SelfOrganizingSDM(locations=-1), "locations = -1: expected an integer >= 0"),
+        (lambda: psdm.PredictiveSDM(history=-2), "history = -2"),
+        (lambda: psdm.PredictiveSDM(seed=-1), r"seed = -1: expected an integer in \[0, 2\^64\)"),
+        (lambda: psdm.SelfOrganizingSDM(seed=2**64), "seed = 18446744073709551616"),
+        (lambda: psdm.KanervaSDM(locations=10, address_bits=8, radius=-1), "radius = -1"),
+        (lambda: psdm.NearestNeighbour(-3), "input_dim = -3"),
+        (lambda: psdm.address_dim(-1), "context_lag = -1"),
+        (
+            lambda: psdm.SelfOrganizingSDM(locations=4, input_dim=2, output_dim=1).fit(
+                np.zeros((3, 2)), np.zeros((3, 1)), epochs=-1
+            ),
+            "epochs = -1",
+        ),
+    ],
+)
+def test_negative_integers_are_parameter_errors(call, message):
+    """Issue 13 item 5: not a bare OverflowError from the conversion."""
+    with pytest.raises(psdm.ParameterError, match=message):
+        call()
+
+
+def test_negative_trial_arguments_are_parameter_errors():
+    aliasing = psdm.Arena.load(Path(__file__).resolve().parents[1] / "examples" / "arenas" / "aliasing.toml")
+    with pytest.raises(psdm.ParameterError, match="seed = -5"):
+        aliasing.sense((1.0, 1.0, 0.0), seed=-5)
+    with pytest.raises(psdm.ParameterError, match="max_steps = -1"):
+        aliasing.record("A", max_steps=-1)
+    teacher = psdm.Teacher(aliasing, "A")
+    starts = np.array([aliasing.start_pose("A")] * 2)
+    # Trial i gets seeds + i: the last one would pass 2^64.
+    with pytest.raises(psdm.ParameterError, match="seeds"):
+        psdm.run_trials(aliasing, teacher, starts, goal="A", seeds=2**64 - 1)
+    with pytest.raises(psdm.ParameterError, match="seeds = -1"):
+        psdm.run_trials(aliasing, teacher, starts, goal="A", seeds=[0, -1])
+
+
+def test_motors_too_large_to_scale_are_refused():
+    """Issue 13 item 8: 1e300 motors gave NaN actions (and 'metadata: not JSON')."""
+    P = np.random.default_rng(0).normal(size=(6, 16))
+    M = np.array([[1e300, 0.0], [-1e300, 0.0], [0.0, 0.0]] * 2)
+    with pytest.raises(psdm.ParameterError, match="motors: column 0 has values too large to scale"):
+        psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=4), [(P, M)])
+
+
+def test_log_shape_errors_name_the_file(tmp_path):
+    path = tmp_path / "bad.npz"
+    np.savez(path, perception=np.zeros((5, 3)), motor=np.zeros((5, 2)), pose=np.zeros((5, 3)))
+    with pytest.raises(psdm.LogError, match=r"bad\.npz: perception: expected shape \(T, 16\)"):
+        psdm.load_log(path)
+
+
+def test_write_errors_name_the_users_path(tmp_path):
+    """Not the hidden temporary file beside it."""
+    (tmp_path / "file").write_text("x")
+    target = tmp_path / "file" / "model.psdm"
+    with pytest.raises(NotADirectoryError) as e:
+        psdm.atomic.write_atomic(target, b"data")
+    assert e.value.filename == str(target)
+    with pytest.raises(OSError, match="model.psdm"):
+        psdm.SelfOrganizingSDM(locations=4).save(target)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]

@@ -13,7 +13,10 @@ def write_atomic(path: str | os.PathLike[str], data: bytes | Callable[[IO[bytes]
     """Writes bytes (or whatever ``data(file)`` writes) to ``path``: readers see the old
     file or the complete new one, never a part; on error nothing is left behind."""
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    except OSError as e:  # name the user's path, not the hidden temporary one
+        raise type(e)(e.errno, e.strerror, str(target)) from None
     try:
         with os.fdopen(fd, "wb") as f:
             if isinstance(data, bytes):
@@ -27,6 +30,9 @@ def write_atomic(path: str | os.PathLike[str], data: bytes | Callable[[IO[bytes]
         os.umask(umask)
         os.chmod(tmp, 0o666 & ~umask)
         os.replace(tmp, target)
+    except OSError as e:
+        Path(tmp).unlink(missing_ok=True)
+        raise type(e)(e.errno, e.strerror, str(target)) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

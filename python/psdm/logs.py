@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from psdm._psdm import Demonstration, LogError
+from psdm._psdm import Demonstration, LogError, PsdmError
 from psdm.atomic import write_atomic
 
 
@@ -30,7 +30,10 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
             if isinstance(e, FileNotFoundError):
                 raise
             raise LogError(f"{p}: not a readable NPZ file ({e})") from e
-        return Demonstration(arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time"))
+        try:
+            return Demonstration(arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time"))
+        except PsdmError as e:  # a shape, a length or a non-finite value: name the file
+            raise LogError(f"{p}: {e}") from None
     if p.suffix.lower() == ".csv":
         try:
             text = p.read_text()

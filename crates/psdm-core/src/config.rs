@@ -7,6 +7,31 @@ use serde::{Deserialize, Serialize};
 /// K of a predictive memory built without a history: 8 past perceptions, 9 banks.
 pub const DEFAULT_HISTORY: usize = 8;
 
+/// Where the fusion weights gamma come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum GammaMode {
+    /// gamma_i = 1 / H.
+    Uniform,
+    /// Given by the user.
+    Given,
+    /// Fitted after training by non-negative least squares, normalised to sum 1.
+    Learned,
+}
+
+impl GammaMode {
+    pub fn name(self) -> &'static str {
+        match self {
+            GammaMode::Uniform => "uniform",
+            GammaMode::Given => "given",
+            GammaMode::Learned => "learned",
+        }
+    }
+}
+
+/// The fusion weights of a predictive memory built without them: uniform.
+pub const DEFAULT_GAMMA: GammaMode = GammaMode::Uniform;
+
 /// How the sensory addresses (and motor prototypes) are initialised by `fit`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

@@ -2,6 +2,10 @@
 
 use crate::error::{CoreError, Result, check_finite};
 
+/// An owned demonstration: perceptions (T x n) and motors (T x k), row-major;
+/// [`Demo::new`] borrows and checks one.
+pub type OwnedDemo = (Vec<f64>, Vec<f64>);
+
 #[derive(Clone, Copy, Debug)]
 pub struct Demo<'a> {
     /// T x n perceptions, row-major.

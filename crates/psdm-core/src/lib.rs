@@ -24,12 +24,12 @@ pub mod self_organizing;
 pub mod simd;
 pub mod update;
 
-pub use config::{DEFAULT_HISTORY, InitKind, SdmConfig};
-pub use demo::Demo;
+pub use config::{DEFAULT_GAMMA, DEFAULT_HISTORY, GammaMode, InitKind, SdmConfig};
+pub use demo::{Demo, OwnedDemo};
 pub use error::{CoreError, Result};
 pub use kanerva::KanervaSDM;
 pub use model_file::{Extra, FORMAT_VERSION, Model};
 pub use nearest::NearestNeighbour;
-pub use predictive::{GammaMode, PredictiveSDM};
+pub use predictive::PredictiveSDM;
 pub use schedule::ScheduleKind;
 pub use self_organizing::SelfOrganizingSDM;

@@ -10,11 +10,12 @@ use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
+use crate::config::GammaMode;
 use crate::config::SdmConfig;
 use crate::error::{CoreError, Result, check_finite};
 use crate::kanerva::KanervaSDM;
 use crate::nearest::NearestNeighbour;
-use crate::predictive::{GammaMode, Parts, PredictiveSDM};
+use crate::predictive::{Parts, PredictiveSDM};
 use crate::self_organizing::SelfOrganizingSDM;
 
 /// The version this psdm writes; it reads every version up to this one.

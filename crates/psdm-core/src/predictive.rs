@@ -8,9 +8,8 @@
 use std::collections::VecDeque;
 
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
-use crate::config::{InitKind, SdmConfig, check_temperature};
+use crate::config::{GammaMode, InitKind, SdmConfig, check_temperature};
 use crate::demo::Demo;
 use crate::error::{CoreError, Result, check_finite, check_len, try_vec};
 use crate::nnls::nnls_gram;
@@ -19,29 +18,6 @@ use crate::saliency::parallel;
 use crate::simd::{saliency_into, update_into};
 use crate::update::{Pair, weighted_banks};
 
-/// Where the fusion weights gamma come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum GammaMode {
-    /// gamma_i = 1 / H.
-    Uniform,
-    /// Given by the user.
-    Given,
-    /// Fitted after training by non-negative least squares, normalised to sum 1.
-    Learned,
-}
-
-impl GammaMode {
-    pub fn name(self) -> &'static str {
-        match self {
-            GammaMode::Uniform => "uniform",
-            GammaMode::Given => "given",
-            GammaMode::Learned => "learned",
-        }
-    }
-}
-
-/// The predictive sparse distributed memory.
 /// A memory's saved state, as a model file holds it (see [`PredictiveSDM::from_parts`]).
 pub(crate) struct Parts {
     pub w: Vec<f64>,
@@ -54,6 +30,7 @@ pub(crate) struct Parts {
     pub fitted: bool,
 }
 
+/// The predictive sparse distributed memory.
 #[derive(Clone, Debug)]
 pub struct PredictiveSDM {
     pub(crate) cfg: SdmConfig,

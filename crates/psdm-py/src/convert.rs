@@ -4,7 +4,7 @@ use numpy::ndarray::{Array, ArrayD, IxDyn};
 use numpy::{AllowTypeChange, IntoPyArray, PyArrayLikeDyn, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 
-use crate::errors::{DimensionError, Result};
+use crate::errors::{DimensionError, ParameterError, Result};
 
 fn shape_str(shape: &[usize]) -> String {
     match shape {
@@ -63,4 +63,22 @@ pub fn owned<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usi
     let a: ArrayD<T> = Array::from_shape_vec(IxDyn(shape), data)
         .map_err(|e| DimensionError::new_err(format!("internal shape error: {e}")))?;
     Ok(a.into_pyarray(py).into_any())
+}
+
+/// A count, a size or an index from Python: an int >= 0. Taken as i128 so that a
+/// negative value is refused here, naming the argument, instead of as a bare
+/// OverflowError by the conversion.
+pub fn natural(v: i128, what: &str) -> Result<usize> {
+    usize::try_from(v).map_err(|_| ParameterError::new_err(format!("{what} = {v}: expected an integer >= 0")).into())
+}
+
+/// [`natural`] of an optional argument.
+pub fn natural_opt(v: Option<i128>, what: &str) -> Result<Option<usize>> {
+    v.map(|v| natural(v, what)).transpose()
+}
+
+/// A seed from Python: an int in [0, 2^64).
+pub fn seed(v: i128, what: &str) -> Result<u64> {
+    u64::try_from(v)
+        .map_err(|_| ParameterError::new_err(format!("{what} = {v}: expected an integer in [0, 2^64)")).into())
 }

@@ -6,7 +6,7 @@ use psdm_core::{KanervaSDM, Model};
 use pyo3::prelude::*;
 use serde_json::Value;
 
-use crate::convert::{bits, owned, readonly};
+use crate::convert::{self, bits, natural, natural_opt, owned, readonly};
 use crate::errors::Result;
 use crate::shared::Shared;
 
@@ -38,8 +38,10 @@ impl PyKanerva {
     /// `address_bits` (an autoassociative memory); activation radius D inclusive.
     #[new]
     #[pyo3(signature = (*, locations, address_bits, radius, data_bits=None, seed=0))]
-    fn new(locations: usize, address_bits: usize, radius: usize, data_bits: Option<usize>, seed: u64) -> Result<Self> {
-        let k = data_bits.unwrap_or(address_bits);
+    fn new(locations: i128, address_bits: i128, radius: i128, data_bits: Option<i128>, seed: i128) -> Result<Self> {
+        let (locations, address_bits) = (natural(locations, "locations")?, natural(address_bits, "address_bits")?);
+        let (radius, seed) = (natural(radius, "radius")?, convert::seed(seed, "seed")?);
+        let k = natural_opt(data_bits, "data_bits")?.unwrap_or(address_bits);
         let mem = KanervaSDM::new(locations, address_bits, k, radius, seed)?;
         Ok(PyKanerva(Shared::new(mem, Value::Null)))
     }
@@ -55,7 +57,8 @@ impl PyKanerva {
     /// Reads the word (data_bits,) at an address; with iterations > 1, feeds it back
     /// until a fixed point or the count runs out.
     #[pyo3(signature = (address, *, iterations=1))]
-    fn read<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>, iterations: usize) -> Result<Bound<'py, PyAny>> {
+    fn read<'py>(&self, py: Python<'py>, address: &Bound<'py, PyAny>, iterations: i128) -> Result<Bound<'py, PyAny>> {
+        let iterations = natural(iterations, "iterations")?;
         let (_, n, k) = self.dims();
         let (a, _) = bits(address, "address", 1, n)?;
         let out = crate::threads::detach(py, || self.lock().read(&a, iterations))?;
@@ -100,8 +103,9 @@ impl PyKanerva {
         &self,
         py: Python<'py>,
         addresses: &Bound<'py, PyAny>,
-        iterations: usize,
+        iterations: i128,
     ) -> Result<Bound<'py, PyAny>> {
+        let iterations = natural(iterations, "iterations")?;
         let (_, n, k) = self.dims();
         let (a, rows) = bits(addresses, "addresses", 2, n)?;
         let out = crate::threads::detach(py, || self.lock().read_many(&a, iterations))?;

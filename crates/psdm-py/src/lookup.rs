@@ -6,7 +6,7 @@ use psdm_core::{Demo, Model, NearestNeighbour};
 use pyo3::prelude::*;
 use serde_json::Value;
 
-use crate::convert::{floats, owned, readonly};
+use crate::convert::{floats, natural, owned, readonly};
 use crate::errors::Result;
 use crate::memories::demos;
 use crate::shared::Shared;
@@ -29,7 +29,8 @@ impl PyNearest {
 impl PyNearest {
     #[new]
     #[pyo3(signature = (input_dim=16, output_dim=2))]
-    fn new(input_dim: usize, output_dim: usize) -> Result<Self> {
+    fn new(input_dim: i128, output_dim: i128) -> Result<Self> {
+        let (input_dim, output_dim) = (natural(input_dim, "input_dim")?, natural(output_dim, "output_dim")?);
         Ok(PyNearest(Shared::new(NearestNeighbour::new(input_dim, output_dim)?, Value::Null)))
     }
 

@@ -2,22 +2,22 @@
 //! `SelfOrganizingSDM` or `PredictiveSDM` in a [`Shared`], with one set of shared
 //! methods (`shared_methods!`) for the surface both have.
 
-use psdm_core::{Demo, InitKind, Model, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM};
+use psdm_core::{Demo, InitKind, Model, OwnedDemo, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString, PyTuple};
 use serde_json::Value;
 
-use crate::convert::{floats, owned, readonly};
+use crate::convert::{self, floats, natural, natural_opt, owned, readonly};
 use crate::errors::{ParameterError, Result};
 use crate::shared::Shared;
 
 /// The constructor arguments of both memories that make their `SdmConfig`; None
 /// takes the documented default.
 struct ConfigArgs<'a> {
-    locations: Option<usize>,
-    input_dim: Option<usize>,
-    output_dim: Option<usize>,
-    seed: Option<u64>,
+    locations: Option<i128>,
+    input_dim: Option<i128>,
+    output_dim: Option<i128>,
+    seed: Option<i128>,
     temperature_start: Option<f64>,
     temperature_end: Option<f64>,
     schedule: Option<&'a str>,
@@ -30,10 +30,10 @@ impl ConfigArgs<'_> {
     fn build(self) -> Result<SdmConfig> {
         let d = SdmConfig::default();
         Ok(SdmConfig {
-            locations: self.locations.unwrap_or(d.locations),
-            input_dim: self.input_dim.unwrap_or(d.input_dim),
-            output_dim: self.output_dim.unwrap_or(d.output_dim),
-            seed: self.seed.unwrap_or(d.seed),
+            locations: natural_opt(self.locations, "locations")?.unwrap_or(d.locations),
+            input_dim: natural_opt(self.input_dim, "input_dim")?.unwrap_or(d.input_dim),
+            output_dim: natural_opt(self.output_dim, "output_dim")?.unwrap_or(d.output_dim),
+            seed: self.seed.map(|v| convert::seed(v, "seed")).transpose()?.unwrap_or(d.seed),
             temperature_start: self.temperature_start.unwrap_or(d.temperature_start),
             temperature_end: self.temperature_end.unwrap_or(d.temperature_end),
             schedule: self.schedule.map(ScheduleKind::parse).transpose()?.unwrap_or(d.schedule),
@@ -59,11 +59,9 @@ pub fn defaults<'py>(py: Python<'py>) -> Result<Bound<'py, PyDict>> {
     out.set_item("beta", d.beta)?;
     out.set_item("initial_count", d.initial_count)?;
     out.set_item("init", d.init.name())?;
-    out.set_item("gamma", "uniform")?;
+    out.set_item("gamma", psdm_core::DEFAULT_GAMMA.name())?;
     Ok(out)
 }
-
-pub(crate) type OwnedDemo = psdm_sim::navigator::RowsPair;
 
 fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> Result<OwnedDemo> {
     let (pv, _) = floats(p, &format!("demonstration {i}: perceptions"), 2, &[n])?;
@@ -134,9 +132,10 @@ macro_rules! shared_methods {
                 slf: Bound<'py, Self>,
                 data: &Bound<'py, PyAny>,
                 motors: Option<&Bound<'py, PyAny>>,
-                epochs: usize,
+                epochs: i128,
                 warm_start: bool,
             ) -> Result<Bound<'py, Self>> {
+                let epochs = natural(epochs, "epochs")?;
                 let (n, k) = slf.get().dims();
                 let d = demos(data, motors, n, k)?;
                 let s = &slf.get().0;
@@ -372,10 +371,10 @@ impl PySelfOrganizing {
     #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, *, seed=None, temperature_start=None,
         temperature_end=None, schedule=None, beta=None, initial_count=None, init=None))]
     fn new(
-        locations: Option<usize>,
-        input_dim: Option<usize>,
-        output_dim: Option<usize>,
-        seed: Option<u64>,
+        locations: Option<i128>,
+        input_dim: Option<i128>,
+        output_dim: Option<i128>,
+        seed: Option<i128>,
         temperature_start: Option<f64>,
         temperature_end: Option<f64>,
         schedule: Option<&str>,
@@ -447,11 +446,11 @@ impl PyPredictive {
         temperature_start=None, temperature_end=None, schedule=None, beta=None, initial_count=None, init=None,
         gamma=None))]
     fn new(
-        locations: Option<usize>,
-        input_dim: Option<usize>,
-        output_dim: Option<usize>,
-        history: Option<usize>,
-        seed: Option<u64>,
+        locations: Option<i128>,
+        input_dim: Option<i128>,
+        output_dim: Option<i128>,
+        history: Option<i128>,
+        seed: Option<i128>,
         temperature_start: Option<f64>,
         temperature_end: Option<f64>,
         schedule: Option<&str>,
@@ -474,7 +473,7 @@ impl PyPredictive {
         };
         let cfg = args.build()?;
         let (given, learned) = gamma_arg(gamma)?;
-        let history = history.unwrap_or(psdm_core::DEFAULT_HISTORY);
+        let history = natural_opt(history, "history")?.unwrap_or(psdm_core::DEFAULT_HISTORY);
         let mem = PredictiveSDM::new(cfg, history, given, learned)?;
         Ok(PyPredictive(Shared::new(mem, Value::Null)))
     }

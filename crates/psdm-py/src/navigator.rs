@@ -10,7 +10,7 @@ use psdm_sim::{
 use pyo3::prelude::*;
 use serde_json::Value;
 
-use crate::convert::{floats, owned, readonly};
+use crate::convert::{floats, natural, owned, readonly};
 use crate::errors::{ParameterError, Result};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
@@ -145,8 +145,9 @@ impl PyNavigator {
         perception_scale: Option<&Bound<'_, PyAny>>,
         motor_center: Option<&Bound<'_, PyAny>>,
         motor_scale: Option<&Bound<'_, PyAny>>,
-        context_lag: usize,
+        context_lag: i128,
     ) -> Result<Self> {
+        let context_lag = natural(context_lag, "context_lag")?;
         let mem = memory_of(memory)?;
         let ps = scaler_arg(perception_center, perception_scale, PERCEPTION_DIM, "perception")?;
         let ms = scaler_arg(motor_center, motor_scale, 2, "motor")?;
@@ -170,11 +171,12 @@ impl PyNavigator {
         py: Python<'_>,
         memory: &Bound<'_, PyAny>,
         demonstrations: &Bound<'_, PyAny>,
-        epochs: usize,
-        context_lag: usize,
+        epochs: i128,
+        context_lag: i128,
         destination: Option<&str>,
         destination_radius_m: Option<f64>,
     ) -> Result<Self> {
+        let (epochs, context_lag) = (natural(epochs, "epochs")?, natural(context_lag, "context_lag")?);
         let data = demos_arg(demonstrations)?;
         let template = memory_of(memory)?;
         let dest = match destination {
@@ -364,6 +366,6 @@ impl PyNavigator {
 /// the perception alone (0), 32 for the perception and the one `context_lag` back.
 /// A navigator with destinations adds one dimension per destination when it fits.
 #[pyfunction]
-pub fn address_dim(context_lag: usize) -> usize {
-    psdm_sim::navigator::address_dim(context_lag)
+pub fn address_dim(context_lag: i128) -> Result<usize> {
+    Ok(psdm_sim::navigator::address_dim(natural(context_lag, "context_lag")?))
 }

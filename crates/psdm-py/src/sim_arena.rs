@@ -8,7 +8,7 @@ use psdm_sim::{Arena, Demonstration, PERCEPTION_DIM, Pose, Readings};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{floats, readonly};
+use crate::convert::{self, floats, natural_opt, readonly};
 use crate::errors::Result;
 use crate::json::from_json;
 
@@ -145,7 +145,8 @@ impl PyArena {
 
     /// The raw readings of one pose; with `noise`, the configured noise drawn from `seed`.
     #[pyo3(signature = (pose, *, noise=false, seed=0))]
-    fn sense(&self, pose: &Bound<'_, PyAny>, noise: bool, seed: u64) -> Result<PyReadings> {
+    fn sense(&self, pose: &Bound<'_, PyAny>, noise: bool, seed: i128) -> Result<PyReadings> {
+        let seed = convert::seed(seed, "seed")?;
         let p = pose_arg(pose, "pose")?;
         let mut rng = Rng::with_stream(seed, 17);
         let r = psdm_sim::sense(&self.0, &p, if noise { Some(&mut rng) } else { None });
@@ -162,9 +163,10 @@ impl PyArena {
         route: &str,
         start: Option<&Bound<'_, PyAny>>,
         noise: bool,
-        seed: u64,
-        max_steps: Option<usize>,
+        seed: i128,
+        max_steps: Option<i128>,
     ) -> Result<PyDemonstration> {
+        let (seed, max_steps) = (convert::seed(seed, "seed")?, natural_opt(max_steps, "max_steps")?);
         let start = start.map(|s| pose_arg(s, "start")).transpose()?;
         let arena = self.0.clone();
         let r = arena.route(route)?.clone();

@@ -10,7 +10,7 @@ use psdm_sim::{
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{floats, owned, readonly};
+use crate::convert::{self, floats, natural_opt, owned, readonly};
 use crate::errors::{Error, ParameterError, Result};
 use crate::lookup::PyNearest;
 use crate::memories::{PyPredictive, PySelfOrganizing};
@@ -297,9 +297,11 @@ pub fn run_trial(
     start: &Bound<'_, PyAny>,
     goal: Option<&Bound<'_, PyAny>>,
     other_goals: Option<&Bound<'_, PyAny>>,
-    seed: Option<u64>,
-    max_steps: Option<usize>,
+    seed: Option<i128>,
+    max_steps: Option<i128>,
 ) -> Result<PyTrialResult> {
+    let seed = seed.map(|s| convert::seed(s, "seed")).transpose()?;
+    let max_steps = natural_opt(max_steps, "max_steps")?;
     let starts = vec![pose_arg(start, "start")?];
     let ends = Ends { goal, other_goals, max_steps };
     let mut out = trials(py, arena, controller, starts, vec![seed], ends)?;
@@ -320,17 +322,22 @@ pub fn run_trials(
     goal: Option<&Bound<'_, PyAny>>,
     other_goals: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
-    max_steps: Option<usize>,
+    max_steps: Option<i128>,
 ) -> Result<Vec<PyTrialResult>> {
+    let max_steps = natural_opt(max_steps, "max_steps")?;
     let (flat, n) = floats(starts, "starts", 2, &[3])?;
     let poses: Vec<psdm_sim::Pose> = flat.chunks(3).map(|c| psdm_sim::Pose::new(c[0], c[1], c[2])).collect();
     let seed_list: Vec<Option<u64>> = match seeds {
         None => vec![None; n],
         Some(s) => {
-            if let Ok(base) = s.extract::<u64>() {
-                (0..n as u64).map(|i| Some(base + i)).collect()
+            if let Ok(base) = s.extract::<i128>() {
+                // Trial i gets base + i: every one of them must be a seed.
+                let last = base.checked_add(n.saturating_sub(1) as i128).unwrap_or(i128::MAX);
+                convert::seed(last, "seeds (the last trial's, seeds + N - 1)")?;
+                (0..n as i128).map(|i| convert::seed(base + i, "seeds").map(Some)).collect::<Result<_>>()?
             } else {
-                let v: Vec<u64> = s.extract()?;
+                let v: Vec<i128> = s.extract()?;
+                let v = v.into_iter().map(|x| convert::seed(x, "seeds")).collect::<Result<Vec<u64>>>()?;
                 if v.len() != n {
                     return Err(crate::errors::DimensionError::new_err(format!(
                         "seeds: expected {n} seeds (one per start), got {}",

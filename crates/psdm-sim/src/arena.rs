@@ -7,6 +7,36 @@ use crate::config::{BehaviourConfig, RobotConfig, SensorConfig, TrialConfig};
 use crate::error::{Result, SimError};
 use crate::world::{World, is_convex};
 
+/// Exactly N numbers: serde's fixed-size arrays would take a longer TOML array and
+/// drop the rest (`size = [10, 10, 3]`).
+#[derive(Clone, Copy, Debug)]
+struct Fixed<const N: usize>([f64; N]);
+
+impl<'de, const N: usize> Deserialize<'de> for Fixed<N> {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        <[f64; N]>::try_from(v.as_slice())
+            .map(Fixed)
+            .map_err(|_| serde::de::Error::custom(format!("expected {N} numbers, got {}", v.len())))
+    }
+}
+
+fn exact<'de, D: serde::Deserializer<'de>, const N: usize>(d: D) -> std::result::Result<[f64; N], D::Error> {
+    Ok(Fixed::<N>::deserialize(d)?.0)
+}
+
+fn exact_opt<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<[f64; 2]>, D::Error> {
+    Ok(Option::<Fixed<2>>::deserialize(d)?.map(|f| f.0))
+}
+
+fn exact_vec<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Vec<[f64; 2]>, D::Error> {
+    Ok(Vec::<Fixed<2>>::deserialize(d)?.into_iter().map(|f| f.0).collect())
+}
+
+fn exact_opt_vec<'de, D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Option<Vec<[f64; 2]>>, D::Error> {
+    Ok(Option::<Vec<Fixed<2>>>::deserialize(d)?.map(|v| v.into_iter().map(|f| f.0).collect()))
+}
+
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ArenaFile {
@@ -35,6 +65,7 @@ struct ArenaFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SizeFile {
+    #[serde(deserialize_with = "exact")]
     size: [f64; 2],
 }
 
@@ -63,6 +94,7 @@ fn one() -> f64 {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct PatchFile {
+    #[serde(deserialize_with = "exact")]
     rect: [f64; 4],
     grey: f64,
 }
@@ -70,6 +102,7 @@ struct PatchFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SourceFile {
+    #[serde(deserialize_with = "exact")]
     position: [f64; 2],
     #[serde(default = "one")]
     intensity: f64,
@@ -78,10 +111,12 @@ struct SourceFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObstacleFile {
+    #[serde(default, deserialize_with = "exact_opt")]
     center: Option<[f64; 2]>,
     side: Option<f64>,
     #[serde(default)]
     angle_deg: f64,
+    #[serde(default, deserialize_with = "exact_opt_vec")]
     polygon: Option<Vec<[f64; 2]>>,
 }
 
@@ -89,12 +124,14 @@ struct ObstacleFile {
 #[serde(deny_unknown_fields)]
 struct RouteFile {
     name: String,
+    #[serde(deserialize_with = "exact_vec")]
     waypoints: Vec<[f64; 2]>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct HomeFile {
+    #[serde(deserialize_with = "exact")]
     position: [f64; 2],
     #[serde(default = "default_home_radius")]
     radius: f64,
@@ -182,6 +219,22 @@ impl std::fmt::Debug for Arena {
     }
 }
 
+/// A parser message in plain words: serde names Rust types ("expected usize").
+fn plain(message: &str) -> String {
+    let mut m = message.to_string();
+    for (rust, words) in [
+        ("expected usize", "expected an integer >= 0"),
+        ("expected u64", "expected an integer >= 0"),
+        ("expected u32", "expected an integer >= 0"),
+        ("expected i64", "expected an integer"),
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+    ] {
+        m = m.replace(rust, words);
+    }
+    m
+}
+
 fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
@@ -197,7 +250,7 @@ impl Arena {
     pub fn from_toml(text: &str, origin: &str) -> Result<Arena> {
         let file: ArenaFile = toml::from_str(text).map_err(|e| {
             let at = e.span().map(|s| format!("line {}", line_of(text, s.start))).unwrap_or_else(|| "file".into());
-            SimError::arena(origin, at, e.message().trim().to_string())
+            SimError::arena(origin, at, plain(e.message().trim()))
         })?;
         Arena::build(file, origin)
     }
@@ -247,6 +300,15 @@ impl Arena {
         }
         let world = World::new(w, h, &obstacles);
         let inside_obstacle = |p: [f64; 2]| (0..obstacles.len()).find(|&j| point_in_convex(&obstacles[j], p));
+        // A source may stand on or beyond the low walls (they cast no shadow), but
+        // a NaN or infinite one would make every receptor read 0 without a word.
+        let finite = |field: String, p: [f64; 2]| {
+            if p.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(err(field, format!("{p:?} must be finite"))) }
+        };
+        finite("light.position".into(), f.light.position)?;
+        for (i, b) in f.beacons.iter().enumerate() {
+            finite(format!("beacons[{i}].position"), b.position)?;
+        }
         if let Some(j) = inside_obstacle(f.light.position) {
             return Err(err("light.position".into(), format!("{:?} lies inside obstacle {j}", f.light.position)));
         }

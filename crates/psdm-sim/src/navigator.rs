@@ -13,7 +13,7 @@
 
 use std::collections::VecDeque;
 
-use psdm_core::{Demo, NearestNeighbour, PredictiveSDM, SelfOrganizingSDM};
+use psdm_core::{Demo, NearestNeighbour, OwnedDemo, PredictiveSDM, SelfOrganizingSDM};
 use rayon::prelude::*;
 
 use crate::arena::Region;
@@ -26,9 +26,6 @@ use crate::scaler::Scaler;
 /// The lowest log-belief a code carries (a destination a goal rules out: weight
 /// e^(-1000 kappa), nothing).
 const LOG_FLOOR: f64 = 1000.0;
-
-/// A demonstration as owned row-major (perceptions, motors).
-pub type RowsPair = (Vec<f64>, Vec<f64>);
 
 /// A demonstration as the navigator trains on it: raw perceptions (T x 16) and
 /// motors (T x 2), row-major, where it ended (needed by the destinations) and the
@@ -44,11 +41,11 @@ pub struct TrainingDemo {
 /// The navigator's scalers fitted on demonstrations (row-major perceptions with
 /// PERCEPTION_DIM columns and motors with 2), and every demonstration scaled by
 /// them: (scaled perceptions, scaled motors).
-pub fn scale_demonstrations(demos: &[TrainingDemo]) -> Result<(Scaler, Scaler, Vec<RowsPair>)> {
+pub fn scale_demonstrations(demos: &[TrainingDemo]) -> Result<(Scaler, Scaler, Vec<OwnedDemo>)> {
     let all_p: Vec<f64> = demos.iter().flat_map(|d| d.perception.iter().copied()).collect();
     let all_m: Vec<f64> = demos.iter().flat_map(|d| d.motor.iter().copied()).collect();
-    let ps = Scaler::fit(&all_p, PERCEPTION_DIM)?;
-    let ms = Scaler::fit(&all_m, 2)?;
+    let ps = Scaler::fit(&all_p, PERCEPTION_DIM, "demonstrations: perceptions")?;
+    let ms = Scaler::fit(&all_m, 2, "demonstrations: motors")?;
     let scaled = demos.iter().map(|d| (ps.forward_rows(&d.perception), ms.forward_rows(&d.motor))).collect();
     Ok((ps, ms, scaled))
 }
@@ -344,7 +341,7 @@ impl Navigator {
         }
         let (ps, ms, scaled) = scale_demonstrations(demos)?;
         // The memory's addresses: the scaled perceptions, with the context if asked.
-        let addressed: Vec<RowsPair> = scaled.iter().map(|(p, m)| (context_rows(p, context_lag), m.clone())).collect();
+        let addressed: Vec<OwnedDemo> = scaled.iter().map(|(p, m)| (context_rows(p, context_lag), m.clone())).collect();
         let Some((mode, config)) = destinations else {
             let mut mem = memory.clone();
             mem.fit(&borrowed(&addressed, want)?, epochs)?;
@@ -365,7 +362,7 @@ impl Navigator {
         let g = list.len();
         let views: Vec<&[f64]> = scaled.iter().map(|(p, _)| p.as_slice()).collect();
         let tau = noise_floor(&views, &of, config.noise_quantile)?;
-        let coded: Vec<RowsPair> = addressed
+        let coded: Vec<OwnedDemo> = addressed
             .iter()
             .zip(&of)
             .map(|((p, m), &d)| (with_code(p, want, d, g, config.code_scale), m.clone()))
@@ -495,7 +492,7 @@ impl Navigator {
     }
 }
 
-fn borrowed(rows: &[RowsPair], n: usize) -> Result<Vec<Demo<'_>>> {
+fn borrowed(rows: &[OwnedDemo], n: usize) -> Result<Vec<Demo<'_>>> {
     Ok(rows.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, 2, i)).collect::<psdm_core::Result<_>>()?)
 }
 

@@ -14,9 +14,12 @@ impl Scaler {
         Scaler { center: vec![0.0; dim], scale: vec![1.0; dim] }
     }
 
-    /// Mean and standard deviation of every column of row-major `rows`; a constant
-    /// column gets scale 1 (it carries no information, and must not divide by 0).
-    pub fn fit(rows: &[f64], dim: usize) -> Result<Scaler> {
+    /// Mean and standard deviation of every column of row-major `rows` (`what`
+    /// names them in errors); a constant column gets scale 1 (it carries no
+    /// information, and must not divide by 0). Values so large that the mean or
+    /// the spread overflows (|x| near 1e154 and beyond) are refused: every later
+    /// step would be NaN.
+    pub fn fit(rows: &[f64], dim: usize, what: &str) -> Result<Scaler> {
         let n = rows.len() / dim;
         if n == 0 || rows.len() % dim != 0 {
             return Err(SimError::argument("scaler", format!("needs rows of {dim} values, got {}", rows.len())));
@@ -34,7 +37,16 @@ impl Scaler {
                 var[c] += (r[c] - center[c]).powi(2);
             }
         }
-        let scale = var.iter().map(|v| (v / n as f64).sqrt()).map(|s| if s > 1e-12 { s } else { 1.0 }).collect();
+        let scale: Vec<f64> =
+            var.iter().map(|v| (v / n as f64).sqrt()).map(|s| if s > 1e-12 { s } else { 1.0 }).collect();
+        if let Some(c) = (0..dim).find(|&c| !(center[c].is_finite() && scale[c].is_finite())) {
+            let why = if rows.chunks_exact(dim).any(|r| !r[c].is_finite()) {
+                "holds NaN or infinity".to_string()
+            } else {
+                format!("has values too large to scale (mean {:e}, spread {:e})", center[c], scale[c])
+            };
+            return Err(SimError::argument(what, format!("column {c} {why}")));
+        }
         Ok(Scaler { center, scale })
     }
 

@@ -107,3 +107,36 @@ fn behaviours_and_trial_values() {
     // Zero wander is allowed: a teacher that does not drift.
     Arena::from_toml(&format!("{BASE}[behaviours]\nteacher_wander_rad = 0.0\n"), "v.toml").unwrap();
 }
+
+/// Issue 13 item 6: a source that is not a finite point, an array of the wrong
+/// length, and parser messages in plain words instead of Rust's type names.
+#[test]
+fn non_finite_sources_are_refused() {
+    let nan_light = BASE.replace("position = [5.0, 9.0]", "position = [nan, 9.0]");
+    let e = Arena::from_toml(&nan_light, "v.toml").unwrap_err().to_string();
+    has(&e, &["v.toml", "light.position", "[NaN, 9.0] must be finite"]);
+    let inf_light = BASE.replace("position = [5.0, 9.0]", "position = [inf, 9.0]");
+    has(&Arena::from_toml(&inf_light, "v.toml").unwrap_err().to_string(), &["light.position", "must be finite"]);
+    let e = err("[[beacons]]\nposition = [1.0, nan]\n");
+    has(&e, &["beacons[0].position", "[1.0, NaN] must be finite"]);
+}
+
+#[test]
+fn arrays_of_the_wrong_length_are_refused() {
+    let e = Arena::from_toml(&BASE.replace("size = [10.0, 8.0]", "size = [10.0, 8.0, 3.0]"), "v.toml")
+        .unwrap_err()
+        .to_string();
+    has(&e, &["v.toml", "expected 2 numbers, got 3"]);
+    has(&err("[[routes]]\nname = \"A\"\nwaypoints = [[1.0, 1.0], [2.0]]\n"), &["expected 2 numbers, got 1"]);
+    has(&err("[home]\nposition = [1.0, 1.0, 1.0]\n"), &["expected 2 numbers, got 3"]);
+}
+
+#[test]
+fn parser_messages_use_plain_words() {
+    let e = err("[trial]\nmax_steps = -5\n");
+    has(&e, &["v.toml", "expected an integer >= 0"]);
+    assert!(!e.contains("usize"), "{e}");
+    let e = err("[robot]\nwheelbase_m = \"x\"\n");
+    has(&e, &["expected a number"]);
+    assert!(!e.contains("f64"), "{e}");
+}
