@@ -134,3 +134,54 @@ def test_jobs_are_bounded(tmp_path):
         r = run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", tmp_path / "res", "--jobs", jobs)
         one_line(r, "--jobs")
     assert not (tmp_path / "res").exists()
+
+
+def test_an_arena_too_large_for_spl_is_refused_before_any_work(tmp_path):
+    """Issue 13 item 1: a 10 km arena ended in numpy's MemoryError after all the training."""
+    text = SMALL.read_text()
+    size = next(line for line in text.splitlines() if line.startswith("size ="))
+    big = tmp_path / "big.toml"
+    big.write_text(text.replace(size, "size = [10000.0, 10000.0]"))
+    out = tmp_path / "out"
+    r = run("eval", "--suite", "aliasing", "--arena", big, "-o", out, "--trials", 1)
+    one_line(r, "too large for the suites' SPL")
+    assert not out.exists()
+
+
+def test_ctrl_c_ends_a_many_threaded_eval_at_once(tmp_path):
+    """Issue 13 item 2: Ctrl-C ends any command within about a second, with exit
+    status 130, one line, and nothing written; at the largest --jobs too."""
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    jobs = psdm.parallel.max_threads()
+    p = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "psdm_cli",
+            "eval",
+            "--suite",
+            "aliasing",
+            "-o",
+            str(out),
+            "--jobs",
+            str(jobs),
+            "--quiet",
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # a shell's background jobs ignore it
+    )
+    time.sleep(4.0)  # inside the recording or the first training
+    assert p.poll() is None, "the eval ended before the interrupt"
+    t0 = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=30)[1]
+    took = time.perf_counter() - t0
+    assert p.returncode == 130, err
+    assert err.strip() == "psdm: interrupted"
+    assert took < 5.0, f"took {took:.1f} s to stop"
+    assert not out.exists() or not any(out.iterdir())

@@ -31,12 +31,17 @@ def check_seed(seed: int) -> None:
 
 
 def one_line_errors(fn: F) -> F:
-    """Turns psdm's errors and file errors into one line and exit status 2."""
+    """Turns psdm's errors and file errors into one line and exit status 2, and
+    Ctrl-C into "psdm: interrupted" and exit status 130 (128 + SIGINT), as a shell
+    reports it. Every output is written atomically, so none is left half-written."""
 
     @functools.wraps(fn)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
+        except KeyboardInterrupt:
+            print("psdm: interrupted", file=sys.stderr)
+            raise typer.Exit(code=130) from None
         except (psdm.PsdmError, OSError) as e:
             raise fail(str(e).splitlines()[0] if str(e) else type(e).__name__) from None
 

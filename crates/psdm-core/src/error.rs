@@ -26,6 +26,9 @@ pub enum CoreError {
         "model file '{origin}' has format version {found}; this psdm reads versions up to {supported}: upgrade psdm to load it"
     )]
     ModelVersion { origin: String, found: u64, supported: u64 },
+    /// The call was stopped by a request to cancel it (Ctrl-C; see `cancel`).
+    #[error("interrupted")]
+    Interrupted,
     /// A failed read or write of a file.
     #[error("{path}: {source}")]
     Io {

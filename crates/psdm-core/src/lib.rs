@@ -8,6 +8,7 @@
 //!
 //! Pure Rust: no Python, no I/O but (de)serialisation of model files.
 
+pub mod cancel;
 pub mod config;
 pub mod demo;
 pub mod error;

@@ -185,6 +185,7 @@ impl PredictiveSDM {
             for d in demos {
                 self.train_ring.clear();
                 for t in 0..d.len {
+                    crate::cancel::check()?;
                     let lambda = kind.temperature(start, end, s, total);
                     self.train_step(d.p(t, self.cfg.input_dim), d.m(t, self.cfg.output_dim), lambda);
                     s += 1;
@@ -412,7 +413,9 @@ impl PredictiveSDM {
         let h = self.banks_count();
         let one = |p: &[f64]| {
             let mut e = vec![0.0; h * k];
-            self.estimates_into(p, lambda, &mut e);
+            if !crate::cancel::requested() {
+                self.estimates_into(p, lambda, &mut e); // else the caller's check returns
+            }
             e
         };
         if parallel(self.cfg.locations, n) {
@@ -433,6 +436,7 @@ impl PredictiveSDM {
         let mut rows = 0usize;
         for d in demos {
             let est = self.sequence_estimates(d.perception, lambda);
+            crate::cancel::check()?;
             for t in self.history..d.len {
                 for comp in 0..k {
                     let a: Vec<f64> = (0..h).map(|i| est[t - i][i * k + comp]).collect();

@@ -6,7 +6,7 @@
 use psdm_core::CoreError;
 use psdm_sim::SimError;
 use pyo3::create_exception;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(_psdm, PsdmError, PyValueError, "Root of every error psdm raises for bad input.");
@@ -29,6 +29,7 @@ fn core_err(e: CoreError) -> PyErr {
         CoreError::Parameter { .. } => ParameterError::new_err(msg),
         CoreError::ModelFile { .. } => ModelFileError::new_err(msg),
         CoreError::ModelVersion { .. } => ModelVersionError::new_err(msg),
+        CoreError::Interrupted => PyKeyboardInterrupt::new_err(msg),
         CoreError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
             PyFileNotFoundError::new_err(msg)
         }

@@ -139,7 +139,7 @@ macro_rules! shared_methods {
                 let (n, k) = slf.get().dims();
                 let d = demos(data, motors, n, k)?;
                 let s = &slf.get().0;
-                crate::threads::detach(slf.py(), || s.lock().fit(&borrowed(&d, n, k)?, epochs, warm_start))?;
+                crate::threads::detach_long(slf.py(), || s.lock().fit(&borrowed(&d, n, k)?, epochs, warm_start))?;
                 Ok(slf)
             }
 
@@ -153,7 +153,7 @@ macro_rules! shared_methods {
                 let (n, k) = slf.get().dims();
                 let d = demos(data, motors, n, k)?;
                 let s = &slf.get().0;
-                crate::threads::detach(slf.py(), || s.lock().initialize(&borrowed(&d, n, k)?))?;
+                crate::threads::detach_long(slf.py(), || s.lock().initialize(&borrowed(&d, n, k)?))?;
                 Ok(slf)
             }
 
@@ -181,7 +181,7 @@ macro_rules! shared_methods {
                     .into());
                 }
                 let s = &slf.get().0;
-                crate::threads::detach(py, || {
+                crate::threads::detach_long(py, || {
                     let mut mem = s.lock();
                     pv.chunks(n).zip(mv.chunks(k)).try_for_each(|(a, b)| mem.partial_fit(a, b))
                 })?;
@@ -212,7 +212,7 @@ macro_rules! shared_methods {
             ) -> Result<Bound<'py, PyAny>> {
                 let (n, k) = self.dims();
                 let (pv, t) = floats(perceptions, "perceptions", 2, &[n])?;
-                let out = crate::threads::detach(py, || self.0.lock().predict(&pv, temperature))?;
+                let out = crate::threads::detach_long(py, || self.0.lock().predict(&pv, temperature))?;
                 owned(py, out, &[t, k])
             }
 

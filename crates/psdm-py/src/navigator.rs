@@ -197,7 +197,7 @@ impl PyNavigator {
                 Some((DestinationMode::parse(s)?, cfg))
             }
         };
-        let nav = crate::threads::detach(py, || Navigator::fit(&template, &data, epochs, context_lag, dest))?;
+        let nav = crate::threads::detach_long(py, || Navigator::fit(&template, &data, epochs, context_lag, dest))?;
         write_back(memory, &nav.memory);
         Ok(PyNavigator(Mutex::new(nav)))
     }
@@ -269,7 +269,7 @@ impl PyNavigator {
         let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
         // Navigator::predict runs on its own copy: the navigator's state is untouched.
-        let out = crate::threads::detach(py, || self.lock().predict(&p, goal.as_ref()))?;
+        let out = crate::threads::detach_long(py, || self.lock().predict(&p, goal.as_ref()))?;
         owned(py, out, &[t, 2])
     }
 
@@ -296,7 +296,7 @@ impl PyNavigator {
             ),
         };
         let views: Vec<&[f64]> = seqs.iter().map(|(p, _)| p.as_slice()).collect();
-        let out = crate::threads::detach(py, || self.lock().predict_many(&views, goals.as_deref()))?;
+        let out = crate::threads::detach_long(py, || self.lock().predict_many(&views, goals.as_deref()))?;
         out.into_iter().zip(&seqs).map(|(o, (_, t))| owned(py, o, &[*t, 2])).collect()
     }
 

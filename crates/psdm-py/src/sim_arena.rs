@@ -170,7 +170,8 @@ impl PyArena {
         let start = start.map(|s| pose_arg(s, "start")).transpose()?;
         let arena = self.0.clone();
         let r = arena.route(route)?.clone();
-        let rep = crate::threads::detach(py, || psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps))?;
+        let rep =
+            crate::threads::detach_long(py, || psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps))?;
         Ok(PyDemonstration {
             d: rep.demonstration,
             route: Some(route.to_string()),

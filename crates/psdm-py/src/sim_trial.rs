@@ -376,7 +376,7 @@ fn trials(
         .map(|(s, seed)| TrialSpec { start: *s, goal: region, other_goals: others.clone(), seed: *seed, max_steps })
         .collect();
     let results = match controller_arg(controller)? {
-        Ctl::Native(c) => crate::threads::detach(py, || psdm_sim::run_trials(&a, &c, &specs))?,
+        Ctl::Native(c) => crate::threads::detach_long(py, || psdm_sim::run_trials(&a, &c, &specs))?,
         Ctl::Callable(f) => {
             let mut c = Callable { f, error: None };
             let mut out = Vec::with_capacity(specs.len());

@@ -4,15 +4,19 @@
 //! none set, rayon's global pool (one thread per core). Pools are built once per
 //! size and kept: building one costs a thread spawn per worker. Results do not
 //! depend on the thread count (docs/memories.md).
+//!
+//! A call that may run long goes through [`detach_long`]: Ctrl-C then stops it
+//! within a step, whatever the number of threads (psdm_core::cancel).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock, mpsc};
+use std::time::Duration;
 
 use pyo3::prelude::*;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 
-use crate::errors::{ParameterError, Result};
+use crate::errors::{Error, ParameterError, Result};
 
 thread_local! {
     static CURRENT: RefCell<Option<(usize, Arc<ThreadPool>)>> = const { RefCell::new(None) };
@@ -87,4 +91,57 @@ where
         Some(p) => p.install(f),
         None => f(),
     })
+}
+
+/// How often a long call's waiting thread runs Python's signal handlers.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// [`detach`] for a call that may run long (training, trials, recordings, batched
+/// recall). The work runs on a helper thread while the calling thread wakes every
+/// 50 ms to run Python's signal handlers; a KeyboardInterrupt (Ctrl-C) asks the
+/// work to stop at its next step (`psdm_core::cancel`) and is raised once it has.
+/// The request is process-wide: every long call running then stops too.
+pub fn detach_long<T, E, F>(py: Python<'_>, f: F) -> Result<T>
+where
+    F: FnOnce() -> std::result::Result<T, E> + Send,
+    T: Send,
+    E: Into<Error> + Send,
+{
+    let pool = CURRENT.with(|c| c.borrow().as_ref().map(|(_, p)| p.clone()));
+    let (out, interrupt) = py.detach(|| {
+        std::thread::scope(|s| {
+            let (tx, rx) = mpsc::channel();
+            s.spawn(move || {
+                let r = match pool {
+                    Some(p) => p.install(f),
+                    None => f(),
+                };
+                let _ = tx.send(r);
+            });
+            let mut interrupt: Option<PyErr> = None;
+            loop {
+                match rx.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return (Some(r), interrupt),
+                    // The helper panicked; the scope re-raises its panic on exit.
+                    Err(mpsc::RecvTimeoutError::Disconnected) => return (None, interrupt),
+                    Err(mpsc::RecvTimeoutError::Timeout) => {
+                        if interrupt.is_none()
+                            && let Err(e) = Python::attach(|py| py.check_signals())
+                        {
+                            psdm_core::cancel::request();
+                            interrupt = Some(e);
+                        }
+                    }
+                }
+            }
+        })
+    });
+    if let Some(e) = interrupt {
+        psdm_core::cancel::clear();
+        return Err(e.into());
+    }
+    match out {
+        Some(r) => r.map_err(Into::into),
+        None => unreachable!("a panic in the helper thread propagates out of the scope"),
+    }
 }

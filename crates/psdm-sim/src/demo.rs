@@ -210,6 +210,7 @@ pub fn record(
     let wander_kick = b.teacher_wander_rad * (1.0 - decay * decay).sqrt();
     let mut wander = 0.0;
     for step in 0..limit {
+        psdm_core::cancel::check()?;
         // The operator drives into the goal, to within `teacher_goal_fraction` of
         // its radius of the centre (a pass that only grazes it comes round again).
         if crate::arena::dist(pose.xy(), goal.center) <= deep {

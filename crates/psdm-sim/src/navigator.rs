@@ -472,6 +472,7 @@ impl Navigator {
         }
         let mut out = Vec::with_capacity(perceptions.len() / PERCEPTION_DIM * 2);
         for row in perceptions.chunks(PERCEPTION_DIM) {
+            psdm_core::cancel::check()?;
             out.extend_from_slice(&nav.act(row)?);
         }
         Ok(out)

@@ -114,6 +114,7 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
     let mut outcome = ended(&pose);
     let mut step = 0;
     while outcome.is_none() && step < max_steps {
+        psdm_core::cancel::check()?;
         let readings = sense(arena, &pose, rng.as_mut());
         let perception = readings.perception(&arena.sensors);
         let nav =

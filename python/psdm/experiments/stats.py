@@ -23,11 +23,29 @@ def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float,
     return (max(0.0, centre - half), min(1.0, centre + half))
 
 
+#: The most cells the geodesic grid of SPL may have (0.1 m cells: 2,500 m^2, a
+#: 50 x 50 m arena). Beyond it the grid's memory and the pure-Python scan would
+#: dwarf the trials, so the suites refuse the arena before any work.
+MAX_GRID_CELLS = 250_000
+
+
+def check_grid(arena: psdm.Arena, cell_m: float = 0.1) -> None:
+    """Raises ParameterError if the arena is too large for SPL's geodesic grid."""
+    w, h = arena.size
+    cells = math.ceil(w / cell_m) * math.ceil(h / cell_m)
+    if cells > MAX_GRID_CELLS:
+        raise psdm.ParameterError(
+            f"arena '{arena.name}' is {w:g} x {h:g} m: too large for the suites' SPL, whose geodesic grid of "
+            f"{cell_m} m cells would have {cells:,} cells (at most {MAX_GRID_CELLS:,}, about 50 x 50 m)"
+        )
+
+
 class Geodesic:
     """Shortest free-space path lengths to a goal on a grid (8-connected Dijkstra),
     with the obstacles and walls grown by the robot's half width."""
 
     def __init__(self, arena: psdm.Arena, goal_xy: tuple[float, float], cell_m: float = 0.1):
+        check_grid(arena, cell_m)
         w, h = arena.size
         robot = arena.config["robot"]
         clearance = robot["width_m"] / 2

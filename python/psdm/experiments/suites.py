@@ -17,7 +17,7 @@ from psdm.experiments import starts
 from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
-from psdm.experiments.stats import Geodesic, summarise
+from psdm.experiments.stats import Geodesic, check_grid, summarise
 from psdm.experiments.training import arena_info, record_demos, training_error
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
@@ -277,6 +277,7 @@ def check_suite(name: str, arena_path: Path | None) -> None:
         return
     path = arena_path or builtin_arena(name)
     arena = psdm.Arena.load(path)
+    check_grid(arena)
     if name == "homing" and arena.home is None:
         raise psdm.ParameterError(f"{path}: the homing suite needs a [home]")
     if name == "homing" and not arena.route_names:
