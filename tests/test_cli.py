@@ -3,6 +3,7 @@ stderr, exit status 2, no output file."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
 import sys
@@ -14,6 +15,8 @@ import numpy as np
 import pytest
 
 import psdm
+from psdm.experiments.methods import methods_for
+from psdm.runs import train_navigator
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "small.toml"
@@ -238,3 +241,69 @@ def test_eval_errors(tmp_path):
     other = tmp_path / "o.json"
     other.write_text("{}")
     assert_fails(run("show", other, "-o", tmp_path / "x.svg"), "not a psdm run.json or results.json")
+
+
+COMMANDS = ("info", "record", "train", "navigate", "eval", "show")
+
+
+def test_every_command_has_quiet_and_json_and_no_bool_metavar():
+    """Issue 13 item 9: the README's promise; flags take no value, so no <bool>."""
+    for cmd in COMMANDS:
+        r = run(cmd, "--help")
+        assert r.returncode == 0, r.stderr
+        assert "--quiet" in r.stdout and "--json" in r.stdout, cmd
+        assert "<bool>" not in r.stdout, cmd
+
+
+def test_info_lists_the_method_names_and_is_quiet_on_request():
+    r = run("info")
+    names = [m.name for m in methods_for()]
+    assert all(f"  {n}\n" in r.stdout for n in names)
+    assert "= all" not in r.stdout
+    assert json.loads(run("info", "--json").stdout)["methods"] == names
+    q = run("info", "--quiet")
+    assert q.returncode == 0 and q.stdout == ""
+
+
+def test_show_reports_what_it_wrote(tmp_path):
+    model = tmp_path / "m.psdm"
+    r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
+    assert r.returncode == 0, r.stderr
+    doc = tmp_path / "run.json"
+    r = run("navigate", model, SMALL, "--start", "0.8,0.8,0.8", "-o", doc, "--quiet")
+    assert r.returncode == 0, r.stderr
+    svg = tmp_path / "run.svg"
+    r = run("show", doc, "-o", svg, "--json")
+    assert r.returncode == 0 and json.loads(r.stdout) | {} == {
+        "output": str(svg),
+        "source": str(doc),
+        "kind": "run",
+        "suite": None,
+        "method": None,
+    }
+    assert run("show", doc, "-o", svg, "--quiet").stdout == ""
+    assert f"wrote {svg}" in run("show", doc, "-o", svg).stdout
+
+
+def test_train_and_eval_name_their_phases(tmp_path):
+    """train reports recording, training and measuring; eval labels its first phase."""
+    seen: list[str] = []
+    train_navigator(
+        tmp_path / "m.psdm",
+        arena=SMALL,
+        memory="self-organizing",
+        locations=16,
+        demos_per_route=1,
+        progress=seen.append,
+    )
+    assert [s.split(" ")[0] for s in seen] == ["recording", "training", "measuring"]
+    assert "1 demonstration(s) per route" in seen[0] and "steps" in seen[1]
+    events: list[tuple[str, int]] = []
+    protocol = psdm.experiments.protocol.PROTOCOL
+    small = dataclasses.replace(protocol, methods=("self-organizing",), demos_per_route=1, aliasing_trials_per_route=1)
+    psdm.experiments.run_suite(
+        "aliasing", arena=SMALL, seed=0, protocol=small, progress=lambda d, k: events.append((d, k))
+    )
+    assert events[0] == ("recording demonstrations", 0)
+    assert events[1] == ("training self-organizing", 0)
+    assert all(k > 0 and d == "trials of self-organizing" for d, k in events[2:])

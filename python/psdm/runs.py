@@ -4,7 +4,7 @@ navigation trial, and re-render saved documents."""
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -130,9 +130,11 @@ def train_navigator(
     seed: int = 0,
     context_lag: int = 0,
     destination: str | None = None,
+    progress: Callable[[str], None] | None = None,
     **params: Any,
 ) -> dict[str, Any]:
     """Trains a navigator and writes it (atomically) to `output`; returns a summary.
+    `progress`, if given, is called with the name of each phase as it starts.
     `context_lag` > 0 addresses the memory with the perception and the one that
     many steps back (docs/memories.md, "Context address"). The SDM options
     (`locations`, `history`, `gamma` and `params` such as `beta`) default to the
@@ -155,14 +157,21 @@ def train_navigator(
             **{k: v for k, v in params.items() if v is not None},
         )
 
+    def phase(text: str) -> None:
+        if progress is not None:
+            progress(text)
+
     memory_with(1 if locations is None else locations)  # every parameter is checked before any recording
+    phase(f"reading {len(logs)} log(s)" if logs else f"recording {demos_per_route} demonstration(s) per route")
     demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
     mem = memory_with(locations_for(demos, locations))
+    steps = sum(len(d) for d in demos)
+    phase(f"training the {memory} memory on {len(demos)} demonstrations, {steps * epochs} steps")
     nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag, destination=destination)
+    phase("measuring the training error")
     err = training_error(nav, demos)
     trained = nav.memory
     temperature = getattr(trained, "temperature", None)
-    steps = sum(len(d) for d in demos)
     meta: dict[str, Any] = {
         "memory": memory,
         "psdm_version": psdm.__version__,

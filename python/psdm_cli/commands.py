@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import time
@@ -15,6 +16,7 @@ from rich.table import Table
 
 import psdm
 from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments.methods import methods_for
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
 from psdm.jsonout import dumps
@@ -36,7 +38,7 @@ def _emit(data: dict[str, Any], as_json: bool, quiet: bool, lines: list[str]) ->
 
 
 @one_line_errors
-def info(as_json: bool = JSON) -> None:
+def info(quiet: bool = QUIET, as_json: bool = JSON) -> None:
     """Print the version, the model format version and the defaults."""
     data = {
         "version": psdm.__version__,
@@ -49,10 +51,13 @@ def info(as_json: bool = JSON) -> None:
     protocol = PROTOCOL.to_dict()
     if protocol["locations"] is None:
         protocol["locations"] = "one per training pair"
+    names = [m.name for m in methods_for(PROTOCOL)]
     if not protocol["methods"]:
-        protocol["methods"] = "all"
+        protocol["methods"] = "every method below"
     lines += ["evaluation protocol:"] + [f"  {k} = {v}" for k, v in protocol.items()]
-    _emit(data, as_json, False, lines)
+    lines += ["methods (eval --methods):"] + [f"  {n}" for n in names]
+    data["methods"] = names
+    _emit(data, as_json, quiet, lines)
 
 
 def _log_suffix(path: Path) -> None:
@@ -136,25 +141,29 @@ def train(
     check_seed(seed)
     if (arena is None) == (not log):
         raise fail("train: give an ARENA or --log FILE..., not both and not neither")
-    summary = train_navigator(
-        output,
-        arena=arena,
-        logs=log,
-        routes=routes.split(",") if routes else None,
-        memory=memory,
-        locations=locations,
-        history=history,
-        epochs=epochs,
-        temperature_start=temperature_start,
-        temperature_end=temperature_end,
-        schedule=schedule,
-        beta=beta,
-        gamma=gamma,
-        demos_per_route=demos_per_route,
-        seed=seed,
-        context_lag=context_lag,
-        destination=destination,
-    )
+    # The phases on a terminal (recording, training, measuring), on stderr.
+    live = console.is_terminal and not (quiet or as_json)
+    with console.status("train") if live else contextlib.nullcontext() as status:
+        summary = train_navigator(
+            output,
+            arena=arena,
+            logs=log,
+            routes=routes.split(",") if routes else None,
+            memory=memory,
+            locations=locations,
+            history=history,
+            epochs=epochs,
+            temperature_start=temperature_start,
+            temperature_end=temperature_end,
+            schedule=schedule,
+            beta=beta,
+            gamma=gamma,
+            demos_per_route=demos_per_route,
+            seed=seed,
+            context_lag=context_lag,
+            destination=destination,
+            progress=status.update if status is not None else None,
+        )
     lines = [
         f"trained {summary['memory']} on {summary['demonstrations']} demonstrations, {summary['steps']} steps",
         f"  final temperature {summary['temperature']}, training error (RMS) {summary['training_error']:.4f}",
@@ -356,6 +365,8 @@ def show(
     output: Path = typer.Option(..., "-o", "--output", help="The SVG to write."),
     suite: str | None = typer.Option(None, "--suite", help="For results.json: which suite (default: the first)."),
     method: str | None = typer.Option(None, "--method", help="For results.json: which method (default: the best)."),
+    quiet: bool = QUIET,
+    as_json: bool = JSON,
 ) -> None:
     """Re-render saved results as an SVG figure."""
     try:
@@ -367,3 +378,6 @@ def show(
     if not isinstance(doc, dict):
         raise fail(f"{source}: not a psdm run.json or results.json (a JSON {type(doc).__name__})")
     psdm.save_svg(render_document(doc, suite=suite, method=method), output)
+    kind = "run" if doc.get("kind") == "run" else "results"
+    data = {"output": str(output), "source": str(source), "kind": kind, "suite": suite, "method": method}
+    _emit(data, as_json, quiet, [f"wrote {output}"])

@@ -3,9 +3,20 @@
 from __future__ import annotations
 
 import typer
+import typer.core
 
 import psdm
 from psdm_cli import commands
+
+_display_type = typer.core.TyperOption.display_type_rich
+
+
+def _no_type_on_flags(self: typer.core.TyperOption, ctx: typer.Context) -> str | None:
+    """A flag takes no value, so its help row names no type (Typer prints "<bool>")."""
+    return None if self.is_flag else _display_type(self, ctx)
+
+
+typer.core.TyperOption.display_type_rich = _no_type_on_flags  # type: ignore[method-assign,assignment]
 
 app = typer.Typer(
     name="psdm",

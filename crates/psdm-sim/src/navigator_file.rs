@@ -69,9 +69,14 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
 
 /// Loads a navigator saved by [`save`]; returns it and the stored `extra`.
 pub fn load(path: &Path) -> Result<(Navigator, Value)> {
-    let origin = path.display().to_string();
-    let bad = |reason: String| CoreError::ModelFile { origin: origin.clone(), reason };
-    let (model, user, arrays) = Model::load_with(path)?;
+    let bytes = std::fs::read(path).map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
+    from_bytes(&bytes, &path.display().to_string())
+}
+
+/// [`load`] from the bytes of a model file; `origin` names it in errors.
+pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
+    let bad = |reason: String| CoreError::ModelFile { origin: origin.to_string(), reason };
+    let (model, user, arrays) = Model::from_bytes_with(bytes, origin)?;
     let nav = user.get("navigator").ok_or_else(|| bad("holds a memory without navigator scalers".into()))?;
     let scaler = |what: &str| -> Result<Scaler> {
         let get = |k: &str| -> std::result::Result<Vec<f64>, CoreError> {

@@ -67,9 +67,12 @@ def _train_all(
     methods: list[Method],
     seed: int,
     p: Protocol,
+    progress: Progress | None = None,
 ) -> list[tuple[Method, psdm.Navigator, dict[str, Any]]]:
     out = []
     for m in methods:
+        if progress:
+            progress(f"training {m.name}", 0)
         t0 = time.perf_counter()
         nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
         info = m.describe() | {
@@ -123,7 +126,7 @@ def _batches(
                     reached[key] = reached.get(key, 0) + 1
                 per_route.append({"method": method.name, "route": route, "n": len(res), "reached": reached})
             if progress:
-                progress(method.name, len(poses))
+                progress(f"trials of {method.name}", len(poses))
         for set_name, pairs in by_set.items():
             row = summarise([r for r, _ in pairs], [s for _, s in pairs], dt)
             rows.append({"method": method.name, "start_set": set_name} | row)
@@ -150,8 +153,10 @@ def _run_sets(
     """The part every suite shares: record (every route, or those named), train
     every method, run every start set."""
     t0 = time.perf_counter()
+    if progress:
+        progress("recording demonstrations", 0)
     demos, discarded = record_demos(arena, seed, p, routes)
-    trained = _train_all(arena, demos, methods_for(p), seed, p)
+    trained = _train_all(arena, demos, methods_for(p), seed, p, progress)
     rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
     out: dict[str, Any] = {
         "training": _training_info(demos) | {"discarded_recordings": discarded},
