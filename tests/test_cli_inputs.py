@@ -77,7 +77,10 @@ def test_bad_logs_are_log_errors(tmp_path):
     assert not (tmp_path / "m.psdm").exists()
 
 
-@pytest.mark.parametrize("text", ["[]", "null", "3", '{"kind": "run"}', '{"kind": "run", "arena": 1}'])
+@pytest.mark.parametrize(
+    "text",
+    ["[]", "null", "3", '{"kind": "run"}', '{"kind": "run", "arena": 1}', '{"suites": []}', '{"suites": [{"x": 1}]}'],
+)
 def test_show_refuses_what_it_cannot_draw(tmp_path, text):
     src = tmp_path / "doc.json"
     src.write_text(text)
@@ -85,6 +88,7 @@ def test_show_refuses_what_it_cannot_draw(tmp_path, text):
     r = run("show", src, "-o", out)
     assert r.returncode == 2 and r.stderr.startswith("psdm: error:") and "Traceback" not in r.stderr, r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+    assert "--suite None" not in r.stderr  # the option was not given
     assert not out.exists()
 
 

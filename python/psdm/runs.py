@@ -242,34 +242,75 @@ def navigate_run(
     }
 
 
+def _trajectory(t: Any, where: str) -> dict[str, Any]:
+    """A trajectory of a run or results document, checked: poses (T + 1, 3) of
+    finite numbers (the start, then one per step) and behaviours (T,) of the three
+    layers' codes."""
+    if not isinstance(t, dict):
+        raise psdm.ParameterError(f"{where}: expected an object with poses and behaviours")
+    for k in ("poses", "behaviours"):
+        if k not in t:
+            raise psdm.ParameterError(f"{where}.{k} is missing")
+    try:
+        poses = np.asarray(t["poses"], dtype=float)
+        beh = np.asarray(t["behaviours"], dtype=float)
+    except (TypeError, ValueError):
+        raise psdm.ParameterError(f"{where}: poses and behaviours must be arrays of numbers") from None
+    if poses.ndim != 2 or poses.shape[1] != 3 or not np.isfinite(poses).all():
+        raise psdm.ParameterError(f"{where}.poses: expected rows of 3 finite numbers (x, y, heading)")
+    if beh.ndim != 1 or len(beh) not in (len(poses) - 1, len(poses)) or not np.isin(beh, (0, 1, 2)).all():
+        raise psdm.ParameterError(f"{where}.behaviours: expected one of 0, 1, 2 per step")
+    return t | {"poses": poses, "behaviours": beh.astype(int)}
+
+
+def _arena_of(part: Any, where: str) -> psdm.Arena:
+    try:
+        return psdm.Arena.from_toml(part["arena"]["toml"], str(part["arena"]["source"]))
+    except (KeyError, TypeError):
+        raise psdm.ParameterError(f"{where}.arena: expected the arena's toml and source") from None
+
+
 def render_document(doc: dict[str, Any], *, suite: str | None = None, method: str | None = None) -> dw.Drawing:
-    """The figure of a run document or of one suite of a results document."""
+    """The figure of a run document or of one suite of a results document; a
+    document that is not one is a ParameterError naming what is wrong."""
     if doc.get("kind") == "run":
+        a = _arena_of(doc, "run.json")
+        t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
         try:
-            a = psdm.Arena.from_toml(doc["arena"]["toml"], doc["arena"]["source"])
-            t = doc["trajectory"]
-            title = f"{a.name}: {doc['metrics']['outcome']} ({Path(doc['model']).name})"
-            missing = [k for k in ("poses", "behaviours") if k not in t]
-        except (KeyError, TypeError) as e:
-            raise psdm.ParameterError(f"not a complete run.json: {e} is missing or malformed") from None
-        if missing:
-            raise psdm.ParameterError(f"not a complete run.json: trajectory.{missing[0]} is missing")
+            title = f"{a.name}: {doc['metrics']['outcome']} ({Path(str(doc['model'])).name})"
+        except (KeyError, TypeError):
+            raise psdm.ParameterError("not a complete run.json: metrics.outcome or model is missing") from None
         return render_arena(a, trajectories=[t], title=title)
-    if "suites" not in doc:
-        raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no 'suites')")
-    suites = doc["suites"]
+    suites = doc.get("suites")
+    if not isinstance(suites, list) or not all(isinstance(s, dict) and "suite" in s for s in suites):
+        raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no list of 'suites')")
+    if not suites:
+        raise psdm.ParameterError("results.json holds no suites")
     chosen = next((s for s in suites if suite is None or s["suite"] == suite), None)
     if chosen is None:
         raise psdm.ParameterError(f"--suite {suite!r}: not in this document ({[s['suite'] for s in suites]})")
+    where = f"results.json: suite {chosen['suite']!r}"
     if chosen["suite"] == "sweep":
         return sweep_plot(chosen)
     rates: dict[str, list[float]] = {}
-    for r in chosen["results"]:
-        rates.setdefault(r["method"], []).append(r["success_rate"])
+    try:
+        for r in chosen["results"]:
+            rates.setdefault(str(r["method"]), []).append(float(r["success_rate"]))
+    except (KeyError, TypeError, ValueError):
+        raise psdm.ParameterError(f"{where}: results must be rows with a method and a success_rate") from None
+    if not rates:
+        raise psdm.ParameterError(f"{where}: no results")
     if method is None:
         method = max(rates, key=lambda m: float(np.mean(rates[m])))
     elif method not in rates:
         raise psdm.ParameterError(f"--method {method!r}: expected one of {sorted(rates)}")
-    a = psdm.Arena.from_toml(chosen["arena"]["toml"], chosen["arena"]["source"])
-    traj = [t for t in chosen["trajectories"] if t["method"] == method]
+    a = _arena_of(chosen, where)
+    kept = chosen.get("trajectories", [])
+    if not isinstance(kept, list):
+        raise psdm.ParameterError(f"{where}: trajectories must be a list")
+    traj = [
+        _trajectory(t, f"{where}: trajectories[{i}]")
+        for i, t in enumerate(kept)
+        if isinstance(t, dict) and t.get("method") == method
+    ]
     return render_arena(a, trajectories=traj, title=f"{chosen['suite']}: {method}")
