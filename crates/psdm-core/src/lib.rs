@@ -18,6 +18,7 @@ pub mod model_file;
 pub mod nearest;
 pub mod nnls;
 pub mod predictive;
+pub mod recall;
 pub mod rng;
 pub mod saliency;
 pub mod schedule;

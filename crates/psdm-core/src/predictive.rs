@@ -16,7 +16,7 @@ use crate::nnls::nnls_gram;
 use crate::rng::Rng;
 use crate::saliency::parallel;
 use crate::simd::{saliency_into, update_into};
-use crate::update::{Pair, weighted_banks};
+use crate::update::Pair;
 
 /// A memory's saved state, as a model file holds it (see [`PredictiveSDM::from_parts`]).
 pub(crate) struct Parts {
@@ -401,9 +401,7 @@ impl PredictiveSDM {
     /// Estimates (H x k) of perception `p`: row i = sum_j P_j(p) bank_i[j].
     fn estimates_into(&self, p: &[f64], lambda: f64, est: &mut [f64]) {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
-        let mut s = vec![0.0; m];
-        saliency_into(&self.w, n, p, lambda, &mut s);
-        weighted_banks(&self.banks, &s, m, k, est);
+        crate::recall::bank_estimates(&self.w, (m, n), p, lambda, &self.banks, k, est);
     }
 
     /// Bank estimates for every step of a sequence, each computed from its own

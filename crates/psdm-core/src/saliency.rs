@@ -11,6 +11,14 @@ use rayon::prelude::*;
 
 /// Locations per task.
 pub const CHUNK: usize = 256;
+/// Saliencies are cut to exactly 0 where the unnormalised weight
+/// exp(-(d_j^2 - min d^2) / lambda) is below e^-CUT (about 2.6e-23) of the
+/// winner's 1: with up to 4 million locations the weight dropped is below 2^-53
+/// of the normaliser, under the rounding of the normaliser's own sum. Every
+/// saliency, in training and in recall, is computed with this cut, so a recall
+/// that visits only the locations within it ([`crate::recall`]) gives the same
+/// bits as a full pass.
+pub const CUT: f64 = 52.0;
 /// Below this many multiply-adds (m * n) a call stays on the calling thread: a step
 /// makes four parallel passes, and a rayon join costs a few microseconds, more than
 /// the whole pass below about 10^5 multiply-adds.
@@ -109,6 +117,14 @@ pub fn exp_nonpositive(x: f64) -> f64 {
     if x < -745.2 { 0.0 } else { v }
 }
 
+/// The unnormalised weight of a location at squared distance `d2`: exp(-(d2 -
+/// d2_min) / lambda), or exactly 0 below e^-[`CUT`].
+#[inline(always)]
+pub fn weight(d2: f64, d2_min: f64, lambda: f64) -> f64 {
+    let x = -(d2 - d2_min) / lambda;
+    if x < -CUT { 0.0 } else { exp_nonpositive(x) }
+}
+
 /// Turns squared distances (in `out`) into saliencies P_j in place (equation 2):
 /// P_j = exp(-(d_j^2 - min d^2) / lambda) / sum_k exp(-(d_k^2 - min d^2) / lambda).
 /// Subtracting the smallest squared distance (the largest exponent) keeps every
@@ -150,7 +166,7 @@ fn chunk_min(c: &[f64]) -> f64 {
 #[inline(always)]
 fn exp_chunk(c: &mut [f64], d2_min: f64, lambda: f64) -> f64 {
     for v in c.iter_mut() {
-        *v = exp_nonpositive(-(*v - d2_min) / lambda);
+        *v = weight(*v, d2_min, lambda);
     }
     let mut acc = [0.0f64; 8];
     let mut rows = c.chunks_exact(8);

@@ -7,7 +7,7 @@ use std::collections::VecDeque;
 
 use rayon::prelude::*;
 
-use crate::saliency::{CHUNK, parallel};
+use crate::saliency::CHUNK;
 
 /// What one training step learns from: the saliencies of the perceptions p_t,
 /// p_{t-1}, ... (newest first, one per bank that learns), the perception p_t, the
@@ -98,39 +98,24 @@ pub(crate) fn update_fused(w: &mut [f64], counts: &mut [f64], banks: &mut [f64],
     );
 }
 
-/// Equation 5 for every bank: est[i] = sum_j P_j bank_i[j]. Partial sums per fixed
-/// chunk of locations, added in chunk order: the same bits with any thread count.
+/// Equation 5 for every bank by the dense loops: est[i] = sum_j P_j bank_i[j],
+/// partial sums per chunk of locations in order, the chunks added in order. Recall
+/// goes through [`crate::recall::bank_estimates`], which visits only the locations
+/// with P_j > 0; this is the reference it is tested against.
+#[cfg(test)]
 pub(crate) fn weighted_banks(banks: &[f64], s: &[f64], m: usize, k: usize, est: &mut [f64]) {
     let h = banks.len() / (m * k);
-    let chunk_sum = |ci: usize| {
-        let lo = ci * CHUNK;
-        let hi = (lo + CHUNK).min(m);
+    est.iter_mut().for_each(|e| *e = 0.0);
+    for lo in (0..m).step_by(CHUNK) {
         let mut acc = vec![0.0; h * k];
         for i in 0..h {
-            let bank = &banks[i * m * k..(i + 1) * m * k];
-            for j in lo..hi {
-                let sj = s[j];
-                if sj == 0.0 {
-                    continue;
-                }
+            for j in lo..(lo + CHUNK).min(m) {
                 for c in 0..k {
-                    acc[i * k + c] += sj * bank[j * k + c];
+                    acc[i * k + c] += s[j] * banks[(i * m + j) * k + c];
                 }
             }
         }
-        acc
-    };
-    let chunks = m.div_ceil(CHUNK);
-    let partial: Vec<Vec<f64>> = if parallel(m, h * k) {
-        (0..chunks).into_par_iter().map(chunk_sum).collect()
-    } else {
-        (0..chunks).map(chunk_sum).collect()
-    };
-    est.iter_mut().for_each(|e| *e = 0.0);
-    for acc in partial {
-        for (e, a) in est.iter_mut().zip(acc) {
-            *e += a;
-        }
+        est.iter_mut().zip(acc).for_each(|(e, a)| *e += a);
     }
 }
 
@@ -138,6 +123,7 @@ pub(crate) fn weighted_banks(banks: &[f64], s: &[f64], m: usize, k: usize, est: 
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
     /// The fused parallel update (large m) and the serial per-bank passes give the
     /// same bits, with a full and with a partial saliency history, for k = 2 and 3.
     #[test]

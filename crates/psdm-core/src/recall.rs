@@ -1,0 +1,116 @@
+//! Recall at fixed addresses over the locations that matter: equations 2 and 5
+//! (the bank estimates) computed only where the saliency is not cut to zero
+//! ([`crate::saliency::CUT`]). At the recall temperature that is a few percent of
+//! the locations, so the H banks are read for those rows only instead of all m.
+//!
+//! The result is the full pass's, bit for bit: the same squared distances, the
+//! same smallest one, the same weights for the locations kept, and every sum in
+//! the same order, chunk by chunk and lane by lane as the dense kernels add them;
+//! the locations left out would only have added exact zeros (tested against the
+//! dense pass).
+
+use crate::saliency::{CHUNK, squared_distances, weight};
+
+/// The H x k bank estimates of perception `p` (addresses `w`, m x n, row-major;
+/// banks H x m x k) at temperature `lambda` into `est`.
+pub fn bank_estimates(
+    w: &[f64],
+    (m, n): (usize, usize),
+    p: &[f64],
+    lambda: f64,
+    banks: &[f64],
+    k: usize,
+    est: &mut [f64],
+) {
+    let h = banks.len() / (m * k);
+    let mut d2 = vec![0.0; m];
+    squared_distances(w, n, p, &mut d2);
+    let d2_min = d2.iter().copied().fold(f64::INFINITY, f64::min);
+    // The kept locations in order, with their weights; the normaliser as the dense
+    // softmax adds it: per chunk, value j into lane j mod 8, the lanes pairwise,
+    // the chunks in order.
+    let mut kept: Vec<(usize, f64)> = Vec::new();
+    let mut total = 0.0;
+    for (ci, chunk) in d2.chunks(CHUNK).enumerate() {
+        let mut acc = [0.0f64; 8];
+        let before = kept.len();
+        for (t, &d) in chunk.iter().enumerate() {
+            let v = weight(d, d2_min, lambda);
+            if v != 0.0 {
+                acc[t % 8] += v;
+                kept.push((ci * CHUNK + t, v));
+            }
+        }
+        if kept.len() > before {
+            total += ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
+        }
+    }
+    // Equation 5 per bank, as the dense bank sums add it: per chunk in order of the
+    // locations, the chunks' partial sums added in chunk order.
+    est.iter_mut().for_each(|e| *e = 0.0);
+    let mut partial = vec![0.0; h * k];
+    let mut i0 = 0;
+    while i0 < kept.len() {
+        let ci = kept[i0].0 / CHUNK;
+        let i1 = i0 + kept[i0..].iter().take_while(|(j, _)| j / CHUNK == ci).count();
+        partial.iter_mut().for_each(|a| *a = 0.0);
+        for &(j, v) in &kept[i0..i1] {
+            let sj = v / total;
+            for i in 0..h {
+                let row = &banks[(i * m + j) * k..][..k];
+                for (a, b) in partial[i * k..(i + 1) * k].iter_mut().zip(row) {
+                    *a += sj * b;
+                }
+            }
+        }
+        for (e, a) in est.iter_mut().zip(&partial) {
+            *e += a;
+        }
+        i0 = i1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::simd::saliency_into;
+    use crate::update::weighted_banks;
+
+    /// The same bits as the dense pass (the full saliency vector, then every bank
+    /// row), from sharp to flat temperatures, for serial and parallel sizes, k = 2
+    /// and 3, and perceptions near and far from the addresses.
+    #[test]
+    fn sparse_recall_equals_the_dense_pass() {
+        let mut rng = Rng::with_stream(9, 0);
+        for (m, n, k, h) in [(37usize, 3usize, 2usize, 3usize), (3000, 16, 2, 9), (600, 5, 3, 4), (20000, 8, 2, 2)] {
+            let w: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+            let banks: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
+            for lambda in [1e-3, 0.05, 1.0, 100.0] {
+                for scale in [0.0, 1.0, 10.0] {
+                    let p: Vec<f64> = (0..n).map(|c| w[c] + scale * rng.normal()).collect();
+                    let mut s = vec![0.0; m];
+                    saliency_into(&w, n, &p, lambda, &mut s);
+                    let mut want = vec![0.0; h * k];
+                    weighted_banks(&banks, &s, m, k, &mut want);
+                    let mut got = vec![0.0; h * k];
+                    bank_estimates(&w, (m, n), &p, lambda, &banks, k, &mut got);
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&got), bits(&want), "m {m} k {k} lambda {lambda} scale {scale}");
+                }
+            }
+        }
+    }
+
+    /// The cut: a location whose weight is below e^-CUT of the winner's has
+    /// saliency exactly 0, one just inside it does not.
+    #[test]
+    fn saliencies_beyond_the_cut_are_zero() {
+        let lambda = 0.5;
+        let w = [0.0, (crate::saliency::CUT * lambda * 0.999).sqrt(), (crate::saliency::CUT * lambda * 1.001).sqrt()];
+        let mut s = [0.0; 3];
+        saliency_into(&w, 1, &[0.0], lambda, &mut s);
+        assert!(s[1] > 0.0 && s[1] < 1e-22, "{}", s[1]);
+        assert_eq!(s[2], 0.0);
+    }
+}
