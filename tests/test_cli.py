@@ -305,5 +305,5 @@ def test_train_and_eval_name_their_phases(tmp_path):
         "aliasing", arena=SMALL, seed=0, protocol=small, progress=lambda d, k: events.append((d, k))
     )
     assert events[0] == ("recording demonstrations", 0)
-    assert events[1] == ("training self-organizing", 0)
+    assert events[1] == ("training 1 methods", 0)
     assert all(k > 0 and d == "trials of self-organizing" for d, k in events[2:])

@@ -119,3 +119,37 @@ def test_same_bits_in_one_and_three_thread_blocks():
             mem.fit(P, M, epochs=1)
             out.append((mem.addresses.tobytes(), mem.banks.tobytes(), mem.predict(P).tobytes()))
     assert out[0] == out[1]
+
+
+def test_map_threads_keeps_the_order_and_one_thread_per_item():
+    from psdm.parallel import map_threads, threads_in_use
+
+    with psdm.threads(2):
+        seen = map_threads(lambda x: (x, threads_in_use()), list(range(7)))
+    assert seen == [(x, 1) for x in range(7)]  # two items at a time, each on its own thread
+    with psdm.threads(1):
+        assert map_threads(lambda x: threads_in_use(), [0, 1]) == [1, 1]
+
+    def boom(x: int) -> int:
+        if x == 3:
+            raise ValueError("item 3")
+        return x
+
+    with pytest.raises(ValueError, match="item 3"):
+        map_threads(boom, list(range(6)))
+
+
+def test_training_side_by_side_gives_the_bits_of_training_alone():
+    rng = np.random.default_rng(4)
+    P = np.cumsum(rng.normal(size=(300, 16)), axis=0)
+    M = np.tanh(P[:, :2])
+
+    def fit(h: int) -> bytes:
+        nav = psdm.Navigator.fit(psdm.PredictiveSDM(locations=300, history=h, seed=h), [(P, M)])
+        return nav.memory.banks.tobytes() + nav.predict(P).tobytes()
+
+    from psdm.parallel import map_threads
+
+    alone = [fit(h) for h in (1, 2, 3, 4)]
+    with psdm.threads(2):
+        assert map_threads(fit, [1, 2, 3, 4]) == alone

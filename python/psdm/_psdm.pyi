@@ -39,6 +39,8 @@ __all__ = [
     "get_threads",
     "max_threads",
     "threads_in_use",
+    "request_stop",
+    "clear_stop",
 ]
 
 __version__: str
@@ -683,6 +685,15 @@ def threads_in_use() -> int:
     """How many threads a call from here runs on: the pool's size if one is set, else
     the global pool's.
     """
+
+def request_stop() -> None:
+    """Asks every running psdm call, on every thread, to stop at its next step (it
+    then raises KeyboardInterrupt); `clear_stop` ends the request once they have.
+    For a Python thread that waits on others when Ctrl-C reaches it.
+    """
+
+def clear_stop() -> None:
+    """Ends a request made by `request_stop`."""
 
 def run_trials(
     arena: Arena,

@@ -56,6 +56,8 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(threads::get_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::max_threads, m)?)?;
     m.add_function(wrap_pyfunction!(threads::threads_in_use, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::request_stop, m)?)?;
+    m.add_function(wrap_pyfunction!(threads::clear_stop, m)?)?;
     m.add_class::<sim_arena::PyArena>()?;
     m.add_class::<sim_arena::PyReadings>()?;
     m.add_class::<sim_arena::PyDemonstration>()?;

@@ -1,8 +1,10 @@
 //! How many threads a call may use: `psdm.threads(n)` (a context manager in
 //! Python) sets a rayon pool of n threads for the calling Python thread, and every
 //! binding runs its Rust work inside it with the GIL released ([`detach`]). With
-//! none set, rayon's global pool (one thread per core). Pools are built once per
-//! size and kept: building one costs a thread spawn per worker. Results do not
+//! none set, rayon's global pool (one thread per core). Each Python thread builds
+//! its own pools, once per size, and keeps them while it lives (building one
+//! costs a thread spawn per worker): two Python threads under `threads(1)` then
+//! run side by side instead of queueing for one shared worker. Results do not
 //! depend on the thread count (docs/memories.md).
 //!
 //! A call that may run long goes through [`detach_long`]: Ctrl-C then stops it
@@ -10,7 +12,7 @@
 
 use std::cell::RefCell;
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock, mpsc};
+use std::sync::{Arc, mpsc};
 use std::time::Duration;
 
 use pyo3::prelude::*;
@@ -20,11 +22,8 @@ use crate::errors::{Error, ParameterError, Result};
 
 thread_local! {
     static CURRENT: RefCell<Option<(usize, Arc<ThreadPool>)>> = const { RefCell::new(None) };
-}
-
-fn pools() -> &'static Mutex<HashMap<usize, Arc<ThreadPool>>> {
-    static POOLS: OnceLock<Mutex<HashMap<usize, Arc<ThreadPool>>>> = OnceLock::new();
-    POOLS.get_or_init(|| Mutex::new(HashMap::new()))
+    /// This thread's pools, by size.
+    static POOLS: RefCell<HashMap<usize, Arc<ThreadPool>>> = RefCell::new(HashMap::new());
 }
 
 /// The most threads a pool may have: four per core (more only thrash; 10,000
@@ -49,15 +48,15 @@ pub fn set_threads(n: Option<usize>) -> Result<Option<usize>> {
                 ))
                 .into());
             }
-            let mut cache = pools().lock().unwrap_or_else(|e| e.into_inner());
-            let pool = match cache.get(&n) {
-                Some(p) => p.clone(),
+            let cached = POOLS.with(|c| c.borrow().get(&n).cloned());
+            let pool = match cached {
+                Some(p) => p,
                 None => {
                     let p = ThreadPoolBuilder::new().num_threads(n).build().map_err(|e| {
                         ParameterError::new_err(format!("threads = {n}: could not start the threads ({e})"))
                     })?;
                     let p = Arc::new(p);
-                    cache.insert(n, p.clone());
+                    POOLS.with(|c| c.borrow_mut().insert(n, p.clone()));
                     p
                 }
             };
@@ -91,6 +90,20 @@ where
         Some(p) => p.install(f),
         None => f(),
     })
+}
+
+/// Asks every running psdm call, on every thread, to stop at its next step (it
+/// then raises KeyboardInterrupt); `clear_stop` ends the request once they have.
+/// For a Python thread that waits on others when Ctrl-C reaches it.
+#[pyfunction]
+pub fn request_stop() {
+    psdm_core::cancel::request();
+}
+
+/// Ends a request made by `request_stop`.
+#[pyfunction]
+pub fn clear_stop() {
+    psdm_core::cancel::clear();
 }
 
 /// How often a long call's waiting thread runs Python's signal handlers.

@@ -19,6 +19,7 @@ from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.stats import Geodesic, check_grid, summarise
 from psdm.experiments.training import arena_info, record_demos, training_error
+from psdm.parallel import map_threads
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
 SUITES = ("homing", "aliasing", "sweep", "branching", "one-one")
@@ -69,18 +70,20 @@ def _train_all(
     p: Protocol,
     progress: Progress | None = None,
 ) -> list[tuple[Method, psdm.Navigator, dict[str, Any]]]:
-    out = []
-    for m in methods:
-        if progress:
-            progress(f"training {m.name}", 0)
+    """Trains every method, several at once (a memory's training step is serial
+    below about 8,000 locations of 16 values, so the cores share the methods);
+    each result is the one training alone would give. `train_secs` is each
+    method's own wall time, while the others train beside it."""
+
+    def one(m: Method) -> tuple[Method, psdm.Navigator, dict[str, Any]]:
         t0 = time.perf_counter()
         nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
-        info = m.describe() | {
-            "train_secs": time.perf_counter() - t0,
-            "training_error": training_error(nav, demos),
-        }
-        out.append((m, nav, info))
-    return out
+        info = m.describe() | {"train_secs": time.perf_counter() - t0, "training_error": training_error(nav, demos)}
+        return m, nav, info
+
+    if progress:
+        progress(f"training {len(methods)} methods", 0)
+    return map_threads(one, methods)
 
 
 def _batches(
