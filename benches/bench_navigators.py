@@ -4,24 +4,20 @@ demonstrations and one location per training pair), then `Navigator.predict`
 drives it open loop over every training perception (a native loop: the step
 itself, no Python per step). Prints a markdown table; never fails on time.
 
-    RAYON_NUM_THREADS=1 .venv/bin/python benches/bench_navigators.py
+    .venv/bin/python benches/bench_navigators.py
 """
 
 from __future__ import annotations
 
-import os
+import time
 
-os.environ.setdefault("RAYON_NUM_THREADS", "1")
+import numpy as np
 
-import time  # noqa: E402
-
-import numpy as np  # noqa: E402
-
-import psdm  # noqa: E402
-from psdm.experiments import PROTOCOL  # noqa: E402
-from psdm.experiments.methods import build_navigator, methods_for  # noqa: E402
+import psdm
+from psdm.experiments import PROTOCOL
+from psdm.experiments.methods import build_navigator, methods_for
 from psdm.experiments.suites import builtin_arena
-from psdm.experiments.training import record_demos  # noqa: E402
+from psdm.experiments.training import record_demos
 
 
 def main() -> None:
@@ -47,4 +43,5 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    with psdm.threads(1):
+        main()
