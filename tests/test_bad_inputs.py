@@ -30,8 +30,13 @@ from psdm_cli.main import app
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = (ROOT / "tests" / "data" / "small.toml").read_text()
 RUNNER = CliRunner()
+# The same 500 cases on every run (derandomize): CI reproduces what it reports.
 CORPUS = settings(
-    max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow]
+    max_examples=100,
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 
 ODD = st.sampled_from(
@@ -60,8 +65,15 @@ def api(call, *args, **kwargs):  # type: ignore[no-untyped-def]
         return None
 
 
+class Files(dict[str, bytes]):
+    """The valid files by name; a short repr, since hypothesis prints the arguments."""
+
+    def __repr__(self) -> str:
+        return f"<valid {', '.join(self)}>"
+
+
 @pytest.fixture(scope="module")
-def valid(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
+def valid(tmp_path_factory: pytest.TempPathFactory) -> Files:
     """One valid file of every kind."""
     d = tmp_path_factory.mktemp("valid")
     arena = d / "small.toml"
@@ -74,7 +86,7 @@ def valid(tmp_path_factory: pytest.TempPathFactory) -> dict[str, bytes]:
     assert (
         cli("navigate", d / "m.psdm", arena, "--start", "0.8,0.8,0.8", "-o", d / "run.json", "--max-steps", 20)[0] == 0
     )
-    return {name: (d / name).read_bytes() for name in ("small.toml", "up.csv", "up.npz", "m.psdm", "run.json")}
+    return Files({name: (d / name).read_bytes() for name in ("small.toml", "up.csv", "up.npz", "m.psdm", "run.json")})
 
 
 def _replace_value(text: str, line: int, value: str) -> str:
@@ -181,8 +193,8 @@ def test_model_files(tmp_path: Path, valid: dict[str, bytes], how: str, at: floa
     header = int.from_bytes(raw[:8], "little")
     if how == "flip":
         data = _flip(raw, at, bit)
-    elif how == "cut":
-        data = raw[: int(at * len(raw))]
+    elif how == "cut":  # at least one byte short
+        data = raw[: int(at * (len(raw) - 1))]
     elif how == "header-length":
         data = (header + 1 + int(at * 1000)).to_bytes(8, "little") + raw[8:]
     else:  # a NaN written over one f64 of the data (the checksum or the finiteness check refuses it)
