@@ -48,9 +48,11 @@ test: test-rust test-python
 bench: build
 	VENV=$(VENV) bash benches/install_sdm.sh
 	$(PY) benches/bench_memories.py
-	RAYON_NUM_THREADS=1 $(PY) benches/bench_navigators.py
+	$(PY) benches/bench_navigators.py
+	$(PY) benches/bench_recall.py
 	cargo bench -p psdm-core --bench kanerva_scan
 	cargo bench -p psdm-core --bench sdm_train
+	cargo bench -p psdm-sim --bench nav_step
 
 # The main job on the embedded defaults: the aliasing suite (seed figure 5) on the
 # example arena that ships inside the package; results in results/.

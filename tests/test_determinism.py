@@ -153,3 +153,30 @@ def test_training_side_by_side_gives_the_bits_of_training_alone():
     alone = [fit(h) for h in (1, 2, 3, 4)]
     with psdm.threads(2):
         assert map_threads(fit, [1, 2, 3, 4]) == alone
+
+
+INDEX_SCRIPT = textwrap.dedent(
+    """
+    import hashlib, numpy as np, psdm
+    rng = np.random.default_rng(3)
+    P = np.cumsum(rng.normal(scale=0.2, size=(2500, 16)), axis=0)
+    M = np.tanh(P[:, :2])
+    mem = psdm.PredictiveSDM(locations=2048, history=4, seed=1, gamma="learned")  # 2048: recall uses the index
+    mem.fit(P, M)
+    nav = psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=1500, seed=2), [(P[:1500], M[:1500])])
+    h = hashlib.sha256()
+    for a in (mem.gamma, mem.predict(P), mem.predict(P, temperature=0.01), nav.predict(P)):
+        h.update(np.ascontiguousarray(a).tobytes())
+    print(h.hexdigest())
+    """
+)
+
+
+def test_recall_through_the_index_gives_the_full_scans_bits():
+    """PSDM_INDEX=off forces the full scan; the index must not change a bit."""
+    out = []
+    for index in ("on", "off"):
+        env = dict(os.environ, PSDM_INDEX=index)
+        r = subprocess.run([sys.executable, "-c", INDEX_SCRIPT], env=env, capture_output=True, text=True, check=True)
+        out.append(r.stdout.strip())
+    assert len(out[0]) == 64 and out[0] == out[1]

@@ -13,6 +13,7 @@ pub mod config;
 pub mod demo;
 pub mod error;
 pub mod hamming;
+pub mod index;
 pub mod kanerva;
 pub mod model_file;
 pub mod nearest;

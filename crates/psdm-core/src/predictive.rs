@@ -6,12 +6,14 @@
 //! [`crate::SelfOrganizingSDM`] wraps.
 
 use std::collections::VecDeque;
+use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
 use crate::config::{GammaMode, InitKind, SdmConfig, check_temperature};
 use crate::demo::Demo;
 use crate::error::{CoreError, Result, check_finite, check_len, try_vec};
+use crate::index::KdTree;
 use crate::nnls::nnls_gram;
 use crate::rng::Rng;
 use crate::saliency::parallel;
@@ -52,6 +54,20 @@ pub struct PredictiveSDM {
     train_ring: VecDeque<Vec<f64>>,
     /// Bank estimates (H x k) of the last H navigation perceptions, newest first.
     nav_ring: VecDeque<Vec<f64>>,
+    /// The index over the addresses for recall, built at the first recall after
+    /// training (addresses no longer move) and dropped by any training; shared
+    /// by the copies a batch of trials makes.
+    index: OnceLock<Option<Arc<KdTree>>>,
+}
+
+/// Below this many locations a full scan is as fast as the index.
+const INDEX_MIN_LOCATIONS: usize = 1024;
+
+/// Whether recall may use the index (`PSDM_INDEX=off` forces the full scan, for
+/// benchmarks and tests; the results are the same bits either way).
+fn index_allowed() -> bool {
+    static ALLOWED: OnceLock<bool> = OnceLock::new();
+    *ALLOWED.get_or_init(|| std::env::var("PSDM_INDEX").map_or(true, |v| v != "off"))
 }
 
 impl PredictiveSDM {
@@ -87,6 +103,7 @@ impl PredictiveSDM {
             // allocate for a history the memory may never see.
             train_ring: VecDeque::new(),
             nav_ring: VecDeque::new(),
+            index: OnceLock::new(),
             w,
             cfg,
             history,
@@ -332,6 +349,7 @@ impl PredictiveSDM {
     }
 
     fn initialise_from(&mut self, demos: &[Demo]) {
+        self.index = OnceLock::new();
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
         let h = self.banks_count();
         let mut rng = Rng::with_stream(self.cfg.seed, 1);
@@ -384,6 +402,9 @@ impl PredictiveSDM {
 
     /// Equations 1-4 for one training pair (p_t, m_t) at temperature lambda.
     fn train_step(&mut self, p: &[f64], motor: &[f64], lambda: f64) {
+        if self.index.get().is_some() {
+            self.index = OnceLock::new(); // the addresses move
+        }
         let (m, n) = (self.cfg.locations, self.cfg.input_dim);
         let h = self.banks_count();
         let mut s =
@@ -401,7 +422,12 @@ impl PredictiveSDM {
     /// Estimates (H x k) of perception `p`: row i = sum_j P_j(p) bank_i[j].
     fn estimates_into(&self, p: &[f64], lambda: f64, est: &mut [f64]) {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
-        crate::recall::bank_estimates(&self.w, (m, n), p, lambda, &self.banks, k, est);
+        let index = self
+            .index
+            .get_or_init(|| (m >= INDEX_MIN_LOCATIONS && index_allowed()).then(|| Arc::new(KdTree::new(&self.w, n))))
+            .as_deref();
+        let addresses = crate::recall::Addresses { w: &self.w, m, n, index };
+        crate::recall::bank_estimates(&addresses, p, lambda, &self.banks, k, est);
     }
 
     /// Bank estimates for every step of a sequence, each computed from its own

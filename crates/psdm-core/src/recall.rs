@@ -7,43 +7,71 @@
 //! same smallest one, the same weights for the locations kept, and every sum in
 //! the same order, chunk by chunk and lane by lane as the dense kernels add them;
 //! the locations left out would only have added exact zeros (tested against the
-//! dense pass).
+//! dense pass). With an index ([`crate::index::KdTree`]) the distances are
+//! computed only for the addresses within the cut, with the same result.
 
+use crate::index::KdTree;
 use crate::saliency::{CHUNK, squared_distances, weight};
 
-/// The H x k bank estimates of perception `p` (addresses `w`, m x n, row-major;
-/// banks H x m x k) at temperature `lambda` into `est`.
-pub fn bank_estimates(
-    w: &[f64],
-    (m, n): (usize, usize),
-    p: &[f64],
+/// The addresses a recall reads: m x n, row-major, with their index if one was built.
+pub struct Addresses<'a> {
+    pub w: &'a [f64],
+    pub m: usize,
+    pub n: usize,
+    pub index: Option<&'a KdTree>,
+}
+
+/// The H x k bank estimates of perception `p` at temperature `lambda` into `est`
+/// (banks H x m x k, row-major). With an index, only the addresses within the cut
+/// are visited; without, every one.
+pub fn bank_estimates(a: &Addresses, p: &[f64], lambda: f64, banks: &[f64], k: usize, est: &mut [f64]) {
+    let (d2_min, near) = match a.index {
+        Some(t) => t.within_cut(p, lambda),
+        None => {
+            let mut d2 = vec![0.0; a.m];
+            squared_distances(a.w, a.n, p, &mut d2);
+            let d2_min = d2.iter().copied().fold(f64::INFINITY, f64::min);
+            (d2_min, d2.into_iter().enumerate().collect())
+        }
+    };
+    estimates_from(&near, d2_min, lambda, banks, (a.m, k), est);
+}
+
+/// Equations 2 and 5 from the squared distances of the locations `near` (in index
+/// order, every location with a weight above the cut among them).
+fn estimates_from(
+    near: &[(usize, f64)],
+    d2_min: f64,
     lambda: f64,
     banks: &[f64],
-    k: usize,
+    (m, k): (usize, usize),
     est: &mut [f64],
 ) {
     let h = banks.len() / (m * k);
-    let mut d2 = vec![0.0; m];
-    squared_distances(w, n, p, &mut d2);
-    let d2_min = d2.iter().copied().fold(f64::INFINITY, f64::min);
     // The kept locations in order, with their weights; the normaliser as the dense
     // softmax adds it: per chunk, value j into lane j mod 8, the lanes pairwise,
     // the chunks in order.
-    let mut kept: Vec<(usize, f64)> = Vec::new();
+    let mut kept: Vec<(usize, f64)> = Vec::with_capacity(near.len());
     let mut total = 0.0;
-    for (ci, chunk) in d2.chunks(CHUNK).enumerate() {
+    let mut i0 = 0;
+    while i0 < near.len() {
+        let ci = near[i0].0 / CHUNK;
         let mut acc = [0.0f64; 8];
         let before = kept.len();
-        for (t, &d) in chunk.iter().enumerate() {
+        let mut i = i0;
+        while i < near.len() && near[i].0 / CHUNK == ci {
+            let (j, d) = near[i];
             let v = weight(d, d2_min, lambda);
             if v != 0.0 {
-                acc[t % 8] += v;
-                kept.push((ci * CHUNK + t, v));
+                acc[j % 8] += v;
+                kept.push((j, v));
             }
+            i += 1;
         }
         if kept.len() > before {
             total += ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
         }
+        i0 = i;
     }
     // Equation 5 per bank, as the dense bank sums add it: per chunk in order of the
     // locations, the chunks' partial sums added in chunk order.
@@ -78,14 +106,16 @@ mod tests {
     use crate::update::weighted_banks;
 
     /// The same bits as the dense pass (the full saliency vector, then every bank
-    /// row), from sharp to flat temperatures, for serial and parallel sizes, k = 2
-    /// and 3, and perceptions near and far from the addresses.
+    /// row), with and without the index, from sharp to flat temperatures, for
+    /// serial and parallel sizes, k = 2 and 3, and perceptions near and far from
+    /// the addresses.
     #[test]
     fn sparse_recall_equals_the_dense_pass() {
         let mut rng = Rng::with_stream(9, 0);
         for (m, n, k, h) in [(37usize, 3usize, 2usize, 3usize), (3000, 16, 2, 9), (600, 5, 3, 4), (20000, 8, 2, 2)] {
             let w: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
             let banks: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
+            let tree = KdTree::new(&w, n);
             for lambda in [1e-3, 0.05, 1.0, 100.0] {
                 for scale in [0.0, 1.0, 10.0] {
                     let p: Vec<f64> = (0..n).map(|c| w[c] + scale * rng.normal()).collect();
@@ -93,10 +123,13 @@ mod tests {
                     saliency_into(&w, n, &p, lambda, &mut s);
                     let mut want = vec![0.0; h * k];
                     weighted_banks(&banks, &s, m, k, &mut want);
-                    let mut got = vec![0.0; h * k];
-                    bank_estimates(&w, (m, n), &p, lambda, &banks, k, &mut got);
                     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(bits(&got), bits(&want), "m {m} k {k} lambda {lambda} scale {scale}");
+                    for index in [None, Some(&tree)] {
+                        let mut got = vec![0.0; h * k];
+                        bank_estimates(&Addresses { w: &w, m, n, index }, &p, lambda, &banks, k, &mut got);
+                        let with = index.is_some();
+                        assert_eq!(bits(&got), bits(&want), "m {m} k {k} lambda {lambda} scale {scale} index {with}");
+                    }
                 }
             }
         }

@@ -1,0 +1,194 @@
+//! An exact spatial index over fixed addresses (a k-d tree), for recall: it finds
+//! the nearest address and then every address whose saliency survives the cut
+//! ([`crate::saliency::CUT`]), without computing the distance to the others.
+//!
+//! Exact means the same set and the same values as a full scan. Distances of the
+//! points visited are computed by the scan's own `squared_distance`, so the
+//! smallest is the scan's; a subtree is skipped only when the squared distance
+//! from the query to its bounding box, less a margin far above its rounding
+//! error (1e-9 relative), already exceeds the bound. Every skipped address then
+//! has a true squared distance beyond the bound, so its weight is exactly 0 in
+//! the full scan too (tested against it).
+
+use crate::saliency::{CUT, squared_distance, weight};
+
+/// Addresses per leaf.
+const LEAF: usize = 16;
+/// The relative margin by which a box's distance must exceed a bound to be skipped.
+const MARGIN: f64 = 1e-9;
+
+#[derive(Clone, Debug)]
+struct Node {
+    /// The addresses of this node: `order[lo..hi]`, `pts` rows lo..hi.
+    lo: usize,
+    hi: usize,
+    /// Children (None: a leaf).
+    kids: Option<(usize, usize)>,
+}
+
+/// A k-d tree over m addresses of n values.
+#[derive(Clone, Debug)]
+pub struct KdTree {
+    n: usize,
+    /// The original index of each row of `pts`.
+    order: Vec<usize>,
+    /// The addresses, rows permuted so that each node's rows are contiguous.
+    pts: Vec<f64>,
+    nodes: Vec<Node>,
+    /// Per node: n minima, then n maxima.
+    boxes: Vec<f64>,
+}
+
+impl KdTree {
+    /// The tree over `w` (m x n, row-major).
+    pub fn new(w: &[f64], n: usize) -> KdTree {
+        let m = w.len() / n.max(1);
+        let mut order: Vec<usize> = (0..m).collect();
+        let mut t = KdTree { n, order: Vec::new(), pts: Vec::new(), nodes: Vec::new(), boxes: Vec::new() };
+        t.build(w, &mut order, 0, m);
+        t.pts = order.iter().flat_map(|&j| w[j * n..(j + 1) * n].iter().copied()).collect();
+        t.order = order;
+        t
+    }
+
+    fn build(&mut self, w: &[f64], order: &mut [usize], lo: usize, hi: usize) -> usize {
+        let n = self.n;
+        let id = self.nodes.len();
+        self.nodes.push(Node { lo, hi, kids: None });
+        let (mut mins, mut maxs) = (vec![f64::INFINITY; n], vec![f64::NEG_INFINITY; n]);
+        for &j in &order[lo..hi] {
+            for c in 0..n {
+                mins[c] = mins[c].min(w[j * n + c]);
+                maxs[c] = maxs[c].max(w[j * n + c]);
+            }
+        }
+        let split = (0..n).max_by(|&a, &b| (maxs[a] - mins[a]).total_cmp(&(maxs[b] - mins[b])));
+        self.boxes.extend_from_slice(&mins);
+        self.boxes.extend_from_slice(&maxs);
+        let Some(c) = split else { return id };
+        if hi - lo <= LEAF || maxs[c] <= mins[c] {
+            return id;
+        }
+        let mid = lo + (hi - lo) / 2;
+        order[lo..hi].select_nth_unstable_by(mid - lo, |&a, &b| w[a * n + c].total_cmp(&w[b * n + c]));
+        let left = self.build(w, order, lo, mid);
+        let right = self.build(w, order, mid, hi);
+        self.nodes[id].kids = Some((left, right));
+        id
+    }
+
+    /// The squared distance from `p` to node `id`'s bounding box (0 inside it).
+    fn box_distance(&self, id: usize, p: &[f64]) -> f64 {
+        let n = self.n;
+        let b = &self.boxes[id * 2 * n..(id + 1) * 2 * n];
+        let mut s = 0.0;
+        for c in 0..n {
+            let d = (b[c] - p[c]).max(p[c] - b[n + c]).max(0.0);
+            s += d * d;
+        }
+        s
+    }
+
+    fn row(&self, r: usize) -> &[f64] {
+        &self.pts[r * self.n..(r + 1) * self.n]
+    }
+
+    /// The smallest squared distance from `p` to an address, as a full scan computes it.
+    pub fn nearest(&self, p: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        let mut stack = vec![0usize];
+        while let Some(id) = stack.pop() {
+            if self.box_distance(id, p) * (1.0 - MARGIN) > best {
+                continue;
+            }
+            let node = &self.nodes[id];
+            match node.kids {
+                None => {
+                    for r in node.lo..node.hi {
+                        best = best.min(squared_distance(self.row(r), p));
+                    }
+                }
+                Some((a, b)) => {
+                    // The nearer child last, so that it is searched first.
+                    let (da, db) = (self.box_distance(a, p), self.box_distance(b, p));
+                    if da <= db {
+                        stack.extend([b, a]);
+                    } else {
+                        stack.extend([a, b]);
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// Every address whose weight at temperature `lambda` is not cut to 0, as
+    /// (original index, squared distance), in index order, and the smallest
+    /// squared distance.
+    pub fn within_cut(&self, p: &[f64], lambda: f64) -> (f64, Vec<(usize, f64)>) {
+        let d2_min = self.nearest(p);
+        let bound = (d2_min + CUT * lambda) * (1.0 + MARGIN);
+        let mut out = Vec::new();
+        let mut stack = vec![0usize];
+        while let Some(id) = stack.pop() {
+            if self.box_distance(id, p) * (1.0 - MARGIN) > bound {
+                continue;
+            }
+            let node = &self.nodes[id];
+            match node.kids {
+                None => {
+                    for r in node.lo..node.hi {
+                        let d = squared_distance(self.row(r), p);
+                        if weight(d, d2_min, lambda) != 0.0 {
+                            out.push((self.order[r], d));
+                        }
+                    }
+                }
+                Some((a, b)) => stack.extend([a, b]),
+            }
+        }
+        out.sort_unstable_by_key(|&(j, _)| j);
+        (d2_min, out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use crate::saliency::squared_distances;
+
+    /// The tree finds the full scan's smallest distance and exactly the addresses
+    /// the scan keeps, with the same distances: random clouds, points on curves
+    /// (as a route's perceptions lie), duplicates, from sharp to flat temperatures.
+    #[test]
+    fn the_tree_keeps_what_a_full_scan_keeps() {
+        let mut rng = Rng::with_stream(21, 0);
+        for (m, n, curve) in
+            [(1usize, 3usize, false), (40, 2, false), (3000, 16, true), (2000, 32, false), (5000, 20, true)]
+        {
+            let w: Vec<f64> = (0..m * n)
+                .map(|i| if curve { ((i / n) as f64 * 0.01 * (1 + i % n) as f64).sin() } else { rng.normal() })
+                .collect();
+            let mut w = w;
+            if m > 10 {
+                let dup = w[..n].to_vec();
+                w[n..2 * n].copy_from_slice(&dup); // two equal addresses
+            }
+            let tree = KdTree::new(&w, n);
+            for lambda in [1e-4, 0.05, 1.0, 50.0] {
+                for q in 0..5 {
+                    let p: Vec<f64> = (0..n).map(|c| w[(q * 7 % m) * n + c] + 0.3 * rng.normal()).collect();
+                    let mut d2 = vec![0.0; m];
+                    squared_distances(&w, n, &p, &mut d2);
+                    let min = d2.iter().copied().fold(f64::INFINITY, f64::min);
+                    let want: Vec<(usize, f64)> =
+                        (0..m).filter(|&j| weight(d2[j], min, lambda) != 0.0).map(|j| (j, d2[j])).collect();
+                    let (got_min, got) = tree.within_cut(&p, lambda);
+                    assert_eq!(got_min.to_bits(), min.to_bits(), "m {m} n {n}");
+                    assert_eq!(got, want, "m {m} n {n} lambda {lambda}");
+                }
+            }
+        }
+    }
+}

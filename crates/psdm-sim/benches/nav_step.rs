@@ -1,0 +1,82 @@
+//! The navigation step of the memories, against the work the seed's equations
+//! ask for: one saliency over all m addresses plus the bank sums (the dense
+//! kernels, the reference of issue 14's "within 2x"). The navigators are trained
+//! as the suites train them, one location per pair, on the example aliasing
+//! arena's teacher recordings (4 routes x 12 noisy demonstrations, about 7,000
+//! pairs). One thread; `cargo bench -p psdm-sim --bench nav_step`.
+
+use std::path::PathBuf;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use psdm_core::{PredictiveSDM, SdmConfig, SelfOrganizingSDM};
+use psdm_sim::{Arena, DestinationConfig, DestinationMode, NavMemory, Navigator, TrainingDemo, record};
+
+fn demos() -> Vec<TrainingDemo> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas/aliasing.toml");
+    let a = Arena::load(&path).unwrap();
+    let mut out = Vec::new();
+    for (r, route) in a.routes.iter().enumerate() {
+        for i in 0..12u64 {
+            let d = record(&a, route, None, Some(1000 * r as u64 + i), None).unwrap().demonstration;
+            out.push(TrainingDemo {
+                perception: d.perception.iter().flatten().copied().collect(),
+                motor: d.motor.iter().flatten().copied().collect(),
+                end: d.pose.last().map(|p| [p[0], p[1]]),
+                route: Some(route.name.clone()),
+            });
+        }
+    }
+    out
+}
+
+fn bench(c: &mut Criterion) {
+    // One thread: every measured call runs inside a one-thread pool.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let demos = demos();
+    let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();
+    let cfg = SdmConfig { locations: pairs, ..SdmConfig::default() };
+    let probe: Vec<f64> = demos.iter().flat_map(|d| d.perception.iter().copied()).take(2000 * 16).collect();
+    let so = NavMemory::SelfOrganizing(SelfOrganizingSDM::new(cfg.clone()).unwrap());
+    let h8 = NavMemory::Predictive(PredictiveSDM::new(cfg, 8, None, false).unwrap());
+    let belief = Some((DestinationMode::Belief, DestinationConfig::default()));
+    let fit = |t: &NavMemory, d| pool.install(|| Navigator::fit(t, &demos, 1, 0, d).unwrap());
+    let navs = [
+        ("self-organizing", fit(&so, None)),
+        ("predictive-h8", fit(&h8, None)),
+        ("predictive-h8-belief", fit(&h8, belief)),
+    ];
+    let mut g = c.benchmark_group(format!("navigation step, m = {pairs}"));
+    g.sample_size(10);
+    for (name, nav) in &navs {
+        g.bench_function(format!("{name}, 2,000 steps"), |b| {
+            b.iter(|| pool.install(|| nav.predict(&probe, None).unwrap()))
+        });
+    }
+    // The reference: one dense saliency over all m addresses plus the H = 9 bank
+    // sums, per step, on the trained predictive memory's addresses.
+    let NavMemory::Predictive(mem) = &navs[1].1.memory else { unreachable!() };
+    let (m, n, k) = (pairs, 16, 2);
+    let scaled = navs[1].1.perception.forward_rows(&probe);
+    g.bench_function("dense saliency + 9 bank sums, 2,000 steps", |b| {
+        b.iter(|| {
+            pool.install(|| {
+                let mut s = vec![0.0; m];
+                let mut est = vec![0.0; 9 * k];
+                for p in scaled.chunks(n) {
+                    psdm_core::simd::saliency_into(mem.addresses(), n, p, mem.temperature(), &mut s);
+                    for (i, e) in est.chunks_mut(k).enumerate() {
+                        let bank = &mem.banks()[i * m * k..(i + 1) * m * k];
+                        for c in 0..k {
+                            e[c] = s.iter().zip(bank.chunks(k)).map(|(sj, b)| sj * b[c]).sum();
+                        }
+                    }
+                }
+                est
+            })
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
