@@ -31,11 +31,81 @@ def test_svg_has_arena_routes_and_paths(tmp_path):
     routes = _by_id(root, "routes")
     dashed = [e for e in routes if e.get("stroke-dasharray") == "8,6"]
     assert len(dashed) == len(arena.route_names)
-    paths = [e for e in _by_id(root, "trajectories") if e.get("class")]
-    assert {e.get("class") for e in paths} <= {"navigation", "avoidance", "recovery"}
+    paths = [e for e in _by_id(root, "trajectories") if e.get("class") in ("navigation", "avoidance", "recovery")]
     assert len(paths) >= 2
     assert len(list(_by_id(root, "home"))) == 2  # the X
     _by_id(root, "scale-bar")
     texts = [e.text for e in root.iter("{http://www.w3.org/2000/svg}text")]
     assert "test" in texts and "1 m" in texts and "navigation" in texts
     assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.svg"]
+
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def _classes(root: ET.Element) -> list[str]:
+    return [e.get("class", "") for e in root.iter() if e.get("class")]
+
+
+def test_every_outcome_has_its_own_mark_and_the_legend_names_everything(tmp_path):
+    """Issue 15: the end of each path shows its outcome (a wrong goal names the goal
+    reached), the legend names every kind of thing drawn, goals and home are labelled."""
+    arena = psdm.Arena.load(ARENAS / "aliasing.toml")
+    poses = np.array([[1.0, 1.0, 0.0], [2.0, 1.5, 0.0], [3.0, 2.0, 0.0]])
+    beh = np.array([0, 0])
+    outcomes = [("success", None), ("wrong_goal", "C"), ("timeout", None), ("stuck", None), ("collisions", None)]
+    trajectories = [
+        {"poses": poses + [0, i, 0], "behaviours": beh, "outcome": o, "reached": r} for i, (o, r) in enumerate(outcomes)
+    ]
+    path = tmp_path / "fig.svg"
+    psdm.save_svg(psdm.render_arena(arena, trajectories=trajectories), path)
+    root = ET.parse(path).getroot()
+    ends = [c for c in _classes(root) if c.startswith("end ")]
+    assert sorted(ends) == sorted(f"end end-{o}" for o, _ in outcomes)
+    texts = [e.text for e in root.iter(f"{SVG}text")]
+    titles = [e.text for e in root.iter(f"{SVG}title")]
+    assert "at C" in texts and "wrong goal: C" in titles
+    legend = [e.text for e in _by_id(root, "legend").iter(f"{SVG}text")]
+    for item in (
+        "navigation",
+        "avoidance",
+        "recovery",
+        "training route",
+        "light",
+        "IR beacon",
+        "goal region",
+        "start",
+        "success",
+        "wrong goal",
+        "timeout",
+        "stuck",
+        "collisions",
+    ):
+        assert item in legend, item
+    for name in arena.route_names:
+        assert f"goal {name}" in texts
+
+
+def test_no_label_runs_outside_the_figure(tmp_path):
+    """The homing arena's south_east route starts by the right wall: its label turns left."""
+    for name in ("homing.toml", "aliasing.toml", "branching.toml"):
+        arena = psdm.Arena.load(ARENAS / name)
+        root = ET.fromstring(psdm.render_arena(arena).as_svg())
+        width = float(root.get("width"))
+        for t in root.iter(f"{SVG}text"):
+            x, size = float(t.get("x")), float(t.get("font-size"))
+            assert 0 <= x and x + 0.6 * size * len(t.text or "") <= width + 1, (name, t.text, x, width)
+            assert float(t.get("y")) >= size - 1, (name, t.text)
+        assert "home" in [t.text for t in root.iter(f"{SVG}text")] or arena.home is None
+
+
+def test_start_sets_have_their_own_colours(tmp_path):
+    arena = psdm.Arena.load(ARENAS / "homing.toml")
+    poses = np.array([[1.0, 1.0, 0.0], [2.0, 1.0, 0.0]])
+    ts = [{"poses": poses, "behaviours": [0], "start_set": s} for s in ("near-route", "anywhere")]
+    root = ET.fromstring(psdm.render_arena(arena, trajectories=ts).as_svg())
+    starts = {e.get("class"): e.get("fill") for e in root.iter() if (e.get("class") or "").startswith("start ")}
+    assert set(starts) == {"start start-near-route", "start start-anywhere"}
+    assert starts["start start-near-route"] != starts["start start-anywhere"]
+    legend = [e.text for e in _by_id(root, "legend").iter(f"{SVG}text")]
+    assert "start (near-route)" in legend and "start (anywhere)" in legend

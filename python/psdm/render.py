@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable, Mapping, Sequence
+from functools import partial
 from typing import Any
 
 import drawsvg as dw
@@ -20,6 +21,20 @@ BEHAVIOUR_COLOURS = ("#1f5fbf", "#e08a00", "#c4161c")
 BEHAVIOUR_NAMES = ("navigation", "avoidance", "recovery")
 ROUTE_COLOUR = "#111111"
 MARGIN_M = 0.8
+LIGHT_COLOUR = "#ffd400"
+BEACON_COLOUR = "#7b1fa2"
+#: Colour of the start marker of each start set (others: the navigation colour).
+START_SET_COLOURS = {"near-route": "#1f5fbf", "anywhere": "#00897b"}
+#: The mark drawn where a trajectory ends, per outcome: (shape, colour, legend label).
+OUTCOME_MARKS = {
+    "success": ("disc", "#2e7d32", "success"),
+    "wrong_goal": ("cross", "#c4161c", "wrong goal"),
+    "timeout": ("square", "#555555", "timeout"),
+    "stuck": ("diamond", "#6d4c41", "stuck"),
+    "collisions": ("star", "#e08a00", "collisions"),
+}
+#: Approximate width of one character of sans-serif text per pixel of font size.
+CHAR_W = 0.6
 
 
 def _grey(g: float) -> str:
@@ -41,12 +56,20 @@ class _Frame:
         self.x0, self.x1 = min(xs) - MARGIN_M, max(xs) + MARGIN_M
         self.y0, self.y1 = min(ys) - MARGIN_M, max(ys) + MARGIN_M
         self.s = px_per_m
-        self.legend_h = 70.0
+        self.legend_h = 118.0
         self.width = (self.x1 - self.x0) * self.s
         self.height = (self.y1 - self.y0) * self.s + self.legend_h
 
     def p(self, x: float, y: float) -> tuple[float, float]:
         return (x - self.x0) * self.s, (self.y1 - y) * self.s
+
+    def label(self, text: str, size: float, x: float, y: float, **kw: Any) -> dw.Text:
+        """Text at (x, y) pixels, moved left of x if it would run past the right
+        edge and kept below the top: no label leaves the figure."""
+        width = CHAR_W * size * len(text)
+        if x + width > self.width - 2:
+            x = max(2.0, x - width - 12)
+        return dw.Text(text, size, x, max(y, size), **kw)
 
     def pts(self, xy: Iterable[Sequence[float]]) -> list[float]:
         out: list[float] = []
@@ -85,7 +108,7 @@ def render_arena(
         obstacles.append(dw.Lines(*f.pts(poly), close=True, fill="white", stroke="black"))
     d.append(obstacles)
     names = arena.route_names if routes is None else list(routes)
-    route_group = dw.Group(id="routes")
+    route_group = dw.Group(id="routes", font_family="sans-serif")
     for name in names:
         wp = arena.waypoints(name)
         line = dw.Lines(*f.pts(wp), fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="8,6")
@@ -93,11 +116,25 @@ def render_arena(
         route_group.append(line)
         sx, sy = f.p(*wp[0])
         route_group.append(dw.Circle(sx, sy, 4, fill=ROUTE_COLOUR))
-        route_group.append(dw.Text(name, 14, sx + 6, sy - 6, fill=ROUTE_COLOUR))
+        route_group.append(f.label(name, 14, sx + 6, sy - 6, fill=ROUTE_COLOUR))
         gx, gy, gr = arena.goal(name)
-        route_group.append(dw.Circle(*f.p(gx, gy), gr * f.s, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3"))
+        goal = dw.Circle(*f.p(gx, gy), gr * f.s, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3")
+        goal.args["class"] = "goal-region"
+        route_group.append(goal)
+    # One label per goal region: routes that end in the same place share it, and
+    # a goal at home is the home's label.
+    goals: dict[tuple[float, float, float], list[str]] = {}
+    for name in names:
+        goals.setdefault(tuple(round(v, 6) for v in arena.goal(name)), []).append(name)  # type: ignore[arg-type]
+    for (gx, gy, gr), shared in goals.items():
+        if arena.home is not None and np.hypot(gx - arena.home[0], gy - arena.home[1]) <= arena.home[2]:
+            continue
+        gpx, gpy = f.p(gx, gy)
+        route_group.append(f.label(f"goal {', '.join(shared)}", 12, gpx + gr * f.s + 3, gpy + 4, fill=ROUTE_COLOUR))
     d.append(route_group)
     paths = dw.Group(id="trajectories")
+    start_sets: set[str] = set()
+    labelled: set[str] = set()  # a wrong goal is named once, however many paths end there
     for t in trajectories:
         poses = np.asarray(_field(t, "poses"), dtype=float)
         beh = np.asarray(_field(t, "behaviours"), dtype=int)
@@ -112,7 +149,18 @@ def render_arena(
                     paths.append(line)
                 start = i
         if len(poses):
-            paths.append(dw.Circle(*f.p(*poses[0, :2]), 3, fill=BEHAVIOUR_COLOURS[0]))
+            start_set = _optional(t, "start_set")
+            if start_set:
+                start_sets.add(str(start_set))
+            colour = START_SET_COLOURS.get(str(start_set), BEHAVIOUR_COLOURS[0])
+            marker = dw.Circle(*f.p(*poses[0, :2]), 3.5, fill=colour)
+            marker.args["class"] = f"start start-{start_set}" if start_set else "start"
+            paths.append(marker)
+            outcome = _optional(t, "outcome")
+            if outcome in OUTCOME_MARKS:
+                reached = _optional(t, "reached")
+                paths.append(_end_mark(f, poses[-1, :2], str(outcome), reached, label=reached not in labelled))
+                labelled.add(reached)
     d.append(paths)
     if arena.home is not None:
         hx, hy, hr = arena.home
@@ -123,36 +171,118 @@ def render_arena(
         home.append(dw.Line(cx - r, cy - r, cx + r, cy + r))
         home.append(dw.Line(cx - r, cy + r, cx + r, cy - r))
         d.append(home)
+        d.append(f.label("home", 13, cx + r + 4, cy - r, font_weight="bold", font_family="sans-serif"))
     lx, ly, _ = arena.light
-    d.append(dw.Circle(*f.p(lx, ly), 9, fill="#ffd400", stroke="black", id="light"))
+    d.append(dw.Circle(*f.p(lx, ly), 9, fill=LIGHT_COLOUR, stroke="black", id="light"))
     beacons = dw.Group(id="beacons")
     for bx, by, _ in arena.beacons:
-        x, y = f.p(bx, by)
-        beacons.append(dw.Lines(x, y - 8, x + 7, y + 5, x - 7, y + 5, close=True, fill="#7b1fa2"))
+        beacons.append(_triangle(*f.p(bx, by)))
     d.append(beacons)
-    _legend(d, f, title or arena.name, home=arena.home is not None)
+    _legend(d, f, title or arena.name, home=arena.home is not None, start_sets=start_sets)
     return d
 
 
-def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool) -> None:
+def _optional(t: Any, name: str) -> Any:
+    """A trajectory's field if it has one (mappings from results.json, TrialResults)."""
+    if isinstance(t, Mapping):
+        return t.get(name)
+    return getattr(t, name, None)
+
+
+def _dot(colour: str, x: float, y: float) -> dw.Circle:
+    return dw.Circle(x, y, 3.5, fill=colour)
+
+
+def _triangle(x: float, y: float) -> dw.Lines:
+    return dw.Lines(x, y - 8, x + 7, y + 5, x - 7, y + 5, close=True, fill=BEACON_COLOUR)
+
+
+def _mark(shape: str, colour: str, x: float, y: float) -> dw.DrawingElement:
+    """One outcome mark centred on (x, y) pixels."""
+    r = 6.0
+    if shape == "disc":
+        return dw.Circle(x, y, r, fill=colour, stroke="white")
+    if shape == "cross":
+        g = dw.Group(stroke=colour)
+        g.args["stroke-width"] = 3
+        g.append(dw.Line(x - r, y - r, x + r, y + r))
+        g.append(dw.Line(x - r, y + r, x + r, y - r))
+        return g
+    if shape == "square":
+        sq = dw.Rectangle(x - r, y - r, 2 * r, 2 * r, fill="white", stroke=colour)
+        sq.args["stroke-width"] = 2.5
+        return sq
+    if shape == "diamond":
+        return dw.Lines(x, y - r - 1, x + r + 1, y, x, y + r + 1, x - r - 1, y, close=True, fill=colour)
+    pts = []  # a five-pointed star
+    for i in range(10):
+        a = np.pi / 2 + i * np.pi / 5
+        rr = r + 1.5 if i % 2 == 0 else (r + 1.5) / 2.4
+        pts += [x + rr * np.cos(a), y - rr * np.sin(a)]
+    return dw.Lines(*pts, close=True, fill=colour)
+
+
+def _end_mark(f: _Frame, xy: Any, outcome: str, reached: Any, *, label: bool) -> dw.Group:
+    shape, colour, name = OUTCOME_MARKS[outcome]
+    x, y = f.p(float(xy[0]), float(xy[1]))
+    g = dw.Group()
+    g.args["class"] = f"end end-{outcome}"
+    g.append(dw.Title(f"{name}: {reached}" if outcome == "wrong_goal" and reached else name))
+    g.append(_mark(shape, colour, x, y))
+    if outcome == "wrong_goal" and reached and label:
+        g.append(f.label(f"at {reached}", 12, x + 8, y - 8, fill=colour, font_family="sans-serif"))
+    return g
+
+
+def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set[str]) -> None:
+    """Everything the figure draws, in three rows under the title: the paths by
+    behaviour and the routes; the light, beacons, goal regions and start markers;
+    the outcome marks at the paths' ends."""
     g = dw.Group(id="legend", font_family="sans-serif")
-    y = f.height - f.legend_h + 22
-    x = 10.0
-    g.append(dw.Text(title, 16, x, y, font_weight="bold"))
-    y += 24
-    items: list[tuple[str, str, str | None]] = [(BEHAVIOUR_COLOURS[i], BEHAVIOUR_NAMES[i], None) for i in range(3)]
-    items.append((ROUTE_COLOUR, "training route", "8,6"))
-    for colour, label, dash in items:
-        line = dw.Line(x, y - 5, x + 28, y - 5, stroke=colour, stroke_dasharray=dash or "none")
-        line.args["stroke-width"] = 3
-        g.append(line)
-        g.append(dw.Text(label, 13, x + 34, y))
-        x += 44 + 8 * len(label)
+    top = f.height - f.legend_h
+    g.append(dw.Text(title, 16, 10, top + 22, font_weight="bold"))
+
+    def row(y: float, items: list[tuple[Any, str]]) -> None:
+        x = 10.0
+        for draw, label in items:
+            g.append(draw(x + 12, y - 5))
+            g.append(dw.Text(label, 13, x + 30, y))
+            x += 42 + CHAR_W * 13 * len(label)
+
+    def line(colour: str, dash: str | None = None) -> Any:
+        def draw(x: float, y: float) -> dw.Line:
+            ln = dw.Line(x - 12, y, x + 14, y, stroke=colour, stroke_dasharray=dash or "none")
+            ln.args["stroke-width"] = 3
+            return ln
+
+        return draw
+
+    first = [(line(BEHAVIOUR_COLOURS[i]), BEHAVIOUR_NAMES[i]) for i in range(3)]
+    first.append((line(ROUTE_COLOUR, "8,6"), "training route"))
     if home:
-        g.append(dw.Text("X home", 13, x, y, font_weight="bold"))
+
+        def x_mark(x: float, y: float) -> dw.Group:
+            m = dw.Group(stroke="black")
+            m.args["stroke-width"] = 3
+            m.append(dw.Line(x - 6, y - 6, x + 6, y + 6))
+            m.append(dw.Line(x - 6, y + 6, x + 6, y - 6))
+            return m
+
+        first.append((x_mark, "home"))
+    row(top + 46, first)
+    second: list[tuple[Any, str]] = [
+        (lambda x, y: dw.Circle(x, y, 7, fill=LIGHT_COLOUR, stroke="black"), "light"),
+        (lambda x, y: _triangle(x, y + 1), "IR beacon"),
+        (lambda x, y: dw.Circle(x, y, 7, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3"), "goal region"),
+        (lambda x, y: dw.Circle(x, y, 3.5, fill=BEHAVIOUR_COLOURS[0]), "start"),
+    ]
+    if len(start_sets & set(START_SET_COLOURS)) > 1:  # the start sets apart, when several are drawn
+        second[-1:] = [(partial(_dot, c), f"start ({n})") for n, c in START_SET_COLOURS.items() if n in start_sets]
+    row(top + 72, second)
+    row(top + 98, [(partial(_mark, shape, c), label) for shape, c, label in OUTCOME_MARKS.values()])
     # Scale bar: 1 m.
     sx = f.width - f.s - 20
-    sy = f.height - f.legend_h + 18
+    sy = top + 18
     bar = dw.Line(sx, sy, sx + f.s, sy, stroke="black")
     bar.args["stroke-width"] = 4
     bar.args["id"] = "scale-bar"

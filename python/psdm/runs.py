@@ -277,7 +277,9 @@ def render_document(doc: dict[str, Any], *, suite: str | None = None, method: st
         a = _arena_of(doc, "run.json")
         t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
         try:
-            title = f"{a.name}: {doc['metrics']['outcome']} ({Path(str(doc['model'])).name})"
+            metrics = doc["metrics"]
+            title = f"{a.name}: {metrics['outcome']} ({Path(str(doc['model'])).name})"
+            t |= {"outcome": metrics["outcome"], "reached": metrics.get("reached")}
         except (KeyError, TypeError):
             raise psdm.ParameterError("not a complete run.json: metrics.outcome or model is missing") from None
         return render_arena(a, trajectories=[t], title=title)
