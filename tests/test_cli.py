@@ -216,6 +216,13 @@ def test_eval_protocol_overrides(tmp_path):
     # Provenance: every argument that decides the results, and the trial count that ran.
     assert f"--arena {SMALL} --trials 1 --seed 0 " in doc["command"]
     assert suite["protocol"]["aliasing_trials_per_route"] == 1 and suite["protocol"]["homing_trials"] == 1
+    # The success chart (issue 15): written by eval, redrawn by show --chart.
+    assert "aliasing-success.svg" in doc["figures"] and (out / "aliasing-success.svg").exists()
+    chart = tmp_path / "chart.svg"
+    r = run("show", out / "results.json", "--chart", "-o", chart, "-q")
+    assert r.returncode == 0, r.stderr
+    bars = [e for e in ET.parse(chart).getroot().iter() if e.get("class") == "success"]
+    assert len(bars) == len(suite["results"])
 
 
 def test_eval_errors(tmp_path):
@@ -283,6 +290,7 @@ def test_show_reports_what_it_wrote(tmp_path):
     }
     assert run("show", doc, "-o", svg, "--quiet").stdout == ""
     assert f"wrote {svg}" in run("show", doc, "-o", svg).stdout
+    assert_fails(run("show", doc, "-o", tmp_path / "c.svg", "--chart"), "--chart: a run.json has no success chart")
 
 
 def test_train_and_eval_name_their_phases(tmp_path):

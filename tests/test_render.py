@@ -6,6 +6,7 @@ import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 import psdm
 
@@ -109,3 +110,48 @@ def test_start_sets_have_their_own_colours(tmp_path):
     assert starts["start start-near-route"] != starts["start start-anywhere"]
     legend = [e.text for e in _by_id(root, "legend").iter(f"{SVG}text")]
     assert "start (near-route)" in legend and "start (anywhere)" in legend
+
+
+def test_success_chart_draws_each_rate_its_interval_and_the_wrong_goals():
+    """Issue 15: per method and start set a bar as long as the success rate, the
+    95% interval around its end, the wrong-goal share beside it; the seed's
+    methods and those beyond the seed apart."""
+    from psdm.experiments.charts import PLOT_W, success_chart
+
+    methods = [
+        {"name": "self-organizing", "context_secs": 0.0, "destination": None, "told_goal": False},
+        {"name": "predictive-h8-uniform-goal", "context_secs": 0.0, "destination": "goal", "told_goal": True},
+    ]
+    results = [
+        {
+            "method": "self-organizing",
+            "start_set": "route-starts",
+            "n": 20,
+            "successes": 10,
+            "success_rate": 0.5,
+            "success_ci95": [0.3, 0.7],
+            "wrong_goal_rate": 0.25,
+        },
+        {
+            "method": "predictive-h8-uniform-goal",
+            "start_set": "route-starts",
+            "n": 20,
+            "successes": 19,
+            "success_rate": 0.95,
+            "success_ci95": [0.76, 0.99],
+            "wrong_goal_rate": 0.0,
+        },
+    ]
+    root = ET.fromstring(success_chart({"suite": "aliasing", "methods": methods, "results": results}).as_svg())
+    bars = [e for e in root.iter() if e.get("class") == "success"]
+    assert [float(b.get("width")) for b in bars] == pytest.approx([0.5 * PLOT_W, 0.95 * PLOT_W])
+    wrong = [e for e in root.iter() if e.get("class") == "wrong-goal"]
+    assert len(wrong) == 1 and float(wrong[0].get("width")) == pytest.approx(0.25 * PLOT_W)
+    assert float(wrong[0].get("x")) == pytest.approx(float(bars[0].get("x")) + 0.5 * PLOT_W)
+    ci = [e for e in root.iter() if e.get("class") == "ci95"]
+    x0 = float(bars[0].get("x"))
+    ends = (float(ci[0].get("data-x-lo")) - x0, float(ci[0].get("data-x-hi")) - x0)
+    assert ends == pytest.approx((0.3 * PLOT_W, 0.7 * PLOT_W), abs=1e-3)
+    texts = [e.text for e in root.iter(f"{SVG}text")]
+    assert texts.index("the seed's methods") < texts.index("beyond the seed")
+    assert "predictive-h8-uniform-goal (told the goal), route-starts" in texts and "50% (10/20)" in texts

@@ -13,6 +13,7 @@ import drawsvg as dw
 import numpy as np
 
 import psdm
+from psdm.experiments.charts import success_chart
 from psdm.experiments.methods import locations_for, methods_for, new_memory
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
@@ -270,10 +271,15 @@ def _arena_of(part: Any, where: str) -> psdm.Arena:
         raise psdm.ParameterError(f"{where}.arena: expected the arena's toml and source") from None
 
 
-def render_document(doc: dict[str, Any], *, suite: str | None = None, method: str | None = None) -> dw.Drawing:
-    """The figure of a run document or of one suite of a results document; a
-    document that is not one is a ParameterError naming what is wrong."""
+def render_document(
+    doc: dict[str, Any], *, suite: str | None = None, method: str | None = None, chart: bool = False
+) -> dw.Drawing:
+    """The figure of a run document or of one suite of a results document (with
+    `chart`, the suite's success chart); a document that is not one is a
+    ParameterError naming what is wrong."""
     if doc.get("kind") == "run":
+        if chart:
+            raise psdm.ParameterError("--chart: a run.json has no success chart; give a results.json")
         a = _arena_of(doc, "run.json")
         t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
         try:
@@ -294,6 +300,11 @@ def render_document(doc: dict[str, Any], *, suite: str | None = None, method: st
     where = f"results.json: suite {chosen['suite']!r}"
     if chosen["suite"] == "sweep":
         return sweep_plot(chosen)
+    if chart:
+        try:
+            return success_chart(chosen)
+        except (KeyError, TypeError, ValueError):
+            raise psdm.ParameterError(f"{where}: results and methods must be complete rows to chart") from None
     rates: dict[str, list[float]] = {}
     try:
         for r in chosen["results"]:

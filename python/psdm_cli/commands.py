@@ -365,6 +365,9 @@ def show(
     output: Path = typer.Option(..., "-o", "--output", help="The SVG to write."),
     suite: str | None = typer.Option(None, "--suite", help="For results.json: which suite (default: the first)."),
     method: str | None = typer.Option(None, "--method", help="For results.json: which method (default: the best)."),
+    chart: bool = typer.Option(
+        False, "--chart", help="For results.json: the suite's success chart instead of a method's trajectories."
+    ),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -377,7 +380,7 @@ def show(
         raise fail(f"{source}: not JSON (a binary file; a model file is drawn by `psdm navigate --svg`)") from None
     if not isinstance(doc, dict):
         raise fail(f"{source}: not a psdm run.json or results.json (a JSON {type(doc).__name__})")
-    psdm.save_svg(render_document(doc, suite=suite, method=method), output)
+    psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
     kind = "run" if doc.get("kind") == "run" else "results"
     data = {"output": str(output), "source": str(source), "kind": kind, "suite": suite, "method": method}
     _emit(data, as_json, quiet, [f"wrote {output}"])

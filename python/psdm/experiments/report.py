@@ -11,6 +11,7 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.experiments.charts import success_chart
 from psdm.jsonout import dumps
 from psdm.render import render_arena, save_svg
 
@@ -84,7 +85,8 @@ def markdown(doc: dict[str, Any]) -> str:
 
 
 def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
-    """Per suite and method, the arena with the kept trajectories; the sweep's plot."""
+    """Per suite, the success chart (the sweep: its plot of success against L), and
+    per method the arena with the kept trajectories."""
     names = []
     for s in doc["suites"]:
         if s["suite"] == "sweep":
@@ -92,6 +94,9 @@ def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
             save_svg(sweep_plot(s), out_dir / name)
             names.append(name)
             continue
+        name = f"{s['suite']}-success.svg"
+        save_svg(success_chart(s), out_dir / name)
+        names.append(name)
         arena = psdm.Arena.from_toml(s["arena"]["toml"], s["arena"]["source"])
         methods = sorted({t["method"] for t in s["trajectories"]}, key=[m["name"] for m in s["methods"]].index)
         dt = float(arena.config["robot"]["dt_secs"])
