@@ -180,3 +180,8 @@ def test_recall_through_the_index_gives_the_full_scans_bits():
         r = subprocess.run([sys.executable, "-c", INDEX_SCRIPT], env=env, capture_output=True, text=True, check=True)
         out.append(r.stdout.strip())
     assert len(out[0]) == 64 and out[0] == out[1]
+
+
+def test_a_negative_thread_count_is_a_parameter_error():
+    with pytest.raises(psdm.ParameterError, match="threads = -1"), psdm.threads(-1):
+        pass

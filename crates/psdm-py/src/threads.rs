@@ -37,8 +37,8 @@ pub fn max_threads() -> usize {
 /// pool); returns the previous setting. `psdm.threads` wraps it.
 #[pyfunction]
 #[pyo3(signature = (n))]
-pub fn set_threads(n: Option<usize>) -> Result<Option<usize>> {
-    let pool = match n {
+pub fn set_threads(n: Option<i128>) -> Result<Option<usize>> {
+    let pool = match crate::convert::natural_opt(n, "threads")? {
         None => None,
         Some(n) => {
             let most = max_threads();
