@@ -164,8 +164,9 @@ INDEX_SCRIPT = textwrap.dedent(
     mem = psdm.PredictiveSDM(locations=2048, history=4, seed=1, gamma="learned")  # 2048: recall uses the index
     mem.fit(P, M)
     nav = psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=1500, seed=2), [(P[:1500], M[:1500])])
+    table = psdm.NearestNeighbour().fit(np.round(P, 1), M)  # 2,500 pairs, rounded: ties to break
     h = hashlib.sha256()
-    for a in (mem.gamma, mem.predict(P), mem.predict(P, temperature=0.01), nav.predict(P)):
+    for a in (mem.gamma, mem.predict(P), mem.predict(P, temperature=0.01), nav.predict(P), table.predict(P)):
         h.update(np.ascontiguousarray(a).tobytes())
     print(h.hexdigest())
     """

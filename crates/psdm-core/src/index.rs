@@ -12,6 +12,13 @@
 
 use crate::saliency::{CUT, squared_distance, weight};
 
+/// Whether recall may use an index (`PSDM_INDEX=off` forces the full scan, for
+/// benchmarks and tests; the results are the same bits either way).
+pub fn allowed() -> bool {
+    static ALLOWED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ALLOWED.get_or_init(|| std::env::var("PSDM_INDEX").map_or(true, |v| v != "off"))
+}
+
 /// Addresses per leaf.
 const LEAF: usize = 16;
 /// The relative margin by which a box's distance must exceed a bound to be skipped.
@@ -95,17 +102,27 @@ impl KdTree {
 
     /// The smallest squared distance from `p` to an address, as a full scan computes it.
     pub fn nearest(&self, p: &[f64]) -> f64 {
-        let mut best = f64::INFINITY;
+        self.nearest_index(p).0
+    }
+
+    /// The smallest squared distance and the (original) index of the address at
+    /// it; of several at the same distance, the lowest index, as a scan in order
+    /// that keeps the first minimum finds.
+    pub fn nearest_index(&self, p: &[f64]) -> (f64, usize) {
+        let mut best = (f64::INFINITY, usize::MAX);
         let mut stack = vec![0usize];
         while let Some(id) = stack.pop() {
-            if self.box_distance(id, p) * (1.0 - MARGIN) > best {
+            if self.box_distance(id, p) * (1.0 - MARGIN) > best.0 {
                 continue;
             }
             let node = &self.nodes[id];
             match node.kids {
                 None => {
                     for r in node.lo..node.hi {
-                        best = best.min(squared_distance(self.row(r), p));
+                        let (d, j) = (squared_distance(self.row(r), p), self.order[r]);
+                        if d < best.0 || (d == best.0 && j < best.1) {
+                            best = (d, j);
+                        }
                     }
                 }
                 Some((a, b)) => {
@@ -186,6 +203,8 @@ mod tests {
                         (0..m).filter(|&j| weight(d2[j], min, lambda) != 0.0).map(|j| (j, d2[j])).collect();
                     let (got_min, got) = tree.within_cut(&p, lambda);
                     assert_eq!(got_min.to_bits(), min.to_bits(), "m {m} n {n}");
+                    let first = d2.iter().position(|&d| d == min).unwrap();
+                    assert_eq!(tree.nearest_index(&p), (min, first), "the lowest index among equals");
                     assert_eq!(got, want, "m {m} n {n} lambda {lambda}");
                 }
             }

@@ -2,10 +2,13 @@
 //! every training pair and answers with the motor vector of the closest stored
 //! perception (Euclidean; ties go to the earliest stored pair).
 
+use std::sync::{Arc, OnceLock};
+
 use rayon::prelude::*;
 
 use crate::demo::Demo;
 use crate::error::{CoreError, Result, check_finite, check_len};
+use crate::index::KdTree;
 use crate::saliency::{CHUNK, parallel, squared_distance};
 
 #[derive(Clone, Debug)]
@@ -14,7 +17,13 @@ pub struct NearestNeighbour {
     output_dim: usize,
     keys: Vec<f64>,
     values: Vec<f64>,
+    /// The index over the keys, built at the first lookup of a large table and
+    /// dropped by `fit`; the same answers as the scan (see [`crate::index`]).
+    index: OnceLock<Option<Arc<KdTree>>>,
 }
+
+/// Below this many stored pairs the scan is as fast as the index.
+const INDEX_MIN_PAIRS: usize = 1024;
 
 impl NearestNeighbour {
     pub fn new(input_dim: usize, output_dim: usize) -> Result<Self> {
@@ -25,7 +34,7 @@ impl NearestNeighbour {
                 "integers >= 1",
             ));
         }
-        Ok(NearestNeighbour { input_dim, output_dim, keys: Vec::new(), values: Vec::new() })
+        Ok(NearestNeighbour { input_dim, output_dim, keys: Vec::new(), values: Vec::new(), index: OnceLock::new() })
     }
 
     /// Reassembles a table from its saved arrays.
@@ -70,6 +79,7 @@ impl NearestNeighbour {
         }
         self.keys.clear();
         self.values.clear();
+        self.index = OnceLock::new();
         for d in demos {
             check_len("perceptions", d.perception.len(), d.len * self.input_dim)?;
             check_len("motors", d.motor.len(), d.len * self.output_dim)?;
@@ -87,6 +97,12 @@ impl NearestNeighbour {
             return Err(CoreError::Empty("the lookup table is empty; fit it first".into()));
         }
         let n = self.input_dim;
+        let index = self.index.get_or_init(|| {
+            (self.len() >= INDEX_MIN_PAIRS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.keys, n)))
+        });
+        if let Some(tree) = index {
+            return Ok(tree.nearest_index(p).1);
+        }
         let best_in = |(ci, c): (usize, &[f64])| {
             let mut best = (f64::INFINITY, 0usize);
             for (j, row) in c.chunks_exact(n).enumerate() {

@@ -63,13 +63,6 @@ pub struct PredictiveSDM {
 /// Below this many locations a full scan is as fast as the index.
 const INDEX_MIN_LOCATIONS: usize = 1024;
 
-/// Whether recall may use the index (`PSDM_INDEX=off` forces the full scan, for
-/// benchmarks and tests; the results are the same bits either way).
-fn index_allowed() -> bool {
-    static ALLOWED: OnceLock<bool> = OnceLock::new();
-    *ALLOWED.get_or_init(|| std::env::var("PSDM_INDEX").map_or(true, |v| v != "off"))
-}
-
 impl PredictiveSDM {
     /// A fresh memory: addresses uniform in [0, 1)^n, motor banks 0, counters at
     /// `initial_count`, temperature at `temperature_start`. `fit` re-initialises from
@@ -424,7 +417,9 @@ impl PredictiveSDM {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
         let index = self
             .index
-            .get_or_init(|| (m >= INDEX_MIN_LOCATIONS && index_allowed()).then(|| Arc::new(KdTree::new(&self.w, n))))
+            .get_or_init(|| {
+                (m >= INDEX_MIN_LOCATIONS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.w, n)))
+            })
             .as_deref();
         let addresses = crate::recall::Addresses { w: &self.w, m, n, index };
         crate::recall::bank_estimates(&addresses, p, lambda, &self.banks, k, est);
