@@ -72,6 +72,22 @@ class Files(dict[str, bytes]):
         return f"<valid {', '.join(self)}>"
 
 
+def cli_output(out: Path, *args: object) -> None:
+    """Runs psdm (as `cli`) with `-o out` after `args`: the output exists if and
+    only if the command succeeded; it is removed for the next example."""
+    code, _ = cli(*args, "-o", out)
+    assert out.exists() == (code == 0)
+    out.unlink(missing_ok=True)
+
+
+def train_on_log(tmp_path: Path, data: bytes, suffix: str) -> None:
+    """A log of these bytes through the Python API and `psdm train --log`."""
+    path = tmp_path / f"log{suffix}"
+    path.write_bytes(data)
+    api(psdm.load_log, path)
+    cli_output(tmp_path / "m.psdm", "train", "--log", path, "--memory", "self-organizing", "--locations", 8)
+
+
 @pytest.fixture(scope="module")
 def valid(tmp_path_factory: pytest.TempPathFactory) -> Files:
     """One valid file of every kind."""
@@ -117,10 +133,7 @@ def test_arena_files(tmp_path: Path, line: int, value: str, cut: float, how: str
     path = tmp_path / "arena.toml"
     path.write_text(text)
     api(psdm.Arena.from_toml, text, "arena.toml")
-    out = tmp_path / "out.csv"
-    code, _ = cli("record", path, "--route", "up", "-o", out)
-    assert out.exists() == (code == 0)
-    out.unlink(missing_ok=True)
+    cli_output(tmp_path / "out.csv", "record", path, "--route", "up")
 
 
 @CORPUS
@@ -136,13 +149,7 @@ def test_csv_logs(tmp_path: Path, valid: dict[str, bytes], row: int, col: int, v
         data = text[: (row * 97) % len(text)].encode()
     else:
         data = text[:200].encode() + bytes(range(128, 256)) + text[200:].encode()
-    path = tmp_path / "log.csv"
-    path.write_bytes(data)
-    api(psdm.load_log, path)
-    out = tmp_path / "m.psdm"
-    code, _ = cli("train", "--log", path, "-o", out, "--memory", "self-organizing", "--locations", 8)
-    assert out.exists() == (code == 0)
-    out.unlink(missing_ok=True)
+    train_on_log(tmp_path, data, ".csv")
 
 
 def _npz(arrays: dict[str, np.ndarray]) -> bytes:
@@ -177,13 +184,7 @@ def test_npz_logs(tmp_path: Path, valid: dict[str, bytes], how: str, at: float, 
         data = _npz({k: v for k, v in arrays.items() if k != key})
     else:
         data = _npz(arrays | {key: arrays[key].astype(str)})
-    path = tmp_path / "log.npz"
-    path.write_bytes(data)
-    api(psdm.load_log, path)
-    out = tmp_path / "m.psdm"
-    code, _ = cli("train", "--log", path, "-o", out, "--memory", "self-organizing", "--locations", 8)
-    assert out.exists() == (code == 0)
-    out.unlink(missing_ok=True)
+    train_on_log(tmp_path, data, ".npz")
 
 
 @CORPUS
@@ -208,9 +209,7 @@ def test_model_files(tmp_path: Path, valid: dict[str, bytes], how: str, at: floa
     out = tmp_path / "run.json"
     arena = tmp_path / "small.toml"
     arena.write_text(SMALL)
-    code, _ = cli("navigate", path, arena, "--start", "0.8,0.8,0.8", "-o", out, "--max-steps", 5)
-    assert out.exists() == (code == 0)
-    out.unlink(missing_ok=True)
+    cli_output(out, "navigate", path, arena, "--start", "0.8,0.8,0.8", "--max-steps", 5)
 
 
 def _odd_json() -> st.SearchStrategy[object]:
@@ -245,10 +244,7 @@ def test_run_json_for_show(tmp_path: Path, valid: dict[str, bytes], how: str, ke
         text = json.dumps(doc)
     path = tmp_path / "run.json"
     path.write_text(text)
-    out = tmp_path / "x.svg"
-    code, _ = cli("show", path, "-o", out)
-    assert out.exists() == (code == 0)
-    out.unlink(missing_ok=True)
+    cli_output(tmp_path / "x.svg", "show", path)
 
 
 def _paths(doc: object, prefix: tuple[object, ...] = ()) -> list[tuple[object, ...]]:

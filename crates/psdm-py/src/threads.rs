@@ -79,13 +79,18 @@ pub fn threads_in_use(py: Python<'_>) -> usize {
     detach(py, rayon::current_num_threads)
 }
 
+/// The calling Python thread's pool, if `set_threads` set one.
+fn current_pool() -> Option<Arc<ThreadPool>> {
+    CURRENT.with(|c| c.borrow().as_ref().map(|(_, p)| p.clone()))
+}
+
 /// Runs `f` with the GIL released, inside the calling thread's pool if one is set.
 pub fn detach<T, F>(py: Python<'_>, f: F) -> T
 where
     F: FnOnce() -> T + Send,
     T: Send,
 {
-    let pool = CURRENT.with(|c| c.borrow().as_ref().map(|(_, p)| p.clone()));
+    let pool = current_pool();
     py.detach(|| match pool {
         Some(p) => p.install(f),
         None => f(),
@@ -120,7 +125,7 @@ where
     T: Send,
     E: Into<Error> + Send,
 {
-    let pool = CURRENT.with(|c| c.borrow().as_ref().map(|(_, p)| p.clone()));
+    let pool = current_pool();
     let (out, interrupt) = py.detach(|| {
         std::thread::scope(|s| {
             let (tx, rx) = mpsc::channel();
