@@ -69,17 +69,22 @@ def bench_training(m: int, n: int, k: int, history: int, steps: int, bw: float) 
     P = rng.normal(size=(steps, n))
     M = rng.normal(size=(steps, k))
     kw = dict(locations=m, input_dim=n, output_dim=k, temperature_start=1.0, temperature_end=1.0)
-    mem = psdm.PredictiveSDM(history=history, **kw)
+    # History 0 is the plain self-organizing memory (seed section 3), one motor bank.
+    make = (
+        (lambda: psdm.SelfOrganizingSDM(**kw)) if history == 0 else (lambda: psdm.PredictiveSDM(history=history, **kw))
+    )
+    mem = make()
     mem.initialize(P, M)
     t_fit = best_of(lambda: mem.fit(P, M, warm_start=True), 5)
-    step = psdm.PredictiveSDM(history=history, **kw)
+    step = make()
 
     def per_step() -> None:
         for t in range(steps):
             step.partial_fit(P[t], M[t])
 
     t_partial = best_of(per_step)
-    W, c, B = mem.addresses.copy(), mem.counts.copy(), mem.banks.copy()
+    banks = mem.motors if history == 0 else mem.banks
+    W, c, B = mem.addresses.copy(), mem.counts.copy(), banks.reshape(history + 1, m, k).copy()
     np_steps = max(20, min(steps, 2_000_000 // (m * (n + history * k))))
     t_np = best_of(lambda: numpy_fit(W, c, B, P[:np_steps], M[:np_steps], 1.0, 0.2), 3)
     rate = lambda t, s=steps: s / t  # noqa: E731
@@ -199,6 +204,8 @@ def main() -> None:
     for m in (256, 4096, 65536):
         for n in (16, 64):
             bench_training(m, n, 2, 8, args.steps if m < 65536 else args.steps // 10, bw)
+    for m in (256, 4096):  # the plain self-organizing memory
+        bench_training(m, 16, 2, 0, args.steps, bw)
     print("\n## Kanerva scan, n = 1000, m = 1,000,000, radius 451\n")
     print("| who              | ms/scan  | GB/s   | of bw  |")
     print("|------------------|---------:|-------:|-------:|")

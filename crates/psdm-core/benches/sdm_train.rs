@@ -1,6 +1,6 @@
 //! Predictive SDM training (equations 1-4 with the banks) at the sizes of
 //! `benches/bench_memories.py`: one `fit` over 2000 random pairs, k = 2,
-//! history 8, temperature 1 (no saliency underflows, the slowest case).
+//! history 8 (`fit`) and the plain memory of history 0 (`fit_plain`), temperature 1 (no saliency underflows, the slowest case).
 //! Throughput is in training steps.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
@@ -26,11 +26,14 @@ fn bench(c: &mut Criterion) {
             temperature_end: 1.0,
             ..SdmConfig::default()
         };
-        let mut mem = PredictiveSDM::new(cfg, 8, None, false).unwrap();
-        mem.initialize(&[demo]).unwrap();
-        g.bench_function(BenchmarkId::new("fit", format!("m{m}_n{n}")), |b| {
-            b.iter(|| mem.fit(&[demo], 1, true).unwrap())
-        });
+        for history in [8usize, 0] {
+            let mut mem = PredictiveSDM::new(cfg.clone(), history, None, false).unwrap();
+            mem.initialize(&[demo]).unwrap();
+            let name = if history == 0 { "fit_plain" } else { "fit" };
+            g.bench_function(BenchmarkId::new(name, format!("m{m}_n{n}")), |b| {
+                b.iter(|| mem.fit(&[demo], 1, true).unwrap())
+            });
+        }
     }
     g.finish();
 }

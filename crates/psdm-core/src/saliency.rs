@@ -60,11 +60,35 @@ pub fn squared_distances(w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
     }
 }
 
+/// [`squared_distance`] for every row. For the robot's 16 perception values the
+/// row length is a compile-time constant, so each row is four straight-line vector
+/// steps with no loop around them; the operations, and so the bits, are those of
+/// the general loop (tested).
 #[inline(always)]
 fn distance_rows(out: &mut [f64], w: &[f64], n: usize, p: &[f64]) {
+    if n == 16 {
+        let p: &[f64; 16] = p.try_into().expect("p has n values");
+        for (oj, wj) in out.iter_mut().zip(w.chunks_exact(16)) {
+            *oj = squared_distance_n::<16>(wj.try_into().expect("rows of n values"), p);
+        }
+        return;
+    }
     for (oj, wj) in out.iter_mut().zip(w.chunks_exact(n)) {
         *oj = squared_distance(wj, p);
     }
+}
+
+/// [`squared_distance`] with the row length known at compile time (a multiple of 4).
+#[inline(always)]
+fn squared_distance_n<const N: usize>(w: &[f64; N], p: &[f64; N]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    for c in (0..N).step_by(4) {
+        for l in 0..4 {
+            let d = w[c + l] - p[c + l];
+            acc[l] += d * d;
+        }
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3]) + 0.0
 }
 
 /// exp(x) for x <= 0 (the only exponents a saliency has), within two units in the
@@ -193,6 +217,25 @@ pub fn saliency_serial(w: &[f64], n: usize, p: &[f64], lambda: f64, out: &mut [f
 mod tests {
     use super::*;
     use crate::simd::saliency_into;
+
+    /// The distance loop (with its n = 16 form) gives each row the general
+    /// function's bits, for every n, with and without a tail.
+    #[test]
+    fn distance_rows_equal_the_general_function() {
+        let mut rng = crate::rng::Rng::with_stream(3, 0);
+        for n in 1..=19 {
+            for m in [1usize, 3, 64, 257] {
+                let w: Vec<f64> = (0..m * n).map(|_| rng.normal() * 3.0).collect();
+                let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+                let mut out = vec![f64::NAN; m];
+                distance_rows(&mut out, &w, n, &p);
+                for (j, o) in out.iter().enumerate() {
+                    let one = squared_distance(&w[j * n..(j + 1) * n], &p);
+                    assert_eq!(o.to_bits(), one.to_bits(), "n {n} m {m} row {j}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn sums_to_one_for_extreme_temperatures() {

@@ -181,7 +181,7 @@ macro_rules! shared_methods {
                     .into());
                 }
                 let s = &slf.get().0;
-                crate::threads::detach_long(py, || {
+                crate::threads::detach_steps(py, pv.len() / n, || {
                     let mut mem = s.lock();
                     pv.chunks(n).zip(mv.chunks(k)).try_for_each(|(a, b)| mem.partial_fit(a, b))
                 })?;
@@ -212,7 +212,7 @@ macro_rules! shared_methods {
             ) -> Result<Bound<'py, PyAny>> {
                 let (n, k) = self.dims();
                 let (pv, t) = floats(perceptions, "perceptions", 2, &[n])?;
-                let out = crate::threads::detach_long(py, || self.0.lock().predict(&pv, temperature))?;
+                let out = crate::threads::detach_steps(py, t, || self.0.lock().predict(&pv, temperature))?;
                 owned(py, out, &[t, k])
             }
 

@@ -269,7 +269,7 @@ impl PyNavigator {
         let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
         // Navigator::predict runs on its own copy: the navigator's state is untouched.
-        let out = crate::threads::detach_long(py, || self.lock().predict(&p, goal.as_ref()))?;
+        let out = crate::threads::detach_steps(py, t, || self.lock().predict(&p, goal.as_ref()))?;
         owned(py, out, &[t, 2])
     }
 

@@ -111,6 +111,22 @@ pub fn clear_stop() {
     psdm_core::cancel::clear();
 }
 
+/// Calls of fewer steps than this run as a plain [`detach`]: the helper thread of
+/// [`detach_long`] costs some 60 us, twenty times a small memory's training step
+/// (a `partial_fit` per pair from Python ran at 15,000 steps/s through it), and
+/// such a call ends long before a Ctrl-C would be waited for.
+const SHORT_CALL_STEPS: usize = 256;
+
+/// [`detach_long`] for a call of `steps` steps (rows, pairs), [`detach`] when it is short.
+pub fn detach_steps<T, E, F>(py: Python<'_>, steps: usize, f: F) -> Result<T>
+where
+    F: FnOnce() -> std::result::Result<T, E> + Send,
+    T: Send,
+    E: Into<Error> + Send,
+{
+    if steps < SHORT_CALL_STEPS { detach(py, f).map_err(Into::into) } else { detach_long(py, f) }
+}
+
 /// How often a long call's waiting thread runs Python's signal handlers.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
