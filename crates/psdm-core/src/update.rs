@@ -32,21 +32,39 @@ pub(crate) fn update_serial(w: &mut [f64], counts: &mut [f64], banks: &mut [f64]
     }
 }
 
+/// Locations per group that the updates skip when all their saliencies are 0.
+pub(crate) const SKIP: usize = 8;
+
+/// Whether a group of locations learns nothing this step: every saliency is 0 (the
+/// cut, [`crate::saliency::CUT`]), so each update would add exactly 0.
+#[inline(always)]
+fn idle(sg: &[f64]) -> bool {
+    sg.iter().fold(true, |z, &s| z & (s == 0.0))
+}
+
 /// Equations 1 and 3 for a block of locations: w_j += (1/n_j) P_j (p - w_j), then
-/// n_j += P_j. No test for P_j = 0: the update is then exactly w_j + 0 and n_j + 0,
-/// and a loop without the branch is one the compiler can unroll.
+/// n_j += P_j. Groups of [`SKIP`] locations whose saliencies are all 0 are skipped
+/// (their update is + 0); inside a group there is no test per location, so the
+/// loop stays one the compiler can unroll. Skipping gives the same values: x + 0 is
+/// x, but for an address of exactly -0.0, which the dense update turned into +0.0.
 #[inline(always)]
 fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize) {
-    for ((wj, nj), &sj) in wc.chunks_exact_mut(n).zip(cc.iter_mut()).zip(sc) {
-        let g = sj / *nj;
-        for (x, &pc) in wj.iter_mut().zip(p) {
-            *x += g * (pc - *x);
+    for ((wg, cg), sg) in wc.chunks_mut(SKIP * n).zip(cc.chunks_mut(SKIP)).zip(sc.chunks(SKIP)) {
+        if idle(sg) {
+            continue;
         }
-        *nj += sj;
+        for ((wj, nj), &sj) in wg.chunks_exact_mut(n).zip(cg.iter_mut()).zip(sg) {
+            let g = sj / *nj;
+            for (x, &pc) in wj.iter_mut().zip(p) {
+                *x += g * (pc - *x);
+            }
+            *nj += sj;
+        }
     }
 }
 
-/// Equation 4 for a block of one bank: b_j += beta P_j (m - b_j). The motor
+/// Equation 4 for a block of one bank: b_j += beta P_j (m - b_j), skipping idle
+/// groups as [`address_rows`] does. The motor
 /// dimension k is a compile-time constant for k = 2 (speed, steering: the
 /// navigator's case), so a row is two lanes of one vector instead of a loop.
 #[inline(always)]
@@ -54,20 +72,30 @@ fn bank_rows(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64, k: usize) {
     #[inline(always)]
     fn rows_k<const K: usize>(bc: &mut [f64], sc: &[f64], motor: &[f64], beta: f64) {
         let m: [f64; K] = std::array::from_fn(|c| motor[c]);
-        for (bj, &sj) in bc.chunks_exact_mut(K).zip(sc) {
-            let g = beta * sj;
-            for c in 0..K {
-                bj[c] += g * (m[c] - bj[c]);
+        for (bg, sg) in bc.chunks_mut(SKIP * K).zip(sc.chunks(SKIP)) {
+            if idle(sg) {
+                continue;
+            }
+            for (bj, &sj) in bg.chunks_exact_mut(K).zip(sg) {
+                let g = beta * sj;
+                for c in 0..K {
+                    bj[c] += g * (m[c] - bj[c]);
+                }
             }
         }
     }
     if k == 2 {
         return rows_k::<2>(bc, sc, motor, beta);
     }
-    for (bj, &sj) in bc.chunks_exact_mut(k).zip(sc) {
-        let g = beta * sj;
-        for (x, &mc) in bj.iter_mut().zip(motor) {
-            *x += g * (mc - *x);
+    for (bg, sg) in bc.chunks_mut(SKIP * k).zip(sc.chunks(SKIP)) {
+        if idle(sg) {
+            continue;
+        }
+        for (bj, &sj) in bg.chunks_exact_mut(k).zip(sg) {
+            let g = beta * sj;
+            for (x, &mc) in bj.iter_mut().zip(motor) {
+                *x += g * (mc - *x);
+            }
         }
     }
 }
@@ -123,6 +151,43 @@ pub(crate) fn weighted_banks(banks: &[f64], s: &[f64], m: usize, k: usize, est: 
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    /// Skipping the groups whose saliencies are all 0 gives what the update of every
+    /// location gives (written here as the plain loops of equations 1, 3 and 4), bit
+    /// for bit, with sparse saliencies whose zero runs start and end inside groups.
+    #[test]
+    fn skipping_idle_groups_equals_updating_every_location() {
+        let mut rng = Rng::with_stream(11, 0);
+        let (m, n, k, h) = (5 * SKIP + 3, 6, 2, 3);
+        let w0: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+        let c0: Vec<f64> = (0..m).map(|_| 1.0 + rng.uniform()).collect();
+        let b0: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
+        // Zero runs: locations 0..11 (a whole group and part of the next), 20..37.
+        let sal = |rng: &mut Rng| -> Vec<f64> {
+            (0..m).map(|j| if j < 11 || (20..37).contains(&j) { 0.0 } else { rng.uniform() / m as f64 }).collect()
+        };
+        let ring: VecDeque<Vec<f64>> = (0..h).map(|_| sal(&mut rng)).collect();
+        let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+        let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+        let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
+        update_serial(&mut w1, &mut c1, &mut b1, &Pair { ring: &ring, p: &p, motor: &motor, beta: 0.2 });
+        let (mut w2, mut c2, mut b2) = (w0, c0, b0);
+        for j in 0..m {
+            let g = ring[0][j] / c2[j];
+            for c in 0..n {
+                w2[j * n + c] += g * (p[c] - w2[j * n + c]);
+            }
+            c2[j] += ring[0][j];
+            for (i, s) in ring.iter().enumerate() {
+                for c in 0..k {
+                    let b = &mut b2[(i * m + j) * k + c];
+                    *b += 0.2 * s[j] * (motor[c] - *b);
+                }
+            }
+        }
+        assert_eq!((w1, c1), (w2, c2));
+        assert_eq!(b1, b2);
+    }
 
     /// The fused parallel update (large m) and the serial per-bank passes give the
     /// same bits, with a full and with a partial saliency history, for k = 2 and 3.
