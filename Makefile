@@ -15,6 +15,9 @@ $(STAMP): pyproject.toml
 	$(PIP) install --quiet --upgrade pip
 	$(PIP) install --quiet "maturin>=1.16,<2" "numpy>=2.0" "typer>=0.12" "drawsvg>=2.3" "pytest>=8" \
 		"hypothesis>=6.100" "jsonschema>=4" "mypy>=1.10" "ruff>=0.6"
+	# The optional extras (pyproject's [project.optional-dependencies]), so that every
+	# door is tested: PSDM_EXTRAS=required below turns a missing one into a failure.
+	$(PIP) install --quiet "scikit-learn>=1.6" "scipy>=1.11"
 	touch $(STAMP)
 
 venv: $(STAMP)
@@ -40,7 +43,7 @@ test-rust:
 	cargo test --workspace --exclude psdm-py --release
 
 test-python: build
-	$(PY) -m pytest -q
+	PSDM_EXTRAS=required $(PY) -m pytest -q
 
 # The whole suite: cargo test, the release build, pytest.
 test: test-rust test-python

@@ -16,3 +16,15 @@ def random_demo(rng: np.random.Generator, T: int, n: int, k: int):
 @pytest.fixture
 def rng() -> np.random.Generator:
     return np.random.default_rng(12345)
+
+
+def extra(module: str):
+    """Imports an optional extra's module (psdm[gym], [ros], [rerun], [sklearn]).
+    Without it the test is skipped, unless PSDM_EXTRAS=required (the Makefile's
+    test target and CI set it), where a missing extra is a failure."""
+    import importlib
+    import os
+
+    if os.environ.get("PSDM_EXTRAS") == "required":
+        return importlib.import_module(module)
+    return pytest.importorskip(module)
