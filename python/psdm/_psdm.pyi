@@ -28,6 +28,7 @@ __all__ = [
     "Readings",
     "SelfOrganizingSDM",
     "Teacher",
+    "Episode",
     "TrialResult",
     "__version__",
     "load",
@@ -578,6 +579,52 @@ class Navigator:
     @staticmethod
     def load_metadata(path: _Path) -> Any:
         """The metadata stored beside the navigator's header by `save(metadata=...)`."""
+
+@final
+class Episode:
+    """A trial driven one step at a time: `sense()` reads the sensors at the current
+    pose (drawing their noise), `act((speed, steering), reflexes=True)` takes a step.
+    Driven by a controller's commands it is the trial `run_trial` runs with the same
+    seed, step for step. The arguments are `run_trial`'s.
+    """
+    def __new__(
+        cls,
+        arena: Arena,
+        start: _Pose,
+        *,
+        goal: _GoalArg | None = None,
+        other_goals: Iterable[_GoalArg] | None = None,
+        seed: int | None = None,
+        max_steps: int | None = None,
+    ) -> Episode: ...
+    def sense(self) -> Readings:
+        """Reads the sensors at the current pose; the readings the next `act` decides on."""
+    def act(
+        self, action: Sequence[float] | _Floats, *, reflexes: bool = True
+    ) -> tuple[Literal["navigation", "avoidance", "recovery"], tuple[float, float], bool]:
+        """One step with the navigation command (speed m/s, steering rad), clamped to the
+        robot's limits; with `reflexes` the collision recovery and obstacle avoidance
+        layers may inhibit it. Returns (behaviour, executed command, collision began).
+        """
+    @property
+    def pose(self) -> tuple[float, float, float]:
+        """The pose now (x, y, heading)."""
+    @property
+    def steps(self) -> int:
+        """Steps taken."""
+    @property
+    def done(self) -> bool:
+        """Whether the trial has ended (an outcome, or max_steps taken)."""
+    @property
+    def outcome(self) -> Literal["success", "wrong_goal", "collisions", "stuck"] | None:
+        """ "success", "wrong_goal", "collisions" or "stuck" once the trial ended so, else None
+        (also at max_steps: that ends a trial as a timeout only in `result()`).
+        """
+    @property
+    def reached(self) -> str | None:
+        """The goal the robot is in, once it reached one: the trial's goal or another's name."""
+    def result(self) -> TrialResult:
+        """The trial so far as a TrialResult (a timeout if it has not ended otherwise)."""
 
 @final
 class TrialResult:

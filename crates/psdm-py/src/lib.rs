@@ -9,6 +9,7 @@ mod memories;
 mod navigator;
 mod shared;
 mod sim_arena;
+mod sim_episode;
 mod sim_trial;
 mod threads;
 
@@ -64,6 +65,7 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sim_trial::PyTeacher>()?;
     m.add_class::<navigator::PyNavigator>()?;
     m.add_class::<sim_trial::PyTrialResult>()?;
+    m.add_class::<sim_episode::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(sim_trial::run_trial, m)?)?;
     m.add_function(wrap_pyfunction!(sim_trial::run_trials, m)?)?;
     m.add_function(wrap_pyfunction!(navigator::address_dim, m)?)?;

@@ -195,8 +195,8 @@ impl PyArena {
 /// The readings of one pose: bump (5,), photo (6,), tilted (6,), ir (4,), perception (16,).
 #[pyclass(name = "Readings", module = "psdm._psdm", frozen)]
 pub struct PyReadings {
-    r: Readings,
-    perception: [f64; PERCEPTION_DIM],
+    pub(crate) r: Readings,
+    pub(crate) perception: [f64; PERCEPTION_DIM],
 }
 
 #[pymethods]

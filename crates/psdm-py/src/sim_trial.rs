@@ -134,7 +134,11 @@ fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> Result<(Stri
     Ok((format!("({}, {})", r.center[0], r.center[1]), r))
 }
 
-fn goals(arena: &Arena, goal: Option<&Bound<'_, PyAny>>, others: Option<&Bound<'_, PyAny>>) -> Result<Goals> {
+pub(crate) fn goals(
+    arena: &Arena,
+    goal: Option<&Bound<'_, PyAny>>,
+    others: Option<&Bound<'_, PyAny>>,
+) -> Result<Goals> {
     let (name, region) = match goal {
         Some(g) => region_arg(arena, g, "goal")?,
         None => {
@@ -157,14 +161,14 @@ fn goals(arena: &Arena, goal: Option<&Bound<'_, PyAny>>, others: Option<&Bound<'
 }
 
 /// The goal's name and region, and the other goals.
-type Goals = (String, Region, Vec<(String, Region)>);
+pub(crate) type Goals = (String, Region, Vec<(String, Region)>);
 
 /// The record of one trial.
 #[pyclass(name = "TrialResult", module = "psdm._psdm", frozen)]
 pub struct PyTrialResult {
-    r: TrialResult,
-    goal: String,
-    seed: Option<u64>,
+    pub(crate) r: TrialResult,
+    pub(crate) goal: String,
+    pub(crate) seed: Option<u64>,
 }
 
 #[pymethods]

@@ -1,17 +1,15 @@
 //! Trials: from a start pose, a controller drives under the reflex layers until the
 //! goal, another goal, too many collisions, the time limit, or being stuck.
 
-use psdm_core::rng::Rng;
 use rayon::prelude::*;
 
-use crate::arena::{Arena, Region, dist};
-use crate::behaviour::{Behaviour, Layers};
+use crate::arena::{Arena, Region};
+use crate::behaviour::Behaviour;
 use crate::body::PERCEPTION_DIM;
 use crate::controller::{Controller, Observation};
-use crate::error::{Result, SimError};
+use crate::episode::Episode;
+use crate::error::Result;
 use crate::pose::Pose;
-use crate::robot::{advance, collides};
-use crate::sensors::sense;
 
 /// How a trial ended.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -73,97 +71,21 @@ pub struct TrialResult {
 
 /// Runs one trial. The controller is reset first.
 pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpec) -> Result<TrialResult> {
-    if !arena.world.inside_walls(spec.start.x, spec.start.y) || collides(arena, &spec.start) {
-        return Err(SimError::argument(
-            "start",
-            format!(
-                "pose ({}, {}, {}) puts the robot inside a wall or an obstacle",
-                spec.start.x, spec.start.y, spec.start.heading_rad
-            ),
-        ));
-    }
-    let r = &arena.robot;
-    let tc = &arena.trial;
-    let max_steps = spec.max_steps.unwrap_or(tc.max_steps);
-    let mut rng = spec.seed.map(|s| Rng::with_stream(s, 13));
-    let mut layers = Layers::new();
+    let mut ep = Episode::start(arena, spec)?;
     controller.reset();
     controller.set_goal(&spec.goal)?;
-    let mut pose = spec.start;
-    let mut res = TrialResult {
-        poses: vec![[pose.x, pose.y, pose.heading_rad]],
-        perceptions: Vec::with_capacity(max_steps.min(1 << 16)),
-        motors: Vec::with_capacity(max_steps.min(1 << 16)),
-        behaviours: Vec::with_capacity(max_steps.min(1 << 16)),
-        beliefs: Vec::new(),
-        outcome: Outcome::Timeout,
-        steps: 0,
-        time_secs: 0.0,
-        path_length_m: 0.0,
-        collisions: 0,
-        avoidance_steps: 0,
-        recovery_steps: 0,
-        final_distance_m: 0.0,
-    };
-    let ended = |p: &Pose| -> Option<Outcome> {
-        if spec.goal.contains(p.xy()) {
-            return Some(Outcome::Success);
-        }
-        spec.other_goals.iter().find(|(_, g)| g.contains(p.xy())).map(|(n, _)| Outcome::WrongGoal(n.clone()))
-    };
-    let mut outcome = ended(&pose);
-    let mut step = 0;
-    while outcome.is_none() && step < max_steps {
+    while !ep.done() {
         psdm_core::cancel::check()?;
-        let readings = sense(arena, &pose, rng.as_mut());
-        let perception = readings.perception(&arena.sensors);
-        let nav =
-            controller.command(&Observation { step, pose: &pose, readings: &readings, perception: &perception })?;
+        let step = ep.steps();
+        let pose = *ep.pose();
+        let (readings, perception) = ep.sense(arena);
+        let nav = controller.command(&Observation { step, pose: &pose, readings, perception })?;
         if let Some(b) = controller.belief() {
-            res.beliefs.push(b);
+            ep.push_belief(b);
         }
-        let nav = [
-            nav[0].clamp(-r.max_speed_m_per_s, r.max_speed_m_per_s),
-            nav[1].clamp(-r.max_steering_rad, r.max_steering_rad),
-        ];
-        let d = layers.decide(arena, &readings, nav);
-        res.collisions += usize::from(d.collision);
-        match d.behaviour {
-            Behaviour::Avoidance => res.avoidance_steps += 1,
-            Behaviour::Recovery => res.recovery_steps += 1,
-            Behaviour::Navigation => {}
-        }
-        let (speed, steer) = match rng.as_mut() {
-            Some(g) => {
-                (d.command[0] * (1.0 + r.speed_noise * g.normal()), d.command[1] + r.steering_noise_rad * g.normal())
-            }
-            None => (d.command[0], d.command[1]),
-        };
-        let (next, _) = advance(arena, &pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
-        res.path_length_m += dist(pose.xy(), next.xy());
-        res.perceptions.push(perception);
-        res.motors.push(d.command);
-        res.behaviours.push(d.behaviour);
-        pose = next;
-        res.poses.push([pose.x, pose.y, pose.heading_rad]);
-        step += 1;
-        outcome = ended(&pose);
-        if outcome.is_none() {
-            if res.collisions > tc.max_collisions {
-                outcome = Some(Outcome::Collisions);
-            } else if step >= tc.stuck_window {
-                let back = res.poses[step - tc.stuck_window];
-                if dist([back[0], back[1]], pose.xy()) < tc.stuck_distance_m {
-                    outcome = Some(Outcome::Stuck);
-                }
-            }
-        }
+        ep.act(arena, nav, true)?;
     }
-    res.outcome = outcome.unwrap_or(Outcome::Timeout);
-    res.steps = step;
-    res.time_secs = step as f64 * r.dt_secs;
-    res.final_distance_m = dist(pose.xy(), spec.goal.center);
-    Ok(res)
+    Ok(ep.finish(arena))
 }
 
 /// Runs trials in parallel, each with its own copy of the controller. Every trial
