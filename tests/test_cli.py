@@ -105,8 +105,10 @@ def test_train_from_arena_and_from_logs(tmp_path, model):
 
 def test_train_errors(tmp_path):
     out = tmp_path / "m.psdm"
-    assert_fails(run("train", "-o", out), "give an ARENA or --log")
-    assert_fails(run("train", SMALL, "--log", SMALL, "-o", out), "not both")
+    assert_fails(run("train", "-o", out), "give one of an ARENA, --log")
+    assert_fails(run("train", SMALL, "--log", SMALL, "-o", out), "give one of an ARENA")
+    assert_fails(run("train", "--bag", out, "--perception-topic", "/p", "-o", out), "--bag needs --motor-topic")
+    assert_fails(run("train", SMALL, "--motor-topic", "/m", "-o", out), "go with --bag")
     assert_fails(run("train", SMALL, "--routes", "up,zz", "-o", out), "'zz' is not a route")
     assert_fails(run("train", SMALL, "--memory", "kanerva", "-o", out), "kanerva", "continuous")
     assert_fails(run("train", SMALL, "--memory", "lstm", "-o", out), "memory 'lstm'")

@@ -100,10 +100,32 @@ def eval_protocol(
 
 
 def demonstrations(
-    *, arena: PathLike | None, logs: Sequence[PathLike], routes: Sequence[str] | None, per_route: int, seed: int
+    *,
+    arena: PathLike | None,
+    logs: Sequence[PathLike],
+    routes: Sequence[str] | None,
+    per_route: int,
+    seed: int,
+    bags: Sequence[PathLike] = (),
+    bag_options: dict[str, Any] | None = None,
+    notes: list[str] | None = None,
 ) -> list[psdm.Demonstration]:
     """Records an arena's routes with the teacher (noise on; a recording that does not
-    reach its goal is driven again with the next seed, as in the suites), or reads logs."""
+    reach its goal is driven again with the next seed, as in the suites), or reads logs,
+    or ROS bags (`bag_options`: `psdm.bags.read_bag`'s keywords; what a bag's report
+    says is appended to `notes`)."""
+    if bags:
+        from psdm.logs import ros_door
+
+        read_bag = ros_door().read_bag
+
+        out: list[psdm.Demonstration] = []
+        for b in bags:
+            read = read_bag(b, **(bag_options or {}))
+            out += read.demonstrations
+            if notes is not None:
+                notes += read.report.lines()
+        return out
     if arena is not None:
         a = psdm.Arena.load(arena)
         names = list(routes) if routes else a.route_names
@@ -121,6 +143,8 @@ def train_navigator(
     *,
     arena: PathLike | None = None,
     logs: Sequence[PathLike] = (),
+    bags: Sequence[PathLike] = (),
+    bag_options: dict[str, Any] | None = None,
     routes: Sequence[str] | None = None,
     memory: str = "predictive",
     locations: int | None = None,
@@ -142,7 +166,9 @@ def train_navigator(
     protocol's and the memories' defaults when None (`locations`: one location per
     training pair); giving one that `memory` does not use is a
     `psdm.ParameterError`. `destination` ("belief" or "goal") adds the destination
-    code to the address (docs/memories.md, "The destination navigator")."""
+    code to the address (docs/memories.md, "The destination navigator"). `bags`
+    (ROS bags, read with `bag_options`) replace the arena or the logs; the summary's
+    "notes" say what the bags' reports found (gaps, late stamps, dropped steps)."""
     check_options(memory, {"locations": locations, "history": history, "gamma": gamma, **params})
     if destination not in (None, "belief", "goal"):
         raise psdm.ParameterError(f"--destination {destination!r}: expected belief or goal")
@@ -163,8 +189,21 @@ def train_navigator(
             progress(text)
 
     memory_with(1 if locations is None else locations)  # every parameter is checked before any recording
-    phase(f"reading {len(logs)} log(s)" if logs else f"recording {demos_per_route} demonstration(s) per route")
-    demos = demonstrations(arena=arena, logs=logs, routes=routes, per_route=demos_per_route, seed=seed)
+    if bags:
+        phase(f"reading {len(bags)} bag(s)")
+    else:
+        phase(f"reading {len(logs)} log(s)" if logs else f"recording {demos_per_route} demonstration(s) per route")
+    notes: list[str] = []
+    demos = demonstrations(
+        arena=arena,
+        logs=logs,
+        routes=routes,
+        per_route=demos_per_route,
+        seed=seed,
+        bags=bags,
+        bag_options=bag_options,
+        notes=notes,
+    )
     mem = memory_with(locations_for(demos, locations))
     steps = sum(len(d) for d in demos)
     phase(f"training the {memory} memory on {len(demos)} demonstrations, {steps * epochs} steps")
@@ -179,6 +218,7 @@ def train_navigator(
         "trained_on": {
             "arena": str(arena) if arena is not None else None,
             "logs": [str(p) for p in logs],
+            "bags": [str(p) for p in bags],
             "routes": sorted({d.route for d in demos if d.route}),
             "demonstrations": len(demos),
             "steps": steps,
@@ -198,6 +238,7 @@ def train_navigator(
         "steps": steps,
         "temperature": temperature,
         "training_error": err,
+        "notes": notes,
     }
 
 

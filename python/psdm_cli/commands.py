@@ -20,6 +20,7 @@ from psdm.experiments.methods import methods_for
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
 from psdm.jsonout import dumps
+from psdm.logs import ros_door
 from psdm.parallel import max_threads
 from psdm.runs import eval_protocol, navigate_run, render_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
@@ -69,7 +70,11 @@ def _log_suffix(path: Path) -> None:
 def record(
     arena: Path = typer.Argument(..., help="Arena TOML file."),
     route: str = typer.Option(..., "--route", help="The route the teacher drives."),
-    output: Path = typer.Option(..., "-o", "--output", help="The log to write (.csv or .npz)."),
+    output: Path | None = typer.Option(None, "-o", "--output", help="The log to write (.csv or .npz)."),
+    bag: Path | None = typer.Option(
+        None, "--bag", help="Also (or instead) write a ROS 2 bag directory (psdm[ros]; opens in Foxglove, RViz)."
+    ),
+    bag_storage: str = typer.Option("mcap", "--bag-storage", help="[--bag] mcap | sqlite3"),
     noise: bool = typer.Option(
         True, "--noise/--no-noise", help="Sensor and actuator noise, and the operator's wander."
     ),
@@ -79,25 +84,58 @@ def record(
 ) -> None:
     """The teacher drives a route: the teleoperation log."""
     check_seed(seed)
-    _log_suffix(output)
+    if output is None and bag is None:
+        raise fail("record: give -o LOG, --bag DIR, or both")
+    if output is not None:
+        _log_suffix(output)
+    if bag is not None:
+        if bag_storage not in ("mcap", "sqlite3"):
+            raise fail(f"--bag-storage {bag_storage!r}: expected mcap or sqlite3")
+        if bag.exists():
+            raise fail(f"{bag}: exists; a bag is written as a new directory")
+        bags = ros_door()
     a = psdm.Arena.load(arena)
     demo = a.record(route, noise=noise, seed=seed)
-    psdm.save_log(demo, output)
+    if output is not None:
+        psdm.save_log(demo, output)
+    if bag is not None:
+        bags.write_bag([demo], bag, storage=bag_storage)
     if not demo.reached_goal and not (quiet or as_json):
         console.print(f"warning: the teacher did not reach the goal of route {route!r} ({len(demo)} steps)")
     data = {
-        "output": str(output),
+        "output": None if output is None else str(output),
+        "bag": None if bag is None else str(bag),
         "route": route,
         "steps": len(demo),
         "reached_goal": demo.reached_goal,
     }
-    _emit(data, as_json, quiet, [f"recorded route {route!r}: {len(demo)} steps -> {output}"])
+    where = " and ".join(str(p) for p in (output, bag) if p is not None)
+    _emit(data, as_json, quiet, [f"recorded route {route!r}: {len(demo)} steps -> {where}"])
 
 
 @one_line_errors
 def train(
     arena: Path | None = typer.Argument(None, help="Arena TOML file: the teacher records its routes."),
     log: list[Path] = typer.Option([], "--log", help="Train from teleoperation logs (.csv/.npz) instead."),
+    bag: list[Path] = typer.Option([], "--bag", help="Train from ROS 1/2 bags instead (psdm[ros]; docs/ecosystem.md)."),
+    perception_topic: str | None = typer.Option(
+        None, "--perception-topic", help="[--bag] A Float32/Float64MultiArray topic of the 16 perception values."
+    ),
+    perception_topics: str | None = typer.Option(
+        None, "--perception-topics", help="[--bag] 16 comma-separated Illuminance/Range topics, stacked in order."
+    ),
+    motor_topic: str | None = typer.Option(
+        None, "--motor-topic", help="[--bag] An AckermannDriveStamped, Twist or TwistStamped topic."
+    ),
+    pose_topic: str | None = typer.Option(None, "--pose-topic", help="[--bag] A PoseStamped topic (optional)."),
+    wheelbase: float | None = typer.Option(
+        None, "--wheelbase", help="[--bag] Axle distance (m), to turn a Twist's yaw rate into steering."
+    ),
+    split_gap: float | None = typer.Option(
+        None,
+        "--split-gap",
+        help="[--bag] Start a new demonstration at gaps longer than this (s; default: one per bag).",
+    ),
     output: Path = typer.Option(..., "-o", "--output", help="The model file to write."),
     routes: str | None = typer.Option(None, "--routes", help="Comma-separated route names (default: all)."),
     memory: str = typer.Option("predictive", "--memory", help="self-organizing | predictive | nearest-neighbour"),
@@ -139,8 +177,24 @@ def train(
 ) -> None:
     """Train a navigator (memory + scalers) on an arena's routes or on logs."""
     check_seed(seed)
-    if (arena is None) == (not log):
-        raise fail("train: give an ARENA or --log FILE..., not both and not neither")
+    if sum((arena is not None, bool(log), bool(bag))) != 1:
+        raise fail("train: give one of an ARENA, --log FILE... or --bag PATH...")
+    bag_options = None
+    if bag:
+        if motor_topic is None:
+            raise fail("train: --bag needs --motor-topic")
+        bag_options = {
+            "perception_topic": perception_topic,
+            "perception_topics": perception_topics.split(",") if perception_topics else None,
+            "motor_topic": motor_topic,
+            "pose_topic": pose_topic,
+            "wheelbase_m": wheelbase,
+            "split_gap_s": split_gap,
+        }
+    elif any(
+        v is not None for v in (perception_topic, perception_topics, motor_topic, pose_topic, wheelbase, split_gap)
+    ):
+        raise fail("train: the topic, --wheelbase and --split-gap options go with --bag")
     # The phases on a terminal (recording, training, measuring), on stderr.
     live = console.is_terminal and not (quiet or as_json)
     with console.status("train") if live else contextlib.nullcontext() as status:
@@ -148,6 +202,8 @@ def train(
             output,
             arena=arena,
             logs=log,
+            bags=bag,
+            bag_options=bag_options,
             routes=routes.split(",") if routes else None,
             memory=memory,
             locations=locations,
@@ -164,6 +220,9 @@ def train(
             destination=destination,
             progress=status.update if status is not None else None,
         )
+    if not (quiet or as_json):
+        for note in summary["notes"]:
+            console.print(f"note: {note}", markup=False, highlight=False)
     lines = [
         f"trained {summary['memory']} on {summary['demonstrations']} demonstrations, {summary['steps']} steps",
         f"  final temperature {summary['temperature']}, training error (RMS) {summary['training_error']:.4f}",

@@ -1,0 +1,337 @@
+"""ROS bags in and out (`pip install psdm[ros]`), through rosbags: ROS 1 bags and
+ROS 2 bags (sqlite3 or MCAP storage), no ROS install needed.
+
+`read_bag` turns a teleoperation bag into Demonstrations: a perception topic
+(`std_msgs/msg/Float32MultiArray` or `Float64MultiArray` of 16 values), or several
+`sensor_msgs/msg/Illuminance` / `sensor_msgs/msg/Range` topics stacked in the order
+given, and a motor topic (`ackermann_msgs/msg/AckermannDriveStamped`, or
+`geometry_msgs/msg/Twist` / `TwistStamped` turned into steering by the car's
+geometry). At each perception stamp the last motor command is taken.
+`write_bag` writes demonstrations as a ROS 2 bag that opens in Foxglove and
+RViz. docs/ecosystem.md has the rules (stamps, gaps, v = 0).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import shutil
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+from psdm._psdm import Demonstration, LogError, PsdmError
+
+_F64 = npt.NDArray[np.float64]
+
+# ackermann_msgs is not in rosbags' stores: its two definitions, as ROS 2 ships them.
+_ACKERMANN = {
+    "ackermann_msgs/msg/AckermannDrive": (
+        "float32 steering_angle\nfloat32 steering_angle_velocity\nfloat32 speed\nfloat32 acceleration\nfloat32 jerk\n"
+    ),
+    "ackermann_msgs/msg/AckermannDriveStamped": "std_msgs/Header header\nackermann_msgs/AckermannDrive drive\n",
+}
+ARRAYS = ("std_msgs/msg/Float32MultiArray", "std_msgs/msg/Float64MultiArray")
+SCALARS = {"sensor_msgs/msg/Illuminance": "illuminance", "sensor_msgs/msg/Range": "range"}
+MOTORS = (
+    "ackermann_msgs/msg/AckermannDriveStamped",
+    "geometry_msgs/msg/Twist",
+    "geometry_msgs/msg/TwistStamped",
+)
+#: Below this speed (m/s) a Twist's steering is not atan(L w / v): the last one is held.
+STILL_M_PER_S = 1e-3
+
+
+def typestore() -> Any:
+    """ROS 2 Humble's message types, with ackermann_msgs added."""
+    store = get_typestore(Stores.ROS2_HUMBLE)
+    types: dict[str, Any] = {}
+    for name, text in _ACKERMANN.items():
+        types.update(get_types_from_msg(text, name))
+    store.register(types)
+    return store
+
+
+@dataclass
+class BagReport:
+    """What reading a bag found, beyond the demonstrations."""
+
+    path: str
+    messages: dict[str, int] = field(default_factory=dict)
+    #: Messages whose stamp was earlier than the one before on their topic (sorted by stamp).
+    out_of_order: dict[str, int] = field(default_factory=dict)
+    #: Perception steps dropped because some topic had no message yet (no motor, no pose, ...).
+    dropped_steps: int = 0
+    #: Gaps between perception stamps longer than the split limit, (at s, length s).
+    gaps: list[tuple[float, float]] = field(default_factory=list)
+    #: The longest interval between perception stamps, s.
+    longest_interval_s: float = 0.0
+
+    def lines(self) -> list[str]:
+        """One line per thing a user should know (empty when there is nothing)."""
+        out = [
+            f"{self.path}: {n} message(s) on {t} out of order, sorted by stamp"
+            for t, n in self.out_of_order.items()
+            if n
+        ]
+        if self.dropped_steps:
+            out.append(
+                f"{self.path}: {self.dropped_steps} perception step(s) before the first motor/pose message dropped"
+            )
+        out += [f"{self.path}: gap of {g:.3f} s at t = {at:.3f} s: a new demonstration starts" for at, g in self.gaps]
+        return out
+
+
+@dataclass
+class BagRead:
+    demonstrations: list[Demonstration]
+    report: BagReport
+
+
+def _stamp(msg: Any, t_ns: int) -> float:
+    header = getattr(msg, "header", None)
+    if header is not None:
+        return float(header.stamp.sec) + 1e-9 * float(header.stamp.nanosec)
+    return 1e-9 * t_ns
+
+
+def _series(reader: Any, topic: str, kinds: Sequence[str], what: str, path: str) -> tuple[list[Any], str, _F64, int]:
+    conns = [c for c in reader.connections if c.topic == topic]
+    if not conns:
+        have = ", ".join(sorted({c.topic for c in reader.connections})) or "none"
+        raise LogError(f"{path}: no topic {topic!r} for the {what} (topics: {have})")
+    types = {c.msgtype for c in conns}
+    if len(types) != 1 or next(iter(types)) not in kinds:
+        raise LogError(
+            f"{path}: topic {topic!r} carries {', '.join(sorted(types))}; the {what} must be {' or '.join(kinds)}"
+        )
+    msgtype = next(iter(types))
+    msgs, stamps = [], []
+    try:
+        for conn, t, raw in reader.messages(connections=conns):
+            m = reader.deserialize(raw, conn.msgtype)
+            msgs.append(m)
+            stamps.append(_stamp(m, t))
+    except Exception as e:  # rosbags raises its own errors for truncated or corrupt storage
+        raise LogError(f"{path}: topic {topic!r} cannot be read ({type(e).__name__}: {e})") from None
+    if not msgs:
+        raise LogError(f"{path}: topic {topic!r} has no messages; the {what} needs some")
+    s = np.array(stamps)
+    late = int(np.sum(np.diff(s) < 0))
+    order = np.argsort(s, kind="stable")
+    return [msgs[i] for i in order], msgtype, s[order], late
+
+
+def _last_at(stamps: _F64, at: _F64) -> npt.NDArray[np.int64]:
+    """Index of the last message with stamp <= each time in `at`, or -1."""
+    return np.searchsorted(stamps, at, side="right").astype(np.int64) - 1
+
+
+def read_bag(
+    path: str | os.PathLike[str],
+    *,
+    motor_topic: str,
+    perception_topic: str | None = None,
+    perception_topics: Sequence[str] | None = None,
+    pose_topic: str | None = None,
+    wheelbase_m: float | None = None,
+    split_gap_s: float | None = None,
+) -> BagRead:
+    """Demonstrations from a bag (a ROS 1 .bag file or a ROS 2 bag directory).
+
+    Give `perception_topic` (a 16-value Float32/Float64MultiArray) or
+    `perception_topics` (16 Illuminance/Range topics, stacked in that order, each
+    step taken at the first topic's stamps). `wheelbase_m` is needed for a Twist
+    motor topic. `pose_topic` (geometry_msgs/msg/PoseStamped) fills the poses
+    (else zeros). `split_gap_s` starts a new demonstration wherever perception
+    stamps are further apart (default: one demonstration per bag).
+    """
+    p = Path(path)
+    where = str(p)
+    if (perception_topic is None) == (perception_topics is None):
+        raise LogError(
+            f"{where}: give one of perception_topic (an array topic) or perception_topics (16 scalar topics)"
+        )
+    if perception_topics is not None and len(perception_topics) != 16:
+        raise LogError(f"{where}: perception_topics: expected 16 topics, got {len(perception_topics)}")
+    if split_gap_s is not None and not split_gap_s > 0:
+        raise LogError(f"{where}: split_gap_s: expected a positive number of seconds, got {split_gap_s}")
+    if not p.exists():
+        raise FileNotFoundError(f"{where}: no such bag")
+    report = BagReport(where)
+    try:
+        reader = AnyReader([p], default_typestore=typestore())
+        reader.open()
+    except Exception as e:
+        raise LogError(f"{where}: not a readable ROS bag ({type(e).__name__}: {e})") from None
+    try:
+        if perception_topic is not None:
+            msgs, _, t, late = _series(reader, perception_topic, ARRAYS, "perception", where)
+            report.messages[perception_topic], report.out_of_order[perception_topic] = len(msgs), late
+            rows = [np.asarray(m.data, dtype=np.float64) for m in msgs]
+            bad = [i for i, r in enumerate(rows) if r.shape != (16,)]
+            if bad:
+                size = rows[bad[0]].size
+                raise LogError(
+                    f"{where}: topic {perception_topic!r} message {bad[0]} has {size} values; a perception has 16"
+                )
+            P = np.stack(rows)
+        else:
+            assert perception_topics is not None
+            columns, t, keep = [], np.empty(0), np.empty(0, dtype=bool)
+            for i, topic in enumerate(perception_topics):
+                msgs, kind, s, late = _series(reader, topic, tuple(SCALARS), "perception", where)
+                report.messages[topic], report.out_of_order[topic] = len(msgs), late
+                values = np.array([float(getattr(m, SCALARS[kind])) for m in msgs])
+                if i == 0:
+                    t, keep = s, np.ones(len(s), dtype=bool)
+                    columns.append(values)
+                    continue
+                j = _last_at(s, t)
+                keep &= j >= 0
+                columns.append(values[np.maximum(j, 0)])
+            P = np.stack(columns, axis=1)
+            report.dropped_steps += int((~keep).sum())
+            P, t = P[keep], t[keep]
+        mmsgs, mtype, mt, late = _series(reader, motor_topic, MOTORS, "motor", where)
+        report.messages[motor_topic], report.out_of_order[motor_topic] = len(mmsgs), late
+        motors = _motors(mmsgs, mtype, wheelbase_m, where, motor_topic)
+        j = _last_at(mt, t)
+        keep = j >= 0
+        poses = np.zeros((len(t), 3))
+        if pose_topic is not None:
+            pmsgs, _, pt, late = _series(reader, pose_topic, ("geometry_msgs/msg/PoseStamped",), "pose", where)
+            report.messages[pose_topic], report.out_of_order[pose_topic] = len(pmsgs), late
+            k = _last_at(pt, t)
+            keep &= k >= 0
+            poses = np.array([_pose(pmsgs[i]) for i in np.maximum(k, 0)]).reshape(len(t), 3)
+        report.dropped_steps += int((~keep).sum())
+        P, M, poses, t = P[keep], motors[np.maximum(j, 0)][keep], poses[keep], t[keep]
+    finally:
+        reader.close()
+    if len(t) == 0:
+        raise LogError(f"{where}: no perception step has a motor command before it (the motor topic starts too late)")
+    intervals = np.diff(t)
+    report.longest_interval_s = float(intervals.max()) if len(intervals) else 0.0
+    cuts = [0]
+    if split_gap_s is not None:
+        for gap in np.flatnonzero(intervals > split_gap_s).tolist():
+            report.gaps.append((float(t[gap] - t[0]), float(intervals[gap])))
+            cuts.append(gap + 1)
+    cuts.append(len(t))
+    demos = []
+    for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        try:
+            demos.append(Demonstration(P[a:b], M[a:b], pose=poses[a:b], time=t[a:b] - t[a]))
+        except PsdmError as e:
+            raise LogError(f"{where}: {e}") from None
+    return BagRead(demos, report)
+
+
+def load_bag(path: str | os.PathLike[str], **kw: Any) -> list[Demonstration]:
+    """The demonstrations of `read_bag` (the same keywords), without the report."""
+    return read_bag(path, **kw).demonstrations
+
+
+def _motors(msgs: list[Any], kind: str, wheelbase_m: float | None, where: str, topic: str) -> _F64:
+    if kind == "ackermann_msgs/msg/AckermannDriveStamped":
+        return np.array([[float(m.drive.speed), float(m.drive.steering_angle)] for m in msgs])
+    if wheelbase_m is None or not wheelbase_m > 0:
+        raise LogError(
+            f"{where}: motor topic {topic!r} carries {kind}: give wheelbase_m (the car's axle distance, m) "
+            "to turn its yaw rate into steering"
+        )
+    out, steer = [], 0.0
+    for m in msgs:
+        tw = m.twist if kind.endswith("Stamped") else m
+        v, w = float(tw.linear.x), float(tw.angular.z)
+        # delta = atan(L w / v); standing still (|v| < STILL_M_PER_S) keeps the last steering.
+        if abs(v) >= STILL_M_PER_S:
+            steer = math.atan(wheelbase_m * w / v)
+        out.append([v, steer])
+    return np.array(out)
+
+
+def _pose(msg: Any) -> tuple[float, float, float]:
+    q = msg.pose.orientation
+    yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+    return (float(msg.pose.position.x), float(msg.pose.position.y), yaw)
+
+
+def write_bag(
+    demos: Sequence[Demonstration],
+    path: str | os.PathLike[str],
+    *,
+    storage: str = "mcap",
+    gap_s: float = 10.0,
+    frame: str = "world",
+    child_frame: str = "base_link",
+) -> None:
+    """Writes demonstrations as a ROS 2 bag directory (`storage` "mcap" or "sqlite3"):
+    /psdm/perception (Float64MultiArray, 16 values), /psdm/motor
+    (AckermannDriveStamped: speed, steering_angle), /psdm/pose (PoseStamped in
+    `frame`) and /tf (`frame` -> `child_frame`). Demonstrations follow each other
+    `gap_s` apart, so `read_bag(..., split_gap_s=...)` with a smaller limit splits
+    them again. Written to a temporary directory first, then renamed.
+    """
+    if storage not in ("mcap", "sqlite3"):
+        raise LogError(f"{path}: storage: expected 'mcap' or 'sqlite3', got {storage!r}")
+    out = Path(path)
+    if out.exists():
+        raise LogError(f"{out}: exists; a bag is a new directory")
+    store = typestore()
+    T = store.types
+    plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
+    parent = out.parent if str(out.parent) else Path(".")
+    tmp_root = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
+    tmp = tmp_root / out.name
+    try:
+        with Writer(tmp, version=9, storage_plugin=plugin) as w:
+            c_p = w.add_connection("/psdm/perception", "std_msgs/msg/Float64MultiArray", typestore=store)
+            c_m = w.add_connection("/psdm/motor", "ackermann_msgs/msg/AckermannDriveStamped", typestore=store)
+            c_pose = w.add_connection("/psdm/pose", "geometry_msgs/msg/PoseStamped", typestore=store)
+            c_tf = w.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=store)
+            base = 0.0
+            for d in demos:
+                for i in range(len(d)):
+                    ts = base + float(d.time[i])
+                    ns = round(ts * 1e9)
+                    stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+                    header = T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
+                    layout = T["std_msgs/msg/MultiArrayLayout"](dim=[], data_offset=0)
+                    perception = T["std_msgs/msg/Float64MultiArray"](layout=layout, data=np.asarray(d.perception[i]))
+                    speed, steer = (float(v) for v in d.motor[i])
+                    drive = T["ackermann_msgs/msg/AckermannDrive"](
+                        steering_angle=steer, steering_angle_velocity=0.0, speed=speed, acceleration=0.0, jerk=0.0
+                    )
+                    motor = T["ackermann_msgs/msg/AckermannDriveStamped"](header=header, drive=drive)
+                    x, y, th = (float(v) for v in d.pose[i])
+                    q = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(th / 2), w=math.cos(th / 2))
+                    pt = T["geometry_msgs/msg/Point"](x=x, y=y, z=0.0)
+                    pose = T["geometry_msgs/msg/PoseStamped"](
+                        header=header, pose=T["geometry_msgs/msg/Pose"](position=pt, orientation=q)
+                    )
+                    tr = T["geometry_msgs/msg/Transform"](
+                        translation=T["geometry_msgs/msg/Vector3"](x=x, y=y, z=0.0), rotation=q
+                    )
+                    tf = T["tf2_msgs/msg/TFMessage"](
+                        transforms=[
+                            T["geometry_msgs/msg/TransformStamped"](
+                                header=header, child_frame_id=child_frame, transform=tr
+                            )
+                        ]
+                    )
+                    for conn, msg in ((c_p, perception), (c_m, motor), (c_pose, pose), (c_tf, tf)):
+                        w.write(conn, ns, store.serialize_cdr(msg, conn.msgtype))
+                base += float(d.time[-1]) + gap_s if len(d) else 0.0
+        os.replace(tmp, out)
+    finally:
+        shutil.rmtree(tmp_root, ignore_errors=True)

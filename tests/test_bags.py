@@ -1,0 +1,257 @@
+"""psdm.bags and `psdm train --bag` / `psdm record --bag`: ROS 2 bags (MCAP and
+sqlite3) written with rosbags in the test, read back into demonstrations; a model
+trained from a bag is the model trained from the same data as CSV; bad bags are
+one-line errors."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import psdm
+from psdm.experiments.suites import builtin_arena
+
+from conftest import extra
+
+extra("rosbags")
+from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
+
+from psdm.bags import read_bag, typestore, write_bag  # noqa: E402
+from psdm_cli.main import app  # noqa: E402
+
+ARENA = builtin_arena("aliasing")
+TOPICS = dict(perception_topic="/psdm/perception", motor_topic="/psdm/motor", pose_topic="/psdm/pose")
+
+
+@pytest.fixture(scope="module")
+def demos():
+    """Two recorded drives, with motors rounded to float32: what an
+    AckermannDrive message carries, so a bag and a CSV hold the same numbers."""
+    arena = psdm.Arena.load(ARENA)
+    out = []
+    for i, route in enumerate(("A", "B")):
+        d = arena.record(route, noise=True, seed=i)
+        motor = d.motor.astype(np.float32).astype(np.float64)
+        out.append(psdm.Demonstration(d.perception, motor, pose=d.pose, time=d.time, route=route))
+    return out
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_a_written_bag_reads_back_as_the_demonstrations(tmp_path, demos, storage):
+    bag = tmp_path / f"drive.{storage}"
+    write_bag(demos, bag, storage=storage)
+    assert (bag / "metadata.yaml").exists()
+    read = read_bag(bag, split_gap_s=5.0, **TOPICS)
+    assert len(read.demonstrations) == 2
+    for got, want in zip(read.demonstrations, demos, strict=True):
+        np.testing.assert_array_equal(got.perception, want.perception)
+        np.testing.assert_array_equal(got.motor, want.motor)
+        np.testing.assert_allclose(got.pose, want.pose, atol=1e-12)
+        np.testing.assert_allclose(got.time, want.time, atol=1e-9)
+    assert [round(g, 9) for _, g in read.report.gaps] == [10.0]
+    # Without a split limit, one demonstration per bag.
+    assert len(read_bag(bag, **TOPICS).demonstrations) == 1
+
+
+def _arrays(path: Path) -> dict[str, np.ndarray]:
+    nav = psdm.Navigator.load(path)
+    mem = nav.memory
+    return {
+        "addresses": mem.addresses,
+        "banks": mem.banks,
+        "center": nav.perception_center,
+        "scale": nav.perception_scale,
+    }
+
+
+def test_a_model_trained_from_a_bag_is_the_model_trained_from_the_same_csv(tmp_path, demos):
+    bag = tmp_path / "drive.mcap"
+    write_bag(demos, bag)
+    csvs = []
+    for i, d in enumerate(demos):
+        csvs.append(tmp_path / f"d{i}.csv")
+        psdm.save_log(d, csvs[-1])
+    runner = CliRunner()
+    common = ["--memory", "predictive", "--history", "4", "--epochs", "2", "--locations", "300", "--quiet"]
+    r1 = runner.invoke(
+        app,
+        ["train", "--bag", str(bag), "--perception-topic", "/psdm/perception", "--motor-topic", "/psdm/motor"]
+        + ["--pose-topic", "/psdm/pose", "--split-gap", "5", "-o", str(tmp_path / "bag.psdm"), *common],
+    )
+    assert r1.exit_code == 0, r1.output
+    args = ["train"] + [x for c in csvs for x in ("--log", str(c))] + ["-o", str(tmp_path / "csv.psdm"), *common]
+    r2 = runner.invoke(app, args)
+    assert r2.exit_code == 0, r2.output
+    a, b = _arrays(tmp_path / "bag.psdm"), _arrays(tmp_path / "csv.psdm")
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+def _scalar_bag(path: Path, *, motor: str = "twist", late: bool = False, storage=StoragePlugin.SQLITE3) -> list[str]:
+    """16 Illuminance/Range topics at 4 Hz and a Twist motor topic at 2 Hz starting
+    0.3 s late; one perception message out of order when `late`."""
+    store = typestore()
+    T = store.types
+    names = [f"/photo/{i}" for i in range(6)] + [f"/floor/{i}" for i in range(6)] + [f"/ir/{i}" for i in range(4)]
+    with Writer(path, version=9, storage_plugin=storage) as w:
+        conns = []
+        for i, n in enumerate(names):
+            kind = "sensor_msgs/msg/Range" if 6 <= i < 12 else "sensor_msgs/msg/Illuminance"
+            conns.append((w.add_connection(n, kind, typestore=store), kind, i))
+        mtype = {"twist": "geometry_msgs/msg/TwistStamped", "ackermann": "ackermann_msgs/msg/AckermannDriveStamped"}[
+            motor
+        ]
+        cm = w.add_connection("/cmd", mtype, typestore=store)
+
+        def header(t: float):
+            ns = round(t * 1e9)
+            return T["std_msgs/msg/Header"](
+                stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id="base"
+            )
+
+        steps = list(range(12))
+        if late:
+            steps[3], steps[4] = steps[4], steps[3]  # received in order, stamped out of order
+        for idx, k in enumerate(steps):
+            t, received = 0.25 * k, round(0.25 * idx * 1e9)
+            for conn, kind, i in conns:
+                if kind.endswith("Range"):
+                    msg = T[kind](
+                        header=header(t),
+                        radiation_type=1,
+                        field_of_view=0.1,
+                        min_range=0.0,
+                        max_range=1.0,
+                        range=0.01 * i + k,
+                    )
+                else:
+                    msg = T[kind](header=header(t), illuminance=0.01 * i + k, variance=0.0)
+                w.write(conn, received, store.serialize_cdr(msg, kind))
+        for k in range(6):
+            t = 0.3 + 0.5 * k
+            v = 0.0 if k == 2 else 0.2
+            if motor == "twist":
+                vec = T["geometry_msgs/msg/Vector3"]
+                tw = T["geometry_msgs/msg/Twist"](
+                    linear=vec(x=v, y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.5 + 0.1 * k)
+                )
+                msg = T[mtype](header=header(t), twist=tw)
+            else:
+                drive = T["ackermann_msgs/msg/AckermannDrive"](
+                    steering_angle=0.1 * k, steering_angle_velocity=0.0, speed=v, acceleration=0.0, jerk=0.0
+                )
+                msg = T[mtype](header=header(t), drive=drive)
+            w.write(cm, round(t * 1e9), store.serialize_cdr(msg, mtype))
+    return names
+
+
+def test_scalar_topics_stack_in_order_and_a_twist_becomes_steering(tmp_path):
+    bag = tmp_path / "scalars"
+    names = _scalar_bag(bag, late=True)
+    read = read_bag(bag, perception_topics=names, motor_topic="/cmd", wheelbase_m=0.2)
+    (d,) = read.demonstrations
+    # Steps at 0, 0.25 come before the first command (0.3 s): dropped and reported.
+    assert read.report.dropped_steps == 2 and len(d) == 10
+    assert read.report.out_of_order["/photo/0"] == 1
+    k = np.arange(2, 12)
+    np.testing.assert_allclose(d.perception, psdm_perception(k), rtol=1e-6)
+    # At each perception stamp the last command: 0.5 s (k = 2, 3) -> command 0, ...
+    cmd = (0.25 * k - 0.3) // 0.5
+    v = np.where(cmd == 2, 0.0, 0.2)
+    w = 0.5 + 0.1 * cmd
+    steer = np.arctan(0.2 * w / 0.2)
+    # v = 0 (command 2) holds the steering of command 1.
+    steer[cmd == 2] = math.atan(0.2 * 0.6 / 0.2)
+    np.testing.assert_allclose(d.motor, np.stack([v, steer], axis=1), rtol=1e-6)
+    assert any("out of order" in line for line in read.report.lines())
+
+
+def psdm_perception(k: np.ndarray) -> np.ndarray:
+    """What the 16 scalar topics carried at step k: 0.01 i + k in column i."""
+    return k[:, None] + 0.01 * np.arange(16)[None, :]
+
+
+def test_bad_bags_are_one_line_errors(tmp_path, demos):
+    bag = tmp_path / "ok.mcap"
+    write_bag(demos[:1], bag)
+    scalars = tmp_path / "scalars"
+    names = _scalar_bag(scalars)
+    cases = [
+        (dict(perception_topic="/nope", motor_topic="/psdm/motor"), bag, "no topic '/nope'"),
+        (
+            dict(perception_topic="/psdm/motor", motor_topic="/psdm/motor"),
+            bag,
+            "carries ackermann_msgs/msg/AckermannDriveStamped",
+        ),
+        (dict(perception_topic="/psdm/perception", motor_topic="/psdm/pose"), bag, "the motor must be"),
+        (dict(perception_topics=names, motor_topic="/cmd"), scalars, "give wheelbase_m"),
+        (dict(perception_topics=names[:3], motor_topic="/cmd", wheelbase_m=0.2), scalars, "expected 16 topics"),
+    ]
+    for kw, path, what in cases:
+        with pytest.raises(psdm.LogError, match=what):
+            read_bag(path, **kw)
+    # A truncated storage file, and a file that is not a bag at all.
+    mcap = next(bag.glob("*.mcap"))
+    mcap.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
+    with pytest.raises(psdm.LogError, match="ok.mcap"):
+        read_bag(bag, **TOPICS)
+    junk = tmp_path / "junk.bag"
+    junk.write_bytes(b"not a bag")
+    with pytest.raises(psdm.LogError, match="not a readable ROS bag"):
+        read_bag(junk, **TOPICS)
+    # From the command line: one line, exit status 2, no model written.
+    r = CliRunner().invoke(
+        app,
+        [
+            "train",
+            "--bag",
+            str(bag),
+            "--perception-topic",
+            "/x",
+            "--motor-topic",
+            "/psdm/motor",
+            "-o",
+            str(tmp_path / "m.psdm"),
+        ],
+    )
+    assert r.exit_code == 2 and len(r.output.strip().splitlines()) == 1, r.output
+    assert not (tmp_path / "m.psdm").exists()
+    r = CliRunner().invoke(app, ["train", "--bag", str(bag), "-o", str(tmp_path / "m.psdm")])
+    assert r.exit_code == 2 and "--motor-topic" in r.output
+
+
+def test_record_writes_a_bag_that_trains(tmp_path):
+    bag = tmp_path / "drive.mcap"
+    r = CliRunner().invoke(app, ["record", str(ARENA), "--route", "C", "--bag", str(bag), "--seed", "3", "--json"])
+    assert r.exit_code == 0, r.output
+    read = read_bag(bag, **TOPICS)
+    (d,) = read.demonstrations
+    want = psdm.Arena.load(ARENA).record("C", noise=True, seed=3)
+    np.testing.assert_array_equal(d.perception, want.perception)
+    np.testing.assert_allclose(d.pose, want.pose, atol=1e-12)
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        tf = next(
+            reader.deserialize(raw, c.msgtype)
+            for c, _, raw in reader.messages([c for c in reader.connections if c.topic == "/tf"])
+        )
+    assert topics["/tf"] == "tf2_msgs/msg/TFMessage" and topics["/psdm/pose"] == "geometry_msgs/msg/PoseStamped"
+    assert tf.transforms[0].header.frame_id == "world" and tf.transforms[0].child_frame_id == "base_link"
+    r = CliRunner().invoke(app, ["record", str(ARENA), "--route", "C", "--bag", str(bag)])
+    assert r.exit_code == 2 and "exists" in r.output
+
+
+def test_without_the_extra_a_bag_is_an_error_naming_it(monkeypatch, tmp_path):
+    import sys
+
+    monkeypatch.setitem(sys.modules, "psdm.bags", None)  # as if rosbags were not installed
+    with pytest.raises(psdm.ParameterError, match=r"\[ros\] extra"):
+        psdm.logs.load_bag(tmp_path, perception_topic="/p", motor_topic="/m")
+    r = CliRunner().invoke(app, ["record", str(ARENA), "--route", "A", "--bag", str(tmp_path / "b")])
+    assert r.exit_code == 2 and "[ros] extra" in r.output
