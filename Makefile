@@ -17,7 +17,9 @@ $(STAMP): pyproject.toml
 		"hypothesis>=6.100" "jsonschema>=4" "mypy>=1.10" "ruff>=0.6"
 	# The optional extras (pyproject's [project.optional-dependencies]), so that every
 	# door is tested: PSDM_EXTRAS=required below turns a missing one into a failure.
-	$(PIP) install --quiet "scikit-learn>=1.6" "scipy>=1.11" "gymnasium>=1.0" "rosbags>=0.10"
+	# rerun-sdk's [catalog] brings the dataframe API the tests read recordings with.
+	$(PIP) install --quiet "scikit-learn>=1.6" "scipy>=1.11" "gymnasium>=1.0" "rosbags>=0.10" \
+		"rerun-sdk[catalog]>=0.46"
 	touch $(STAMP)
 
 venv: $(STAMP)

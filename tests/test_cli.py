@@ -285,6 +285,7 @@ def test_show_reports_what_it_wrote(tmp_path):
     r = run("show", doc, "-o", svg, "--json")
     assert r.returncode == 0 and json.loads(r.stdout) | {} == {
         "output": str(svg),
+        "rerun": None,
         "source": str(doc),
         "kind": "run",
         "suite": None,

@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from psdm._psdm import Demonstration, LogError, ParameterError, PsdmError
+from psdm._psdm import Demonstration, LogError, PsdmError
 from psdm.atomic import write_atomic
 
 
@@ -60,17 +60,10 @@ def save_log(demo: Demonstration, path: str | os.PathLike[str]) -> None:
         raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
 
 
-def ros_door() -> Any:
-    """psdm.bags (the [ros] extra), or a ParameterError saying which extra brings it."""
-    try:
-        import psdm.bags as bags
-    except ModuleNotFoundError as e:
-        raise ParameterError(f"ROS bags need the [ros] extra (pip install 'psdm[ros]'): {e.name} is missing") from None
-    return bags
-
-
 def load_bag(path: str | os.PathLike[str], **kw: Any) -> list[Demonstration]:
     """Demonstrations from a ROS bag (the [ros] extra): `psdm.bags.read_bag`'s
     keywords (topics, wheelbase_m, split_gap_s), without its report."""
-    demos: list[Demonstration] = ros_door().load_bag(path, **kw)
+    from psdm.extras import door
+
+    demos: list[Demonstration] = door("ros").load_bag(path, **kw)
     return demos

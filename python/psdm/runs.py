@@ -18,6 +18,7 @@ from psdm.experiments.methods import locations_for, methods_for, new_memory
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.training import arena_info, record_demos, training_error
+from psdm.extras import door
 from psdm.render import render_arena
 
 MEMORIES = ("self-organizing", "predictive", "nearest-neighbour")
@@ -115,9 +116,7 @@ def demonstrations(
     or ROS bags (`bag_options`: `psdm.bags.read_bag`'s keywords; what a bag's report
     says is appended to `notes`)."""
     if bags:
-        from psdm.logs import ros_door
-
-        read_bag = ros_door().read_bag
+        read_bag = door("ros").read_bag
 
         out: list[psdm.Demonstration] = []
         for b in bags:
@@ -272,6 +271,7 @@ def navigate_run(
             "poses": np.round(res.poses, 4).tolist(),
             "behaviours": res.behaviours.tolist(),
             "motors": np.round(res.motors, 5).tolist(),
+            "perceptions": np.round(res.perceptions, 6).tolist(),
         }
         | (
             {}

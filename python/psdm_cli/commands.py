@@ -19,8 +19,8 @@ from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.methods import methods_for
 from psdm.experiments.report import HEADER, results_document, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
+from psdm.extras import door
 from psdm.jsonout import dumps
-from psdm.logs import ros_door
 from psdm.parallel import max_threads
 from psdm.runs import eval_protocol, navigate_run, render_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
@@ -93,7 +93,7 @@ def record(
             raise fail(f"--bag-storage {bag_storage!r}: expected mcap or sqlite3")
         if bag.exists():
             raise fail(f"{bag}: exists; a bag is written as a new directory")
-        bags = ros_door()
+        bags = door("ros")
     a = psdm.Arena.load(arena)
     demo = a.record(route, noise=noise, seed=seed)
     if output is not None:
@@ -264,6 +264,7 @@ def navigate(
     seed: int = typer.Option(0, "--seed", help="Noise seed."),
     noise: bool = typer.Option(True, "--noise/--no-noise", help="Sensor and actuator noise."),
     svg: Path | None = typer.Option(None, "--svg", help="Also draw the run."),
+    rerun: Path | None = typer.Option(None, "--rerun", help="Also write a Rerun recording (.rrd; psdm[rerun])."),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -271,18 +272,22 @@ def navigate(
     check_seed(seed)
     if max_steps is not None and max_steps < 1:
         raise fail(f"--max-steps {max_steps}: expected an integer >= 1")
-    for path in (output, svg):
+    for path in (output, svg, rerun):
         _check_writable(path)
+    recording = door("rerun") if rerun is not None else None
     run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
     text = dumps(run, str(output))
-    # Both outputs or neither: the figure first, removed again if the run cannot be written.
-    if svg is not None:
-        psdm.save_svg(render_document(run), svg)
+    # All outputs or none: the figure and the recording first, removed again if the run cannot be written.
+    extra = [p for p in (svg, rerun) if p is not None]
     try:
-        psdm.atomic.write_atomic(output, text.encode())
-    except OSError:
         if svg is not None:
-            svg.unlink(missing_ok=True)
+            psdm.save_svg(render_document(run), svg)
+        if recording is not None and rerun is not None:
+            recording.write_run(run, rerun)
+        psdm.atomic.write_atomic(output, text.encode())
+    except BaseException:
+        for p in extra:
+            p.unlink(missing_ok=True)
         raise
     m = run["metrics"]
     lines = [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]
@@ -421,7 +426,10 @@ def evaluate(
 @one_line_errors
 def show(
     source: Path = typer.Argument(..., help="A run.json (psdm navigate) or results.json (psdm eval)."),
-    output: Path = typer.Option(..., "-o", "--output", help="The SVG to write."),
+    output: Path | None = typer.Option(None, "-o", "--output", help="The SVG to write."),
+    rerun: Path | None = typer.Option(
+        None, "--rerun", help="For run.json: write a Rerun recording (.rrd; psdm[rerun]) instead of, or with, the SVG."
+    ),
     suite: str | None = typer.Option(None, "--suite", help="For results.json: which suite (default: the first)."),
     method: str | None = typer.Option(None, "--method", help="For results.json: which method (default: the best)."),
     chart: bool = typer.Option(
@@ -430,7 +438,10 @@ def show(
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
-    """Re-render saved results as an SVG figure."""
+    """Re-render saved results as an SVG figure (or a run as a Rerun recording)."""
+    if output is None and rerun is None:
+        raise fail("show: give -o SVG, --rerun RRD, or both")
+    recording = door("rerun") if rerun is not None else None
     try:
         doc = json.loads(source.read_text())
     except json.JSONDecodeError as e:
@@ -439,7 +450,20 @@ def show(
         raise fail(f"{source}: not JSON (a binary file; a model file is drawn by `psdm navigate --svg`)") from None
     if not isinstance(doc, dict):
         raise fail(f"{source}: not a psdm run.json or results.json (a JSON {type(doc).__name__})")
-    psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
+    if rerun is not None and doc.get("kind") != "run":
+        raise fail(f"{source}: --rerun records a run (psdm navigate's run.json), not a results document")
+    if output is not None:
+        psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
+    if recording is not None and rerun is not None:
+        recording.write_run(doc, rerun)
     kind = "run" if doc.get("kind") == "run" else "results"
-    data = {"output": str(output), "source": str(source), "kind": kind, "suite": suite, "method": method}
-    _emit(data, as_json, quiet, [f"wrote {output}"])
+    data = {
+        "output": None if output is None else str(output),
+        "rerun": None if rerun is None else str(rerun),
+        "source": str(source),
+        "kind": kind,
+        "suite": suite,
+        "method": method,
+    }
+    wrote = " and ".join(str(p) for p in (output, rerun) if p is not None)
+    _emit(data, as_json, quiet, [f"wrote {wrote}"])
