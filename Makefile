@@ -19,7 +19,14 @@ $(STAMP): pyproject.toml
 	# door is tested: PSDM_EXTRAS=required below turns a missing one into a failure.
 	# rerun-sdk's [catalog] brings the dataframe API the tests read recordings with.
 	$(PIP) install --quiet "scikit-learn>=1.6" "scipy>=1.11" "gymnasium>=1.0" "rosbags>=0.10" \
-		"rerun-sdk[catalog]>=0.46"
+		"rerun-sdk[catalog]>=0.46" "selenium>=4.20"
+	# The replay's browser test: Debian's chromium and its driver (no downloaded browser).
+	@if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then \
+		if command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \
+			DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver >/dev/null \
+			|| (apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium chromium-driver >/dev/null); \
+		else echo "note: no chromium; install Debian's chromium and chromium-driver for the browser test"; fi; \
+	fi
 	touch $(STAMP)
 
 venv: $(STAMP)

@@ -286,6 +286,7 @@ def test_show_reports_what_it_wrote(tmp_path):
     assert r.returncode == 0 and json.loads(r.stdout) | {} == {
         "output": str(svg),
         "rerun": None,
+        "html": None,
         "source": str(doc),
         "kind": "run",
         "suite": None,

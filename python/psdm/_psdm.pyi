@@ -548,6 +548,20 @@ class Navigator:
         history (and, with `goal`, told that goal); the navigator's own state is left
         untouched.
         """
+    def recall(self, perceptions: _Floats, *, goal: _Floats | None = None, k: int = 5) -> dict[str, npt.NDArray[Any]]:
+        """What the navigator recalls along a sequence of raw perceptions (T, 16), from an
+        empty history (told `goal` if given), as `predict` runs it: a dict of "top"
+        (T, k) location indices (-1: fewer than k with saliency > 0), "saliency" (T, k),
+        "where" (T, k, 2) where each was learned (NaN if not known), "weights" (T, H)
+        and "estimates" (T, H, 2) the terms equation 6 fused, newest first (NaN
+        while the history fills; one term for a plain memory), and "commands" (T, 2).
+        """
+    @property
+    def location_xy(self) -> _F64 | None:
+        """Where on the training routes each location was learned (m, 2): the position of
+        the training step whose address is nearest the location's; None if the
+        demonstrations had no poses.
+        """
     def predict_many(self, sequences: Sequence[_Floats], *, goals: Sequence[_Floats] | None = None) -> list[_F64]:
         """`predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one
         (x, y, radius) per sequence for a navigator told the goal.

@@ -78,6 +78,13 @@ class _Frame:
         return out
 
 
+def frame_of(arena: Arena, px_per_m: float = 60.0) -> tuple[float, float, float]:
+    """How `render_arena` maps metres to its pixels: (x0, y1, s) with
+    px = ((x - x0) s, (y1 - y) s)."""
+    f = _Frame(arena, px_per_m)
+    return f.x0, f.y1, f.s
+
+
 def render_arena(
     arena: Arena,
     *,

@@ -241,6 +241,33 @@ def train_navigator(
     }
 
 
+#: How many locations of highest saliency a run's recall summary keeps per step.
+RECALL_TOP = 5
+
+
+def _nulls(a: Any, digits: int) -> Any:
+    arr = np.round(np.asarray(a, dtype=float), digits)
+    out = arr.astype(object)
+    out[~np.isfinite(arr)] = None
+    return out.tolist()
+
+
+def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
+    """A run's recall summary from `Navigator.recall`, bounded per step: the
+    RECALL_TOP saliencies and where those locations were learned, the weights and
+    estimates of the terms equation 6 fused, and the fused command (JSON nulls
+    for what does not exist: a location beyond those with saliency > 0, a term
+    while the history fills)."""
+    return {
+        "k": int(recall["top"].shape[1]),
+        "saliency": _nulls(np.where(recall["top"] >= 0, recall["saliency"], np.nan), 5),
+        "where": _nulls(recall["where"], 3),
+        "weights": _nulls(recall["weights"], 4),
+        "estimates": _nulls(recall["estimates"], 4),
+        "fused": _nulls(recall["commands"], 5),
+    }
+
+
 def navigate_run(
     model: PathLike,
     arena: PathLike,
@@ -257,6 +284,9 @@ def navigate_run(
         raise psdm.ParameterError(f"--goal: arena '{a.name}' has no [home]; give a route name")
     others = a.rival_goals(goal)
     res = psdm.run_trial(a, nav, start, goal=goal, other_goals=others, seed=seed, max_steps=max_steps)
+    # What the navigator recalled at each step (the replay's summary): the run's own
+    # perceptions through the navigator again, from an empty history, told the goal.
+    recall = nav.recall(res.perceptions, goal=a.goal_region(res.goal), k=RECALL_TOP) if res.steps else None
     return {
         "schema_version": 1,
         "kind": "run",
@@ -273,6 +303,7 @@ def navigate_run(
             "motors": np.round(res.motors, 5).tolist(),
             "perceptions": np.round(res.perceptions, 6).tolist(),
         }
+        | ({} if recall is None else {"recall": recall_summary(recall)})
         | (
             {}
             if res.beliefs is None
@@ -368,3 +399,107 @@ def render_document(
         if isinstance(t, dict) and t.get("method") == method
     ]
     return render_arena(a, trajectories=traj, title=f"{chosen['suite']}: {method}")
+
+
+def _chosen_results(doc: dict[str, Any], suite: str | None, method: str | None) -> tuple[dict[str, Any], str, str]:
+    """The suite record and method a results document's figure or replay shows."""
+    suites = doc.get("suites")
+    if not isinstance(suites, list) or not all(isinstance(s, dict) and "suite" in s for s in suites) or not suites:
+        raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no list of 'suites')")
+    chosen = next((s for s in suites if suite is None or s["suite"] == suite), None)
+    if chosen is None:
+        raise psdm.ParameterError(f"--suite {suite!r}: not in this document ({[s['suite'] for s in suites]})")
+    where = f"results.json: suite {chosen['suite']!r}"
+    kept = chosen.get("trajectories", [])
+    if not isinstance(kept, list):
+        raise psdm.ParameterError(f"{where}: trajectories must be a list")
+    names = sorted({str(t.get("method")) for t in kept if isinstance(t, dict)})
+    if method is None:  # the figure's default: the method with the best mean success
+        rates: dict[str, list[float]] = {}
+        for r in chosen.get("results", []):
+            if isinstance(r, dict) and str(r.get("method")) in names:
+                rates.setdefault(str(r["method"]), []).append(float(r.get("success_rate", 0.0)))
+        if not names:
+            raise psdm.ParameterError(f"{where}: no trajectories kept")
+        method = max(names, key=lambda m: float(np.mean(rates.get(m, [0.0]))))
+    elif method not in names:
+        raise psdm.ParameterError(f"--method {method!r}: expected one of {names}")
+    return chosen, method, where
+
+
+def replay_document(
+    doc: dict[str, Any],
+    path: PathLike,
+    *,
+    suite: str | None = None,
+    method: str | None = None,
+    trajectory: int = 0,
+) -> int:
+    """Writes the animated replay (psdm.replay) of a run document, or of one kept
+    trajectory of a results document; returns its size in bytes."""
+    from psdm.replay import write_replay
+
+    if doc.get("kind") == "run":
+        a = _arena_of(doc, "run.json")
+        t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
+        m = doc.get("metrics", {})
+        outcome = str(m.get("outcome")) + (f" at {m['reached']}" if m.get("reached") else "")
+        title = f"{a.name}: run to {doc.get('goal')} (seed {doc.get('seed')})"
+        return write_replay(a, t, path, title=title, outcome=outcome)
+    chosen, method, where = _chosen_results(doc, suite, method)
+    a = _arena_of(chosen, where)
+    mine = [t for t in chosen["trajectories"] if isinstance(t, dict) and t.get("method") == method]
+    if not 0 <= trajectory < len(mine):
+        raise psdm.ParameterError(
+            f"--trajectory {trajectory}: {method} has {len(mine)} kept trajectories (0-{len(mine) - 1})"
+        )
+    t = _trajectory(mine[trajectory], f"{where}: {method} trajectory {trajectory}")
+    ended = str(t.get("outcome")) if t.get("outcome") else None
+    title = f"{chosen['suite']}: {method}, trajectory {trajectory}"
+    return write_replay(a, t, path, title=title, outcome=ended)
+
+
+def _route_distance(arena: psdm.Arena, xy: np.ndarray) -> np.ndarray:
+    """Each point's distance to the nearest training route (its waypoint polyline)."""
+    best = np.full(len(xy), np.inf)
+    for name in arena.route_names:
+        w = arena.waypoints(name)
+        for a, b in zip(w[:-1], w[1:], strict=True):
+            ab = b - a
+            t = np.clip(((xy - a) @ ab) / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+            best = np.minimum(best, np.linalg.norm(xy - (a + t[:, None] * ab), axis=1))
+    return best
+
+
+def phase_lines(run: dict[str, Any], *, limit: int = 12) -> list[str]:
+    """`navigate --verbose`: the time in each behaviour, the phases (runs of one
+    behaviour) in order, and where the run first left the demonstrated region (more
+    than the protocol's near-route distance from every training route)."""
+    a = _arena_of(run, "run.json")
+    t = _trajectory(run.get("trajectory"), "run.json: trajectory")
+    beh, poses = t["behaviours"], t["poses"]
+    dt = float(a.config["robot"]["dt_secs"])
+    names = ("navigation", "avoidance", "recovery")
+    total = ", ".join(f"{names[b]} {dt * int((beh == b).sum()):.1f} s" for b in range(3))
+    lines = [f"  time in each behaviour: {total}"]
+    phases: list[tuple[int, int, int]] = []
+    for i, b in enumerate(beh):
+        if phases and phases[-1][0] == b:
+            phases[-1] = (b, phases[-1][1], i + 1)
+        else:
+            phases.append((int(b), i, i + 1))
+    shown = ", ".join(f"{names[b]} {dt * lo:.1f}-{dt * hi:.1f} s" for b, lo, hi in phases[:limit])
+    more = f" and {len(phases) - limit} more" if len(phases) > limit else ""
+    lines.append(f"  phases ({len(phases)}): {shown}{more}")
+    far = _route_distance(a, poses[:, :2]) > PROTOCOL.near_route_lateral_m
+    if far.any():
+        i = int(np.argmax(far))
+        back = int(np.argmax(~far[i:])) + i if (~far[i:]).any() else None
+        again = f", back at {dt * back:.1f} s" if back is not None else ", not back by the end"
+        lines.append(
+            f"  left the demonstrated region (> {PROTOCOL.near_route_lateral_m:g} m from every training route) at "
+            f"{dt * i:.1f} s, at ({poses[i, 0]:.2f}, {poses[i, 1]:.2f}){again}"
+        )
+    else:
+        lines.append(f"  stayed within {PROTOCOL.near_route_lateral_m:g} m of the training routes")
+    return lines

@@ -22,7 +22,7 @@ from psdm.experiments.suites import SUITES, check_suite, suite_size
 from psdm.extras import door
 from psdm.jsonout import dumps
 from psdm.parallel import max_threads
-from psdm.runs import eval_protocol, navigate_run, render_document, train_navigator
+from psdm.runs import eval_protocol, navigate_run, phase_lines, render_document, replay_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
@@ -265,6 +265,8 @@ def navigate(
     noise: bool = typer.Option(True, "--noise/--no-noise", help="Sensor and actuator noise."),
     svg: Path | None = typer.Option(None, "--svg", help="Also draw the run."),
     rerun: Path | None = typer.Option(None, "--rerun", help="Also write a Rerun recording (.rrd; psdm[rerun])."),
+    html_out: Path | None = typer.Option(None, "--html", help="Also write an animated replay (one HTML file)."),
+    verbose: bool = typer.Option(False, "--verbose", "-v", help="Also print the time in each behaviour, by phase."),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -272,16 +274,18 @@ def navigate(
     check_seed(seed)
     if max_steps is not None and max_steps < 1:
         raise fail(f"--max-steps {max_steps}: expected an integer >= 1")
-    for path in (output, svg, rerun):
+    for path in (output, svg, rerun, html_out):
         _check_writable(path)
     recording = door("rerun") if rerun is not None else None
     run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
     text = dumps(run, str(output))
     # All outputs or none: the figure and the recording first, removed again if the run cannot be written.
-    extra = [p for p in (svg, rerun) if p is not None]
+    extra = [p for p in (svg, rerun, html_out) if p is not None]
     try:
         if svg is not None:
             psdm.save_svg(render_document(run), svg)
+        if html_out is not None:
+            replay_document(run, html_out)
         if recording is not None and rerun is not None:
             recording.write_run(run, rerun)
         psdm.atomic.write_atomic(output, text.encode())
@@ -291,6 +295,8 @@ def navigate(
         raise
     m = run["metrics"]
     lines = [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]
+    if verbose:
+        lines += phase_lines(run)
     _emit(m, as_json, quiet, lines)
 
 
@@ -430,6 +436,14 @@ def show(
     rerun: Path | None = typer.Option(
         None, "--rerun", help="For run.json: write a Rerun recording (.rrd; psdm[rerun]) instead of, or with, the SVG."
     ),
+    html_out: Path | None = typer.Option(
+        None,
+        "--html",
+        help="Write an animated replay (one HTML file) of the run, or of one trajectory of results.json.",
+    ),
+    trajectory: int = typer.Option(
+        0, "--trajectory", help="For results.json --html: which of the method's kept trajectories (from 0)."
+    ),
     suite: str | None = typer.Option(None, "--suite", help="For results.json: which suite (default: the first)."),
     method: str | None = typer.Option(None, "--method", help="For results.json: which method (default: the best)."),
     chart: bool = typer.Option(
@@ -439,8 +453,8 @@ def show(
     as_json: bool = JSON,
 ) -> None:
     """Re-render saved results as an SVG figure (or a run as a Rerun recording)."""
-    if output is None and rerun is None:
-        raise fail("show: give -o SVG, --rerun RRD, or both")
+    if output is None and rerun is None and html_out is None:
+        raise fail("show: give -o SVG, --rerun RRD or --html FILE")
     recording = door("rerun") if rerun is not None else None
     try:
         doc = json.loads(source.read_text())
@@ -456,14 +470,17 @@ def show(
         psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
     if recording is not None and rerun is not None:
         recording.write_run(doc, rerun)
+    if html_out is not None:
+        replay_document(doc, html_out, suite=suite, method=method, trajectory=trajectory)
     kind = "run" if doc.get("kind") == "run" else "results"
     data = {
         "output": None if output is None else str(output),
         "rerun": None if rerun is None else str(rerun),
+        "html": None if html_out is None else str(html_out),
         "source": str(source),
         "kind": kind,
         "suite": suite,
         "method": method,
     }
-    wrote = " and ".join(str(p) for p in (output, rerun) if p is not None)
+    wrote = " and ".join(str(p) for p in (output, rerun, html_out) if p is not None)
     _emit(data, as_json, quiet, [f"wrote {wrote}"])

@@ -248,6 +248,24 @@ impl PredictiveSDM {
         Ok(())
     }
 
+    /// The terms equation 6 fused at the last [`Self::act`], newest first: (the weight
+    /// gamma_i / sum of the gammas in use, bank i's estimate from the perception i
+    /// steps back, k values). Fewer than H while the history fills; empty before the
+    /// first step.
+    pub fn fused_terms(&self) -> Vec<(f64, Vec<f64>)> {
+        let k = self.cfg.output_dim;
+        let n = self.nav_ring.len();
+        let den: f64 = (0..n).map(|i| self.gamma[i]).sum();
+        self.nav_ring
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let w = if den > 0.0 { self.gamma[i] / den } else { 1.0 / n as f64 };
+                (w, e[i * k..(i + 1) * k].to_vec())
+            })
+            .collect()
+    }
+
     /// Clears the perception history (a new trial, or a new partial_fit demonstration).
     pub fn reset(&mut self) {
         self.nav_ring.clear();

@@ -57,6 +57,7 @@ fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
 fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
     let (perception, motor) = demo_item(item, i, PERCEPTION_DIM, 2)?;
     let t = perception.len() / PERCEPTION_DIM;
+    let mut xy = None;
     let (end, route) = if item.hasattr("perception")? && item.hasattr("motor")? {
         let end = match item.hasattr("pose")? {
             false => None,
@@ -69,6 +70,7 @@ fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
                     ))
                     .into());
                 }
+                xy = Some(v.chunks(3).flat_map(|r| [r[0], r[1]]).collect());
                 Some([v[3 * (tp - 1)], v[3 * (tp - 1) + 1]])
             }
         };
@@ -77,7 +79,7 @@ fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
     } else {
         (None, None)
     };
-    Ok(TrainingDemo { perception, motor, end, route })
+    Ok(TrainingDemo { perception, motor, end, route, xy })
 }
 
 /// One demonstration or an iterable of them, as `memories::demos` takes them.
@@ -271,6 +273,65 @@ impl PyNavigator {
         // Navigator::predict runs on its own copy: the navigator's state is untouched.
         let out = crate::threads::detach_steps(py, t, || self.lock().predict(&p, goal.as_ref()))?;
         owned(py, out, &[t, 2])
+    }
+
+    /// What the navigator recalls along a sequence of raw perceptions (T, 16), from an
+    /// empty history (told `goal` if given), as `predict` runs it: a dict of "top"
+    /// (T, k) location indices (-1: fewer than k with saliency > 0), "saliency" (T, k),
+    /// "where" (T, k, 2) where each was learned (NaN if not known), "weights" (T, H)
+    /// and "estimates" (T, H, 2) the terms equation 6 fused, newest first (NaN
+    /// while the history fills; one term for a plain memory), and "commands" (T, 2).
+    #[pyo3(signature = (perceptions, *, goal=None, k=5))]
+    fn recall<'py>(
+        &self,
+        py: Python<'py>,
+        perceptions: &Bound<'py, PyAny>,
+        goal: Option<&Bound<'py, PyAny>>,
+        k: i128,
+    ) -> Result<Bound<'py, pyo3::types::PyDict>> {
+        let k = natural(k, "k")?.max(1);
+        let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
+        let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
+        let nav = self.lock().clone();
+        let steps = crate::threads::detach_steps(py, t, || nav.recall(&p, goal.as_ref(), k))?;
+        let h = steps.iter().map(|s| s.terms.len()).max().unwrap_or(1).max(1);
+        let xy = nav.location_xy();
+        let (mut top, mut sal, mut at) = (vec![-1i64; t * k], vec![0.0; t * k], vec![f64::NAN; t * k * 2]);
+        let (mut w, mut est, mut cmd) = (vec![f64::NAN; t * h], vec![f64::NAN; t * h * 2], vec![0.0; t * 2]);
+        for (i, s) in steps.iter().enumerate() {
+            for (r, &(j, v)) in s.top.iter().enumerate() {
+                top[i * k + r] = j as i64;
+                sal[i * k + r] = v;
+                if let Some(xy) = xy {
+                    at[(i * k + r) * 2] = xy[2 * j];
+                    at[(i * k + r) * 2 + 1] = xy[2 * j + 1];
+                }
+            }
+            for (r, &(wt, e)) in s.terms.iter().enumerate() {
+                w[i * h + r] = wt;
+                est[(i * h + r) * 2] = e[0];
+                est[(i * h + r) * 2 + 1] = e[1];
+            }
+            cmd[i * 2] = s.command[0];
+            cmd[i * 2 + 1] = s.command[1];
+        }
+        let d = pyo3::types::PyDict::new(py);
+        d.set_item("top", numpy::PyArrayMethods::reshape(&numpy::PyArray1::from_vec(py, top), [t, k])?)?;
+        d.set_item("saliency", owned(py, sal, &[t, k])?)?;
+        d.set_item("where", owned(py, at, &[t, k, 2])?)?;
+        d.set_item("weights", owned(py, w, &[t, h])?)?;
+        d.set_item("estimates", owned(py, est, &[t, h, 2])?)?;
+        d.set_item("commands", owned(py, cmd, &[t, 2])?)?;
+        Ok(d)
+    }
+
+    /// Where on the training routes each location was learned (m, 2): the position of
+    /// the training step whose address is nearest the location's; None if the
+    /// demonstrations had no poses.
+    #[getter]
+    fn location_xy<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
+        let nav = self.lock();
+        nav.location_xy().map(|xy| readonly(py, xy.to_vec(), &[xy.len() / 2, 2])).transpose()
     }
 
     /// `predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one

@@ -23,6 +23,7 @@ fn demos() -> Vec<TrainingDemo> {
                 motor: d.motor.iter().flatten().copied().collect(),
                 end: d.pose.last().map(|p| [p[0], p[1]]),
                 route: Some(route.name.clone()),
+                ..TrainingDemo::default()
             });
         }
     }

@@ -36,6 +36,22 @@ pub struct TrainingDemo {
     pub motor: Vec<f64>,
     pub end: Option<[f64; 2]>,
     pub route: Option<String>,
+    /// Where the robot was at each step (T x 2, row-major), if known: the navigator
+    /// then knows where on the routes each of its locations was learned.
+    pub xy: Option<Vec<f64>>,
+}
+
+/// What a navigator recalled at one step (a replay's summary, bounded in size).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepRecall {
+    /// The locations with the highest saliency, highest first: (index, saliency).
+    pub top: Vec<(usize, f64)>,
+    /// For a predictive memory, the terms equation 6 fused, newest first: (weight,
+    /// bank i's estimate of (speed, steering) from the perception i steps back,
+    /// unscaled). One term (weight 1) for the other memories.
+    pub terms: Vec<(f64, [f64; 2])>,
+    /// The command the navigator gave.
+    pub command: [f64; 2],
 }
 
 /// The navigator's scalers fitted on demonstrations (row-major perceptions with
@@ -228,6 +244,10 @@ pub struct Navigator {
     recent: VecDeque<[f64; PERCEPTION_DIM]>,
     address: Vec<f64>,
     action: Vec<f64>,
+    /// Where on the training routes each location was learned (m x 2): the position
+    /// of the training step whose address is nearest the location's. None when the
+    /// demonstrations had no positions.
+    location_xy: Option<Vec<f64>>,
 }
 
 /// What a navigator with destinations is built from: the destinations (`list`),
@@ -316,7 +336,59 @@ impl Navigator {
             recent: VecDeque::new(),
             address: vec![0.0; n],
             action: vec![0.0; k],
+            location_xy: None,
         })
+    }
+
+    /// Where on the training routes each location was learned (m x 2, row-major).
+    pub fn location_xy(&self) -> Option<&[f64]> {
+        self.location_xy.as_deref()
+    }
+
+    /// Sets where each location was learned (m x 2): a navigator file stores it.
+    pub fn set_location_xy(&mut self, xy: Option<Vec<f64>>) -> Result<()> {
+        if let Some(v) = &xy
+            && v.len() != 2 * self.locations()
+        {
+            return Err(SimError::argument(
+                "location_xy",
+                format!("{} values for {} locations; expected 2 per location", v.len(), self.locations()),
+            ));
+        }
+        self.location_xy = xy;
+        Ok(())
+    }
+
+    /// The memory's number of locations (pairs, for the lookup table).
+    pub fn locations(&self) -> usize {
+        match &self.memory {
+            NavMemory::SelfOrganizing(m) => m.config().locations,
+            NavMemory::Predictive(m) => m.config().locations,
+            NavMemory::NearestNeighbour(t) => t.len(),
+        }
+    }
+
+    /// Each location's address (m x n, row-major): the trained addresses, or the
+    /// lookup table's keys.
+    fn location_addresses(&self) -> &[f64] {
+        match &self.memory {
+            NavMemory::SelfOrganizing(m) => m.addresses(),
+            NavMemory::Predictive(m) => m.addresses(),
+            NavMemory::NearestNeighbour(t) => t.keys(),
+        }
+    }
+
+    /// For each location, the position of the training step (rows of `addressed`, the
+    /// memory's training addresses, with `xy` their positions) nearest to it.
+    fn learned_where(&self, addressed: &[f64], xy: &[f64], n: usize) -> Vec<f64> {
+        let tree = psdm_core::index::KdTree::new(addressed, n);
+        self.location_addresses()
+            .par_chunks(n)
+            .flat_map_iter(|w| {
+                let (_, j) = tree.nearest_index(w);
+                [xy[2 * j], xy[2 * j + 1]]
+            })
+            .collect()
     }
 
     /// Fits scalers on the demonstrations, then a fresh copy of `memory` on the
@@ -342,10 +414,21 @@ impl Navigator {
         let (ps, ms, scaled) = scale_demonstrations(demos)?;
         // The memory's addresses: the scaled perceptions, with the context if asked.
         let addressed: Vec<OwnedDemo> = scaled.iter().map(|(p, m)| (context_rows(p, context_lag), m.clone())).collect();
+        // The positions of every training step, when every demonstration has them.
+        let xy: Option<Vec<f64>> = demos
+            .iter()
+            .map(|d| d.xy.as_ref().filter(|v| v.len() == 2 * (d.perception.len() / PERCEPTION_DIM)))
+            .collect::<Option<Vec<_>>>()
+            .map(|v| v.into_iter().flatten().copied().collect());
         let Some((mode, config)) = destinations else {
             let mut mem = memory.clone();
             mem.fit(&borrowed(&addressed, want)?, epochs)?;
-            return Navigator::new(mem, ps, ms, context_lag);
+            let mut nav = Navigator::new(mem, ps, ms, context_lag)?;
+            if let Some(xy) = xy {
+                let rows: Vec<f64> = addressed.iter().flat_map(|(p, _)| p.iter().copied()).collect();
+                nav.location_xy = Some(nav.learned_where(&rows, &xy, want));
+            }
+            return Ok(nav);
         };
         config.validate()?;
         let mut ends = Vec::with_capacity(demos.len());
@@ -374,7 +457,12 @@ impl Navigator {
             index[d].extend_from_slice(p);
         }
         let setup = DestinationSetup { mode, list, config, index, noise_floor: tau };
-        Navigator::with_destinations(mem, (ps, ms), context_lag, setup)
+        let mut nav = Navigator::with_destinations(mem, (ps, ms), context_lag, setup)?;
+        if let Some(xy) = xy {
+            let rows: Vec<f64> = coded.iter().flat_map(|(p, _)| p.iter().copied()).collect();
+            nav.location_xy = Some(nav.learned_where(&rows, &xy, want + g));
+        }
+        Ok(nav)
     }
 
     pub fn context_lag(&self) -> usize {
@@ -476,6 +564,46 @@ impl Navigator {
             out.extend_from_slice(&nav.act(row)?);
         }
         Ok(out)
+    }
+
+    /// [`Self::predict`] with what the navigator recalled at every step: the `k`
+    /// locations of highest saliency (for the lookup table, the nearest pair with
+    /// saliency 1) and the terms it fused (see [`StepRecall`]).
+    pub fn recall(&self, perceptions: &[f64], goal: Option<&Region>, k: usize) -> Result<Vec<StepRecall>> {
+        let mut nav = self.clone();
+        Controller::reset(&mut nav);
+        if let Some(g) = goal {
+            nav.set_goal(g)?;
+        }
+        let mut out = Vec::with_capacity(perceptions.len() / PERCEPTION_DIM);
+        for row in perceptions.chunks(PERCEPTION_DIM) {
+            psdm_core::cancel::check()?;
+            let command = nav.act(row)?;
+            out.push(nav.last_recall(k, command)?);
+        }
+        Ok(out)
+    }
+
+    fn last_recall(&self, k: usize, command: [f64; 2]) -> Result<StepRecall> {
+        let unscale = |e: &[f64]| {
+            let mut o = [0.0; 2];
+            self.motor.inverse(e, &mut o);
+            o
+        };
+        let top_of = |s: Vec<f64>| {
+            let mut idx: Vec<usize> = (0..s.len()).filter(|&j| s[j] > 0.0).collect();
+            idx.sort_by(|&a, &b| s[b].total_cmp(&s[a]).then(a.cmp(&b)));
+            idx.into_iter().take(k).map(|j| (j, s[j])).collect::<Vec<_>>()
+        };
+        let (top, terms) = match &self.memory {
+            NavMemory::SelfOrganizing(m) => (top_of(m.saliency(&self.address, None)?), vec![(1.0, command)]),
+            NavMemory::Predictive(m) => {
+                let terms = m.fused_terms().into_iter().map(|(w, e)| (w, unscale(&e))).collect();
+                (top_of(m.saliency(&self.address, None)?), terms)
+            }
+            NavMemory::NearestNeighbour(t) => (vec![(t.nearest(&self.address)?, 1.0)], vec![(1.0, command)]),
+        };
+        Ok(StepRecall { top, terms, command })
     }
 
     /// `predict` for many sequences, each from an empty history, in parallel (each

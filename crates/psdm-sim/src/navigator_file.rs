@@ -1,7 +1,8 @@
 //! A navigator in a model file: the memory as psdm-core writes it, and the
 //! navigator's own header (scalers, context lag, destinations) under the file's
 //! user metadata "navigator", and the destinations' training perceptions as the
-//! arrays "x.destination.G" (docs/model-format.md).
+//! arrays "x.destination.G", and where each location was learned in "x.location_xy"
+//! (docs/model-format.md).
 
 use std::path::Path;
 
@@ -43,6 +44,9 @@ pub fn header(nav: &Navigator) -> Value {
     h
 }
 
+/// The array of where each location was learned (m x 2).
+const LOCATION_XY: &str = "location_xy";
+
 /// Saves the navigator (atomically); `extra` is stored beside its header.
 pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
     let model = match &nav.memory {
@@ -50,7 +54,7 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
         NavMemory::SelfOrganizing(s) => Model::SelfOrganizing(s.clone()),
         NavMemory::NearestNeighbour(t) => Model::NearestNeighbour(t.clone()),
     };
-    let arrays: Vec<Extra> = nav
+    let mut arrays: Vec<Extra> = nav
         .destinations()
         .map(|d| {
             d.index()
@@ -64,6 +68,9 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
                 .collect()
         })
         .unwrap_or_default();
+    if let Some(xy) = nav.location_xy() {
+        arrays.push(Extra { name: LOCATION_XY.into(), shape: vec![xy.len() / 2, 2], data: xy.to_vec() });
+    }
     Ok(model.save_with(path, &json!({"navigator": header(nav), "extra": extra}), &arrays)?)
 }
 
@@ -153,6 +160,18 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
             Navigator::with_destinations(mem, (ps, ms), lag, setup)
         }
     };
-    let nav = built.map_err(|e| bad(e.to_string()))?;
+    let mut nav = built.map_err(|e| bad(e.to_string()))?;
+    // Files written before the replay have no positions of the locations.
+    if let Some(a) = arrays.iter().find(|a| a.name == LOCATION_XY) {
+        if a.shape != [nav.locations(), 2] {
+            return Err(bad(format!(
+                "array 'x.{LOCATION_XY}' has shape {:?}; expected ({}, 2)",
+                a.shape,
+                nav.locations()
+            ))
+            .into());
+        }
+        nav.set_location_xy(Some(a.data.clone())).map_err(|e| bad(e.to_string()))?;
+    }
     Ok((nav, user.get("extra").cloned().unwrap_or(Value::Null)))
 }

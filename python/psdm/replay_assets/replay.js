@@ -1,0 +1,99 @@
+(function(){
+"use strict";
+const D = JSON.parse(document.getElementById("psdm-data").textContent);
+const svg = document.querySelector("#arena svg");
+const NS = "http://www.w3.org/2000/svg";
+const F = D.frame, T = D.poses.length - 1;
+const P = (x, y) => [(x - F.x0) * F.s, (F.y1 - y) * F.s];
+function el(tag, attrs, parent){const e = document.createElementNS(NS, tag);
+  for (const k in attrs) e.setAttribute(k, attrs[k]); (parent || layer).appendChild(e); return e;}
+const layer = document.createElementNS(NS, "g"); layer.setAttribute("id", "replay"); svg.appendChild(layer);
+const recallG = el("g", {id: "recall-spots"});
+const rays = el("g", {id: "rays"});
+const spots = el("g", {id: "spots"});
+const body = el("polygon", {id: "robot", fill: "#ff00c8", stroke: "black", "stroke-width": 1.5});
+const nose = el("line", {id: "heading", stroke: "black", "stroke-width": 2.5});
+const bumpG = el("g", {id: "bumps"});
+const A = D.angles, R = D.robot;
+const photoRays = A.photo.map(() => el("line", {stroke: "#e0b000", "stroke-width": 2}, rays));
+const irRays = A.ir.map(() => el("line", {stroke: "#8a3fd0", "stroke-width": 2, "stroke-dasharray": "4 2"}, rays));
+const tiltSpots = A.tilted.map(() => el("circle", {r: 4, stroke: "#0a0", "stroke-width": 1.5}, spots));
+const bumpMarks = A.bump.map(() => el("circle", {r: 5, fill: "red", stroke: "black", visibility: "hidden"}, bumpG));
+const K = D.recall ? D.recall.where[0].length : 0;
+const recallMarks = [...Array(K)].map(() => el("circle", {fill: "#7a5fbf", "fill-opacity": 0.7, stroke: "white"}, recallG));
+const maxOf = (lo, hi) => { let m = 1e-9; for (const p of D.perceptions) for (let i = lo; i < hi; i++) m = Math.max(m, p[i] || 0); return m; };
+const photoMax = maxOf(0, 6), irMax = maxOf(12, 16);
+const slider = document.getElementById("slider"); slider.max = T;
+const $ = id => document.getElementById(id);
+$("readings").textContent = "Readings " + D.readings + ".";
+if (!D.beliefs) { $("belief-h").style.display = "none"; }
+let step = 0, playing = false, timer = null;
+function pose(i){ return D.poses[Math.min(i, T)]; }
+function draw(i){
+  step = Math.max(0, Math.min(T, i)); slider.value = step;
+  const [x, y, h] = pose(step), c = Math.cos(h), s = Math.sin(h);
+  const cx = x + R.body_offset_m * c, cy = y + R.body_offset_m * s, L = R.length_m / 2, W = R.width_m / 2;
+  const corners = [[L, W], [-L, W], [-L, -W], [L, -W]].map(([a, b]) => P(cx + c * a - s * b, cy + s * a + c * b));
+  body.setAttribute("points", corners.map(p => p.join(",")).join(" "));
+  const [nx, ny] = P(cx, cy), [tx, ty] = P(cx + L * c, cy + L * s);
+  nose.setAttribute("x1", nx); nose.setAttribute("y1", ny); nose.setAttribute("x2", tx); nose.setAttribute("y2", ty);
+  const k = Math.min(step, T - 1), p = D.perceptions[k] || [];
+  const ray = (line, ang, v, max) => { const a = h + ang, mx = cx + R.photo_mount_radius_m * Math.cos(a), my = cy + R.photo_mount_radius_m * Math.sin(a);
+    const len = 0.05 + 0.6 * (v || 0) / max, [x1, y1] = P(mx, my), [x2, y2] = P(mx + len * Math.cos(a), my + len * Math.sin(a));
+    line.setAttribute("x1", x1); line.setAttribute("y1", y1); line.setAttribute("x2", x2); line.setAttribute("y2", y2); };
+  A.photo.forEach((ang, j) => ray(photoRays[j], ang, p[j], photoMax));
+  A.ir.forEach((ang, j) => ray(irRays[j], ang, p[12 + j], irMax));
+  A.tilted.forEach((ang, j) => { const a = h + ang, [sx, sy] = P(cx + R.tilted_reach_m * Math.cos(a), cy + R.tilted_reach_m * Math.sin(a));
+    const g = Math.round(255 * Math.max(0, Math.min(1, p[6 + j] || 0)));
+    tiltSpots[j].setAttribute("cx", sx); tiltSpots[j].setAttribute("cy", sy); tiltSpots[j].setAttribute("fill", `rgb(${g},${g},${g})`); });
+  const bits = step < T ? D.bumps[step] : 0;
+  A.bump.forEach((ang, j) => { const a = h + ang, [bx, by] = P(cx + (L + 0.02) * Math.cos(a), cy + (L + 0.02) * Math.sin(a));
+    bumpMarks[j].setAttribute("cx", bx); bumpMarks[j].setAttribute("cy", by);
+    bumpMarks[j].setAttribute("visibility", (bits >> j) & 1 ? "visible" : "hidden"); });
+  const beh = step < T ? D.behaviours[step] : D.behaviours[T - 1];
+  $("behaviour").textContent = ["navigation", "avoidance", "recovery"][beh]; $("behaviour").className = "badge b" + beh;
+  $("clock").textContent = `step ${step} / ${T}, t = ${(step * D.dt).toFixed(2)} s` + (step === T && D.outcome ? ` (${D.outcome})` : "");
+  const m = D.motors ? D.motors[k] : null;
+  $("speedv").textContent = m ? m[0].toFixed(3) : "-"; $("steerv").textContent = m ? m[1].toFixed(3) : "-";
+  const bar = (id, v, max) => { const w = Math.min(60, 60 * Math.abs(v) / max); $(id).setAttribute("x", v >= 0 ? 60 : 60 - w); $(id).setAttribute("width", w); };
+  if (m) { bar("speedbar", m[0], 0.4); bar("steerbar", m[1], 0.6); }
+  const names = ["photo 0-5", "tilted 0-5", "IR 0-3"], groups = [[0, 6], [6, 12], [12, 16]];
+  $("sensors").innerHTML = "<table>" + groups.map(([a, b], g) => `<tr><td>${names[g]}</td><td>${p.slice(a, b).map(v => (v == null ? "-" : v.toFixed(3))).join(" ")}</td></tr>`).join("")
+    + `<tr><td>bumps</td><td>${[0, 1, 2, 3, 4].map(j => (bits >> j) & 1 ? "&#9679;" : "&#9675;").join(" ")}</td></tr></table>`;
+  if (D.recall) {
+    const r = D.recall, sal = r.saliency[k], wh = r.where[k];
+    recallMarks.forEach((c, j) => { const w = wh[j];
+      if (!w || w[0] == null || !sal[j]) { c.setAttribute("visibility", "hidden"); return; }
+      const [rx, ry] = P(w[0], w[1]); c.setAttribute("cx", rx); c.setAttribute("cy", ry);
+      c.setAttribute("r", 3 + 9 * Math.sqrt(sal[j])); c.setAttribute("visibility", "visible"); });
+    const wts = r.weights[k], est = r.estimates[k];
+    let rows = `<p class="note">${K} locations of highest saliency, purple discs where they were learned (area by saliency): `
+      + sal.map(v => v ? v.toFixed(3) : "-").join(", ") + "</p><table><tr><th>term</th><th>weight</th><th>speed</th><th>steering</th></tr>";
+    wts.forEach((w, j) => { if (w == null) return; rows += `<tr><td>${wts.length > 1 ? "bank " + j + " (t-" + j + ")" : "estimate"}</td><td>${w.toFixed(3)}</td>`
+      + `<td>${est[j][0].toFixed(3)}</td><td><span class="bar" style="width:${Math.min(80, 80 * Math.abs(est[j][1]) / 0.6)}px"></span> ${est[j][1].toFixed(3)}</td></tr>`; });
+    const fz = r.fused[k];
+    rows += `<tr><th>fused (eq. 6)</th><td></td><td>${fz[0].toFixed(3)}</td><td>${fz[1].toFixed(3)}</td></tr>`;
+    $("recall").innerHTML = rows + "</table>";
+  } else { $("recall").innerHTML = '<p class="note">No recall summary: the document is not a run of a saved navigator.</p>'; }
+  if (D.beliefs) { const b = D.beliefs[Math.min(k, D.beliefs.length - 1)];
+    $("belief").innerHTML = "<table>" + D.destinations.map((n, j) => `<tr><td>${n}</td><td><span class="bar" style="width:${Math.round(120 * b[j])}px"></span> ${b[j].toFixed(3)}</td></tr>`).join("") + "</table>"; }
+}
+function tick(){ if (step >= T) { pause(); return; } draw(step + 1); }
+function play(){ if (step >= T) draw(0); playing = true; $("play").innerHTML = "&#10074;&#10074; pause";
+  clearInterval(timer); timer = setInterval(tick, 1000 * D.dt / parseFloat($("speed").value)); }
+function pause(){ playing = false; $("play").innerHTML = "&#9654; play"; clearInterval(timer); }
+$("play").addEventListener("click", () => playing ? pause() : play());
+slider.addEventListener("input", () => draw(parseInt(slider.value, 10)));
+$("speed").addEventListener("change", () => { if (playing) play(); });
+document.addEventListener("keydown", e => {
+  if (e.target.tagName === "SELECT") return;
+  if (e.key === " ") { e.preventDefault(); playing ? pause() : play(); }
+  else if (e.key === "ArrowRight") { pause(); draw(step + 1); }
+  else if (e.key === "ArrowLeft") { pause(); draw(step - 1); }
+  else if (e.key === "Home") { pause(); draw(0); }
+  else if (e.key === "End") { pause(); draw(T); }
+  else if (e.key === "+" || e.key === "-") { const s = $("speed"); s.selectedIndex = Math.max(0, Math.min(s.options.length - 1, s.selectedIndex + (e.key === "+" ? 1 : -1))); if (playing) play(); }
+});
+window.psdmReplay = {steps: T, setStep: draw, get step(){ return step; }, pixel: P};
+draw(0);
+})();
