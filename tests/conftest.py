@@ -2,8 +2,14 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
+
+# The tests train afresh: no navigator from the user's cache (a test of the cache
+# passes --cache DIR).
+os.environ.setdefault("PSDM_CACHE", "off")
 
 
 def random_demo(rng: np.random.Generator, T: int, n: int, k: int):

@@ -16,8 +16,10 @@ from rich.table import Table
 
 import psdm
 from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, parse_seeds
+from psdm.experiments.cache import NavigatorCache, default_dir, using
 from psdm.experiments.methods import methods_for
-from psdm.experiments.report import HEADER, results_document, table_rows, write_results
+from psdm.experiments.report import HEADER, results_document, several, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
 from psdm.extras import door
 from psdm.jsonout import dumps
@@ -306,9 +308,18 @@ def evaluate(
     output: Path = typer.Option(
         Path("results"), "-o", "--output", help="Directory for results.json, figures, summary.md."
     ),
-    arena: Path | None = typer.Option(None, "--arena", help="Run the suite's protocol on your own arena file."),
+    arena: list[Path] = typer.Option(
+        [], "--arena", help="Run the suite's protocol on your own arena file (repeat for several)."
+    ),
     trials: int | None = typer.Option(None, "--trials", help="Trials per start set / route (default: the protocol's)."),
     seed: int = typer.Option(0, "--seed", help="Seed of recordings, start poses, noise and memories."),
+    seeds: str | None = typer.Option(
+        None, "--seeds", help="Several seeds, each a full run (0-4, 0,2,7 or 0-2,9); replaces --seed."
+    ),
+    cache: Path | None = typer.Option(
+        None, "--cache", help="Keep trained navigators here and reuse them [default: the user's cache directory]."
+    ),
+    no_cache: bool = typer.Option(False, "--no-cache", help="Train every method afresh (no cache read or written)."),
     jobs: int | None = typer.Option(None, "--jobs", help="Threads (default: all cores)."),
     methods: str | None = typer.Option(
         None, "--methods", help="Comma-separated method names to run (default: all; `psdm info` lists them)."
@@ -330,6 +341,15 @@ def evaluate(
     """Run an evaluation suite and write DIR/results.json, DIR/*.svg and DIR/summary.md.
     The options after --jobs change the protocol; results.json records the protocol used."""
     check_seed(seed)
+    seed_list = parse_seeds(seeds) if seeds is not None else [seed]
+    if no_cache and cache is not None:
+        raise fail("eval: --cache DIR and --no-cache cannot go together")
+    # --cache DIR, else the default directory unless --no-cache or PSDM_CACHE=off (the tests set it).
+    if cache is not None:
+        store: NavigatorCache | None = NavigatorCache(cache)
+    else:
+        store = None if no_cache or os.environ.get("PSDM_CACHE") == "off" else NavigatorCache(default_dir())
+    arenas: list[Path | None] = list(dict.fromkeys(arena)) or [None]
     if output.exists() and not output.is_dir():
         raise fail(f"-o {output}: exists and is not a directory")
     _check_writable(output / "results.json", create_dirs=True)
@@ -342,7 +362,8 @@ def evaluate(
         if not 1 <= jobs <= most:
             raise fail(f"--jobs {jobs}: expected an integer from 1 to {most} (4 per core on this machine)")
     for n in names:  # validate everything before any work
-        check_suite(n, arena if n != "sweep" else None)
+        for a in arenas:
+            check_suite(n, a if n != "sweep" else None)
     if trials is not None and trials < 1:
         raise fail(f"--trials {trials}: expected an integer >= 1")
     protocol, overrides = eval_protocol(
@@ -352,6 +373,7 @@ def evaluate(
     records = []
     with (
         psdm.threads(jobs),
+        using(store),
         Progress(
             TextColumn("{task.description:<28}"),
             BarColumn(),
@@ -362,27 +384,26 @@ def evaluate(
         ) as bar,
     ):
         for n in names:
-            total = suite_size(n, arena if n != "sweep" else None, trials, protocol)
+            places = arenas if n != "sweep" else [None]
+            total = sum(suite_size(n, a, trials, protocol) for a in places) * len(seed_list)
             task = bar.add_task(n, total=total)
 
             def advance(desc: str, k: int, task: Any = task, n: str = n) -> None:
                 bar.update(task, advance=k, description=f"{n}: {desc}")
 
-            records.append(
-                run_suite(
-                    n,
-                    arena=arena if n != "sweep" else None,
-                    trials=trials,
-                    seed=seed,
-                    protocol=protocol,
-                    progress=advance,
-                )
-            )
-    command = f"psdm eval --suite {suite}" + (f" --arena {arena}" if arena else "")
-    command += (f" --trials {trials}" if trials is not None else "") + f" --seed {seed}"
+            for a in places:
+                for one_seed in seed_list:
+                    records.append(
+                        run_suite(n, arena=a, trials=trials, seed=one_seed, protocol=protocol, progress=advance)
+                    )
+    command = f"psdm eval --suite {suite}" + "".join(f" --arena {a}" for a in arena)
+    command += f" --trials {trials}" if trials is not None else ""
+    command += f" --seeds {seeds}" if seeds is not None else f" --seed {seed}"
     command += (f" --jobs {jobs}" if jobs is not None else "") + overrides
+    command += " --no-cache" if no_cache else ""
     doc = results_document(records, command=command)
     doc["elapsed_secs"] = time.perf_counter() - t0
+    doc["cache"] = None if store is None else {"dir": str(store.root), "hits": store.hits, "misses": store.misses}
     write_results(doc, output)
     if as_json:
         typer.echo(
@@ -407,6 +428,8 @@ def evaluate(
                         for s in records
                         for r in s["results"]
                     ],
+                    "aggregates": doc["aggregates"] if several(doc) else [],
+                    "cache": doc["cache"],
                 },
                 "--json output",
             )
@@ -414,18 +437,27 @@ def evaluate(
         return
     if quiet:
         return
+    out = Console()
+    if not out.is_terminal:
+        out = Console(width=160)  # a pipe or a file: no need to squeeze the table
     for s in records:
-        table = Table(title=f"{s['suite']} ({s.get('arena', {}).get('name', 'fork arenas')})")
+        table = Table(title=f"{s['suite']} ({s.get('arena', {}).get('name', 'fork arenas')}, seed {s['seed']})")
         for h in HEADER:
             table.add_column(h)
         for row in table_rows(s):
             table.add_row(*row)
-        out = Console()
-        if not out.is_terminal:
-            out = Console(width=160)  # a pipe or a file: no need to squeeze the table
         out.print(table)
+    if several(doc):
+        table = Table(title="over seeds and arenas (pooled successes, Wilson interval)")
+        for h in AGG_HEADER:
+            table.add_column(h)
+        for row in aggregate_rows(doc["aggregates"]):
+            table.add_row(*row)
+        out.print(table)
+    cached = "" if store is None else f"; {store.hits} trained navigators from the cache, {store.misses} trained"
     typer.echo(
         f"wrote {output}/results.json, summary.md and {len(doc['figures'])} figures in {doc['elapsed_secs']:.0f} s"
+        + cached
     )
 
 

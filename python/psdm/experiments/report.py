@@ -11,20 +11,30 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, aggregates
 from psdm.experiments.charts import success_chart
 from psdm.jsonout import dumps
 from psdm.render import render_arena, save_svg
 
-SCHEMA_VERSION = 1
+#: 2: many seeds and arenas in one document, and their "aggregates".
+SCHEMA_VERSION = 2
 
 
 def results_document(suites: Sequence[dict[str, Any]], *, command: str) -> dict[str, Any]:
+    """One record per (suite, arena, seed) that ran, and the aggregates over seeds."""
     return {
         "schema_version": SCHEMA_VERSION,
         "psdm_version": psdm.__version__,
         "command": command,
         "suites": list(suites),
+        "aggregates": aggregates(suites),
     }
+
+
+def several(doc: dict[str, Any]) -> bool:
+    """Whether the document holds more than one record of some suite (seeds or arenas)."""
+    names = [s["suite"] for s in doc["suites"]]
+    return len(names) != len(set(names))
 
 
 def _pct(x: float) -> str:
@@ -81,6 +91,12 @@ def markdown(doc: dict[str, Any]) -> str:
             for pr in s["per_route"]:
                 reached = ", ".join(f"{k}: {v}" for k, v in sorted(pr["reached"].items()))
                 out.append(f"| {pr['method']} | {pr['route']} | {reached} |")
+    if several(doc):
+        out.append("\n## Over seeds and arenas\n")
+        out.append("Pooled: the successes of every seed over all their trials, with the Wilson interval.\n")
+        out.append("| " + " | ".join(AGG_HEADER) + " |")
+        out.append("|" + "---|" * len(AGG_HEADER))
+        out.extend("| " + " | ".join(r) + " |" for r in aggregate_rows(doc["aggregates"]))
     return "\n".join(out) + "\n"
 
 
@@ -88,13 +104,17 @@ def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
     """Per suite, the success chart (the sweep: its plot of success against L), and
     per method the arena with the kept trajectories."""
     names = []
+    many = several(doc)
     for s in doc["suites"]:
+        # With several records of a suite (seeds, arenas), each record's figures
+        # carry its arena and seed: SUITE-ARENA-sSEED-...
+        tag = f"{s['suite']}-{s.get('arena', {}).get('name', 'forks')}-s{s['seed']}" if many else s["suite"]
         if s["suite"] == "sweep":
-            name = "sweep.svg"
+            name = f"{tag}.svg" if many else "sweep.svg"
             save_svg(sweep_plot(s), out_dir / name)
             names.append(name)
             continue
-        name = f"{s['suite']}-success.svg"
+        name = f"{tag}-success.svg"
         save_svg(success_chart(s), out_dir / name)
         names.append(name)
         arena = psdm.Arena.from_toml(s["arena"]["toml"], s["arena"]["source"])
@@ -102,14 +122,37 @@ def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
         dt = float(arena.config["robot"]["dt_secs"])
         for m in methods:
             traj = [t for t in s["trajectories"] if t["method"] == m]
-            name = f"{s['suite']}-{m}.svg"
+            name = f"{tag}-{m}.svg"
             save_svg(render_arena(arena, trajectories=traj, title=f"{s['suite']}: {m}"), out_dir / name)
             names.append(name)
             shown = belief_examples(traj)
             if shown:
-                name = f"{s['suite']}-{m}-belief.svg"
+                name = f"{tag}-{m}-belief.svg"
                 save_svg(belief_plot(shown, dt, title=f"{s['suite']}: {m}"), out_dir / name)
                 names.append(name)
+    if many:
+        names += over_seeds_charts(doc, out_dir)
+    return names
+
+
+def over_seeds_charts(doc: dict[str, Any], out_dir: Path) -> list[str]:
+    """Per suite and arena (the sweep excepted), the success chart of the pooled
+    rates over the seeds: SUITE-ARENA-over-seeds.svg."""
+    names = []
+    methods = {m["name"]: m for s in doc["suites"] for m in s.get("methods", [])}
+    for suite, arena in dict.fromkeys((a["suite"], a["arena"]) for a in doc["aggregates"]):
+        if suite == "sweep":
+            continue
+        rows = [a for a in doc["aggregates"] if a["suite"] == suite and a["arena"] == arena]
+        seeds = sorted({x for a in rows for x in a["seeds"]})
+        record = {
+            "suite": f"{suite} on {arena}, pooled over seeds {seeds}",
+            "results": rows,
+            "methods": list(methods.values()),
+        }
+        name = f"{suite}-{arena}-over-seeds.svg"
+        save_svg(success_chart(record), out_dir / name)
+        names.append(name)
     return names
 
 

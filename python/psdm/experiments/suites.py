@@ -14,6 +14,7 @@ import numpy as np
 
 import psdm
 from psdm.experiments import starts
+from psdm.experiments.cache import ACTIVE, arena_hash, demos_hash
 from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
@@ -75,10 +76,23 @@ def _train_all(
     each result is the one training alone would give. `train_secs` is each
     method's own wall time, while the others train beside it."""
 
+    cache = ACTIVE.get()  # read here: the worker threads do not inherit the context
+    dt = arena.config["robot"]["dt_secs"]
+    arena_key, demos_key = (arena_hash(arena), demos_hash(demos)) if cache is not None else ("", "")
+
     def one(m: Method) -> tuple[Method, psdm.Navigator, dict[str, Any]]:
+        key = None
+        if cache is not None:
+            training = {"epochs": p.epochs, "locations": p.locations, "dt": dt}
+            key = cache.key(arena=arena_key, seed=seed, demos=demos_key, method=m.describe(), training=training)
+            hit = cache.load(key)
+            if hit is not None:
+                return m, hit[0], hit[1]
         t0 = time.perf_counter()
-        nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
+        nav = build_navigator(m, demos, seed=seed, dt_secs=dt, protocol=p)
         info = m.describe() | {"train_secs": time.perf_counter() - t0, "training_error": training_error(nav, demos)}
+        if cache is not None and key is not None:
+            cache.store(key, nav, info)
         return m, nav, info
 
     if progress:

@@ -1,0 +1,112 @@
+"""Many seeds and arenas in one evaluation: the aggregate rows of a results
+document, one per (suite, arena, method, start set [, shared length]) over the
+seeds it ran (docs/results-format.md, "aggregates")."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import psdm
+from psdm.experiments.stats import wilson
+
+
+def parse_seeds(text: str) -> list[int]:
+    """ "0-4" (a range, both ends), "0,2,7", or a mix ("0-2,9"): the seeds, in order, once each."""
+    seeds: list[int] = []
+    try:
+        for part in text.split(","):
+            part = part.strip()
+            if "-" in part[1:]:
+                lo, hi = part.split("-", 1)
+                a, b = int(lo), int(hi)
+                if b < a:
+                    raise ValueError
+                seeds.extend(range(a, b + 1))
+            else:
+                seeds.append(int(part))
+    except ValueError:
+        raise psdm.ParameterError(f"--seeds {text!r}: expected a range A-B, a list A,B,C or both (0-4,9)") from None
+    if not seeds or any(s < 0 or s >= 2**63 for s in seeds):
+        raise psdm.ParameterError(f"--seeds {text!r}: seeds are integers from 0 to 2^63 - 1")
+    return list(dict.fromkeys(seeds))
+
+
+def _key(suite: dict[str, Any], row: dict[str, Any]) -> tuple[Any, ...]:
+    arena = suite.get("arena", {}).get("name", "fork arenas")
+    return (suite["suite"], arena, row["method"], row["start_set"], row.get("shared_length_m"))
+
+
+def aggregates(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (suite, arena, method, start set, shared length): the seeds, the mean,
+    min and max of the per-seed success rates, the pooled successes over the
+    seeds with their Wilson interval, and the pooled wrong-goal rate."""
+    groups: dict[tuple[Any, ...], list[tuple[int, dict[str, Any]]]] = {}
+    for s in records:
+        for r in s["results"]:
+            groups.setdefault(_key(s, r), []).append((int(s["seed"]), r))
+    out = []
+    for (suite, arena, method, start_set, length), rows in groups.items():
+        rates = [r["success_rate"] for _, r in rows]
+        k, n = sum(r["successes"] for _, r in rows), sum(r["n"] for _, r in rows)
+        wrong = sum(round(r["wrong_goal_rate"] * r["n"]) for _, r in rows)
+        lo, hi = wilson(k, n)
+        row: dict[str, Any] = {"suite": suite, "arena": arena, "method": method, "start_set": start_set}
+        if length is not None:
+            row["shared_length_m"] = length
+        out.append(
+            row
+            | {
+                "seeds": [seed for seed, _ in rows],
+                "n": n,
+                "successes": k,
+                "success_rate": k / n if n else 0.0,
+                "success_ci95": [lo, hi],
+                "success_mean": sum(rates) / len(rates),
+                "success_min": min(rates),
+                "success_max": max(rates),
+                "wrong_goal_rate": wrong / n if n else 0.0,
+            }
+        )
+    return out
+
+
+AGG_HEADER = [
+    "suite",
+    "arena",
+    "start set",
+    "method",
+    "seeds",
+    "pooled success [95% CI]",
+    "mean",
+    "min-max",
+    "wrong goal",
+]
+
+
+def aggregate_rows(aggs: Sequence[dict[str, Any]]) -> list[list[str]]:
+    """The printed and the markdown table of the aggregates."""
+
+    def pct(x: float) -> str:
+        return f"{100 * x:.0f}%"
+
+    rows = []
+    for a in aggs:
+        lo, hi = a["success_ci95"]
+        seeds = a["seeds"]
+        run = len(seeds) > 1 and seeds == list(range(seeds[0], seeds[-1] + 1))
+        span = f"{seeds[0]}-{seeds[-1]}" if run else ",".join(map(str, seeds))
+        rows.append(
+            [
+                a["suite"],
+                a["arena"],
+                (f"L={a['shared_length_m']:g} " if "shared_length_m" in a else "") + a["start_set"],
+                a["method"],
+                span,
+                f"{pct(a['success_rate'])} [{pct(lo)}, {pct(hi)}]",
+                pct(a["success_mean"]),
+                f"{pct(a['success_min'])}-{pct(a['success_max'])}",
+                pct(a["wrong_goal_rate"]),
+            ]
+        )
+    return rows

@@ -1,0 +1,194 @@
+"""Many seeds and arenas in one `psdm eval`, their aggregates, and the cache of
+trained navigators: a second eval with other --trials loads instead of training,
+gives the same results, and a corrupt entry is retrained with a warning."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import jsonschema
+import pytest
+
+import psdm
+from psdm.experiments.aggregate import aggregates, parse_seeds
+from psdm.experiments.cache import NavigatorCache, using
+from psdm.experiments.stats import wilson
+from psdm.experiments.suites import builtin_arena, run_suite
+
+ROOT = Path(__file__).resolve().parents[1]
+SCHEMA = json.loads((ROOT / "docs" / "results.schema.json").read_text())
+SMALL = ROOT / "tests" / "data" / "small.toml"
+FAST = ["--methods", "self-organizing,nearest-neighbour", "--demos-per-route", "2", "--trials", "3"]
+
+
+def psdm_cli(*args: object, env: dict | None = None) -> subprocess.CompletedProcess:
+    e = dict(os.environ) | (env or {})
+    return subprocess.run([sys.executable, "-m", "psdm_cli", *map(str, args)], capture_output=True, text=True, env=e)
+
+
+def _strip(d):
+    """A results document without what differs from run to run: timings, the
+    command, the cache's counts."""
+    if isinstance(d, dict):
+        return {k: _strip(v) for k, v in d.items() if "secs" not in k and k not in ("command", "cache")}
+    if isinstance(d, list):
+        return [_strip(x) for x in d]
+    return d
+
+
+def test_seeds_parse_as_ranges_and_lists():
+    assert parse_seeds("0-4") == [0, 1, 2, 3, 4]
+    assert parse_seeds("7") == [7]
+    assert parse_seeds("0-2,9,1") == [0, 1, 2, 9]
+    for bad in ("4-1", "x", "-1", "", "1-"):
+        with pytest.raises(psdm.ParameterError, match="--seeds"):
+            parse_seeds(bad)
+
+
+def test_one_eval_over_seeds_and_arenas_is_each_run_and_their_aggregate(tmp_path):
+    other = tmp_path / "other.toml"
+    other.write_text(SMALL.read_text().replace('name = "small"', 'name = "other"'))
+    out = tmp_path / "many"
+    r = psdm_cli(
+        "eval",
+        "--suite",
+        "aliasing",
+        "--seeds",
+        "0-1",
+        "--arena",
+        SMALL,
+        "--arena",
+        other,
+        *FAST,
+        "-o",
+        out,
+        "--no-cache",
+    )
+    assert r.returncode == 0, r.stderr
+    doc = json.loads((out / "results.json").read_text())
+    jsonschema.validate(doc, SCHEMA)
+    assert [(s["arena"]["name"], s["seed"]) for s in doc["suites"]] == [
+        ("small", 0),
+        ("small", 1),
+        ("other", 0),
+        ("other", 1),
+    ]
+    # Each record is the single run of its seed and arena.
+    alone = psdm_cli(
+        "eval", "--suite", "aliasing", "--seed", "1", "--arena", SMALL, *FAST, "-o", tmp_path / "one", "--no-cache"
+    )
+    assert alone.returncode == 0, alone.stderr
+    one = json.loads((tmp_path / "one" / "results.json").read_text())["suites"][0]
+    assert _strip(doc["suites"][1]) == _strip(one)
+    # The aggregates pool the seeds, per arena, method and start set.
+    assert len(doc["aggregates"]) == 2 * 2  # arenas x methods (one start set)
+    for a in doc["aggregates"]:
+        rows = [
+            r
+            for s in doc["suites"]
+            if s["arena"]["name"] == a["arena"]
+            for r in s["results"]
+            if r["method"] == a["method"]
+        ]
+        assert a["seeds"] == [0, 1] and a["n"] == sum(r["n"] for r in rows)
+        assert a["successes"] == sum(r["successes"] for r in rows)
+        assert a["success_ci95"] == list(wilson(a["successes"], a["n"]))
+        assert a["success_min"] == min(r["success_rate"] for r in rows)
+    assert "over seeds and arenas" in r.stdout and "Over seeds and arenas" in (out / "summary.md").read_text()
+    assert {"aliasing-small-over-seeds.svg", "aliasing-other-over-seeds.svg"} <= set(doc["figures"])
+    assert all((out / f).exists() for f in doc["figures"])
+
+
+def test_a_second_eval_loads_the_navigators_and_gives_the_same_results(tmp_path):
+    cache = tmp_path / "cache"
+    first = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", "--cache", cache)
+    assert first.returncode == 0, first.stderr
+    assert "0 trained navigators from the cache, 2 trained" in first.stdout
+    entries = sorted(cache.rglob("*.psdm"))
+    assert len(entries) == 2
+    again = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "b", "--cache", cache)
+    assert again.returncode == 0 and "2 trained navigators from the cache, 0 trained" in again.stdout
+    a, b = (json.loads((tmp_path / d / "results.json").read_text()) for d in ("a", "b"))
+    assert _strip(a) == _strip(b) and b["cache"]["hits"] == 2
+    # Other --trials: the same navigators, loaded.
+    more = psdm_cli(
+        "eval", "--suite", "aliasing", "--arena", SMALL, *FAST[:-1], "5", "-o", tmp_path / "c", "--cache", cache
+    )
+    assert "2 trained navigators from the cache" in more.stdout
+    # Another seed or another method is another key.
+    seed1 = psdm_cli(
+        "eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "--seed", "1", "-o", tmp_path / "d", "--cache", cache
+    )
+    assert "0 trained navigators from the cache, 2 trained" in seed1.stdout
+    # A corrupt entry: a warning, trained again, the same results.
+    for e in entries:
+        e.write_bytes(e.read_bytes()[:100])
+    bad = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "e", "--cache", cache)
+    assert bad.returncode == 0, bad.stderr
+    assert "CacheWarning" in bad.stderr and "training again" in bad.stderr
+    assert _strip(json.loads((tmp_path / "e" / "results.json").read_text())) == _strip(a)
+    assert all(psdm.Navigator.load(e) for e in entries)  # rewritten whole
+
+
+def test_no_cache_trains_afresh_and_the_default_lives_in_the_users_cache(tmp_path):
+    env = {"PSDM_CACHE": "", "XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", env=env)
+    assert r.returncode == 0, r.stderr
+    assert len(list((tmp_path / "xdg" / "psdm" / "navigators").rglob("*.psdm"))) == 2
+    r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "b", "--no-cache", env=env)
+    assert "from the cache" not in r.stdout
+    assert json.loads((tmp_path / "b" / "results.json").read_text())["cache"] is None
+    r = psdm_cli("eval", "--suite", "aliasing", "--no-cache", "--cache", tmp_path, "-o", tmp_path / "c")
+    assert r.returncode == 2 and "cannot go together" in r.stderr
+
+
+def test_the_cache_key_follows_the_code_and_the_data(tmp_path):
+    cache = NavigatorCache(tmp_path)
+    base = dict(arena="a", seed=0, demos="d", method={"name": "m"}, training={"epochs": 1})
+    k = cache.key(**base)
+    assert k == cache.key(**base)
+    for change in (
+        dict(seed=1),
+        dict(demos="e"),
+        dict(method={"name": "n"}),
+        dict(training={"epochs": 2}),
+        dict(arena="b"),
+    ):
+        assert cache.key(**(base | change)) != k
+    with using(cache):
+        record = run_suite("aliasing", arena=SMALL, trials=2, protocol=_fast())
+    assert cache.misses == len(record["methods"]) and cache.hits == 0
+    assert builtin_arena("aliasing").exists()
+
+
+def _fast():
+    from dataclasses import replace
+
+    from psdm.experiments import PROTOCOL
+
+    return replace(PROTOCOL, methods=("self-organizing",), demos_per_route=2)
+
+
+def test_aggregates_of_one_record_are_its_rows():
+    rec = {
+        "suite": "aliasing",
+        "seed": 3,
+        "arena": {"name": "x"},
+        "results": [
+            {
+                "method": "m",
+                "start_set": "route-starts",
+                "n": 10,
+                "successes": 7,
+                "success_rate": 0.7,
+                "wrong_goal_rate": 0.2,
+            }
+        ],
+    }
+    (a,) = aggregates([rec])
+    assert a["seeds"] == [3] and a["success_rate"] == a["success_mean"] == a["success_min"] == 0.7
+    assert a["wrong_goal_rate"] == pytest.approx(0.2)
