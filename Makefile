@@ -19,7 +19,7 @@ $(STAMP): pyproject.toml
 	# door is tested: PSDM_EXTRAS=required below turns a missing one into a failure.
 	# rerun-sdk's [catalog] brings the dataframe API the tests read recordings with.
 	$(PIP) install --quiet "scikit-learn>=1.6" "scipy>=1.11" "gymnasium>=1.0" "rosbags>=0.10" \
-		"rerun-sdk[catalog]>=0.46" "selenium>=4.20"
+		"rerun-sdk[catalog]>=0.46" "selenium>=4.20" "ray>=2.9"
 	# The replay's browser test: Debian's chromium and its driver (no downloaded browser).
 	@if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then \
 		if command -v apt-get >/dev/null && [ "$$(id -u)" = 0 ]; then \

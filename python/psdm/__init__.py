@@ -6,7 +6,10 @@ simulator (``Arena``, ``run_trial``, ``run_trials``, ...) live in the native mod
 naturally Python: log files (CSV/NPZ) and SVG figures.
 """
 
-from psdm import atomic
+from psdm import (
+    atomic,
+    pickling,  # noqa: F401  (Navigator and Demonstration pickle)
+)
 from psdm._psdm import (
     DEFAULTS,
     FORMAT_VERSION,

@@ -18,6 +18,8 @@ import psdm
 from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, parse_seeds
 from psdm.experiments.cache import NavigatorCache, default_dir, using
+from psdm.experiments.executor import RayExecutor
+from psdm.experiments.executor import using as using_executor
 from psdm.experiments.methods import methods_for
 from psdm.experiments.report import HEADER, results_document, several, table_rows, write_results
 from psdm.experiments.suites import SUITES, check_suite, suite_size
@@ -320,6 +322,12 @@ def evaluate(
         None, "--cache", help="Keep trained navigators here and reuse them [default: the user's cache directory]."
     ),
     no_cache: bool = typer.Option(False, "--no-cache", help="Train every method afresh (no cache read or written)."),
+    executor: str = typer.Option(
+        "local", "--executor", help="local (this machine's threads) | ray (Ray tasks; psdm[ray]; docs/scaling.md)."
+    ),
+    address: str | None = typer.Option(
+        None, "--address", help="[ray] An existing Ray cluster (ray start --head); default: start a local Ray."
+    ),
     jobs: int | None = typer.Option(None, "--jobs", help="Threads (default: all cores)."),
     methods: str | None = typer.Option(
         None, "--methods", help="Comma-separated method names to run (default: all; `psdm info` lists them)."
@@ -350,6 +358,10 @@ def evaluate(
     else:
         store = None if no_cache or os.environ.get("PSDM_CACHE") == "off" else NavigatorCache(default_dir())
     arenas: list[Path | None] = list(dict.fromkeys(arena)) or [None]
+    if executor not in ("local", "ray"):
+        raise fail(f"--executor {executor!r}: expected local or ray")
+    if address is not None and executor != "ray":
+        raise fail("--address goes with --executor ray")
     if output.exists() and not output.is_dir():
         raise fail(f"-o {output}: exists and is not a directory")
     _check_writable(output / "results.json", create_dirs=True)
@@ -371,9 +383,12 @@ def evaluate(
     )
     t0 = time.perf_counter()
     records = []
+    # A local Ray gets --jobs CPUs (default: all); on a cluster, the cluster's.
+    ray_executor = RayExecutor(address=address, num_cpus=jobs) if executor == "ray" else None
     with (
         psdm.threads(jobs),
         using(store),
+        using_executor(ray_executor),
         Progress(
             TextColumn("{task.description:<28}"),
             BarColumn(),
@@ -401,9 +416,11 @@ def evaluate(
     command += f" --seeds {seeds}" if seeds is not None else f" --seed {seed}"
     command += (f" --jobs {jobs}" if jobs is not None else "") + overrides
     command += " --no-cache" if no_cache else ""
+    command += f" --executor {executor}" if executor != "local" else ""
     doc = results_document(records, command=command)
     doc["elapsed_secs"] = time.perf_counter() - t0
     doc["cache"] = None if store is None else {"dir": str(store.root), "hits": store.hits, "misses": store.misses}
+    doc["executor"] = {"name": executor} | ({"tasks": ray_executor.tasks_done} if ray_executor is not None else {})
     write_results(doc, output)
     if as_json:
         typer.echo(

@@ -92,8 +92,10 @@ class Geodesic:
         return max(0.0, d - goal_radius) if math.isfinite(d) else float("nan")
 
 
-def summarise(results: Sequence[psdm.TrialResult], shortest: Sequence[float], dt: float) -> dict[str, Any]:
-    """The metrics of one batch (docs/results-format.md)."""
+def summarise(results: Sequence[Any], shortest: Sequence[float], dt: float) -> dict[str, Any]:
+    """The metrics of one batch (docs/results-format.md), from TrialResults or
+    anything with their success, outcome, steps, path_length_m, collisions and
+    avoidance_steps (the suites' Trial records)."""
     n = len(results)
     succ = [r for r in results if r.success]
     k = len(succ)

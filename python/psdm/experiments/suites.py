@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -15,12 +15,13 @@ import numpy as np
 import psdm
 from psdm.experiments import starts
 from psdm.experiments.cache import ACTIVE, arena_hash, demos_hash
+from psdm.experiments.executor import ACTIVE as EXECUTOR
 from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.stats import Geodesic, check_grid, summarise
 from psdm.experiments.training import arena_info, record_demos, training_error
-from psdm.parallel import map_threads
+from psdm.parallel import map_threads, threads
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
 SUITES = ("homing", "aliasing", "sweep", "branching", "one-one")
@@ -44,9 +45,82 @@ def builtin_arena(suite: str) -> Path:
     return EXAMPLES / f"{name}.toml"
 
 
-def _keep(
-    result: psdm.TrialResult, method: str, start_set: str, route: str | None, nav: psdm.Navigator
-) -> dict[str, Any]:
+@dataclass(frozen=True)
+class Trial:
+    """What the suites read of a trial (a TrialResult's metrics and path), as plain
+    values that cross processes."""
+
+    success: bool
+    outcome: str
+    reached: str | None
+    steps: int
+    path_length_m: float
+    collisions: int
+    avoidance_steps: int
+    poses: np.ndarray
+    behaviours: np.ndarray
+    beliefs: np.ndarray | None
+
+    @staticmethod
+    def of(r: psdm.TrialResult) -> Trial:
+        return Trial(
+            r.success,
+            r.outcome,
+            r.reached,
+            r.steps,
+            r.path_length_m,
+            r.collisions,
+            r.avoidance_steps,
+            np.array(r.poses),
+            np.array(r.behaviours),
+            None if r.beliefs is None else np.array(r.beliefs),
+        )
+
+
+#: An arena's TOML text and where it came from: what a task rebuilds the arena from.
+Source = tuple[str, str]
+
+
+def _trials(
+    arena: psdm.Arena, nav: psdm.Navigator, poses: np.ndarray, goal: str, others: list[str], seeds: int
+) -> list[Trial]:
+    """One batch: a method's navigator from every start of a start set."""
+    res = psdm.run_trials(arena, nav, poses, goal=goal, other_goals=others, seeds=seeds)
+    return [Trial.of(r) for r in res]
+
+
+def trial_task(
+    source: Source, nav: psdm.Navigator, poses: np.ndarray, goal: str, others: list[str], seeds: int
+) -> list[Trial]:
+    """A batch of trials as a task of its own (the Ray executor's unit)."""
+    return _trials(psdm.Arena.from_toml(*source), nav, poses, goal, others, seeds)
+
+
+def record_task(
+    source: Source, seed: int, p: Protocol, routes: Sequence[str] | None
+) -> tuple[list[psdm.Demonstration], int]:
+    """The recordings of an (arena, seed) as a task of its own (the Ray executor's unit)."""
+    return record_demos(psdm.Arena.from_toml(*source), seed, p, routes)
+
+
+def _train_one(
+    arena: psdm.Arena, demos: list[psdm.Demonstration], m: Method, seed: int, p: Protocol
+) -> tuple[psdm.Navigator, dict[str, Any]]:
+    """One method trained on the demonstrations, and its training info."""
+    t0 = time.perf_counter()
+    nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
+    return nav, m.describe() | {"train_secs": time.perf_counter() - t0, "training_error": training_error(nav, demos)}
+
+
+def train_task(
+    source: Source, demos: list[psdm.Demonstration], m: Method, seed: int, p: Protocol
+) -> tuple[psdm.Navigator, dict[str, Any]]:
+    """Training one method as a task of its own (the Ray executor's unit)."""
+    with threads(1):
+        return _train_one(psdm.Arena.from_toml(*source), demos, m, seed, p)
+
+
+def _keep(result: Trial, method: str, start_set: str, route: str | None, nav: psdm.Navigator) -> dict[str, Any]:
     out = {
         "method": method,
         "start_set": start_set,
@@ -65,6 +139,7 @@ def _keep(
 
 def _train_all(
     arena: psdm.Arena,
+    source: Source,
     demos: list[psdm.Demonstration],
     methods: list[Method],
     seed: int,
@@ -72,63 +147,85 @@ def _train_all(
     progress: Progress | None = None,
 ) -> list[tuple[Method, psdm.Navigator, dict[str, Any]]]:
     """Trains every method, several at once (a memory's training step is serial
-    below about 8,000 locations of 16 values, so the cores share the methods);
-    each result is the one training alone would give. `train_secs` is each
-    method's own wall time, while the others train beside it."""
-
-    cache = ACTIVE.get()  # read here: the worker threads do not inherit the context
-    dt = arena.config["robot"]["dt_secs"]
-    arena_key, demos_key = (arena_hash(arena), demos_hash(demos)) if cache is not None else ("", "")
-
-    def one(m: Method) -> tuple[Method, psdm.Navigator, dict[str, Any]]:
-        key = None
-        if cache is not None:
-            training = {"epochs": p.epochs, "locations": p.locations, "dt": dt}
-            key = cache.key(arena=arena_key, seed=seed, demos=demos_key, method=m.describe(), training=training)
-            hit = cache.load(key)
-            if hit is not None:
-                return m, hit[0], hit[1]
-        t0 = time.perf_counter()
-        nav = build_navigator(m, demos, seed=seed, dt_secs=dt, protocol=p)
-        info = m.describe() | {"train_secs": time.perf_counter() - t0, "training_error": training_error(nav, demos)}
-        if cache is not None and key is not None:
-            cache.store(key, nav, info)
-        return m, nav, info
-
+    below about 8,000 locations of 16 values, so the cores share the methods; with
+    the Ray executor, one task per method); each result is the one training alone
+    would give. `train_secs` is each method's own wall time, while the others
+    train beside it. With a cache (psdm.experiments.cache), a method trained
+    before on the same data is loaded instead."""
+    cache, ex = ACTIVE.get(), EXECUTOR.get()  # read here: worker threads do not inherit them
+    keys = [""] * len(methods)  # "": no cache
+    if cache is not None:
+        arena_key, demos_key = arena_hash(arena), demos_hash(demos)
+        training = {"epochs": p.epochs, "locations": p.locations, "dt": arena.config["robot"]["dt_secs"]}
+        keys = [
+            cache.key(arena=arena_key, seed=seed, demos=demos_key, method=m.describe(), training=training)
+            for m in methods
+        ]
     if progress:
         progress(f"training {len(methods)} methods", 0)
-    return map_threads(one, methods)
+
+    def one(i: int) -> tuple[psdm.Navigator, dict[str, Any]]:
+        hit = cache.load(keys[i]) if cache is not None and keys[i] else None
+        if hit is not None:
+            return hit
+        nav, info = _train_one(arena, demos, methods[i], seed, p)
+        if cache is not None and keys[i]:
+            cache.store(keys[i], nav, info)
+        return nav, info
+
+    if ex is None:
+        out = map_threads(one, list(range(len(methods))))
+    else:
+        found = [cache.load(k) if cache is not None and k else None for k in keys]
+        todo = [i for i, h in enumerate(found) if h is None]
+        demos_ref = ex.put(demos)
+        done = ex.run(train_task, [(source, demos_ref, methods[i], seed, p) for i in todo])
+        for i, (nav, info) in zip(todo, done, strict=True):
+            found[i] = (nav, info)
+            if cache is not None and keys[i]:
+                cache.store(keys[i], nav, info)
+        out = [h for h in found if h is not None]
+    return [(m, nav, info) for m, (nav, info) in zip(methods, out, strict=True)]
 
 
 def _batches(
     arena: psdm.Arena,
+    source: Source,
     trained: list[tuple[Method, psdm.Navigator, dict[str, Any]]],
     sets: Sequence[StartSet],
     seed: int,
     p: Protocol,
     progress: Progress | None,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]]]:
-    """Runs every method on every start set; the same starts and noise seeds for all.
-    Returns the summary rows, the kept trajectories, and per-route reached counts."""
+    """Runs every method on every start set; the same starts and noise seeds for all
+    (with the Ray executor, one task per method and start set). Returns the summary
+    rows, the kept trajectories, and per-route reached counts."""
     dt = arena.config["robot"]["dt_secs"]
     geo: dict[str, Geodesic] = {}
     rows: list[dict[str, Any]] = []
     kept: list[dict[str, Any]] = []
     per_route: list[dict[str, Any]] = []
-    for method, nav, _ in trained:
-        by_set: dict[str, list[tuple[psdm.TrialResult, float]]] = {}
+    batch_seed = [seed * 1_000_003 + 10_000 * idx for idx in range(len(sets))]
+    ex = EXECUTOR.get()
+    ran: dict[tuple[int, int], list[Trial]] = {}
+    if ex is not None:
+        calls = [(mi, idx) for mi in range(len(trained)) for idx in range(len(sets))]
+        refs = [ex.put(nav) for _, nav, _ in trained]
+
+        def finished(j: int) -> None:
+            mi, idx = calls[j]
+            if progress:
+                progress(f"trials of {trained[mi][0].name}", len(sets[idx][2]))
+
+        args = [(source, refs[mi], sets[idx][2], sets[idx][3], sets[idx][4], batch_seed[idx]) for mi, idx in calls]
+        ran = dict(zip(calls, ex.run(trial_task, args, on_done=finished), strict=True))
+    for mi, (method, nav, _) in enumerate(trained):
+        by_set: dict[str, list[tuple[Trial, float]]] = {}
         for idx, (set_name, route, poses, goal, others) in enumerate(sets):
             gx, gy, gr = arena.goal_region(goal)
             if goal not in geo:
                 geo[goal] = Geodesic(arena, (gx, gy))
-            res = psdm.run_trials(
-                arena,
-                nav,
-                poses,
-                goal=goal,
-                other_goals=others,
-                seeds=seed * 1_000_003 + 10_000 * idx,
-            )
+            res = ran[(mi, idx)] if ex is not None else _trials(arena, nav, poses, goal, others, batch_seed[idx])
             shortest = [geo[goal].length(s[:2], gr) for s in poses]
             by_set.setdefault(set_name, []).extend(zip(res, shortest, strict=True))
             per = p.trajectories_kept if route is None else 1
@@ -142,7 +239,7 @@ def _batches(
                     key = r.reached or r.outcome
                     reached[key] = reached.get(key, 0) + 1
                 per_route.append({"method": method.name, "route": route, "n": len(res), "reached": reached})
-            if progress:
+            if progress and ex is None:
                 progress(f"trials of {method.name}", len(poses))
         for set_name, pairs in by_set.items():
             row = summarise([r for r, _ in pairs], [s for _, s in pairs], dt)
@@ -161,6 +258,7 @@ def _suite_record(name: str, arena: psdm.Arena, info: dict[str, Any], seed: int,
 
 def _run_sets(
     arena: psdm.Arena,
+    source: Source,
     sets: Sequence[StartSet],
     seed: int,
     p: Protocol,
@@ -172,9 +270,13 @@ def _run_sets(
     t0 = time.perf_counter()
     if progress:
         progress("recording demonstrations", 0)
-    demos, discarded = record_demos(arena, seed, p, routes)
-    trained = _train_all(arena, demos, methods_for(p), seed, p, progress)
-    rows, kept, per_route = _batches(arena, trained, sets, seed, p, progress)
+    ex = EXECUTOR.get()
+    if ex is None:
+        demos, discarded = record_demos(arena, seed, p, routes)
+    else:  # the recordings of this (arena, seed) are a task too
+        ((demos, discarded),) = ex.run(record_task, [(source, seed, p, routes)])
+    trained = _train_all(arena, source, demos, methods_for(p), seed, p, progress)
+    rows, kept, per_route = _batches(arena, source, trained, sets, seed, p, progress)
     out: dict[str, Any] = {
         "training": _training_info(demos) | {"discarded_recordings": discarded},
         "methods": [t[2] for t in trained],
@@ -208,7 +310,7 @@ def _homing(
         ("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
     ]
     out = _suite_record("homing", arena, arena_info(text, str(arena_path)), seed, p)
-    return out | {"trials_per_start_set": n} | _run_sets(arena, sets, seed, p, progress)
+    return out | {"trials_per_start_set": n} | _run_sets(arena, (text, str(arena_path)), sets, seed, p, progress)
 
 
 def _training_info(demos: list[psdm.Demonstration]) -> dict[str, Any]:
@@ -230,11 +332,14 @@ def _aliasing(
     """Every route from its start (jittered), to its own goal. The branching suite
     (one-many) is the same on an arena whose routes share their start."""
     text, arena = _load(arena_path)
-    out = _aliasing_on(arena, n=p.aliasing_trials_per_route, seed=seed, p=p, progress=progress)
+    source = (text, str(arena_path))
+    out = _aliasing_on(arena, source, n=p.aliasing_trials_per_route, seed=seed, p=p, progress=progress)
     return _suite_record(name, arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
-def _aliasing_on(arena: psdm.Arena, *, n: int, seed: int, p: Protocol, progress: Progress | None) -> dict[str, Any]:
+def _aliasing_on(
+    arena: psdm.Arena, source: Source, *, n: int, seed: int, p: Protocol, progress: Progress | None
+) -> dict[str, Any]:
     """From every route's start, `n` trials to its own goal."""
     names = arena.route_names
     rng = np.random.default_rng(seed)
@@ -248,7 +353,7 @@ def _aliasing_on(arena: psdm.Arena, *, n: int, seed: int, p: Protocol, progress:
         )
         for r in names
     ]
-    return {"trials_per_route": n} | _run_sets(arena, sets, seed, p, progress)
+    return {"trials_per_route": n} | _run_sets(arena, source, sets, seed, p, progress)
 
 
 def _one_one(
@@ -266,7 +371,8 @@ def _one_one(
     rng = np.random.default_rng(seed)
     sets: list[StartSet] = [("perturbed-starts", route, starts.perturbed_start(arena, route, n, rng, p), route, [])]
     out = _suite_record("one-one", arena, arena_info(text, str(arena_path)), seed, p)
-    return out | {"route": route, "trials_per_route": n} | _run_sets(arena, sets, seed, p, progress, [route])
+    run = _run_sets(arena, (text, str(arena_path)), sets, seed, p, progress, [route])
+    return out | {"route": route, "trials_per_route": n} | run
 
 
 def _sweep(*, seed: int, p: Protocol, progress: Progress | None = None) -> dict[str, Any]:
@@ -276,7 +382,9 @@ def _sweep(*, seed: int, p: Protocol, progress: Progress | None = None) -> dict[
     for L in p.sweep_lengths_m:
         text = fork_toml(L)
         arena = psdm.Arena.from_toml(text, f"fork-{L:g}m")
-        part = _aliasing_on(arena, n=p.sweep_trials_per_route, seed=seed, p=p, progress=progress)
+        part = _aliasing_on(
+            arena, (text, f"fork-{L:g}m"), n=p.sweep_trials_per_route, seed=seed, p=p, progress=progress
+        )
         arenas.append({"shared_length_m": L, "name": arena.name} | arena_info(text, "generated"))
         for row in part["results"]:
             rows.append({"shared_length_m": L} | row)
