@@ -4,8 +4,13 @@ stretch, an obstacle beside the merge, a merge with a crossing route, a long
 vertical split. Each kind is drawn with a seeded jitter of its geometry, light,
 beacons and floor, so `--variants` gives new arenas.
 
-    .venv/bin/python scripts/generality.py [--variants 2] [--seeds 0,1,2] [--methods A,B]
-        [--write DIR]   # also keep the generated arena files
+    .venv/bin/python scripts/generality.py [--variants 2] [--seeds 0-2] [--methods A,B]
+        [--write DIR]   # keep the generated arena files and the eval's results there
+        [--executor ray]
+
+The arenas are written as files and run by one `psdm eval --suite aliasing
+--seeds ... --arena ...` (so any executor and the cache apply); the table is its
+aggregates.
 
 Prints one markdown table: per arena (kind-variant) and method, the success over
 the seeds (25 trials per route each) and the worst seed.
@@ -14,14 +19,14 @@ the seeds (25 trials per route each) and the worst seed.
 from __future__ import annotations
 
 import argparse
+import json
 import math
+import subprocess
+import sys
 import tempfile
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-
-from psdm.experiments import PROTOCOL, run_suite
 
 KINDS = ("curved", "three-share", "obstacle-merge", "merge-cross", "vertical-4m")
 
@@ -108,33 +113,45 @@ def arena_toml(kind: str, variant: int) -> str:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--variants", type=int, default=2)
-    ap.add_argument("--seeds", default="0,1,2")
+    ap.add_argument("--seeds", default="0-2", help="as psdm eval --seeds")
     ap.add_argument(
         "--methods",
         default="self-organizing,predictive-h8-uniform,predictive-h2-learned-ctx,"
         "predictive-h8-uniform-belief,predictive-h8-uniform-goal",
     )
     ap.add_argument("--write", type=Path, default=None)
+    ap.add_argument("--executor", default="local", help="as psdm eval --executor")
     a = ap.parse_args()
-    seeds = [int(s) for s in a.seeds.split(",")]
-    protocol = replace(PROTOCOL, methods=tuple(a.methods.split(",")))
     out_dir = a.write or Path(tempfile.mkdtemp(prefix="psdm-generality-"))
     out_dir.mkdir(parents=True, exist_ok=True)
-    print("| arena | method | success (all seeds) | worst seed |")
-    print("|---|---|---|---|")
+    arenas = []
     for kind in KINDS:
         for v in range(a.variants):
             path = out_dir / f"{kind}-{v}.toml"
             path.write_text(arena_toml(kind, v))
-            per: dict[str, list[tuple[int, int]]] = {}
-            for seed in seeds:
-                rec = run_suite("aliasing", arena=path, seed=seed, protocol=protocol)
-                for row in rec["results"]:
-                    per.setdefault(row["method"], []).append((row["successes"], row["n"]))
-            for m, counts in per.items():
-                s, n = sum(c[0] for c in counts), sum(c[1] for c in counts)
-                worst = min(c[0] / c[1] for c in counts)
-                print(f"| {path.stem} | {m} | {100 * s / n:.0f}% ({s}/{n}) | {100 * worst:.0f}% |", flush=True)
+            arenas += ["--arena", str(path)]
+    # One eval over every generated arena and seed; its aggregates are the table.
+    res = out_dir / "results"
+    cmd = [
+        sys.executable,
+        "-m",
+        "psdm_cli",
+        "eval",
+        "--suite",
+        "aliasing",
+        "--seeds",
+        a.seeds,
+        "--methods",
+        a.methods,
+        *arenas,
+    ]
+    subprocess.run([*cmd, "--executor", a.executor, "-o", str(res), "--quiet"], check=True)
+    doc = json.loads((res / "results.json").read_text())
+    print("| arena | method | success (all seeds) | worst seed |")
+    print("|---|---|---|---|")
+    for g in doc["aggregates"]:
+        share = f"{100 * g['success_rate']:.0f}% ({g['successes']}/{g['n']})"
+        print(f"| {g['arena']} | {g['method']} | {share} | {100 * g['success_min']:.0f}% |")
 
 
 if __name__ == "__main__":
