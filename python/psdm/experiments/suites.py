@@ -179,7 +179,12 @@ def _train_all(
         found = [cache.load(k) if cache is not None and k else None for k in keys]
         todo = [i for i, h in enumerate(found) if h is None]
         demos_ref = ex.put(demos)
-        done = ex.run(train_task, [(source, demos_ref, methods[i], seed, p) for i in todo])
+
+        def trained_one(j: int) -> None:
+            if progress:
+                progress(f"{ex.tasks_done} tasks done, trained {methods[todo[j]].name}", 0)
+
+        done = ex.run(train_task, [(source, demos_ref, methods[i], seed, p) for i in todo], on_done=trained_one)
         for i, (nav, info) in zip(todo, done, strict=True):
             found[i] = (nav, info)
             if cache is not None and keys[i]:
@@ -214,8 +219,8 @@ def _batches(
 
         def finished(j: int) -> None:
             mi, idx = calls[j]
-            if progress:
-                progress(f"trials of {trained[mi][0].name}", len(sets[idx][2]))
+            if progress:  # the bar advances by the trials of each finished task, and counts the tasks
+                progress(f"{ex.tasks_done} tasks done, trials of {trained[mi][0].name}", len(sets[idx][2]))
 
         args = [(source, refs[mi], sets[idx][2], sets[idx][3], sets[idx][4], batch_seed[idx]) for mi, idx in calls]
         ran = dict(zip(calls, ex.run(trial_task, args, on_done=finished), strict=True))
