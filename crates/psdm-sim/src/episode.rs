@@ -13,7 +13,7 @@ use crate::error::{Result, SimError};
 use crate::pose::Pose;
 use crate::robot::{advance, collides};
 use crate::sensors::{Readings, sense};
-use crate::trial::{Outcome, TrialResult, TrialSpec};
+use crate::trial_record::{Outcome, TrialResult, TrialSpec};
 
 /// What one step did.
 #[derive(Clone, Debug, PartialEq)]

@@ -19,6 +19,7 @@ pub mod scaler;
 pub mod sensors;
 pub mod teacher;
 pub mod trial;
+pub mod trial_record;
 pub mod world;
 
 pub use arena::{Arena, Region, Route};
