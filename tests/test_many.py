@@ -192,3 +192,11 @@ def test_aggregates_of_one_record_are_its_rows():
     (a,) = aggregates([rec])
     assert a["seeds"] == [3] and a["success_rate"] == a["success_mean"] == a["success_min"] == 0.7
     assert a["wrong_goal_rate"] == pytest.approx(0.2)
+
+
+def test_a_cache_that_cannot_be_written_warns_and_the_eval_goes_on(tmp_path):
+    blocked = tmp_path / "file"
+    blocked.write_text("not a directory")
+    r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", "--cache", blocked / "c")
+    assert r.returncode == 0, r.stderr
+    assert "cannot be written" in r.stderr and (tmp_path / "a" / "results.json").exists()

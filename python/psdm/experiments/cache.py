@@ -115,9 +115,14 @@ class NavigatorCache:
         return nav, info
 
     def store(self, key: str, nav: psdm.Navigator, info: dict[str, Any]) -> None:
+        """Writes an entry; a cache that cannot be written (no space, read-only) gives a
+        CacheWarning and the evaluation goes on without it."""
         p = self.path(key)
-        p.parent.mkdir(parents=True, exist_ok=True)
-        nav.save(p, metadata={"cache": {"key": key, "info": info, "psdm_version": psdm.__version__}})
+        try:
+            p.parent.mkdir(parents=True, exist_ok=True)
+            nav.save(p, metadata={"cache": {"key": key, "info": info, "psdm_version": psdm.__version__}})
+        except OSError as e:
+            warnings.warn(f"cache entry {p} cannot be written ({e}); going on without it", CacheWarning, stacklevel=2)
 
 
 @contextmanager
