@@ -6,6 +6,8 @@ from __future__ import annotations
 import json
 from typing import Any
 
+import numpy as np
+
 import psdm
 
 
@@ -18,3 +20,12 @@ def dumps(obj: Any, what: str) -> str:
         raise psdm.NonFiniteError(
             f"{what}: holds NaN or infinity, which JSON cannot carry (a corrupted model file?)"
         ) from None
+
+
+def rounded(a: Any, digits: int) -> Any:
+    """An array as nested lists rounded to `digits`, with NaN and infinities as null
+    (what strict JSON can carry)."""
+    arr = np.round(np.asarray(a, dtype=float), digits)
+    out = arr.astype(object)
+    out[~np.isfinite(arr)] = None
+    return out.tolist()

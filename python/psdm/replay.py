@@ -28,6 +28,7 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.jsonout import rounded
 from psdm.render import frame_of, render_arena
 
 BEHAVIOURS = ("navigation", "avoidance", "recovery")
@@ -35,14 +36,6 @@ BEHAVIOURS = ("navigation", "avoidance", "recovery")
 
 def _rad(degrees: list[float]) -> list[float]:
     return [math.radians(d) for d in degrees]
-
-
-def _clean(a: Any, digits: int) -> Any:
-    """Rounded nested lists with NaN as null (strict JSON)."""
-    arr = np.round(np.asarray(a, dtype=float), digits)
-    out = arr.astype(object)
-    out[~np.isfinite(arr)] = None
-    return out.tolist()
 
 
 def replay_data(
@@ -57,13 +50,15 @@ def replay_data(
     behaviours (T,), optionally motors, perceptions, recall, beliefs)."""
     poses = np.asarray(trajectory["poses"], dtype=float)
     steps = len(poses) - 1
+    # The bump switches have no noise: each step's are its pose's.
+    readings = [arena.sense(tuple(p)) for p in poses[:-1]]
+    bumps = [int(sum(1 << i for i, b in enumerate(r.bump) if b)) for r in readings]
     perceptions = trajectory.get("perceptions")
     note = "as the robot read them (noise included)"
     if perceptions is None or np.shape(perceptions) != (steps, 16):
         # A results document keeps no readings: the noise-free readings at each pose.
-        perceptions = [arena.sense(tuple(p)).perception for p in poses[:-1]]
+        perceptions = [r.perception for r in readings]
         note = "recomputed without noise at each pose (the document keeps no readings)"
-    bumps = [int(sum(1 << i for i, b in enumerate(arena.sense(tuple(p)).bump) if b)) for p in poses[:-1]]
     cfg = arena.config
     x0, y1, s = frame_of(arena, px_per_m)
     data: dict[str, Any] = {
@@ -79,10 +74,10 @@ def replay_data(
             "tilted": _rad(cfg["sensors"]["tilted_angles_deg"]),
             "bump": _rad(cfg["sensors"]["bump_angles_deg"]),
         },
-        "poses": _clean(poses, 4),
+        "poses": rounded(poses, 4),
         "behaviours": [int(b) for b in np.asarray(trajectory["behaviours"])[:steps]],
-        "motors": None if trajectory.get("motors") is None else _clean(trajectory["motors"], 5),
-        "perceptions": _clean(perceptions, 5),
+        "motors": None if trajectory.get("motors") is None else rounded(trajectory["motors"], 5),
+        "perceptions": rounded(perceptions, 5),
         "readings": note,
         "bumps": bumps,
         "recall": trajectory.get("recall"),

@@ -19,6 +19,7 @@ from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.training import arena_info, record_demos, training_error
 from psdm.extras import door
+from psdm.jsonout import rounded
 from psdm.render import render_arena
 
 MEMORIES = ("self-organizing", "predictive", "nearest-neighbour")
@@ -245,13 +246,6 @@ def train_navigator(
 RECALL_TOP = 5
 
 
-def _nulls(a: Any, digits: int) -> Any:
-    arr = np.round(np.asarray(a, dtype=float), digits)
-    out = arr.astype(object)
-    out[~np.isfinite(arr)] = None
-    return out.tolist()
-
-
 def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
     """A run's recall summary from `Navigator.recall`, bounded per step: the
     RECALL_TOP saliencies and where those locations were learned, the weights and
@@ -260,11 +254,11 @@ def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
     while the history fills)."""
     return {
         "k": int(recall["top"].shape[1]),
-        "saliency": _nulls(np.where(recall["top"] >= 0, recall["saliency"], np.nan), 5),
-        "where": _nulls(recall["where"], 3),
-        "weights": _nulls(recall["weights"], 4),
-        "estimates": _nulls(recall["estimates"], 4),
-        "fused": _nulls(recall["commands"], 5),
+        "saliency": rounded(np.where(recall["top"] >= 0, recall["saliency"], np.nan), 5),
+        "where": rounded(recall["where"], 3),
+        "weights": rounded(recall["weights"], 4),
+        "estimates": rounded(recall["estimates"], 4),
+        "fused": rounded(recall["commands"], 5),
     }
 
 
@@ -361,6 +355,23 @@ def render_document(
         except (KeyError, TypeError):
             raise psdm.ParameterError("not a complete run.json: metrics.outcome or model is missing") from None
         return render_arena(a, trajectories=[t], title=title)
+    chosen, where = _chosen_suite(doc, suite)
+    if chosen["suite"] == "sweep":
+        return sweep_plot(chosen)
+    if chart:
+        try:
+            return success_chart(chosen)
+        except (KeyError, TypeError, ValueError):
+            raise psdm.ParameterError(f"{where}: results and methods must be complete rows to chart") from None
+    method = _chosen_method(chosen, where, method)
+    a = _arena_of(chosen, where)
+    traj = [_trajectory(t, f"{where}: trajectories[{i}]") for i, t in _kept(chosen, where, method)]
+    return render_arena(a, trajectories=traj, title=f"{chosen['suite']}: {method}")
+
+
+def _chosen_suite(doc: dict[str, Any], suite: str | None) -> tuple[dict[str, Any], str]:
+    """The suite record a results document's figure or replay shows (the first by
+    default), and how errors name it."""
     suites = doc.get("suites")
     if not isinstance(suites, list) or not all(isinstance(s, dict) and "suite" in s for s in suites):
         raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no list of 'suites')")
@@ -369,14 +380,12 @@ def render_document(
     chosen = next((s for s in suites if suite is None or s["suite"] == suite), None)
     if chosen is None:
         raise psdm.ParameterError(f"--suite {suite!r}: not in this document ({[s['suite'] for s in suites]})")
-    where = f"results.json: suite {chosen['suite']!r}"
-    if chosen["suite"] == "sweep":
-        return sweep_plot(chosen)
-    if chart:
-        try:
-            return success_chart(chosen)
-        except (KeyError, TypeError, ValueError):
-            raise psdm.ParameterError(f"{where}: results and methods must be complete rows to chart") from None
+    return chosen, f"results.json: suite {chosen['suite']!r}"
+
+
+def _chosen_method(chosen: dict[str, Any], where: str, method: str | None) -> str:
+    """`method`, checked against the suite's results; by default the method with the
+    best mean success."""
     rates: dict[str, list[float]] = {}
     try:
         for r in chosen["results"]:
@@ -386,45 +395,18 @@ def render_document(
     if not rates:
         raise psdm.ParameterError(f"{where}: no results")
     if method is None:
-        method = max(rates, key=lambda m: float(np.mean(rates[m])))
-    elif method not in rates:
+        return max(rates, key=lambda m: float(np.mean(rates[m])))
+    if method not in rates:
         raise psdm.ParameterError(f"--method {method!r}: expected one of {sorted(rates)}")
-    a = _arena_of(chosen, where)
+    return method
+
+
+def _kept(chosen: dict[str, Any], where: str, method: str) -> list[tuple[int, Any]]:
+    """The suite's kept trajectories of `method`, with their index in the record."""
     kept = chosen.get("trajectories", [])
     if not isinstance(kept, list):
         raise psdm.ParameterError(f"{where}: trajectories must be a list")
-    traj = [
-        _trajectory(t, f"{where}: trajectories[{i}]")
-        for i, t in enumerate(kept)
-        if isinstance(t, dict) and t.get("method") == method
-    ]
-    return render_arena(a, trajectories=traj, title=f"{chosen['suite']}: {method}")
-
-
-def _chosen_results(doc: dict[str, Any], suite: str | None, method: str | None) -> tuple[dict[str, Any], str, str]:
-    """The suite record and method a results document's figure or replay shows."""
-    suites = doc.get("suites")
-    if not isinstance(suites, list) or not all(isinstance(s, dict) and "suite" in s for s in suites) or not suites:
-        raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no list of 'suites')")
-    chosen = next((s for s in suites if suite is None or s["suite"] == suite), None)
-    if chosen is None:
-        raise psdm.ParameterError(f"--suite {suite!r}: not in this document ({[s['suite'] for s in suites]})")
-    where = f"results.json: suite {chosen['suite']!r}"
-    kept = chosen.get("trajectories", [])
-    if not isinstance(kept, list):
-        raise psdm.ParameterError(f"{where}: trajectories must be a list")
-    names = sorted({str(t.get("method")) for t in kept if isinstance(t, dict)})
-    if method is None:  # the figure's default: the method with the best mean success
-        rates: dict[str, list[float]] = {}
-        for r in chosen.get("results", []):
-            if isinstance(r, dict) and str(r.get("method")) in names:
-                rates.setdefault(str(r["method"]), []).append(float(r.get("success_rate", 0.0)))
-        if not names:
-            raise psdm.ParameterError(f"{where}: no trajectories kept")
-        method = max(names, key=lambda m: float(np.mean(rates.get(m, [0.0]))))
-    elif method not in names:
-        raise psdm.ParameterError(f"--method {method!r}: expected one of {names}")
-    return chosen, method, where
+    return [(i, t) for i, t in enumerate(kept) if isinstance(t, dict) and t.get("method") == method]
 
 
 def replay_document(
@@ -446,9 +428,12 @@ def replay_document(
         outcome = str(m.get("outcome")) + (f" at {m['reached']}" if m.get("reached") else "")
         title = f"{a.name}: run to {doc.get('goal')} (seed {doc.get('seed')})"
         return write_replay(a, t, path, title=title, outcome=outcome)
-    chosen, method, where = _chosen_results(doc, suite, method)
+    chosen, where = _chosen_suite(doc, suite)
+    method = _chosen_method(chosen, where, method)
     a = _arena_of(chosen, where)
-    mine = [t for t in chosen["trajectories"] if isinstance(t, dict) and t.get("method") == method]
+    mine = [t for _, t in _kept(chosen, where, method)]
+    if not mine:
+        raise psdm.ParameterError(f"{where}: no trajectories of {method} kept")
     if not 0 <= trajectory < len(mine):
         raise psdm.ParameterError(
             f"--trajectory {trajectory}: {method} has {len(mine)} kept trajectories (0-{len(mine) - 1})"
