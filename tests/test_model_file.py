@@ -132,3 +132,22 @@ def test_save_is_atomic_and_leaves_no_temporary(tmp_path, rng):
     with pytest.raises(OSError):
         mem.save(tmp_path / "no-such-dir" / "m.psdm")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.psdm"]
+
+
+def test_memories_and_navigators_pickle_through_their_model_file(rng):
+    """Ray's object store and joblib pickle them (psdm.pickling): the same outputs after."""
+    import pickle
+
+    P, M = rng.normal(size=(60, 4)), rng.normal(size=(60, 2))
+    so = psdm.SelfOrganizingSDM(locations=16, input_dim=4, output_dim=2, seed=0).fit(P, M)
+    pr = psdm.PredictiveSDM(locations=16, input_dim=4, output_dim=2, history=2, seed=0).fit(P, M)
+    nn = psdm.NearestNeighbour(input_dim=4, output_dim=2).fit(P, M)
+    for mem in (so, pr, nn):
+        back = pickle.loads(pickle.dumps(mem))
+        assert type(back) is type(mem)
+        np.testing.assert_array_equal(back.predict(P), mem.predict(P))
+    bits = rng.integers(0, 2, size=(8, 64), dtype=np.uint8)
+    k = psdm.KanervaSDM(locations=32, address_bits=64, data_bits=64, radius=28, seed=1)
+    k.write_many(bits, bits)
+    back = pickle.loads(pickle.dumps(k))
+    np.testing.assert_array_equal(back.read_many(bits), k.read_many(bits))

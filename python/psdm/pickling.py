@@ -1,6 +1,6 @@
 """Pickling for the objects that cross processes (Ray's object store, joblib):
-a Navigator goes through its model file (checksummed, checked on load), a
-Demonstration through its arrays. Registered on `import psdm`."""
+a Navigator or a memory goes through its model file (checksummed, checked on
+load), a Demonstration through its arrays. Registered on `import psdm`."""
 
 from __future__ import annotations
 
@@ -11,23 +11,39 @@ from typing import Any
 
 import numpy as np
 
-from psdm._psdm import Demonstration, Navigator
+from psdm._psdm import Demonstration, KanervaSDM, Navigator, NearestNeighbour, PredictiveSDM, SelfOrganizingSDM, load
+
+
+def _model_bytes(obj: Any) -> bytes:
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "model.psdm")
+        obj.save(path)
+        with open(path, "rb") as f:
+            return f.read()
+
+
+def _from_bytes(blob: bytes, loader: Any) -> Any:
+    with tempfile.TemporaryDirectory() as d:
+        path = os.path.join(d, "model.psdm")
+        with open(path, "wb") as f:
+            f.write(blob)
+        return loader(path)
 
 
 def _navigator_from(blob: bytes) -> Navigator:
-    with tempfile.TemporaryDirectory() as d:
-        path = os.path.join(d, "navigator.psdm")
-        with open(path, "wb") as f:
-            f.write(blob)
-        return Navigator.load(path)
+    return _from_bytes(blob, Navigator.load)  # type: ignore[no-any-return]
+
+
+def _memory_from(blob: bytes) -> Any:
+    return _from_bytes(blob, load)
 
 
 def _reduce_navigator(nav: Navigator) -> tuple[Any, tuple[bytes]]:
-    with tempfile.TemporaryDirectory() as d:
-        path = os.path.join(d, "navigator.psdm")
-        nav.save(path)
-        with open(path, "rb") as f:
-            return _navigator_from, (f.read(),)
+    return _navigator_from, (_model_bytes(nav),)
+
+
+def _reduce_memory(mem: Any) -> tuple[Any, tuple[bytes]]:
+    return _memory_from, (_model_bytes(mem),)
 
 
 def _demonstration_from(
@@ -41,4 +57,6 @@ def _reduce_demonstration(d: Demonstration) -> tuple[Any, tuple[Any, ...]]:
 
 
 copyreg.pickle(Navigator, _reduce_navigator)
+for _memory in (KanervaSDM, NearestNeighbour, SelfOrganizingSDM, PredictiveSDM):
+    copyreg.pickle(_memory, _reduce_memory)
 copyreg.pickle(Demonstration, _reduce_demonstration)

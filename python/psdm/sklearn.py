@@ -18,9 +18,7 @@ lists the ones that do not, and why). docs/ecosystem.md has the details.
 
 from __future__ import annotations
 
-import os
-import tempfile
-from typing import Any, Literal
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -31,10 +29,13 @@ from sklearn.utils.validation import check_is_fitted, validate_data
 import psdm
 
 _Memory = psdm.SelfOrganizingSDM | psdm.PredictiveSDM
+R = TypeVar("R", bound="_MemoryRegressor")
 
 
 class _MemoryRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
-    """What both regressors share: parameters, standardisation, pickling."""
+    """What both regressors share: parameters, standardisation, online training.
+    A fitted regressor pickles (joblib, cross-validation in processes): its memory
+    pickles through psdm's model file (psdm.pickling)."""
 
     locations: int | None
     temperature_start: float
@@ -90,31 +91,21 @@ class _MemoryRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
     def _validate_x(self, X: Any) -> Any:
         return validate_data(self, X, reset=False, dtype=np.float64)
 
-    # A fitted regressor pickles (joblib, cross-validation in processes) through
-    # psdm's own model file, which checks everything it loads.
-    def __getstate__(self) -> dict[str, Any]:
-        state = self.__dict__.copy()
-        memory = state.pop("memory_", None)
-        if memory is not None:
-            with tempfile.TemporaryDirectory() as d:
-                path = os.path.join(d, "memory.psdm")
-                memory.save(path)
-                with open(path, "rb") as f:
-                    state["memory_bytes_"] = f.read()
-        return state
-
-    def __setstate__(self, state: dict[str, Any]) -> None:
-        blob = state.pop("memory_bytes_", None)
-        self.__dict__.update(state)
-        if blob is not None:
-            with tempfile.TemporaryDirectory() as d:
-                path = os.path.join(d, "memory.psdm")
-                with open(path, "wb") as f:
-                    f.write(blob)
-                memory = psdm.load(path)
-            if not isinstance(memory, psdm.SelfOrganizingSDM | psdm.PredictiveSDM):
-                raise TypeError(f"a pickled regressor holds a {type(memory).__name__}, not a memory it wraps")
-            self.memory_ = memory
+    def partial_fit(self: R, X: Any, y: Any) -> R:
+        """Online training on the rows of X at `temperature_end` (a PredictiveRegressor
+        continues the sequence of the previous calls; `reset()` starts a new one). The
+        first call draws the memory and the standardisation from its rows."""
+        first = not hasattr(self, "memory_")
+        X, y = self._validate_xy(X, y, reset=first)
+        Y = self._targets(y, first=first)
+        if first:
+            self._fit_scaler(X)
+            self.memory_ = self._memory(len(X), X.shape[1], Y.shape[1], online=True)
+            self.memory_.initialize(self._scaled(X), Y)
+        elif Y.shape[1] != self.memory_.output_dim:
+            raise ValueError(f"y: expected {self.memory_.output_dim} targets per row, got {Y.shape[1]}")
+        self.memory_.partial_fit(self._scaled(X), Y)
+        return self
 
 
 class SelfOrganizingRegressor(_MemoryRegressor):
@@ -169,21 +160,6 @@ class SelfOrganizingRegressor(_MemoryRegressor):
         self._fit_scaler(X)
         self.memory_ = self._memory(len(X), X.shape[1], Y.shape[1], online=False)
         self.memory_.fit(self._scaled(X), Y, epochs=self.epochs)
-        return self
-
-    def partial_fit(self, X: Any, y: Any) -> SelfOrganizingRegressor:
-        """Online training on the rows of X at `temperature_end`. The first call
-        draws the memory and the standardisation from its rows."""
-        first = not hasattr(self, "memory_")
-        X, y = self._validate_xy(X, y, reset=first)
-        Y = self._targets(y, first=first)
-        if first:
-            self._fit_scaler(X)
-            self.memory_ = self._memory(len(X), X.shape[1], Y.shape[1], online=True)
-            self.memory_.initialize(self._scaled(X), Y)
-        elif Y.shape[1] != self.memory_.output_dim:
-            raise ValueError(f"y: expected {self.memory_.output_dim} targets per row, got {Y.shape[1]}")
-        self.memory_.partial_fit(self._scaled(X), Y)
         return self
 
     def predict(self, X: Any) -> npt.NDArray[np.float64]:
@@ -272,22 +248,6 @@ class PredictiveRegressor(_MemoryRegressor):
         demos = [(Xs[s], Y[s]) for s in self._split(len(X), lengths)]
         self.memory_ = self._memory(len(X), X.shape[1], Y.shape[1], online=False)
         self.memory_.fit(demos, epochs=self.epochs)
-        return self
-
-    def partial_fit(self, X: Any, y: Any) -> PredictiveRegressor:
-        """Online training at `temperature_end`, continuing the sequence of the
-        previous calls (`reset()` starts a new one). The first call draws the
-        memory and the standardisation from its rows."""
-        first = not hasattr(self, "memory_")
-        X, y = self._validate_xy(X, y, reset=first)
-        Y = self._targets(y, first=first)
-        if first:
-            self._fit_scaler(X)
-            self.memory_ = self._memory(len(X), X.shape[1], Y.shape[1], online=True)
-            self.memory_.initialize(self._scaled(X), Y)
-        elif Y.shape[1] != self.memory_.output_dim:
-            raise ValueError(f"y: expected {self.memory_.output_dim} targets per row, got {Y.shape[1]}")
-        self.memory_.partial_fit(self._scaled(X), Y)
         return self
 
     def reset(self) -> PredictiveRegressor:
