@@ -44,6 +44,7 @@ class RayExecutor:
             )
             self.started = True
         self.tasks_done = 0
+        self._remote: dict[Callable[..., Any], Any] = {}
 
     def run(
         self,
@@ -53,8 +54,9 @@ class RayExecutor:
     ) -> list[Any]:
         """``[fn(*args) for args in calls]`` as Ray tasks (retried if a worker dies),
         in the order of `calls`; `on_done(i)` as each finishes."""
-        remote = self.ray.remote(max_retries=RETRIES)(fn)
-        refs = [remote.remote(*args) for args in calls]
+        if fn not in self._remote:  # each function is exported to the workers once
+            self._remote[fn] = self.ray.remote(max_retries=RETRIES)(fn)
+        refs = [self._remote[fn].remote(*args) for args in calls]
         index = {r: i for i, r in enumerate(refs)}
         pending = list(refs)
         while pending:

@@ -153,7 +153,7 @@ def _train_all(
     train beside it. With a cache (psdm.experiments.cache), a method trained
     before on the same data is loaded instead."""
     cache, ex = ACTIVE.get(), EXECUTOR.get()  # read here: worker threads do not inherit them
-    keys = [""] * len(methods)  # "": no cache
+    keys: list[str] = []
     if cache is not None:
         arena_key, demos_key = arena_hash(arena), demos_hash(demos)
         training = {"epochs": p.epochs, "locations": p.locations, "dt": arena.config["robot"]["dt_secs"]}
@@ -164,19 +164,23 @@ def _train_all(
     if progress:
         progress(f"training {len(methods)} methods", 0)
 
-    def one(i: int) -> tuple[psdm.Navigator, dict[str, Any]]:
-        hit = cache.load(keys[i]) if cache is not None and keys[i] else None
-        if hit is not None:
-            return hit
-        nav, info = _train_one(arena, demos, methods[i], seed, p)
-        if cache is not None and keys[i]:
-            cache.store(keys[i], nav, info)
-        return nav, info
+    Trained = tuple[psdm.Navigator, dict[str, Any]]
+
+    def lookup(i: int) -> Trained | None:
+        return cache.load(keys[i]) if cache is not None else None
+
+    def keep(i: int, trained: Trained) -> Trained:
+        if cache is not None:
+            cache.store(keys[i], *trained)
+        return trained
+
+    def one(i: int) -> Trained:
+        return lookup(i) or keep(i, _train_one(arena, demos, methods[i], seed, p))
 
     if ex is None:
         out = map_threads(one, list(range(len(methods))))
     else:
-        found = [cache.load(k) if cache is not None and k else None for k in keys]
+        found = [lookup(i) for i in range(len(methods))]
         todo = [i for i, h in enumerate(found) if h is None]
         demos_ref = ex.put(demos)
 
@@ -185,10 +189,8 @@ def _train_all(
                 progress(f"{ex.tasks_done} tasks done, trained {methods[todo[j]].name}", 0)
 
         done = ex.run(train_task, [(source, demos_ref, methods[i], seed, p) for i in todo], on_done=trained_one)
-        for i, (nav, info) in zip(todo, done, strict=True):
-            found[i] = (nav, info)
-            if cache is not None and keys[i]:
-                cache.store(keys[i], nav, info)
+        for i, trained in zip(todo, done, strict=True):
+            found[i] = keep(i, trained)
         out = [h for h in found if h is not None]
     return [(m, nav, info) for m, (nav, info) in zip(methods, out, strict=True)]
 
