@@ -553,23 +553,25 @@ impl Navigator {
     /// The commands (T x 2, row-major) for raw perceptions (T x 16, row-major) from
     /// an empty history, told `goal` if given; `self` is left untouched.
     pub fn predict(&self, perceptions: &[f64], goal: Option<&Region>) -> Result<Vec<f64>> {
-        let mut nav = self.clone();
-        Controller::reset(&mut nav);
-        if let Some(g) = goal {
-            nav.set_goal(g)?;
-        }
-        let mut out = Vec::with_capacity(perceptions.len() / PERCEPTION_DIM * 2);
-        for row in perceptions.chunks(PERCEPTION_DIM) {
-            psdm_core::cancel::check()?;
-            out.extend_from_slice(&nav.act(row)?);
-        }
-        Ok(out)
+        let steps = self.run_from_empty(perceptions, goal, |_, command| Ok(command))?;
+        Ok(steps.into_iter().flatten().collect())
     }
 
     /// [`Self::predict`] with what the navigator recalled at every step: the `k`
     /// locations of highest saliency (for the lookup table, the nearest pair with
     /// saliency 1) and the terms it fused (see [`StepRecall`]).
     pub fn recall(&self, perceptions: &[f64], goal: Option<&Region>, k: usize) -> Result<Vec<StepRecall>> {
+        self.run_from_empty(perceptions, goal, |nav, command| nav.last_recall(k, command))
+    }
+
+    /// Runs a copy of the navigator over raw perceptions (rows of 16) from an empty
+    /// history, told `goal` if given, and keeps `each(copy, command)` of every step.
+    fn run_from_empty<T>(
+        &self,
+        perceptions: &[f64],
+        goal: Option<&Region>,
+        mut each: impl FnMut(&Navigator, [f64; 2]) -> Result<T>,
+    ) -> Result<Vec<T>> {
         let mut nav = self.clone();
         Controller::reset(&mut nav);
         if let Some(g) = goal {
@@ -579,7 +581,7 @@ impl Navigator {
         for row in perceptions.chunks(PERCEPTION_DIM) {
             psdm_core::cancel::check()?;
             let command = nav.act(row)?;
-            out.push(nav.last_recall(k, command)?);
+            out.push(each(&nav, command)?);
         }
         Ok(out)
     }
