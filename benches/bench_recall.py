@@ -13,6 +13,12 @@ within the cut's radius, sqrt(d_min^2 + 52 lambda)), and scikit-learn's
 different estimator, shown for its speed), each when installed (`pip install
 psdm[sklearn]` brings both). Prints markdown tables; never fails on time.
 
+Two ways for the memory to grow: **denser** (more demonstrations of the same
+routes, as above) and **wider** (the protocol's 12 demonstrations per route, over
+more places: the example aliasing arena, then arenas of `scripts/generality.py`'s
+family added until m reaches about 28k and 110k; the probes are held-out
+perceptions from every arena in the memory).
+
     .venv/bin/python benches/bench_recall.py
 """
 
@@ -23,6 +29,7 @@ import subprocess
 import sys
 import time
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
 
@@ -63,14 +70,41 @@ def timed(fn) -> float:
     return time.perf_counter() - t0
 
 
-def step_ms(per_route: int) -> tuple[int, float, str, tuple[str, str, str]]:
+def denser(per_route: int) -> tuple[list[psdm.Demonstration], np.ndarray, int]:
+    """The aliasing arena's routes, `per_route` demonstrations each; 2,000 probes."""
     arena = psdm.Arena.load(builtin_arena("aliasing"))
     demos, _ = record_demos(arena, 0, replace(PROTOCOL, demos_per_route=per_route))
     probe, _ = record_demos(arena, 1, replace(PROTOCOL, demos_per_route=1))
+    return demos, np.concatenate([d.perception for d in probe])[:2000], 1
+
+
+def wider(locations: int) -> tuple[list[psdm.Demonstration], np.ndarray, int]:
+    """The protocol's demonstrations of the aliasing arena, then of generated arenas
+    until there are at least 97% of `locations` pairs; 2,000 probes drawn evenly
+    from every arena's held-out recordings."""
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
+    from generality import KINDS, arena_toml
+
+    arenas = [psdm.Arena.load(builtin_arena("aliasing"))]
+    arenas += [psdm.Arena.from_toml(arena_toml(kind, v)) for v in range(8) for kind in KINDS]
+    demos, probes, used = [], [], 0
+    for arena in arenas:
+        if sum(len(d.perception) for d in demos) >= 0.97 * locations:
+            break
+        demos += record_demos(arena, 0, PROTOCOL)[0]
+        probes += [d.perception for d in record_demos(arena, 1, replace(PROTOCOL, demos_per_route=1))[0]]
+        used += 1
+    pool = np.concatenate(probes)
+    pick = np.random.default_rng(0).choice(len(pool), min(2000, len(pool)), replace=False)
+    return demos, pool[np.sort(pick)], used
+
+
+def step_ms(regime: str, size: int) -> tuple[int, int, float, str, tuple[str, str, str]]:
+    demos, probes, arenas = denser(size) if regime == "denser" else wider(size)
     P = np.concatenate([d.perception for d in demos])
     M = np.concatenate([d.motor for d in demos])
     mu, sd = P.mean(0), P.std(0) + 1e-12
-    Q = (np.concatenate([d.perception for d in probe])[:2000] - mu) / sd
+    Q = (probes - mu) / sd
     mem = psdm.PredictiveSDM(locations=len(P), history=8, init="samples", seed=0)
     mem.initialize([((d.perception - mu) / sd, d.motor) for d in demos])
     mem.predict(Q[:20], temperature=0.05)  # builds the index
@@ -80,31 +114,43 @@ def step_ms(per_route: int) -> tuple[int, float, str, tuple[str, str, str]]:
         out = mem.predict(Q, temperature=0.05)
         best = min(best, time.perf_counter() - t0)
     peers = peers_ms(mem.addresses, M, Q, 0.05)
-    return len(P), 1000 * best / len(Q), out.tobytes().hex()[:16], peers
+    return arenas, len(P), 1000 * best / len(Q), out.tobytes().hex()[:16], peers
+
+
+#: (regime, sizes): demonstrations per route when denser, target locations when wider.
+REGIMES = (("denser", SIZES), ("wider", (7_000, 28_000, 110_000)))
 
 
 def main() -> None:
-    if len(sys.argv) > 1:  # a child: one size, printed for the parent
+    if len(sys.argv) > 1:  # a child: one memory, printed for the parent
         with psdm.threads(1):
-            m, ms, digest, peers = step_ms(int(sys.argv[1]))
-        print(m, ms, digest, "|".join(peers))
+            arenas, m, ms, digest, peers = step_ms(sys.argv[1], int(sys.argv[2]))
+        print(arenas, m, ms, digest, "|".join(peers))
         return
-    print(
-        "| m | step, index (ms) | step, full scan (ms) | same outputs | cKDTree, the same set (ms) "
-        "| locations in the set | KNeighborsRegressor.predict (ms) |"
-    )
-    print("|---|---|---|---|---|---|---|")
-    for per_route in SIZES:
-        runs = {}
-        for index in ("on", "off"):
-            env = dict(os.environ, PSDM_INDEX=index)
-            r = subprocess.run([sys.executable, __file__, str(per_route)], env=env, capture_output=True, text=True)
-            if r.returncode != 0:
-                raise SystemExit(r.stderr)
-            m, ms, digest, peers = r.stdout.strip().split(" ", 3)
-            runs[index] = (int(m), float(ms), digest, peers.split("|"))
-        (m, on, d_on, peers), (_, off, d_off, _) = runs["on"], runs["off"]
-        print(f"| {m:,} | {on:.3f} | {off:.3f} | {d_on == d_off} | {' | '.join(peers)} |", flush=True)
+    for regime, sizes in REGIMES:
+        print(
+            f"\n{regime}: more demonstrations of the same routes\n"
+            if regime == "denser"
+            else f"\n{regime}: more places\n"
+        )
+        print(
+            "| arenas | m | step, index (ms) | step, full scan (ms) | same outputs | cKDTree, the same set (ms) "
+            "| locations in the set | KNeighborsRegressor.predict (ms) |"
+        )
+        print("|---|---|---|---|---|---|---|---|")
+        for size in sizes:
+            runs = {}
+            for index in ("on", "off"):
+                env = dict(os.environ, PSDM_INDEX=index)
+                r = subprocess.run(
+                    [sys.executable, __file__, regime, str(size)], env=env, capture_output=True, text=True
+                )
+                if r.returncode != 0:
+                    raise SystemExit(r.stderr)
+                arenas, m, ms, digest, peers = r.stdout.strip().split(" ", 4)
+                runs[index] = (int(arenas), int(m), float(ms), digest, peers.split("|"))
+            (arenas, m, on, d_on, peers), (_, _, off, d_off, _) = runs["on"], runs["off"]
+            print(f"| {arenas} | {m:,} | {on:.3f} | {off:.3f} | {d_on == d_off} | {' | '.join(peers)} |", flush=True)
 
 
 if __name__ == "__main__":
