@@ -49,6 +49,9 @@ fn idle(sg: &[f64]) -> bool {
 /// x, but for an address of exactly -0.0, which the dense update turned into +0.0.
 #[inline(always)]
 fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize) {
+    if n == 16 {
+        return address_rows_n::<16>(wc, cc, sc, p.try_into().expect("p has n values"));
+    }
     for ((wg, cg), sg) in wc.chunks_mut(SKIP * n).zip(cc.chunks_mut(SKIP)).zip(sc.chunks(SKIP)) {
         if idle(sg) {
             continue;
@@ -57,6 +60,25 @@ fn address_rows(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64], n: usize)
             let g = sj / *nj;
             for (x, &pc) in wj.iter_mut().zip(p) {
                 *x += g * (pc - *x);
+            }
+            *nj += sj;
+        }
+    }
+}
+
+/// [`address_rows`] with the row length known at compile time: each row is a few
+/// straight-line vector steps; the same operations, and so the same bits.
+#[inline(always)]
+fn address_rows_n<const N: usize>(wc: &mut [f64], cc: &mut [f64], sc: &[f64], p: &[f64; N]) {
+    for ((wg, cg), sg) in wc.chunks_mut(SKIP * N).zip(cc.chunks_mut(SKIP)).zip(sc.chunks(SKIP)) {
+        if idle(sg) {
+            continue;
+        }
+        for ((wj, nj), &sj) in wg.chunks_exact_mut(N).zip(cg.iter_mut()).zip(sg) {
+            let wj: &mut [f64; N] = wj.try_into().expect("rows of n values");
+            let g = sj / *nj;
+            for c in 0..N {
+                wj[c] += g * (p[c] - wj[c]);
             }
             *nj += sj;
         }
@@ -158,35 +180,38 @@ mod tests {
     #[test]
     fn skipping_idle_groups_equals_updating_every_location() {
         let mut rng = Rng::with_stream(11, 0);
-        let (m, n, k, h) = (5 * SKIP + 3, 6, 2, 3);
-        let w0: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
-        let c0: Vec<f64> = (0..m).map(|_| 1.0 + rng.uniform()).collect();
-        let b0: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
-        // Zero runs: locations 0..11 (a whole group and part of the next), 20..37.
-        let sal = |rng: &mut Rng| -> Vec<f64> {
-            (0..m).map(|j| if j < 11 || (20..37).contains(&j) { 0.0 } else { rng.uniform() / m as f64 }).collect()
-        };
-        let ring: VecDeque<Vec<f64>> = (0..h).map(|_| sal(&mut rng)).collect();
-        let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
-        let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
-        let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
-        update_serial(&mut w1, &mut c1, &mut b1, &Pair { ring: &ring, p: &p, motor: &motor, beta: 0.2 });
-        let (mut w2, mut c2, mut b2) = (w0, c0, b0);
-        for j in 0..m {
-            let g = ring[0][j] / c2[j];
-            for c in 0..n {
-                w2[j * n + c] += g * (p[c] - w2[j * n + c]);
-            }
-            c2[j] += ring[0][j];
-            for (i, s) in ring.iter().enumerate() {
-                for c in 0..k {
-                    let b = &mut b2[(i * m + j) * k + c];
-                    *b += 0.2 * s[j] * (motor[c] - *b);
+        // n = 16 goes through the row form of known length (address_rows_n).
+        for n in [6, 16] {
+            let (m, k, h) = (5 * SKIP + 3, 2, 3);
+            let w0: Vec<f64> = (0..m * n).map(|_| rng.normal()).collect();
+            let c0: Vec<f64> = (0..m).map(|_| 1.0 + rng.uniform()).collect();
+            let b0: Vec<f64> = (0..h * m * k).map(|_| rng.normal()).collect();
+            // Zero runs: locations 0..11 (a whole group and part of the next), 20..37.
+            let sal = |rng: &mut Rng| -> Vec<f64> {
+                (0..m).map(|j| if j < 11 || (20..37).contains(&j) { 0.0 } else { rng.uniform() / m as f64 }).collect()
+            };
+            let ring: VecDeque<Vec<f64>> = (0..h).map(|_| sal(&mut rng)).collect();
+            let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+            let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+            let (mut w1, mut c1, mut b1) = (w0.clone(), c0.clone(), b0.clone());
+            update_serial(&mut w1, &mut c1, &mut b1, &Pair { ring: &ring, p: &p, motor: &motor, beta: 0.2 });
+            let (mut w2, mut c2, mut b2) = (w0, c0, b0);
+            for j in 0..m {
+                let g = ring[0][j] / c2[j];
+                for c in 0..n {
+                    w2[j * n + c] += g * (p[c] - w2[j * n + c]);
+                }
+                c2[j] += ring[0][j];
+                for (i, s) in ring.iter().enumerate() {
+                    for c in 0..k {
+                        let b = &mut b2[(i * m + j) * k + c];
+                        *b += 0.2 * s[j] * (motor[c] - *b);
+                    }
                 }
             }
+            assert_eq!((w1, c1), (w2, c2), "n {n}");
+            assert_eq!(b1, b2, "n {n}");
         }
-        assert_eq!((w1, c1), (w2, c2));
-        assert_eq!(b1, b2);
     }
 
     /// The fused parallel update (large m) and the serial per-bank passes give the
