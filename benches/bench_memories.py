@@ -192,11 +192,18 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--steps", type=int, default=2000)
     ap.add_argument("--probe", help=argparse.SUPPRESS)
+    ap.add_argument("--small", action="store_true", help="only the training rows of m = 256 (seconds)")
     args = ap.parse_args()
     if args.probe:
         print(probe(args.probe))
         return
     bw = memory_bandwidth()
+    if args.small:
+        print("|      m |   n |  H | psdm fit     | partial_fit  | numpy      | fit/numpy |   GB/s | of bw  |")
+        print("|-------:|----:|---:|-------------:|-------------:|-----------:|----------:|-------:|-------:|")
+        for n, history in ((16, 0), (16, 8)):
+            bench_training(256, n, 2, history, args.steps, bw)
+        return
     print(f"memory bandwidth (numpy copy of 512 MB, read + write): {bw / 1e9:.1f} GB/s\n")
     print("## SO/predictive SDM training, steps per second\n")
     print("|      m |   n |  H | psdm fit     | partial_fit  | numpy      | fit/numpy |   GB/s | of bw  |")
