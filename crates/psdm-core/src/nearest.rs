@@ -11,7 +11,7 @@ use crate::error::{CoreError, Result, check_finite, check_len};
 use crate::index::KdTree;
 use crate::saliency::{CHUNK, parallel, squared_distance};
 
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct NearestNeighbour {
     input_dim: usize,
     output_dim: usize,
@@ -24,6 +24,24 @@ pub struct NearestNeighbour {
 
 /// Below this many stored pairs the scan is as fast as the index.
 const INDEX_MIN_PAIRS: usize = 1024;
+
+impl Clone for NearestNeighbour {
+    /// A copy. A filled table builds its index first (once), so that every copy
+    /// shares it instead of building its own (a batch of trials copies the
+    /// navigator per trial); the index is exact, so the answers are the same.
+    fn clone(&self) -> Self {
+        if !self.is_empty() {
+            self.lookup_index();
+        }
+        NearestNeighbour {
+            input_dim: self.input_dim,
+            output_dim: self.output_dim,
+            keys: self.keys.clone(),
+            values: self.values.clone(),
+            index: self.index.clone(),
+        }
+    }
+}
 
 impl NearestNeighbour {
     pub fn new(input_dim: usize, output_dim: usize) -> Result<Self> {
@@ -89,6 +107,17 @@ impl NearestNeighbour {
         Ok(())
     }
 
+    /// The index over the keys (built at the first call after `fit`), or None for
+    /// a table too small to need one or with `PSDM_INDEX=off`.
+    fn lookup_index(&self) -> Option<&KdTree> {
+        let n = self.input_dim;
+        self.index
+            .get_or_init(|| {
+                (self.len() >= INDEX_MIN_PAIRS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.keys, n)))
+            })
+            .as_deref()
+    }
+
     /// Index of the stored perception closest to `p`.
     pub fn nearest(&self, p: &[f64]) -> Result<usize> {
         check_len("perception", p.len(), self.input_dim)?;
@@ -97,10 +126,7 @@ impl NearestNeighbour {
             return Err(CoreError::Empty("the lookup table is empty; fit it first".into()));
         }
         let n = self.input_dim;
-        let index = self.index.get_or_init(|| {
-            (self.len() >= INDEX_MIN_PAIRS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.keys, n)))
-        });
-        if let Some(tree) = index {
+        if let Some(tree) = self.lookup_index() {
             return Ok(tree.nearest_index(p).1);
         }
         let best_in = |(ci, c): (usize, &[f64])| {

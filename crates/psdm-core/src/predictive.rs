@@ -33,7 +33,7 @@ pub(crate) struct Parts {
 }
 
 /// The predictive sparse distributed memory.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct PredictiveSDM {
     pub(crate) cfg: SdmConfig,
     pub(crate) history: usize,
@@ -58,6 +58,33 @@ pub struct PredictiveSDM {
     /// training (addresses no longer move) and dropped by any training; shared
     /// by the copies a batch of trials makes.
     index: OnceLock<Option<Arc<KdTree>>>,
+}
+
+impl Clone for PredictiveSDM {
+    /// A copy. A fitted memory builds its recall index first (once), so that the
+    /// copy and every later one share it (an `Arc`) instead of each building its
+    /// own: a batch of trials and an open-loop pass copy the navigator per trial
+    /// and per sequence. The index is exact, so copies recall the same bits either way.
+    fn clone(&self) -> Self {
+        if self.fitted {
+            self.recall_index();
+        }
+        PredictiveSDM {
+            cfg: self.cfg.clone(),
+            history: self.history,
+            gamma_mode: self.gamma_mode,
+            gamma: self.gamma.clone(),
+            w: self.w.clone(),
+            counts: self.counts.clone(),
+            banks: self.banks.clone(),
+            temperature: self.temperature,
+            steps_trained: self.steps_trained,
+            fitted: self.fitted,
+            train_ring: self.train_ring.clone(),
+            nav_ring: self.nav_ring.clone(),
+            index: self.index.clone(),
+        }
+    }
 }
 
 /// Below this many locations a full scan is as fast as the index.
@@ -433,14 +460,29 @@ impl PredictiveSDM {
     /// Estimates (H x k) of perception `p`: row i = sum_j P_j(p) bank_i[j].
     fn estimates_into(&self, p: &[f64], lambda: f64, est: &mut [f64]) {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
-        let index = self
-            .index
+        let index = self.recall_index();
+        let addresses = crate::recall::Addresses { w: &self.w, m, n, index };
+        crate::recall::bank_estimates(&addresses, p, lambda, &self.banks, k, est);
+    }
+
+    /// The index over the addresses (built at the first call after training), or
+    /// None for a memory too small to need one or with `PSDM_INDEX=off`.
+    fn recall_index(&self) -> Option<&KdTree> {
+        let (m, n) = (self.cfg.locations, self.cfg.input_dim);
+        self.index
             .get_or_init(|| {
                 (m >= INDEX_MIN_LOCATIONS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.w, n)))
             })
-            .as_deref();
-        let addresses = crate::recall::Addresses { w: &self.w, m, n, index };
-        crate::recall::bank_estimates(&addresses, p, lambda, &self.banks, k, est);
+            .as_deref()
+    }
+
+    /// Whether this memory and `other` share one recall index (tests).
+    #[cfg(test)]
+    pub(crate) fn shares_index_with(&self, other: &PredictiveSDM) -> bool {
+        match (self.index.get(), other.index.get()) {
+            (Some(Some(a)), Some(Some(b))) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
     }
 
     /// Bank estimates for every step of a sequence, each computed from its own
@@ -548,5 +590,33 @@ fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
         for c in 0..k {
             out[c] += wgt * e[i * k + c];
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Copies of a fitted memory share one recall index, built once in the
+    /// original, and recall what the original recalls; an unfitted memory's copy
+    /// builds nothing.
+    #[test]
+    fn copies_of_a_fitted_memory_share_its_index() {
+        let (m, n, t) = (INDEX_MIN_LOCATIONS + 5, 4, 1500);
+        let mut rng = Rng::with_stream(2, 0);
+        let p: Vec<f64> = (0..t * n).map(|_| rng.normal()).collect();
+        let a: Vec<f64> = (0..t * 2).map(|_| rng.normal()).collect();
+        let demo = Demo::new(&p, &a, n, 2, 0).unwrap();
+        let cfg = SdmConfig { locations: m, input_dim: n, output_dim: 2, ..SdmConfig::default() };
+        let mut mem = PredictiveSDM::new(cfg, 2, None, false).unwrap();
+        mem.initialize(&[demo]).unwrap();
+        assert!(mem.index.get().is_none() && mem.clone().index.get().is_none(), "an unfitted copy builds no index");
+        mem.fit(&[demo], 1, true).unwrap();
+        let (one, two) = (mem.clone(), mem.clone());
+        if crate::index::allowed() {
+            assert!(one.shares_index_with(&mem) && two.shares_index_with(&one));
+        }
+        let probe = &p[..40 * n];
+        assert_eq!(one.predict(probe, None).unwrap(), mem.predict(probe, None).unwrap());
     }
 }
