@@ -84,20 +84,29 @@ impl KdTree {
         id
     }
 
-    /// The squared distance from `p` to node `id`'s bounding box (0 inside it).
+    /// The squared distance from `p` to node `id`'s bounding box (0 inside it). Four
+    /// partial sums (a chain of n dependent additions would be the slowest part of
+    /// a visit); the order only moves the value by a rounding, far inside [`MARGIN`].
     fn box_distance(&self, id: usize, p: &[f64]) -> f64 {
         let n = self.n;
-        let b = &self.boxes[id * 2 * n..(id + 1) * 2 * n];
-        let mut s = 0.0;
-        for c in 0..n {
-            let d = (b[c] - p[c]).max(p[c] - b[n + c]).max(0.0);
-            s += d * d;
+        let (lo, hi) = self.boxes[id * 2 * n..(id + 1) * 2 * n].split_at(n);
+        let mut acc = [0.0f64; 4];
+        for (c, ((&l, &h), &x)) in lo.iter().zip(hi).zip(p).enumerate() {
+            let d = (l - x).max(x - h).max(0.0);
+            acc[c % 4] += d * d;
         }
-        s
+        (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
     fn row(&self, r: usize) -> &[f64] {
         &self.pts[r * self.n..(r + 1) * self.n]
+    }
+
+    /// Node `id`'s children as (node, box distance), the farther first: pushed in
+    /// that order, the nearer is searched first.
+    fn children(&self, a: usize, b: usize, p: &[f64]) -> [(usize, f64); 2] {
+        let (da, db) = (self.box_distance(a, p), self.box_distance(b, p));
+        if da <= db { [(b, db), (a, da)] } else { [(a, da), (b, db)] }
     }
 
     /// The smallest squared distance from `p` to an address, as a full scan computes it.
@@ -110,9 +119,9 @@ impl KdTree {
     /// that keeps the first minimum finds.
     pub fn nearest_index(&self, p: &[f64]) -> (f64, usize) {
         let mut best = (f64::INFINITY, usize::MAX);
-        let mut stack = vec![0usize];
-        while let Some(id) = stack.pop() {
-            if self.box_distance(id, p) * (1.0 - MARGIN) > best.0 {
+        let mut stack = vec![(0usize, self.box_distance(0, p))];
+        while let Some((id, bd)) = stack.pop() {
+            if bd * (1.0 - MARGIN) > best.0 {
                 continue;
             }
             let node = &self.nodes[id];
@@ -125,15 +134,7 @@ impl KdTree {
                         }
                     }
                 }
-                Some((a, b)) => {
-                    // The nearer child last, so that it is searched first.
-                    let (da, db) = (self.box_distance(a, p), self.box_distance(b, p));
-                    if da <= db {
-                        stack.extend([b, a]);
-                    } else {
-                        stack.extend([a, b]);
-                    }
-                }
+                Some((a, b)) => stack.extend(self.children(a, b, p)),
             }
         }
         best
@@ -142,13 +143,20 @@ impl KdTree {
     /// Every address whose weight at temperature `lambda` is not cut to 0, as
     /// (original index, squared distance), in index order, and the smallest
     /// squared distance.
+    ///
+    /// One descent, nearer child first, for both: the bound d2_min + CUT lambda
+    /// is applied with the smallest distance found so far, which only falls, so
+    /// it never skips what the final bound keeps; the candidates are then held to
+    /// the final smallest distance. The smallest distance is the true one (no box
+    /// nearer than it is ever skipped), computed as the scan computes it.
     pub fn within_cut(&self, p: &[f64], lambda: f64) -> (f64, Vec<(usize, f64)>) {
-        let d2_min = self.nearest(p);
-        let bound = (d2_min + CUT * lambda) * (1.0 + MARGIN);
+        let slack = CUT * lambda;
+        let mut best = f64::INFINITY;
         let mut out = Vec::new();
-        let mut stack = vec![0usize];
-        while let Some(id) = stack.pop() {
-            if self.box_distance(id, p) * (1.0 - MARGIN) > bound {
+        let mut stack = vec![(0usize, self.box_distance(0, p))];
+        while let Some((id, bd)) = stack.pop() {
+            let bound = (best + slack) * (1.0 + MARGIN);
+            if bd * (1.0 - MARGIN) > bound {
                 continue;
             }
             let node = &self.nodes[id];
@@ -156,16 +164,18 @@ impl KdTree {
                 None => {
                     for r in node.lo..node.hi {
                         let d = squared_distance(self.row(r), p);
-                        if weight(d, d2_min, lambda) != 0.0 {
+                        best = best.min(d);
+                        if d <= (best + slack) * (1.0 + MARGIN) {
                             out.push((self.order[r], d));
                         }
                     }
                 }
-                Some((a, b)) => stack.extend([a, b]),
+                Some((a, b)) => stack.extend(self.children(a, b, p)),
             }
         }
+        out.retain(|&(_, d)| weight(d, best, lambda) != 0.0);
         out.sort_unstable_by_key(|&(j, _)| j);
-        (d2_min, out)
+        (best, out)
     }
 }
 
