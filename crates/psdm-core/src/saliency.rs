@@ -24,9 +24,13 @@ pub const CUT: f64 = 52.0;
 /// the whole pass below about 10^5 multiply-adds.
 pub const PAR_MIN_WORK: usize = 1 << 17;
 
-/// Whether a scan over `m` rows of `n` values is worth spreading over threads.
+/// Whether a scan over `m` rows of `n` values is worth spreading over threads:
+/// large enough, and more than one thread in the pool it runs on. On one thread
+/// (a pool of one, as the suites train each method on) the serial loops compiled
+/// for the CPU's vectors ([`crate::simd`]) run instead of the parallel pass's
+/// portable ones: the same bits (tested), about twice as fast there.
 pub fn parallel(m: usize, n: usize) -> bool {
-    m > CHUNK && m * n.max(4) >= PAR_MIN_WORK
+    m > CHUNK && m * n.max(4) >= PAR_MIN_WORK && rayon::current_num_threads() > 1
 }
 
 /// Squared Euclidean distance. Four independent accumulators let the compiler keep
