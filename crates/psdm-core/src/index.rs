@@ -3,14 +3,16 @@
 //! ([`crate::saliency::CUT`]), without computing the distance to the others.
 //!
 //! Exact means the same set and the same values as a full scan. Distances of the
-//! points visited are computed by the scan's own `squared_distance`, so the
+//! points visited are computed by the scan's own loop (a leaf's rows are
+//! contiguous: `simd::Level::distances`, the per-CPU loop over them), so the
 //! smallest is the scan's; a subtree is skipped only when the squared distance
 //! from the query to its bounding box, less a margin far above its rounding
 //! error (1e-9 relative), already exceeds the bound. Every skipped address then
 //! has a true squared distance beyond the bound, so its weight is exactly 0 in
 //! the full scan too (tested against it).
 
-use crate::saliency::{CUT, squared_distance, weight};
+use crate::saliency::{CUT, weight};
+use crate::simd::Level;
 
 /// Whether recall may use an index (`PSDM_INDEX=off` forces the full scan, for
 /// benchmarks and tests; the results are the same bits either way).
@@ -98,10 +100,6 @@ impl KdTree {
         (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
-    fn row(&self, r: usize) -> &[f64] {
-        &self.pts[r * self.n..(r + 1) * self.n]
-    }
-
     /// Node `id`'s children as (node, box distance), the farther first: pushed in
     /// that order, the nearer is searched first.
     fn children(&self, a: usize, b: usize, p: &[f64]) -> [(usize, f64); 2] {
@@ -118,7 +116,9 @@ impl KdTree {
     /// it; of several at the same distance, the lowest index, as a scan in order
     /// that keeps the first minimum finds.
     pub fn nearest_index(&self, p: &[f64]) -> (f64, usize) {
+        let level = Level::detect();
         let mut best = (f64::INFINITY, usize::MAX);
+        let mut d2 = Vec::with_capacity(LEAF);
         let mut stack = vec![(0usize, self.box_distance(0, p))];
         while let Some((id, bd)) = stack.pop() {
             if bd * (1.0 - MARGIN) > best.0 {
@@ -127,8 +127,10 @@ impl KdTree {
             let node = &self.nodes[id];
             match node.kids {
                 None => {
-                    for r in node.lo..node.hi {
-                        let (d, j) = (squared_distance(self.row(r), p), self.order[r]);
+                    d2.resize(node.hi - node.lo, 0.0);
+                    level.distances(&self.pts[node.lo * self.n..node.hi * self.n], self.n, p, &mut d2);
+                    for (r, &d) in (node.lo..node.hi).zip(&d2) {
+                        let j = self.order[r];
                         if d < best.0 || (d == best.0 && j < best.1) {
                             best = (d, j);
                         }
@@ -151,8 +153,10 @@ impl KdTree {
     /// nearer than it is ever skipped), computed as the scan computes it.
     pub fn within_cut(&self, p: &[f64], lambda: f64) -> (f64, Vec<(usize, f64)>) {
         let slack = CUT * lambda;
+        let level = Level::detect();
         let mut best = f64::INFINITY;
         let mut out = Vec::new();
+        let mut d2 = Vec::with_capacity(LEAF);
         let mut stack = vec![(0usize, self.box_distance(0, p))];
         while let Some((id, bd)) = stack.pop() {
             let bound = (best + slack) * (1.0 + MARGIN);
@@ -162,8 +166,11 @@ impl KdTree {
             let node = &self.nodes[id];
             match node.kids {
                 None => {
-                    for r in node.lo..node.hi {
-                        let d = squared_distance(self.row(r), p);
+                    // The leaf's rows are contiguous: their distances in one vector
+                    // loop, the bits of `squared_distance` (saliency's tests).
+                    d2.resize(node.hi - node.lo, 0.0);
+                    level.distances(&self.pts[node.lo * self.n..node.hi * self.n], self.n, p, &mut d2);
+                    for (r, &d) in (node.lo..node.hi).zip(&d2) {
                         best = best.min(d);
                         if d <= (best + slack) * (1.0 + MARGIN) {
                             out.push((self.order[r], d));

@@ -69,7 +69,7 @@ pub fn squared_distances(w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
 /// steps with no loop around them; the operations, and so the bits, are those of
 /// the general loop (tested).
 #[inline(always)]
-fn distance_rows(out: &mut [f64], w: &[f64], n: usize, p: &[f64]) {
+pub(crate) fn distance_rows(out: &mut [f64], w: &[f64], n: usize, p: &[f64]) {
     if n == 16 {
         let p: &[f64; 16] = p.try_into().expect("p has n values");
         for (oj, wj) in out.iter_mut().zip(w.chunks_exact(16)) {

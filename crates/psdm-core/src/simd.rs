@@ -12,7 +12,7 @@
 //! reorders a floating-point reduction, so every variant computes the same
 //! operations in the same order: the same bits (a test trains with each).
 
-use crate::saliency::{parallel, saliency_serial, softmax_in_place, squared_distances};
+use crate::saliency::{distance_rows, parallel, saliency_serial, softmax_in_place, squared_distances};
 use crate::update::{Pair, update_fused, update_serial};
 
 /// The variant named by environment variable `var` if it is among `available`
@@ -98,6 +98,22 @@ impl Level {
             _ => update_serial(w, counts, banks, pair),
         }
     }
+
+    /// Squared distances of `p` to the rows of `w` (n values each) into `out`, on
+    /// the calling thread (`saliency::distance_rows`).
+    #[allow(unsafe_code)]
+    pub fn distances(self, w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
+        match self {
+            Level::Portable => distance_rows(out, w, n, p),
+            // SAFETY: as above.
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx2 => unsafe { avx2::distances(w, n, p, out) },
+            #[cfg(target_arch = "x86_64")]
+            Level::Avx512 => unsafe { avx512::distances(w, n, p, out) },
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => distance_rows(out, w, n, p),
+        }
+    }
 }
 
 /// The saliency vector of perception `p` over addresses `w` (m x n) at temperature
@@ -138,6 +154,11 @@ macro_rules! compiled_with {
             }
 
             #[target_feature(enable = $features)]
+            pub(super) fn distances(w: &[f64], n: usize, p: &[f64], out: &mut [f64]) {
+                crate::saliency::distance_rows(out, w, n, p)
+            }
+
+            #[target_feature(enable = $features)]
             pub(super) fn update(w: &mut [f64], counts: &mut [f64], banks: &mut [f64], pair: &Pair) {
                 crate::update::update_serial(w, counts, banks, pair)
             }
@@ -168,6 +189,13 @@ mod tests {
                 (0..kept).map(|_| (0..m).map(|_| rng.uniform() / m as f64).collect()).collect();
             let p: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
             let motor: Vec<f64> = (0..k).map(|_| rng.normal()).collect();
+            let mut want = vec![0.0; m];
+            Level::Portable.distances(&w0, n, &p, &mut want);
+            for level in Level::available() {
+                let mut got = vec![f64::NAN; m];
+                level.distances(&w0, n, &p, &mut got);
+                assert_eq!(got, want, "distances, {}, m {m}", level.name());
+            }
             for lambda in [1e-3, 0.5, 1e3] {
                 let mut want = vec![0.0; m];
                 Level::Portable.saliency(&w0, n, &p, lambda, &mut want);
