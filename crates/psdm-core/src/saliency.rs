@@ -27,8 +27,8 @@ pub const PAR_MIN_WORK: usize = 1 << 17;
 /// Whether a scan over `m` rows of `n` values is worth spreading over threads:
 /// large enough, and more than one thread in the pool it runs on. On one thread
 /// (a pool of one, as the suites train each method on) the serial loops compiled
-/// for the CPU's vectors ([`crate::simd`]) run instead of the parallel pass's
-/// portable ones: the same bits (tested), about twice as fast there.
+/// for the CPU's vectors ([`crate::simd`]) run instead of the parallel pass, which
+/// would only split the work into tasks for that one thread: the same bits (tested).
 pub fn parallel(m: usize, n: usize) -> bool {
     m > CHUNK && m * n.max(4) >= PAR_MIN_WORK && rayon::current_num_threads() > 1
 }
