@@ -80,8 +80,8 @@ def denser(per_route: int) -> tuple[list[psdm.Demonstration], np.ndarray, int]:
 
 def wider(locations: int) -> tuple[list[psdm.Demonstration], np.ndarray, int]:
     """The protocol's demonstrations of the aliasing arena, then of generated arenas
-    until there are at least 97% of `locations` pairs; 2,000 probes drawn evenly
-    from every arena's held-out recordings."""
+    until there are at least 97% of `locations` pairs; 2,000 probes drawn at random
+    (seeded) from the held-out recordings of all those arenas together."""
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
     from generality import KINDS, arena_toml
 
