@@ -11,14 +11,45 @@
 //! has a true squared distance beyond the bound, so its weight is exactly 0 in
 //! the full scan too (tested against it).
 
+use std::sync::{Arc, OnceLock};
+
 use crate::saliency::{CUT, weight};
 use crate::simd::Level;
 
 /// Whether recall may use an index (`PSDM_INDEX=off` forces the full scan, for
 /// benchmarks and tests; the results are the same bits either way).
 pub fn allowed() -> bool {
-    static ALLOWED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    static ALLOWED: OnceLock<bool> = OnceLock::new();
     *ALLOWED.get_or_init(|| std::env::var("PSDM_INDEX").map_or(true, |v| v != "off"))
+}
+
+/// Below this many rows a full scan is as fast as the index.
+pub(crate) const MIN_ROWS: usize = 1024;
+
+/// The index of a memory's rows, built at their first lookup after they stop
+/// moving and shared (an `Arc`) by every copy made after that; the memory replaces
+/// it with an empty one when the rows move. None below [`MIN_ROWS`] rows or with
+/// `PSDM_INDEX=off`.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct LazyIndex(OnceLock<Option<Arc<KdTree>>>);
+
+impl LazyIndex {
+    /// The index over `rows` (n values each), built at the first call.
+    pub(crate) fn get(&self, rows: &[f64], n: usize) -> Option<&KdTree> {
+        let m = rows.len() / n.max(1);
+        self.0.get_or_init(|| (m >= MIN_ROWS && allowed()).then(|| Arc::new(KdTree::new(rows, n)))).as_deref()
+    }
+
+    /// Whether a lookup has built (or declined to build) the index yet.
+    pub(crate) fn is_built(&self) -> bool {
+        self.0.get().is_some()
+    }
+
+    /// Whether this and `other` share one built index (tests).
+    #[cfg(test)]
+    pub(crate) fn shared_with(&self, other: &LazyIndex) -> bool {
+        matches!((self.0.get(), other.0.get()), (Some(Some(a)), Some(Some(b))) if Arc::ptr_eq(a, b))
+    }
 }
 
 /// Addresses per leaf.

@@ -2,13 +2,11 @@
 //! every training pair and answers with the motor vector of the closest stored
 //! perception (Euclidean; ties go to the earliest stored pair).
 
-use std::sync::{Arc, OnceLock};
-
 use rayon::prelude::*;
 
 use crate::demo::Demo;
 use crate::error::{CoreError, Result, check_finite, check_len};
-use crate::index::KdTree;
+use crate::index::{KdTree, LazyIndex};
 use crate::saliency::{CHUNK, parallel, squared_distance};
 
 #[derive(Debug)]
@@ -19,11 +17,8 @@ pub struct NearestNeighbour {
     values: Vec<f64>,
     /// The index over the keys, built at the first lookup of a large table and
     /// dropped by `fit`; the same answers as the scan (see [`crate::index`]).
-    index: OnceLock<Option<Arc<KdTree>>>,
+    index: LazyIndex,
 }
-
-/// Below this many stored pairs the scan is as fast as the index.
-const INDEX_MIN_PAIRS: usize = 1024;
 
 impl Clone for NearestNeighbour {
     /// A copy. A filled table builds its index first (once), so that every copy
@@ -52,7 +47,13 @@ impl NearestNeighbour {
                 "integers >= 1",
             ));
         }
-        Ok(NearestNeighbour { input_dim, output_dim, keys: Vec::new(), values: Vec::new(), index: OnceLock::new() })
+        Ok(NearestNeighbour {
+            input_dim,
+            output_dim,
+            keys: Vec::new(),
+            values: Vec::new(),
+            index: LazyIndex::default(),
+        })
     }
 
     /// Reassembles a table from its saved arrays.
@@ -97,7 +98,7 @@ impl NearestNeighbour {
         }
         self.keys.clear();
         self.values.clear();
-        self.index = OnceLock::new();
+        self.index = LazyIndex::default();
         for d in demos {
             check_len("perceptions", d.perception.len(), d.len * self.input_dim)?;
             check_len("motors", d.motor.len(), d.len * self.output_dim)?;
@@ -110,12 +111,7 @@ impl NearestNeighbour {
     /// The index over the keys (built at the first call after `fit`), or None for
     /// a table too small to need one or with `PSDM_INDEX=off`.
     fn lookup_index(&self) -> Option<&KdTree> {
-        let n = self.input_dim;
-        self.index
-            .get_or_init(|| {
-                (self.len() >= INDEX_MIN_PAIRS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.keys, n)))
-            })
-            .as_deref()
+        self.index.get(&self.keys, self.input_dim)
     }
 
     /// Index of the stored perception closest to `p`.

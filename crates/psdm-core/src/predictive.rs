@@ -6,14 +6,13 @@
 //! [`crate::SelfOrganizingSDM`] wraps.
 
 use std::collections::VecDeque;
-use std::sync::{Arc, OnceLock};
 
 use rayon::prelude::*;
 
 use crate::config::{GammaMode, InitKind, SdmConfig, check_temperature};
 use crate::demo::Demo;
 use crate::error::{CoreError, Result, check_finite, check_len, try_vec};
-use crate::index::KdTree;
+use crate::index::{KdTree, LazyIndex};
 use crate::nnls::nnls_gram;
 use crate::rng::Rng;
 use crate::saliency::parallel;
@@ -57,7 +56,7 @@ pub struct PredictiveSDM {
     /// The index over the addresses for recall, built at the first recall after
     /// training (addresses no longer move) and dropped by any training; shared
     /// by the copies a batch of trials makes.
-    index: OnceLock<Option<Arc<KdTree>>>,
+    index: LazyIndex,
 }
 
 impl Clone for PredictiveSDM {
@@ -86,9 +85,6 @@ impl Clone for PredictiveSDM {
         }
     }
 }
-
-/// Below this many locations a full scan is as fast as the index.
-const INDEX_MIN_LOCATIONS: usize = 1024;
 
 impl PredictiveSDM {
     /// A fresh memory: addresses uniform in [0, 1)^n, motor banks 0, counters at
@@ -123,7 +119,7 @@ impl PredictiveSDM {
             // allocate for a history the memory may never see.
             train_ring: VecDeque::new(),
             nav_ring: VecDeque::new(),
-            index: OnceLock::new(),
+            index: LazyIndex::default(),
             w,
             cfg,
             history,
@@ -387,7 +383,7 @@ impl PredictiveSDM {
     }
 
     fn initialise_from(&mut self, demos: &[Demo]) {
-        self.index = OnceLock::new();
+        self.index = LazyIndex::default();
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
         let h = self.banks_count();
         let mut rng = Rng::with_stream(self.cfg.seed, 1);
@@ -440,8 +436,8 @@ impl PredictiveSDM {
 
     /// Equations 1-4 for one training pair (p_t, m_t) at temperature lambda.
     fn train_step(&mut self, p: &[f64], motor: &[f64], lambda: f64) {
-        if self.index.get().is_some() {
-            self.index = OnceLock::new(); // the addresses move
+        if self.index.is_built() {
+            self.index = LazyIndex::default(); // the addresses move
         }
         let (m, n) = (self.cfg.locations, self.cfg.input_dim);
         let h = self.banks_count();
@@ -468,21 +464,7 @@ impl PredictiveSDM {
     /// The index over the addresses (built at the first call after training), or
     /// None for a memory too small to need one or with `PSDM_INDEX=off`.
     fn recall_index(&self) -> Option<&KdTree> {
-        let (m, n) = (self.cfg.locations, self.cfg.input_dim);
-        self.index
-            .get_or_init(|| {
-                (m >= INDEX_MIN_LOCATIONS && crate::index::allowed()).then(|| Arc::new(KdTree::new(&self.w, n)))
-            })
-            .as_deref()
-    }
-
-    /// Whether this memory and `other` share one recall index (tests).
-    #[cfg(test)]
-    pub(crate) fn shares_index_with(&self, other: &PredictiveSDM) -> bool {
-        match (self.index.get(), other.index.get()) {
-            (Some(Some(a)), Some(Some(b))) => Arc::ptr_eq(a, b),
-            _ => false,
-        }
+        self.index.get(&self.w, self.cfg.input_dim)
     }
 
     /// Bank estimates for every step of a sequence, each computed from its own
@@ -602,7 +584,7 @@ mod tests {
     /// builds nothing.
     #[test]
     fn copies_of_a_fitted_memory_share_its_index() {
-        let (m, n, t) = (INDEX_MIN_LOCATIONS + 5, 4, 1500);
+        let (m, n, t) = (crate::index::MIN_ROWS + 5, 4, 1500);
         let mut rng = Rng::with_stream(2, 0);
         let p: Vec<f64> = (0..t * n).map(|_| rng.normal()).collect();
         let a: Vec<f64> = (0..t * 2).map(|_| rng.normal()).collect();
@@ -610,11 +592,11 @@ mod tests {
         let cfg = SdmConfig { locations: m, input_dim: n, output_dim: 2, ..SdmConfig::default() };
         let mut mem = PredictiveSDM::new(cfg, 2, None, false).unwrap();
         mem.initialize(&[demo]).unwrap();
-        assert!(mem.index.get().is_none() && mem.clone().index.get().is_none(), "an unfitted copy builds no index");
+        assert!(!mem.index.is_built() && !mem.clone().index.is_built(), "an unfitted copy builds no index");
         mem.fit(&[demo], 1, true).unwrap();
         let (one, two) = (mem.clone(), mem.clone());
         if crate::index::allowed() {
-            assert!(one.shares_index_with(&mem) && two.shares_index_with(&one));
+            assert!(one.index.shared_with(&mem.index) && two.index.shared_with(&one.index));
         }
         let probe = &p[..40 * n];
         assert_eq!(one.predict(probe, None).unwrap(), mem.predict(probe, None).unwrap());
