@@ -131,6 +131,15 @@ impl KdTree {
         (acc[0] + acc[1]) + (acc[2] + acc[3])
     }
 
+    /// The squared distances of `p` to the rows of a leaf into `d2` (resized), by
+    /// the per-CPU distance loop over the leaf's contiguous rows: the bits of the
+    /// scan's `squared_distance` (saliency's tests).
+    fn leaf_distances<'a>(&self, node: &Node, p: &[f64], level: Level, d2: &'a mut Vec<f64>) -> &'a [f64] {
+        d2.resize(node.hi - node.lo, 0.0);
+        level.distances(&self.pts[node.lo * self.n..node.hi * self.n], self.n, p, d2);
+        d2
+    }
+
     /// Node `id`'s children as (node, box distance), the farther first: pushed in
     /// that order, the nearer is searched first.
     fn children(&self, a: usize, b: usize, p: &[f64]) -> [(usize, f64); 2] {
@@ -158,9 +167,7 @@ impl KdTree {
             let node = &self.nodes[id];
             match node.kids {
                 None => {
-                    d2.resize(node.hi - node.lo, 0.0);
-                    level.distances(&self.pts[node.lo * self.n..node.hi * self.n], self.n, p, &mut d2);
-                    for (r, &d) in (node.lo..node.hi).zip(&d2) {
+                    for (r, &d) in (node.lo..node.hi).zip(self.leaf_distances(node, p, level, &mut d2)) {
                         let j = self.order[r];
                         if d < best.0 || (d == best.0 && j < best.1) {
                             best = (d, j);
@@ -197,11 +204,7 @@ impl KdTree {
             let node = &self.nodes[id];
             match node.kids {
                 None => {
-                    // The leaf's rows are contiguous: their distances in one vector
-                    // loop, the bits of `squared_distance` (saliency's tests).
-                    d2.resize(node.hi - node.lo, 0.0);
-                    level.distances(&self.pts[node.lo * self.n..node.hi * self.n], self.n, p, &mut d2);
-                    for (r, &d) in (node.lo..node.hi).zip(&d2) {
+                    for (r, &d) in (node.lo..node.hi).zip(self.leaf_distances(node, p, level, &mut d2)) {
                         best = best.min(d);
                         if d <= (best + slack) * (1.0 + MARGIN) {
                             out.push((self.order[r], d));
