@@ -263,3 +263,75 @@ def test_in_a_real_browser_the_robot_is_drawn_at_the_steps_pose(run):
         assert errors == []
     finally:
         browser.quit()
+
+
+HOSTILE_ARENA = '@DATA@ @JS@ @CSS@ <script>window.pwned = "name"</script>'
+HOSTILE_ROUTE = '<img src=x onerror="window.pwned = 1">'
+
+
+def _hostile_arena(tmp_path: Path) -> Path:
+    """The example aliasing arena with its name and route A's name carrying markup and
+    the page's own template markers."""
+    text = Path(ARENA).read_text()
+    text = text.replace('name = "aliasing"', f"name = {json.dumps(HOSTILE_ARENA)}", 1)
+    text = text.replace('name = "A"', f"name = {json.dumps(HOSTILE_ROUTE)}", 1)
+    path = tmp_path / "hostile.toml"
+    path.write_text(text)
+    return path
+
+
+@pytest.fixture(scope="module")
+def hostile(tmp_path_factory):
+    """A belief navigator's replay on the hostile arena (the belief table lists the
+    route names) and a forged run.json replayed through `psdm show --html`."""
+    d = tmp_path_factory.mktemp("hostile")
+    arena = _hostile_arena(d)
+    runner = CliRunner()
+    train = ["train", str(arena), "-o", str(d / "m.psdm"), "--history", "2", "--locations", "300"]
+    r = runner.invoke(app, [*train, "--demos-per-route", "2", "--destination", "belief", "--quiet"])
+    assert r.exit_code == 0, r.output
+    x, y, h = psdm.Arena.load(arena).start_pose("C")
+    nav = ["navigate", str(d / "m.psdm"), str(arena), "--start", f"{x},{y},{h}", "--goal", "C"]
+    r = runner.invoke(app, [*nav, "--max-steps", "60", "-o", str(d / "run.json"), "--html", str(d / "replay.html")])
+    assert r.exit_code == 0, r.output
+    doc = json.loads((d / "run.json").read_text())
+    doc["metrics"]["outcome"], doc["goal"] = HOSTILE_ROUTE, HOSTILE_ROUTE
+    (d / "forged.json").write_text(json.dumps(doc))
+    r = runner.invoke(app, ["show", str(d / "forged.json"), "--html", str(d / "forged.html")])
+    assert r.exit_code == 0, r.output
+    return d
+
+
+def test_names_reach_the_page_as_text_never_as_markup(hostile):
+    for page in ("replay.html", "forged.html"):
+        text = (hostile / page).read_text()
+        # No template marker was expanded inside a name, and the page's data carries
+        # no character that could end its <script> element.
+        assert text.count('<script type="application/json" id="psdm-data">') == 1
+        assert text.count("</script>") == 2
+        data = _data(hostile / page)
+        assert HOSTILE_ARENA in data["title"]
+        assert "<img" not in text.split('id="psdm-data">')[1].split("</script>")[0]
+    assert HOSTILE_ROUTE in _data(hostile / "replay.html")["destinations"]
+
+
+def test_in_a_real_browser_hostile_names_run_no_script(hostile):
+    browser = _browser()
+    try:
+        for page in ("replay.html", "forged.html"):
+            browser.get((hostile / page).as_uri())
+            steps = browser.execute_script("return window.psdmReplay.steps")
+            for k in (0, steps // 2, steps):
+                browser.execute_script(
+                    "const s = document.getElementById('slider'); s.value = arguments[0];"
+                    "s.dispatchEvent(new Event('input'));",
+                    k,
+                )
+            assert browser.execute_script("return window.pwned === undefined"), page
+            assert browser.execute_script("return document.querySelectorAll('#panel img, #panel script').length") == 0
+            heading = browser.execute_script("return document.querySelector('h1').textContent")
+            assert HOSTILE_ARENA in heading, heading
+            errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+            assert errors == [], (page, errors)
+    finally:
+        browser.quit()

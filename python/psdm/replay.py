@@ -21,6 +21,7 @@ import html
 import json
 import math
 import os
+import re
 from importlib import resources
 from typing import Any
 
@@ -32,6 +33,7 @@ from psdm.jsonout import rounded
 from psdm.render import frame_of, render_arena
 
 BEHAVIOURS = ("navigation", "avoidance", "recovery")
+_MARKER = re.compile(r"@(TITLE|SVG|DATA|CSS|JS)@")
 
 
 def _rad(degrees: list[float]) -> list[float]:
@@ -91,15 +93,20 @@ def replay_html(arena: psdm.Arena, trajectory: dict[str, Any], *, title: str, ou
     """The replay page as text."""
     data = replay_data(arena, trajectory, title=title, outcome=outcome)
     svg = render_arena(arena, trajectories=[trajectory], title=title).as_svg()
-    payload = json.dumps(data, allow_nan=False, separators=(",", ":")).replace("</", "<\\/")
-    return (
-        _asset("page.html")
-        .replace("@TITLE@", html.escape(title))
-        .replace("@SVG@", svg)
-        .replace("@DATA@", payload)
-        .replace("@CSS@", _asset("replay.css"))
-        .replace("@JS@", _asset("replay.js"))
-    )
+    # The data is inert JSON: with every <, > and & as a JSON escape, no name in it can
+    # close the <script> element or open a comment, whatever it holds.
+    payload = json.dumps(data, allow_nan=False, separators=(",", ":"))
+    payload = payload.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    parts = {
+        "TITLE": html.escape(title),
+        "SVG": svg,
+        "DATA": payload,
+        "CSS": _asset("replay.css"),
+        "JS": _asset("replay.js"),
+    }
+    # One pass over the template: a marker inside an inserted part (an arena named
+    # "@DATA@") is text, never expanded.
+    return _MARKER.sub(lambda m: parts[m.group(1)], _asset("page.html"))
 
 
 def _asset(name: str) -> str:

@@ -1,6 +1,11 @@
 (function(){
 "use strict";
 const D = JSON.parse(document.getElementById("psdm-data").textContent);
+// Every value from the data that reaches markup goes through these: names as text,
+// numbers only when they are finite numbers (a forged document holds anything).
+const esc = s => String(s).replace(/[&<>"']/g, c => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
+const num = (v, d) => (typeof v === "number" && isFinite(v) ? v.toFixed(d) : "-");
+const px = v => (typeof v === "number" && isFinite(v) ? Math.max(0, Math.round(v)) : 0);
 const svg = document.querySelector("#arena svg");
 const NS = "http://www.w3.org/2000/svg";
 const F = D.frame, T = D.poses.length - 1;
@@ -58,7 +63,7 @@ function draw(i){
   const bar = (id, v, max) => { const w = Math.min(60, 60 * Math.abs(v) / max); $(id).setAttribute("x", v >= 0 ? 60 : 60 - w); $(id).setAttribute("width", w); };
   if (m) { bar("speedbar", m[0], 0.4); bar("steerbar", m[1], 0.6); }
   const names = ["photo 0-5", "tilted 0-5", "IR 0-3"], groups = [[0, 6], [6, 12], [12, 16]];
-  $("sensors").innerHTML = "<table>" + groups.map(([a, b], g) => `<tr><td>${names[g]}</td><td>${p.slice(a, b).map(v => (v == null ? "-" : v.toFixed(3))).join(" ")}</td></tr>`).join("")
+  $("sensors").innerHTML = "<table>" + groups.map(([a, b], g) => `<tr><td>${names[g]}</td><td>${p.slice(a, b).map(v => num(v, 3)).join(" ")}</td></tr>`).join("")
     + `<tr><td>bumps</td><td>${[0, 1, 2, 3, 4].map(j => (bits >> j) & 1 ? "&#9679;" : "&#9675;").join(" ")}</td></tr></table>`;
   if (D.recall) {
     const r = D.recall, sal = r.saliency[k], wh = r.where[k];
@@ -67,16 +72,16 @@ function draw(i){
       const [rx, ry] = P(w[0], w[1]); c.setAttribute("cx", rx); c.setAttribute("cy", ry);
       c.setAttribute("r", 3 + 9 * Math.sqrt(sal[j])); c.setAttribute("visibility", "visible"); });
     const wts = r.weights[k], est = r.estimates[k];
-    let rows = `<p class="note">${K} locations of highest saliency, purple discs where they were learned (area by saliency): `
-      + sal.map(v => v ? v.toFixed(3) : "-").join(", ") + "</p><table><tr><th>term</th><th>weight</th><th>speed</th><th>steering</th></tr>";
-    wts.forEach((w, j) => { if (w == null) return; rows += `<tr><td>${wts.length > 1 ? "bank " + j + " (t-" + j + ")" : "estimate"}</td><td>${w.toFixed(3)}</td>`
-      + `<td>${est[j][0].toFixed(3)}</td><td><span class="bar" style="width:${Math.min(80, 80 * Math.abs(est[j][1]) / 0.6)}px"></span> ${est[j][1].toFixed(3)}</td></tr>`; });
+    let rows = `<p class="note">${esc(K)} locations of highest saliency, purple discs where they were learned (area by saliency): `
+      + sal.map(v => (v ? num(v, 3) : "-")).join(", ") + "</p><table><tr><th>term</th><th>weight</th><th>speed</th><th>steering</th></tr>";
+    wts.forEach((w, j) => { if (w == null) return; rows += `<tr><td>${wts.length > 1 ? "bank " + j + " (t-" + j + ")" : "estimate"}</td><td>${num(w, 3)}</td>`
+      + `<td>${num(est[j][0], 3)}</td><td><span class="bar" style="width:${Math.min(80, px(80 * Math.abs(est[j][1]) / 0.6))}px"></span> ${num(est[j][1], 3)}</td></tr>`; });
     const fz = r.fused[k];
-    rows += `<tr><th>fused (eq. 6)</th><td></td><td>${fz[0].toFixed(3)}</td><td>${fz[1].toFixed(3)}</td></tr>`;
+    rows += `<tr><th>fused (eq. 6)</th><td></td><td>${num(fz[0], 3)}</td><td>${num(fz[1], 3)}</td></tr>`;
     $("recall").innerHTML = rows + "</table>";
   } else { $("recall").innerHTML = '<p class="note">No recall summary: the document is not a run of a saved navigator.</p>'; }
   if (D.beliefs) { const b = D.beliefs[Math.min(k, D.beliefs.length - 1)];
-    $("belief").innerHTML = "<table>" + D.destinations.map((n, j) => `<tr><td>${n}</td><td><span class="bar" style="width:${Math.round(120 * b[j])}px"></span> ${b[j].toFixed(3)}</td></tr>`).join("") + "</table>"; }
+    $("belief").innerHTML = "<table>" + D.destinations.map((n, j) => `<tr><td>${esc(n)}</td><td><span class="bar" style="width:${px(120 * b[j])}px"></span> ${num(b[j], 3)}</td></tr>`).join("") + "</table>"; }
 }
 function tick(){ if (step >= T) { pause(); return; } draw(step + 1); }
 function play(){ if (step >= T) draw(0); playing = true; $("play").innerHTML = "&#10074;&#10074; pause";
