@@ -91,7 +91,7 @@ impl Default for SdmConfig {
             temperature_start: 4.0,
             temperature_end: 0.05,
             schedule: ScheduleKind::Geometric,
-            beta: 0.2,
+            beta: 0.05,
             initial_count: 1.0,
             init: InitKind::Samples,
         }

@@ -387,26 +387,34 @@ impl PredictiveSDM {
         let (m, n, k) = (self.cfg.locations, self.cfg.input_dim, self.cfg.output_dim);
         let h = self.banks_count();
         let mut rng = Rng::with_stream(self.cfg.seed, 1);
-        let mut motor0 = vec![0.0; m * k];
         let (p_lo, p_hi) = column_range(demos.iter().map(|d| (d.perception, d.len)), n);
         let (m_lo, m_hi) = column_range(demos.iter().map(|d| (d.motor, d.len)), k);
-        let random_row = |rng: &mut Rng, j: usize, w: &mut [f64], motor0: &mut [f64]| {
+        // A random location: an address and one motor prototype in the data's range,
+        // the same in every bank (nothing says what it will come to predict).
+        let random_row = |rng: &mut Rng, j: usize, w: &mut [f64], banks: &mut [f64]| {
             for c in 0..n {
                 w[j * n + c] = p_lo[c] + (p_hi[c] - p_lo[c]) * rng.uniform();
             }
             for c in 0..k {
-                motor0[j * k + c] = m_lo[c] + (m_hi[c] - m_lo[c]) * rng.uniform();
+                let v = m_lo[c] + (m_hi[c] - m_lo[c]) * rng.uniform();
+                for i in 0..h {
+                    banks[(i * m + j) * k + c] = v;
+                }
             }
         };
         match self.cfg.init {
             InitKind::Random => {
                 for j in 0..m {
-                    random_row(&mut rng, j, &mut self.w, &mut motor0);
+                    random_row(&mut rng, j, &mut self.w, &mut self.banks);
                 }
             }
             InitKind::Samples => {
                 // Partial Fisher-Yates over all samples: distinct samples while there
                 // are enough; locations beyond the number of samples start at random.
+                // A sampled location copies the perception p_tau, and bank i the motor
+                // m_{tau+i} of the same demonstration (clamped at its end): bank i
+                // indexed by p_tau predicts the action i steps later (equation 4 per
+                // bank), so it starts at what it is to learn.
                 let index: Vec<(usize, usize)> =
                     demos.iter().enumerate().flat_map(|(di, d)| (0..d.len).map(move |t| (di, t))).collect();
                 let mut order: Vec<usize> = (0..index.len()).collect();
@@ -415,16 +423,17 @@ impl PredictiveSDM {
                         let r = j + rng.below((order.len() - j) as u64) as usize;
                         order.swap(j, r);
                         let (di, t) = index[order[j]];
-                        self.w[j * n..(j + 1) * n].copy_from_slice(demos[di].p(t, n));
-                        motor0[j * k..(j + 1) * k].copy_from_slice(demos[di].m(t, k));
+                        let d = &demos[di];
+                        self.w[j * n..(j + 1) * n].copy_from_slice(d.p(t, n));
+                        for i in 0..h {
+                            let at = (t + i).min(d.len - 1);
+                            self.banks[(i * m + j) * k..(i * m + j + 1) * k].copy_from_slice(d.m(at, k));
+                        }
                     } else {
-                        random_row(&mut rng, j, &mut self.w, &mut motor0);
+                        random_row(&mut rng, j, &mut self.w, &mut self.banks);
                     }
                 }
             }
-        }
-        for i in 0..h {
-            self.banks[i * m * k..(i + 1) * m * k].copy_from_slice(&motor0);
         }
         self.counts.iter_mut().for_each(|c| *c = self.cfg.initial_count);
         self.temperature = self.cfg.temperature_start;
@@ -600,5 +609,68 @@ mod tests {
         }
         let probe = &p[..40 * n];
         assert_eq!(one.predict(probe, None).unwrap(), mem.predict(probe, None).unwrap());
+    }
+
+    /// A stream whose action is a function of the perception `lag` steps back
+    /// (m_t = p_{t-lag}[0]; the perceptions are independent): bank `lag`, indexed by
+    /// p_{t-lag}, must learn it, and then estimates the first component of the
+    /// perception it is given. Returns the correlation and RMS of that estimate with
+    /// p[0] on fresh perceptions, after one epoch from the given initialisation.
+    fn lagged_bank_fit(lag: usize, old_init: bool) -> (f64, f64) {
+        let (n, t_len, history) = (3, 1200, 4);
+        let stream = |seed: u64| {
+            let mut rng = Rng::with_stream(seed, 0);
+            let p: Vec<f64> = (0..t_len * n).map(|_| rng.uniform()).collect();
+            let m: Vec<f64> = (0..t_len).map(|t| if t >= lag { p[(t - lag) * n] } else { 0.5 }).collect();
+            (p, m)
+        };
+        let (p, m) = stream(11);
+        let demo = Demo::new(&p, &m, n, 1, 0).unwrap();
+        let cfg = SdmConfig { locations: t_len, input_dim: n, output_dim: 1, ..SdmConfig::default() };
+        let mut mem = PredictiveSDM::new(cfg, history, None, false).unwrap();
+        mem.initialize(&[demo]).unwrap();
+        if old_init {
+            // Every bank a copy of bank 0, the sampled pair's current motor m_tau.
+            let bank0 = mem.banks[..t_len].to_vec();
+            for i in 1..=history {
+                mem.banks[i * t_len..(i + 1) * t_len].copy_from_slice(&bank0);
+            }
+        }
+        mem.fit(&[demo], 1, true).unwrap();
+        let (q, _) = stream(12);
+        let (mut est, mut truth) = (Vec::new(), Vec::new());
+        for row in q.chunks_exact(n).take(400) {
+            est.push(mem.bank_estimates(row, None).unwrap()[lag]);
+            truth.push(row[0]);
+        }
+        (correlation(&est, &truth), rms(&est, &truth))
+    }
+
+    fn correlation(a: &[f64], b: &[f64]) -> f64 {
+        let mean = |x: &[f64]| x.iter().sum::<f64>() / x.len() as f64;
+        let (ma, mb) = (mean(a), mean(b));
+        let cov: f64 = a.iter().zip(b).map(|(x, y)| (x - ma) * (y - mb)).sum();
+        let va: f64 = a.iter().map(|x| (x - ma).powi(2)).sum();
+        let vb: f64 = b.iter().map(|y| (y - mb).powi(2)).sum();
+        cov / (va * vb).sqrt()
+    }
+
+    fn rms(a: &[f64], b: &[f64]) -> f64 {
+        (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+    }
+
+    /// Bank i learns the action i steps after its perception when it starts from
+    /// m_{tau+i} (the initialisation from samples); it does not when every bank
+    /// starts from m_tau, the sampled pair's current motor. p[0] is uniform on
+    /// [0, 1): a guess of its mean has RMS 0.29 and correlation 0. The tolerance is
+    /// RMS 0.1 (measured: 0.075 at lags 1 and 3; the old start 0.27-0.28).
+    #[test]
+    fn bank_i_learns_the_action_i_steps_later() {
+        for lag in [1, 3] {
+            let (corr, err) = lagged_bank_fit(lag, false);
+            assert!(corr > 0.95 && err < 0.1, "bank {lag}: correlation {corr:.3}, RMS {err:.3}");
+            let (corr_old, err_old) = lagged_bank_fit(lag, true);
+            assert!(corr_old < 0.9 && err_old > 0.2, "old bank {lag}: correlation {corr_old:.3}, RMS {err_old:.3}");
+        }
     }
 }

@@ -21,6 +21,10 @@ class Method:
     #: The destination code in the address: None (none), "belief" (inferred from the
     #: perceptions alone) or "goal" (told the goal; the method's name ends in "-goal").
     destination: str | None = None
+    #: beta of equation 4, or None for psdm's default (docs/memories.md). The methods
+    #: beyond the seed keep BEYOND_SEED_BETA, the gain they were built and measured
+    #: with; the seed's methods take the default, chosen for banks that predict.
+    beta: float | None = None
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -31,11 +35,17 @@ class Method:
             "context_secs": self.context_secs,
             "destination": self.destination,
             "told_goal": self.destination == "goal",
+            "beta": self.beta,
         }
 
     def context_lag(self, dt_secs: float) -> int:
         """The context lag in steps of the arena's time step."""
         return round(self.context_secs / dt_secs) if self.context_secs > 0 else 0
+
+
+#: The gain of equation 4 of the methods beyond the seed (the context address and
+#: the destination navigator): docs/results.md, "The seed's banks", measures both gains.
+BEYOND_SEED_BETA = 0.2
 
 
 def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
@@ -49,14 +59,15 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     # The context address, beyond the seed: the same memories with the perception of
     # context_secs back in the address.
     c = protocol.context_secs
+    b = BEYOND_SEED_BETA
     out.append(Method("nearest-neighbour-ctx", "nearest-neighbour", context_secs=c))
-    out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c))
-    out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c))
+    out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c, beta=b))
+    out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c, beta=b))
     # The destination navigator, beyond the seed: the seed's predictive memory with a
     # destination code in its address; the route belief infers it from the
     # perceptions alone ("-belief"), or the navigator is told the goal ("-goal").
-    out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief"))
-    out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal"))
+    out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief", beta=b))
+    out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal", beta=b))
     if not protocol.methods:
         return out
     known = {m.name for m in out}
@@ -115,5 +126,6 @@ def build_navigator(
         history=method.history,
         gamma=method.gamma,
         context_lag=lag,
+        **({} if method.beta is None else {"beta": method.beta}),
     )
     return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag, destination=method.destination)
