@@ -13,6 +13,7 @@ import psdm
 from psdm.atomic import write_atomic
 from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, aggregates
 from psdm.experiments.charts import success_chart
+from psdm.filenames import file_stem
 from psdm.jsonout import dumps
 from psdm.render import render_arena, save_svg
 
@@ -108,7 +109,9 @@ def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
     for s in doc["suites"]:
         # With several records of a suite (seeds, arenas), each record's figures
         # carry its arena and seed: SUITE-ARENA-sSEED-...
-        tag = f"{s['suite']}-{s.get('arena', {}).get('name', 'forks')}-s{s['seed']}" if many else s["suite"]
+        # The arena's name as a safe file-name component (docs/results-format.md).
+        arena_stem = file_stem(str(s.get("arena", {}).get("name", "forks")))
+        tag = f"{s['suite']}-{arena_stem}-s{s['seed']}" if many else s["suite"]
         if s["suite"] == "sweep":
             name = f"{tag}.svg" if many else "sweep.svg"
             save_svg(sweep_plot(s), out_dir / name)
@@ -150,7 +153,7 @@ def over_seeds_charts(doc: dict[str, Any], out_dir: Path) -> list[str]:
             "results": rows,
             "methods": list(methods.values()),
         }
-        name = f"{suite}-{arena}-over-seeds.svg"
+        name = f"{suite}-{file_stem(str(arena))}-over-seeds.svg"
         save_svg(success_chart(record), out_dir / name)
         names.append(name)
     return names
