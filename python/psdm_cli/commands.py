@@ -28,6 +28,7 @@ from psdm.jsonout import dumps
 from psdm.parallel import max_threads
 from psdm.runs import eval_protocol, navigate_run, phase_lines, render_document, replay_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
+from psdm_cli.outputs import all_or_none, check_outputs
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
 JSON = typer.Option(False, "--json", help="Print machine-readable JSON on stdout.")
@@ -98,12 +99,14 @@ def record(
         if bag.exists():
             raise fail(f"{bag}: exists; a bag is written as a new directory")
         bags = door("ros")
+    check_outputs([arena], [("-o", output), ("--bag", bag)])
     a = psdm.Arena.load(arena)
     demo = a.record(route, noise=noise, seed=seed)
-    if output is not None:
-        psdm.save_log(demo, output)
-    if bag is not None:
-        bags.write_bag([demo], bag, storage=bag_storage)
+    with all_or_none([output, bag]):
+        if output is not None:
+            psdm.save_log(demo, output)
+        if bag is not None:
+            bags.write_bag([demo], bag, storage=bag_storage)
     if not demo.reached_goal and not (quiet or as_json):
         console.print(f"warning: the teacher did not reach the goal of route {route!r} ({len(demo)} steps)")
     data = {
@@ -199,6 +202,7 @@ def train(
         v is not None for v in (perception_topic, perception_topics, motor_topic, pose_topic, wheelbase, split_gap)
     ):
         raise fail("train: the topic, --wheelbase and --split-gap options go with --bag")
+    check_outputs([arena, *log, *bag], [("-o", output)])
     # The phases on a terminal (recording, training, measuring), on stderr.
     live = console.is_terminal and not (quiet or as_json)
     with console.status("train") if live else contextlib.nullcontext() as status:
@@ -280,6 +284,7 @@ def navigate(
         raise fail(f"--max-steps {max_steps}: expected an integer >= 1")
     for path in (output, svg, rerun, html_out):
         _check_writable(path)
+    check_outputs([model, arena], [("-o", output), ("--svg", svg), ("--rerun", rerun), ("--html", html_out)])
     recording = door("rerun") if rerun is not None else None
     run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
     text = dumps(run, str(output))
@@ -365,6 +370,7 @@ def evaluate(
     if output.exists() and not output.is_dir():
         raise fail(f"-o {output}: exists and is not a directory")
     _check_writable(output / "results.json", create_dirs=True)
+    check_outputs(arena or [], [("-o", output / "results.json"), ("-o", output / "summary.md")])
     names = list(SUITES) if suite == "all" else [suite]
     if any(n not in SUITES for n in names):
         raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
@@ -504,6 +510,7 @@ def show(
     """Re-render saved results as an SVG figure (or a run as a Rerun recording)."""
     if output is None and rerun is None and html_out is None:
         raise fail("show: give -o SVG, --rerun RRD or --html FILE")
+    check_outputs([source], [("-o", output), ("--rerun", rerun), ("--html", html_out)])
     recording = door("rerun") if rerun is not None else None
     try:
         doc = json.loads(source.read_text())
@@ -515,12 +522,13 @@ def show(
         raise fail(f"{source}: not a psdm run.json or results.json (a JSON {type(doc).__name__})")
     if rerun is not None and doc.get("kind") != "run":
         raise fail(f"{source}: --rerun records a run (psdm navigate's run.json), not a results document")
-    if output is not None:
-        psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
-    if recording is not None and rerun is not None:
-        recording.write_run(doc, rerun)
-    if html_out is not None:
-        replay_document(doc, html_out, suite=suite, method=method, trajectory=trajectory)
+    with all_or_none([output, rerun, html_out]):
+        if output is not None:
+            psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
+        if recording is not None and rerun is not None:
+            recording.write_run(doc, rerun)
+        if html_out is not None:
+            replay_document(doc, html_out, suite=suite, method=method, trajectory=trajectory)
     kind = "run" if doc.get("kind") == "run" else "results"
     data = {
         "output": None if output is None else str(output),

@@ -347,14 +347,22 @@ fn predictive_parts(p: &PredictiveSDM, header: &mut Header, arrays: &mut Vec<(St
 
 /// Writes `bytes` to `path` so that a reader sees the old file or the whole new
 /// one, never a part: a temporary file in the same directory, synced, then renamed.
+/// A `path` that is a symbolic link is written through (the file it points to is
+/// replaced, the link stays). The temporary name is unique per process and call,
+/// so threads saving to one path do not share it.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let io = |e: std::io::Error| CoreError::Io { path: path.display().to_string(), source: e };
+    let linked = std::fs::symlink_metadata(path).map(|m| m.file_type().is_symlink()).unwrap_or(false);
+    let resolved = if linked { std::fs::canonicalize(path).ok() } else { None };
+    let path = resolved.as_deref().unwrap_or(path);
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => std::path::PathBuf::from("."),
     };
     let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let tmp = dir.join(format!(".{name}.tmp-{}-{call}", std::process::id()));
     let result = (|| {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;

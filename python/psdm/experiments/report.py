@@ -101,10 +101,12 @@ def markdown(doc: dict[str, Any]) -> str:
     return "\n".join(out) + "\n"
 
 
-def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
+def figures(doc: dict[str, Any], out_dir: Path, names: list[str] | None = None) -> list[str]:
     """Per suite, the success chart (the sweep: its plot of success against L), and
-    per method the arena with the kept trajectories."""
-    names = []
+    per method the arena with the kept trajectories. Each name is appended to
+    `names` as soon as its file is written (so a caller knows what to remove if a
+    later one fails); returns the list."""
+    names = [] if names is None else names
     many = several(doc)
     for s in doc["suites"]:
         # With several records of a suite (seeds, arenas), each record's figures
@@ -134,14 +136,13 @@ def figures(doc: dict[str, Any], out_dir: Path) -> list[str]:
                 save_svg(belief_plot(shown, dt, title=f"{s['suite']}: {m}"), out_dir / name)
                 names.append(name)
     if many:
-        names += over_seeds_charts(doc, out_dir)
+        over_seeds_charts(doc, out_dir, names)
     return names
 
 
-def over_seeds_charts(doc: dict[str, Any], out_dir: Path) -> list[str]:
+def over_seeds_charts(doc: dict[str, Any], out_dir: Path, names: list[str]) -> list[str]:
     """Per suite and arena (the sweep excepted), the success chart of the pooled
-    rates over the seeds: SUITE-ARENA-over-seeds.svg."""
-    names = []
+    rates over the seeds: SUITE-ARENA-over-seeds.svg, appended to `names`."""
     methods = {m["name"]: m for s in doc["suites"] for m in s.get("methods", [])}
     for suite, arena in dict.fromkeys((a["suite"], a["arena"]) for a in doc["aggregates"]):
         if suite == "sweep":
@@ -272,10 +273,20 @@ def belief_plot(
 
 
 def write_results(doc: dict[str, Any], out_dir: Path) -> list[str]:
-    """Writes results.json, summary.md and the figures into out_dir (each atomically)."""
+    """Writes the figures, summary.md and, last, results.json into out_dir (each
+    atomically). If any of them fails (a full disk, Ctrl-C), what this call wrote is
+    removed again: a results.json in out_dir always comes with its own figures."""
     out_dir.mkdir(parents=True, exist_ok=True)
-    names = figures(doc, out_dir)
-    doc["figures"] = names
-    write_atomic(out_dir / "results.json", dumps(doc, str(out_dir / "results.json")).encode())
-    write_atomic(out_dir / "summary.md", markdown(doc).encode())
-    return names
+    written: list[str] = []
+    try:
+        figures(doc, out_dir, written)
+        doc["figures"] = list(written)
+        text = dumps(doc, str(out_dir / "results.json")).encode()
+        write_atomic(out_dir / "summary.md", markdown(doc).encode())
+        written.append("summary.md")
+        write_atomic(out_dir / "results.json", text)
+    except BaseException:
+        for name in written:
+            (out_dir / name).unlink(missing_ok=True)
+        raise
+    return doc["figures"]
