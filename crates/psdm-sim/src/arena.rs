@@ -284,11 +284,23 @@ impl Arena {
                     if !(s > 0.0 && s.is_finite()) {
                         return Err(err(field, format!("side = {s}: must be > 0")));
                     }
+                    if !c.iter().all(|v| v.is_finite()) {
+                        return Err(err(field, format!("center = {c:?}: must be finite")));
+                    }
+                    if !o.angle_deg.is_finite() {
+                        return Err(err(field, format!("angle_deg = {}: must be finite", o.angle_deg)));
+                    }
                     square(*c, s, o.angle_deg.to_radians())
                 }
                 (None, None, Some(p)) => {
+                    if let Some(k) = p.iter().position(|v| !v.iter().all(|x| x.is_finite())) {
+                        return Err(err(field, format!("polygon vertex {k} {:?} must be finite", p[k])));
+                    }
                     if p.len() < 3 || !is_convex(p) {
-                        return Err(err(field, format!("polygon {p:?} must have at least 3 vertices and be convex")));
+                        return Err(err(
+                            field,
+                            format!("polygon {p:?} must have at least 3 vertices and be simple and convex"),
+                        ));
                     }
                     p.clone()
                 }
@@ -447,6 +459,9 @@ fn check_robot(r: &RobotConfig) -> std::result::Result<(), (String, String)> {
     }
     if r.max_steering_rad >= std::f64::consts::FRAC_PI_2 {
         return Err(("max_steering_rad".into(), format!("{}: must be < pi/2", r.max_steering_rad)));
+    }
+    if !r.body_offset_m.is_finite() {
+        return Err(("body_offset_m".into(), format!("{}: must be finite", r.body_offset_m)));
     }
     for (name, v) in [("speed_noise", r.speed_noise), ("steering_noise_rad", r.steering_noise_rad)] {
         if !(v >= 0.0 && v.is_finite()) {

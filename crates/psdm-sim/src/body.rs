@@ -34,7 +34,10 @@ fn dirs<const N: usize>(angles_deg: &[f64], field: &str) -> Result<[(f64, f64); 
         return Err((field.into(), format!("{} angles given; the robot has exactly {N}", angles_deg.len())));
     }
     let mut out = [(0.0, 0.0); N];
-    for (o, a) in out.iter_mut().zip(angles_deg) {
+    for (i, (o, a)) in out.iter_mut().zip(angles_deg).enumerate() {
+        if !a.is_finite() {
+            return Err((format!("{field}[{i}]"), format!("{a}: an angle must be a finite number of degrees")));
+        }
         let (s, c) = a.to_radians().sin_cos();
         *o = (c, s);
     }
@@ -59,6 +62,9 @@ impl Mounts {
             if !(v > 0.0 && v.is_finite()) {
                 return Err((name.into(), format!("{v}: must be > 0")));
             }
+        }
+        if !(0.0..=1.0).contains(&s.obstacle_value) {
+            return Err(("obstacle_value".into(), format!("{}: a reading must lie in [0, 1]", s.obstacle_value)));
         }
         if !(s.ir_half_fov_deg > 0.0 && s.ir_half_fov_deg <= 90.0) {
             return Err(("ir_half_fov_deg".into(), format!("{}: must lie in (0, 90]", s.ir_half_fov_deg)));

@@ -42,19 +42,24 @@ pub fn is_convex(v: &[[f64; 2]]) -> bool {
         return false;
     }
     let mut sign = 0.0f64;
+    // Every turn the same way is not enough: a star (a pentagram) turns one way at
+    // every vertex and winds twice. A simple convex polygon turns by 2 pi in all.
+    let mut turning = 0.0f64;
     for i in 0..n {
         let (a, b, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
-        let cross = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
-        if cross.abs() < 1e-12 {
-            return false;
+        let (u, w) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+        let cross = u[0] * w[1] - u[1] * w[0];
+        if !(cross.abs() >= 1e-12) {
+            return false; // collinear, a repeated vertex, or not a number
         }
         if sign == 0.0 {
             sign = cross.signum();
         } else if cross.signum() != sign {
             return false;
         }
+        turning += cross.atan2(u[0] * w[0] + u[1] * w[1]);
     }
-    true
+    (turning.abs() - std::f64::consts::TAU).abs() < 1e-6
 }
 
 impl World {

@@ -140,3 +140,41 @@ fn parser_messages_use_plain_words() {
     has(&e, &["expected a number"]);
     assert!(!e.contains("f64"), "{e}");
 }
+
+/// Issue 25 item 4: fields that made an obstacle vanish or a sensor read nothing
+/// without a word (a non-finite centre, angle, vertex, body offset or sensor
+/// angle; an obstacle reading outside [0, 1]), and polygons that turn one way at
+/// every vertex but are not simple (a pentagram winds twice).
+#[test]
+fn non_finite_geometry_and_star_polygons_are_refused() {
+    has(&err("[[obstacles]]\ncenter = [nan, 1.0]\nside = 0.5\n"), &["obstacles[1]", "center = [NaN, 1.0]", "finite"]);
+    has(
+        &err("[[obstacles]]\ncenter = [1.0, 1.0]\nside = 0.5\nangle_deg = inf\n"),
+        &["obstacles[1]", "angle_deg = inf"],
+    );
+    has(
+        &err("[[obstacles]]\npolygon = [[1.0, 1.0], [2.0, nan], [2.0, 2.0]]\n"),
+        &["obstacles[1]", "polygon vertex 1", "finite"],
+    );
+    let star: Vec<String> = (0..5)
+        .map(|k| {
+            let a = std::f64::consts::FRAC_PI_2 + k as f64 * 4.0 * std::f64::consts::PI / 5.0;
+            format!("[{:.6}, {:.6}]", 2.0 + a.cos(), 2.0 + a.sin())
+        })
+        .collect();
+    has(&err(&format!("[[obstacles]]\npolygon = [{}]\n", star.join(", "))), &["obstacles[1]", "simple and convex"]);
+    has(&err("[robot]\nbody_offset_m = nan\n"), &["robot.body_offset_m", "must be finite"]);
+    has(
+        &err("[sensors]\nir_angles_deg = [0.0, 90.0, nan, 270.0]\n"),
+        &["sensors.ir_angles_deg[2]", "finite number of degrees"],
+    );
+    has(&err("[sensors]\nobstacle_value = 2.0\n"), &["sensors.obstacle_value", "[0, 1]"]);
+    // A regular pentagon, the star's convex hull, is a valid obstacle.
+    let pentagon: Vec<String> = (0..5)
+        .map(|k| {
+            let a = k as f64 * 2.0 * std::f64::consts::PI / 5.0;
+            format!("[{:.6}, {:.6}]", 2.0 + a.cos(), 2.0 + a.sin())
+        })
+        .collect();
+    Arena::from_toml(&format!("{BASE}[[obstacles]]\npolygon = [{}]\n", pentagon.join(", ")), "v.toml").unwrap();
+}
