@@ -14,6 +14,8 @@ import argparse
 import json
 from pathlib import Path
 
+from psdm.experiments.aggregate import arena_labels, record_label
+
 
 def table(doc: dict) -> str:
     seeds = sorted({s["seed"] for s in doc["suites"]})
@@ -22,9 +24,10 @@ def table(doc: dict) -> str:
     head += "".join(f" seed {s} |" for s in seeds) + " pooled | worst |"
     lines = [head, "|---|---|---|" + ("---|" if sweep else "") + "---|" * (len(seeds) + 2)]
     per = {}
+    labels = arena_labels(doc["suites"])
     for s in doc["suites"]:
         for r in s["results"]:
-            key = (s.get("arena", {}).get("name", "fork arenas"), r["method"], r["start_set"], r.get("shared_length_m"))
+            key = (record_label(s, labels), r["method"], r["start_set"], r.get("shared_length_m"))
             per.setdefault(key, {})[s["seed"]] = r["success_rate"]
     for a in doc["aggregates"]:
         key = (a["arena"], a["method"], a["start_set"], a.get("shared_length_m"))

@@ -54,3 +54,20 @@ def test_arenas_named_like_paths_write_inside_the_output(tmp_path):
     doc = json.loads((out / "results.json").read_text())
     assert sorted(doc["figures"]) == sorted(p.name for p in (out).glob("*.svg"))
     assert not (tmp_path / "escaped").exists() and not list(tmp_path.glob("*escaped*"))
+
+
+def test_different_arenas_that_share_a_name_are_not_pooled(tmp_path):
+    base = Path(builtin_arena("homing")).read_text()
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    a.write_text(base)
+    b.write_text(base.replace("[light]", "[light]\nintensity = 1.5", 1))
+    out = tmp_path / "out"
+    args = ["eval", "--suite", "one-one", "--trials", "1", "--methods", "nearest-neighbour", "--demos-per-route", "1"]
+    r = CliRunner().invoke(app, [*args, "--arena", str(a), "--arena", str(b), "-o", str(out), "--quiet"])
+    assert r.exit_code == 0, r.output
+    doc = json.loads((out / "results.json").read_text())
+    aggs = doc["aggregates"]
+    assert len(aggs) == 2 and len({g["arena_sha256"] for g in aggs}) == 2 and len({g["arena"] for g in aggs}) == 2
+    assert all(g["seeds"] == [0] and g["n"] == 1 for g in aggs)
+    charts = sorted(p.name for p in out.glob("*over-seeds.svg"))
+    assert len(charts) == 2, charts

@@ -32,26 +32,61 @@ def parse_seeds(text: str) -> list[int]:
     return list(dict.fromkeys(seeds))
 
 
-def _key(suite: dict[str, Any], row: dict[str, Any]) -> tuple[Any, ...]:
-    arena = suite.get("arena", {}).get("name", "fork arenas")
-    return (suite["suite"], arena, row["method"], row["start_set"], row.get("shared_length_m"))
+def arena_labels(records: Sequence[dict[str, Any]]) -> dict[str | None, str]:
+    """The name each record's arena is shown and filed under, by its content hash:
+    the arena's name, or, where different arenas share a name, the name and the
+    first 8 hex digits of the hash ("merge (3fa2c1d0)"), so that they are never
+    pooled together and their figures never collide. The sweep's generated arenas
+    (no single arena: hash None) are "fork arenas"."""
+    names: dict[str, set[str]] = {}
+    for s in records:
+        a = s.get("arena")
+        if a:
+            names.setdefault(str(a.get("name")), set()).add(str(a.get("sha256")))
+    labels: dict[str | None, str] = {None: "fork arenas"}
+    for name, hashes in names.items():
+        for h in hashes:
+            labels[h] = name if len(hashes) == 1 else f"{name} ({h[:8]})"
+    return labels
+
+
+def record_label(record: dict[str, Any], labels: dict[str | None, str]) -> str:
+    """A record's arena label (see `arena_labels`)."""
+    a = record.get("arena")
+    return labels[str(a.get("sha256"))] if a else labels[None]
+
+
+def _key(suite: dict[str, Any], row: dict[str, Any], labels: dict[str | None, str]) -> tuple[Any, ...]:
+    a = suite.get("arena")
+    sha = str(a.get("sha256")) if a else None
+    return (
+        suite["suite"],
+        record_label(suite, labels),
+        sha,
+        row["method"],
+        row["start_set"],
+        row.get("shared_length_m"),
+    )
 
 
 def aggregates(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Per (suite, arena, method, start set, shared length): the seeds, the mean,
+    """Per (suite, arena by its content, method, start set, shared length): the seeds, the mean,
     min and max of the per-seed success rates, the pooled successes over the
     seeds with their Wilson interval, and the pooled wrong-goal rate."""
+    labels = arena_labels(records)
     groups: dict[tuple[Any, ...], list[tuple[int, dict[str, Any]]]] = {}
     for s in records:
         for r in s["results"]:
-            groups.setdefault(_key(s, r), []).append((int(s["seed"]), r))
+            groups.setdefault(_key(s, r, labels), []).append((int(s["seed"]), r))
     out = []
-    for (suite, arena, method, start_set, length), rows in groups.items():
+    for (suite, arena, sha, method, start_set, length), rows in groups.items():
         rates = [r["success_rate"] for _, r in rows]
         k, n = sum(r["successes"] for _, r in rows), sum(r["n"] for _, r in rows)
         wrong = sum(round(r["wrong_goal_rate"] * r["n"]) for _, r in rows)
         lo, hi = wilson(k, n)
         row: dict[str, Any] = {"suite": suite, "arena": arena, "method": method, "start_set": start_set}
+        if sha is not None:
+            row["arena_sha256"] = sha
         if length is not None:
             row["shared_length_m"] = length
         out.append(

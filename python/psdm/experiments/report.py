@@ -11,7 +11,7 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
-from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, aggregates
+from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, aggregates, arena_labels, record_label
 from psdm.experiments.charts import success_chart
 from psdm.filenames import file_stem
 from psdm.jsonout import dumps
@@ -108,11 +108,12 @@ def figures(doc: dict[str, Any], out_dir: Path, names: list[str] | None = None) 
     later one fails); returns the list."""
     names = [] if names is None else names
     many = several(doc)
+    labels = arena_labels(doc["suites"])
     for s in doc["suites"]:
         # With several records of a suite (seeds, arenas), each record's figures
-        # carry its arena and seed: SUITE-ARENA-sSEED-...
-        # The arena's name as a safe file-name component (docs/results-format.md).
-        arena_stem = file_stem(str(s.get("arena", {}).get("name", "forks")))
+        # carry its arena and seed: SUITE-ARENA-sSEED-..., the arena's label (its
+        # name, and its hash where names are shared) as a safe file-name component.
+        arena_stem = file_stem(record_label(s, labels)) if s.get("arena") else "forks"
         tag = f"{s['suite']}-{arena_stem}-s{s['seed']}" if many else s["suite"]
         if s["suite"] == "sweep":
             name = f"{tag}.svg" if many else "sweep.svg"
