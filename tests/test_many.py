@@ -26,7 +26,10 @@ FAST = ["--methods", "self-organizing,nearest-neighbour", "--demos-per-route", "
 
 
 def psdm_cli(*args: object, env: dict | None = None) -> subprocess.CompletedProcess:
+    """The command line, in the caller's environment with `env` on top; a value of
+    None removes that variable (the user's own PSDM_CACHE_DIR, say)."""
     e = dict(os.environ) | (env or {})
+    e = {k: v for k, v in e.items() if v is not None}
     return subprocess.run([sys.executable, "-m", "psdm_cli", *map(str, args)], capture_output=True, text=True, env=e)
 
 
@@ -132,10 +135,16 @@ def test_a_second_eval_loads_the_navigators_and_gives_the_same_results(tmp_path)
     assert "CacheWarning" in bad.stderr and "training again" in bad.stderr
     assert _strip(json.loads((tmp_path / "e" / "results.json").read_text())) == _strip(a)
     assert all(psdm.Navigator.load(e) for e in entries)  # rewritten whole
+    # A misplaced entry (one method's file at the other's key): refused, trained again.
+    entries[0].write_bytes(entries[1].read_bytes())
+    moved = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "f", "--cache", cache)
+    assert moved.returncode == 0 and "stored under key" in moved.stderr, moved.stderr
+    assert "1 trained navigators from the cache, 1 trained" in moved.stdout
+    assert _strip(json.loads((tmp_path / "f" / "results.json").read_text())) == _strip(a)
 
 
 def test_no_cache_trains_afresh_and_the_default_lives_in_the_users_cache(tmp_path):
-    env = {"PSDM_CACHE": "", "XDG_CACHE_HOME": str(tmp_path / "xdg")}
+    env = {"PSDM_CACHE": "", "PSDM_CACHE_DIR": None, "XDG_CACHE_HOME": str(tmp_path / "xdg")}
     r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", env=env)
     assert r.returncode == 0, r.stderr
     assert len(list((tmp_path / "xdg" / "psdm" / "navigators").rglob("*.psdm"))) == 2
@@ -200,3 +209,19 @@ def test_a_cache_that_cannot_be_written_warns_and_the_eval_goes_on(tmp_path):
     r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", "--cache", blocked / "c")
     assert r.returncode == 0, r.stderr
     assert "cannot be written" in r.stderr and (tmp_path / "a" / "results.json").exists()
+
+
+def test_warnings_print_as_one_line(tmp_path):
+    cache = tmp_path / "cache"
+    assert (
+        psdm_cli(
+            "eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", "--cache", cache
+        ).returncode
+        == 0
+    )
+    for e in cache.rglob("*.psdm"):
+        e.write_bytes(b"not a model file")
+    r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "b", "--cache", cache)
+    assert r.returncode == 0, r.stderr
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    assert lines and all(x.startswith("psdm: warning: CacheWarning: cache entry ") for x in lines), r.stderr

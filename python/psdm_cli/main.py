@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import sys
+import warnings
+
 import typer
 import typer.core
 
@@ -17,6 +20,15 @@ def _no_type_on_flags(self: typer.core.TyperOption, ctx: typer.Context) -> str |
 
 
 typer.core.TyperOption.display_type_rich = _no_type_on_flags  # type: ignore[method-assign,assignment]
+
+
+def _one_line_warning(message, category, filename, lineno, file=None, line=None) -> None:  # type: ignore[no-untyped-def]
+    """psdm's warnings (a cache entry trained again, say) as one line on stderr, as
+    the errors are, not Python's two lines with the source of the call."""
+    print(f"psdm: warning: {category.__name__}: {message}", file=sys.stderr if file is None else file)
+
+
+warnings.showwarning = _one_line_warning
 
 app = typer.Typer(
     name="psdm",

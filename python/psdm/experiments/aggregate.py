@@ -42,7 +42,7 @@ def arena_labels(records: Sequence[dict[str, Any]]) -> dict[str | None, str]:
     for s in records:
         a = s.get("arena")
         if a:
-            names.setdefault(str(a.get("name")), set()).add(str(a.get("sha256")))
+            names.setdefault(str(a.get("name")), set()).add(_identity(a))
     labels: dict[str | None, str] = {None: "fork arenas"}
     for name, hashes in names.items():
         for h in hashes:
@@ -50,15 +50,20 @@ def arena_labels(records: Sequence[dict[str, Any]]) -> dict[str | None, str]:
     return labels
 
 
+def _identity(arena: dict[str, Any]) -> str:
+    """An arena's content hash; a record written without one is known by its name."""
+    return str(arena.get("sha256") or f"name:{arena.get('name')}")
+
+
 def record_label(record: dict[str, Any], labels: dict[str | None, str]) -> str:
     """A record's arena label (see `arena_labels`)."""
     a = record.get("arena")
-    return labels[str(a.get("sha256"))] if a else labels[None]
+    return labels[_identity(a)] if a else labels[None]
 
 
 def _key(suite: dict[str, Any], row: dict[str, Any], labels: dict[str | None, str]) -> tuple[Any, ...]:
     a = suite.get("arena")
-    sha = str(a.get("sha256")) if a else None
+    sha = a.get("sha256") if a else None
     return (
         suite["suite"],
         record_label(suite, labels),

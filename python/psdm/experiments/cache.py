@@ -96,15 +96,21 @@ class NavigatorCache:
         return self.root / key[:2] / f"{key}.psdm"
 
     def load(self, key: str) -> tuple[psdm.Navigator, dict[str, Any]] | None:
-        """The navigator and its training info, or None (absent, or unreadable: then
-        a CacheWarning, and the caller retrains and overwrites it)."""
+        """The navigator and its training info, or None (absent, unreadable, or stored
+        under another key: then a CacheWarning, and the caller retrains and
+        overwrites it)."""
         p = self.path(key)
         if not p.exists():
             self.misses += 1
             return None
         try:
             nav = psdm.Navigator.load(p)
-            info = psdm.Navigator.load_metadata(p)["cache"]["info"]
+            meta = psdm.Navigator.load_metadata(p)["cache"]
+            # An entry holds the key it was stored under: a file copied or moved to
+            # another key's place would otherwise serve another method's navigator.
+            if meta["key"] != key:
+                raise psdm.ModelFileError(f"it was stored under key {str(meta['key'])[:12]}..., not this one")
+            info = meta["info"]
             if not isinstance(info, dict):
                 raise psdm.ModelFileError(f"{p}: no training info")
         except (psdm.PsdmError, OSError, KeyError, TypeError) as e:
