@@ -91,9 +91,17 @@ def test_a_model_trained_from_a_bag_is_the_model_trained_from_the_same_csv(tmp_p
         np.testing.assert_array_equal(a[k], b[k], err_msg=k)
 
 
-def _scalar_bag(path: Path, *, motor: str = "twist", late: bool = False, storage=StoragePlugin.SQLITE3) -> list[str]:
+def _scalar_bag(
+    path: Path,
+    *,
+    motor: str = "twist",
+    late: bool = False,
+    storage=StoragePlugin.SQLITE3,
+    motor_stamp_zero: bool = False,
+) -> list[str]:
     """16 Illuminance/Range topics at 4 Hz and a Twist motor topic at 2 Hz starting
-    0.3 s late; one perception message out of order when `late`."""
+    0.3 s late; one perception message out of order when `late`; with
+    `motor_stamp_zero` the motor's header stamps are all 0 (received on time)."""
     store = typestore()
     T = store.types
     names = [f"/photo/{i}" for i in range(6)] + [f"/floor/{i}" for i in range(6)] + [f"/ir/{i}" for i in range(4)]
@@ -139,7 +147,7 @@ def _scalar_bag(path: Path, *, motor: str = "twist", late: bool = False, storage
                 tw = T["geometry_msgs/msg/Twist"](
                     linear=vec(x=v, y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.5 + 0.1 * k)
                 )
-                msg = T[mtype](header=header(t), twist=tw)
+                msg = T[mtype](header=header(0.0 if motor_stamp_zero else t), twist=tw)
             else:
                 drive = T["ackermann_msgs/msg/AckermannDrive"](
                     steering_angle=0.1 * k, steering_angle_velocity=0.0, speed=v, acceleration=0.0, jerk=0.0
@@ -168,6 +176,20 @@ def test_scalar_topics_stack_in_order_and_a_twist_becomes_steering(tmp_path):
     steer[cmd == 2] = math.atan(0.2 * 0.6 / 0.2)
     np.testing.assert_allclose(d.motor, np.stack([v, steer], axis=1), rtol=1e-6)
     assert any("out of order" in line for line in read.report.lines())
+
+
+def test_repeated_header_stamps_fall_back_to_receive_times(tmp_path):
+    # A driver that leaves the stamp at 0: timed by stamp, every step would take the
+    # last command; the receive times give the commands of the bag stamped right.
+    right, zero = tmp_path / "right", tmp_path / "zero"
+    names = _scalar_bag(right)
+    _scalar_bag(zero, motor_stamp_zero=True)
+    a = read_bag(right, perception_topics=names, motor_topic="/cmd", wheelbase_m=0.2)
+    b = read_bag(zero, perception_topics=names, motor_topic="/cmd", wheelbase_m=0.2)
+    np.testing.assert_array_equal(a.demonstrations[0].motor, b.demonstrations[0].motor)
+    assert len(np.unique(b.demonstrations[0].motor[:, 1])) > 1
+    assert b.report.receive_times == {"/cmd": 5} and not a.report.receive_times
+    assert any("/cmd repeat an earlier one; the bag's receive times are used" in x for x in b.report.lines())
 
 
 def psdm_perception(k: np.ndarray) -> np.ndarray:

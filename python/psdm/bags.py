@@ -74,6 +74,9 @@ class BagReport:
     gaps: list[tuple[float, float]] = field(default_factory=list)
     #: The longest interval between perception stamps, s.
     longest_interval_s: float = 0.0
+    #: Topics whose header stamps repeat (a driver that leaves them at 0, say), with
+    #: how many repeat: their messages are timed by the bag's receive times instead.
+    receive_times: dict[str, int] = field(default_factory=dict)
 
     def lines(self) -> list[str]:
         """One line per thing a user should know (empty when there is nothing)."""
@@ -87,6 +90,10 @@ class BagReport:
                 f"{self.path}: {self.dropped_steps} perception step(s) before the first motor/pose message dropped"
             )
         out += [f"{self.path}: gap of {g:.3f} s at t = {at:.3f} s: a new demonstration starts" for at, g in self.gaps]
+        out += [
+            f"{self.path}: {n} header stamp(s) on {t} repeat an earlier one; the bag's receive times are used"
+            for t, n in self.receive_times.items()
+        ]
         return out
 
 
@@ -103,7 +110,11 @@ def _stamp(msg: Any, t_ns: int) -> float:
     return 1e-9 * t_ns
 
 
-def _series(reader: Any, topic: str, kinds: Sequence[str], what: str, path: str) -> tuple[list[Any], str, _F64, int]:
+def _series(
+    reader: Any, topic: str, kinds: Sequence[str], what: str, path: str, report: BagReport
+) -> tuple[list[Any], str, _F64]:
+    """A topic's messages sorted by stamp, their type and stamps; counts, late
+    messages and a fall-back to receive times go into `report`."""
     conns = [c for c in reader.connections if c.topic == topic]
     if not conns:
         have = ", ".join(sorted({c.topic for c in reader.connections})) or "none"
@@ -114,20 +125,31 @@ def _series(reader: Any, topic: str, kinds: Sequence[str], what: str, path: str)
             f"{path}: topic {topic!r} carries {', '.join(sorted(types))}; the {what} must be {' or '.join(kinds)}"
         )
     msgtype = next(iter(types))
-    msgs, stamps = [], []
+    msgs, stamps, received = [], [], []
     try:
         for conn, t, raw in reader.messages(connections=conns):
             m = reader.deserialize(raw, conn.msgtype)
             msgs.append(m)
             stamps.append(_stamp(m, t))
+            received.append(1e-9 * t)
     except Exception as e:  # rosbags raises its own errors for truncated or corrupt storage
         raise LogError(f"{path}: topic {topic!r} cannot be read ({type(e).__name__}: {e})") from None
     if not msgs:
         raise LogError(f"{path}: topic {topic!r} has no messages; the {what} needs some")
     s = np.array(stamps)
-    late = int(np.sum(np.diff(s) < 0))
+    repeats = len(s) - len(np.unique(s))
+    if repeats:
+        # Repeated header stamps would time every such message alike (the last
+        # command for all of them); the receive times still tell them apart.
+        r = np.array(received)
+        if len(r) - len(np.unique(r)) == len(r) - 1 and len(r) > 1:
+            raise LogError(f"{path}: topic {topic!r}: every message has the same header stamp and receive time")
+        report.receive_times[topic] = repeats
+        s = r
+    report.messages[topic] = len(msgs)
+    report.out_of_order[topic] = int(np.sum(np.diff(s) < 0))
     order = np.argsort(s, kind="stable")
-    return [msgs[i] for i in order], msgtype, s[order], late
+    return [msgs[i] for i in order], msgtype, s[order]
 
 
 def _last_at(stamps: _F64, at: _F64) -> npt.NDArray[np.int64]:
@@ -174,8 +196,7 @@ def read_bag(
         raise LogError(f"{where}: not a readable ROS bag ({type(e).__name__}: {e})") from None
     try:
         if perception_topic is not None:
-            msgs, _, t, late = _series(reader, perception_topic, ARRAYS, "perception", where)
-            report.messages[perception_topic], report.out_of_order[perception_topic] = len(msgs), late
+            msgs, _, t = _series(reader, perception_topic, ARRAYS, "perception", where, report)
             rows = [np.asarray(m.data, dtype=np.float64) for m in msgs]
             bad = [i for i, r in enumerate(rows) if r.shape != (16,)]
             if bad:
@@ -188,8 +209,7 @@ def read_bag(
             assert perception_topics is not None
             columns, t, keep = [], np.empty(0), np.empty(0, dtype=bool)
             for i, topic in enumerate(perception_topics):
-                msgs, kind, s, late = _series(reader, topic, tuple(SCALARS), "perception", where)
-                report.messages[topic], report.out_of_order[topic] = len(msgs), late
+                msgs, kind, s = _series(reader, topic, tuple(SCALARS), "perception", where, report)
                 values = np.array([float(getattr(m, SCALARS[kind])) for m in msgs])
                 if i == 0:
                     t, keep = s, np.ones(len(s), dtype=bool)
@@ -201,15 +221,13 @@ def read_bag(
             P = np.stack(columns, axis=1)
             report.dropped_steps += int((~keep).sum())
             P, t = P[keep], t[keep]
-        mmsgs, mtype, mt, late = _series(reader, motor_topic, MOTORS, "motor", where)
-        report.messages[motor_topic], report.out_of_order[motor_topic] = len(mmsgs), late
+        mmsgs, mtype, mt = _series(reader, motor_topic, MOTORS, "motor", where, report)
         motors = _motors(mmsgs, mtype, wheelbase_m, where, motor_topic)
         j = _last_at(mt, t)
         keep = j >= 0
         poses = np.zeros((len(t), 3))
         if pose_topic is not None:
-            pmsgs, _, pt, late = _series(reader, pose_topic, ("geometry_msgs/msg/PoseStamped",), "pose", where)
-            report.messages[pose_topic], report.out_of_order[pose_topic] = len(pmsgs), late
+            pmsgs, _, pt = _series(reader, pose_topic, ("geometry_msgs/msg/PoseStamped",), "pose", where, report)
             k = _last_at(pt, t)
             keep &= k >= 0
             poses = np.array([_pose(pmsgs[i]) for i in np.maximum(k, 0)]).reshape(len(t), 3)
