@@ -127,8 +127,8 @@ def test_samples_init_copies_training_pairs(rng):
     rows = {tuple(r): i for i, r in enumerate(P)}
     picked = [rows[tuple(w)] for w in mem.addresses]  # every address is a sample
     assert len(set(picked)) == 20  # distinct samples while there are enough
-    for i in range(3):
-        np.testing.assert_array_equal(mem.banks[i], M[picked])
+    for i in range(3):  # bank i: the motor i steps after the sample, clamped at the end
+        np.testing.assert_array_equal(mem.banks[i], M[np.minimum(np.array(picked) + i, len(M) - 1)])
     np.testing.assert_array_equal(mem.counts, np.ones(20))
     assert mem.temperature == mem.get_params()["temperature_start"]
 
