@@ -54,7 +54,7 @@ def main() -> None:
     dt = arena.config["robot"]["dt_secs"]
     navs = {
         name: build_navigator(next(m for m in METHODS if m.name == name), demos, seed=0, dt_secs=dt)
-        for name in ("predictive-h8-uniform", "predictive-h8-learned-goal")
+        for name in ("predictive-h8-uniform", "predictive-h8-uniform-goal")
     }
     X = np.concatenate([d.perception for d in demos])
     Y = np.concatenate([d.motor for d in demos])

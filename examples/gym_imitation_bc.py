@@ -65,13 +65,13 @@ def main() -> None:
     )
     trainer.train(n_epochs=args.epochs, progress_bar=False)
     nav = build_navigator(
-        next(m for m in METHODS if m.name == "predictive-h8-learned-goal"),
+        next(m for m in METHODS if m.name == "predictive-h8-uniform-goal"),
         demos,
         seed=0,
         dt_secs=arena.config["robot"]["dt_secs"],
     )
     print(f"{len(demos)} demonstrations; {args.episodes} episodes per route")
-    print("| route | psdm predictive-h8-learned-goal | imitation BC (MLP policy) |")
+    print("| route | psdm predictive-h8-uniform-goal | imitation BC (MLP policy) |")
     print("|---|---|---|")
     for route in arena.route_names:
         env = gym.make("psdm/Navigate-v0", arena=path, goal=route)

@@ -115,8 +115,8 @@ def test_told_the_goal_it_takes_its_branch_from_a_shared_start(arena):
     demos = [arena.record(r, noise=True, seed=s) for r in arena.route_names for s in range(6)]
     by_name = {m.name: m for m in methods_for()}
     dt = arena.config["robot"]["dt_secs"]
-    told = build_navigator(by_name["predictive-h8-learned-goal"], demos, seed=0, dt_secs=dt)
-    blind = build_navigator(by_name["predictive-h8-learned-belief"], demos, seed=0, dt_secs=dt)
+    told = build_navigator(by_name["predictive-h8-uniform-goal"], demos, seed=0, dt_secs=dt)
+    blind = build_navigator(by_name["predictive-h8-uniform-belief"], demos, seed=0, dt_secs=dt)
     reached_blind = set()
     for g in arena.route_names:
         others = [o for o in arena.route_names if o != g]
@@ -195,7 +195,7 @@ def test_cli_eval_new_suites(tmp_path, suite):
     import jsonschema
 
     out = tmp_path / "res"
-    methods = "self-organizing,predictive-h8-learned-belief,predictive-h8-learned-goal"
+    methods = "self-organizing,predictive-h8-uniform-belief,predictive-h8-uniform-goal"
     fast = ["--trials", "2", "--demos-per-route", "2", "--locations", "200", "--methods", methods]
     r = run("eval", "--suite", suite, "-o", out, "-q", *fast)
     assert r.returncode == 0, r.stderr
@@ -207,7 +207,7 @@ def test_cli_eval_new_suites(tmp_path, suite):
     assert [m["told_goal"] for m in s["methods"]] == [False, False, True]
     kept = [t for t in s["trajectories"] if t["method"].endswith("-belief")]
     assert kept and all(len(t["beliefs"]) == len(t["poses"]) - 1 for t in kept)
-    assert (out / f"{suite}-predictive-h8-learned-belief-belief.svg").exists()
+    assert (out / f"{suite}-predictive-h8-uniform-belief-belief.svg").exists()
     if suite == "one-one":
         assert {pr["route"] for pr in s["per_route"]} == {"south_west"}
     else:

@@ -120,7 +120,7 @@ def test_success_chart_draws_each_rate_its_interval_and_the_wrong_goals():
 
     methods = [
         {"name": "self-organizing", "context_secs": 0.0, "destination": None, "told_goal": False},
-        {"name": "predictive-h8-learned-goal", "context_secs": 0.0, "destination": "goal", "told_goal": True},
+        {"name": "predictive-h8-uniform-goal", "context_secs": 0.0, "destination": "goal", "told_goal": True},
     ]
     results = [
         {
@@ -133,7 +133,7 @@ def test_success_chart_draws_each_rate_its_interval_and_the_wrong_goals():
             "wrong_goal_rate": 0.25,
         },
         {
-            "method": "predictive-h8-learned-goal",
+            "method": "predictive-h8-uniform-goal",
             "start_set": "route-starts",
             "n": 20,
             "successes": 19,
@@ -154,4 +154,4 @@ def test_success_chart_draws_each_rate_its_interval_and_the_wrong_goals():
     assert ends == pytest.approx((0.3 * PLOT_W, 0.7 * PLOT_W), abs=1e-3)
     texts = [e.text for e in root.iter(f"{SVG}text")]
     assert texts.index("the seed's methods") < texts.index("beyond the seed")
-    assert "predictive-h8-learned-goal (told the goal), route-starts" in texts and "50% (10/20)" in texts
+    assert "predictive-h8-uniform-goal (told the goal), route-starts" in texts and "50% (10/20)" in texts

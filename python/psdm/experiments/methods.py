@@ -66,10 +66,8 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     # The destination navigator, beyond the seed: the seed's predictive memory with a
     # destination code in its address; the route belief infers it from the
     # perceptions alone ("-belief"), or the navigator is told the goal ("-goal").
-    # Learned gamma: with banks that predict, uniform fusion adds their noise where the
-    # destination code already carries the context (docs/results.md, "The seed's banks").
-    out.append(Method("predictive-h8-learned-belief", "predictive", 8, "learned", destination="belief", beta=b))
-    out.append(Method("predictive-h8-learned-goal", "predictive", 8, "learned", destination="goal", beta=b))
+    out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief", beta=b))
+    out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal", beta=b))
     if not protocol.methods:
         return out
     known = {m.name for m in out}
