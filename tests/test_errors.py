@@ -72,7 +72,7 @@ def test_empty_demonstrations(mem):
         ({"initial_count": 0.0}, r"initial_count = 0"),
         ({"locations": 0}, r"locations = 0: expected an integer >= 1"),
         ({"schedule": "cosine"}, r"schedule = 'cosine': expected 'geometric' or 'linear'"),
-        ({"init": "zeros"}, r"init = 'zeros': expected 'random' or 'samples'"),
+        ({"init": "zeros"}, r"init = 'zeros': expected 'random', 'samples' or 'samples-current'"),
         ({"gamma": "best"}, r"gamma = 'best'"),
         ({"gamma": [1.0, -1.0, 0.5]}, r"gamma = .*non-negative"),
     ],

@@ -222,7 +222,7 @@ class SelfOrganizingSDM(_Memory):
         schedule: Literal["geometric", "linear"] | None = None,
         beta: float | None = None,
         initial_count: float | None = None,
-        init: Literal["random", "samples"] | None = None,
+        init: Literal["random", "samples", "samples-current"] | None = None,
     ) -> SelfOrganizingSDM: ...
     def fit(
         self,
@@ -261,7 +261,7 @@ class PredictiveSDM(_Memory):
         schedule: Literal["geometric", "linear"] | None = None,
         beta: float | None = None,
         initial_count: float | None = None,
-        init: Literal["random", "samples"] | None = None,
+        init: Literal["random", "samples", "samples-current"] | None = None,
         gamma: Literal["uniform", "learned"] | Sequence[float] | _Floats | None = None,
     ) -> PredictiveSDM: ...
     def fit(

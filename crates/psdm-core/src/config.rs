@@ -38,8 +38,16 @@ pub const DEFAULT_GAMMA: GammaMode = GammaMode::Uniform;
 pub enum InitKind {
     /// Uniform at random inside the per-dimension range of the training data.
     Random,
-    /// Copies of training samples drawn at random (without replacement while possible).
+    /// Copies of training samples drawn at random (without replacement while possible);
+    /// bank i of a location copies the motor i steps after its sample (its target).
     Samples,
+    /// As `Samples`, but every bank copies the sample's own motor m_tau. With the
+    /// little training one epoch gives, bank i then stays near the current action
+    /// at p_{t-i}, and equation 6 is mostly a moving average of the Markov policy
+    /// over the history: the smoothing that the methods beyond the seed were built
+    /// and measured with (docs/memories.md, "Initialisation").
+    #[serde(rename = "samples-current")]
+    SamplesCurrent,
 }
 
 impl InitKind {
@@ -47,7 +55,10 @@ impl InitKind {
         match s {
             "random" => Ok(InitKind::Random),
             "samples" => Ok(InitKind::Samples),
-            other => Err(CoreError::parameter("init", format!("'{other}'"), "'random' or 'samples'")),
+            "samples-current" => Ok(InitKind::SamplesCurrent),
+            other => {
+                Err(CoreError::parameter("init", format!("'{other}'"), "'random', 'samples' or 'samples-current'"))
+            }
         }
     }
 
@@ -55,6 +66,7 @@ impl InitKind {
         match self {
             InitKind::Random => "random",
             InitKind::Samples => "samples",
+            InitKind::SamplesCurrent => "samples-current",
         }
     }
 }

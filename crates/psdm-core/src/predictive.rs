@@ -408,13 +408,15 @@ impl PredictiveSDM {
                     random_row(&mut rng, j, &mut self.w, &mut self.banks);
                 }
             }
-            InitKind::Samples => {
+            InitKind::Samples | InitKind::SamplesCurrent => {
+                let ahead = self.cfg.init == InitKind::Samples;
                 // Partial Fisher-Yates over all samples: distinct samples while there
                 // are enough; locations beyond the number of samples start at random.
                 // A sampled location copies the perception p_tau, and bank i the motor
                 // m_{tau+i} of the same demonstration (clamped at its end): bank i
                 // indexed by p_tau predicts the action i steps later (equation 4 per
-                // bank), so it starts at what it is to learn.
+                // bank), so it starts at what it is to learn ("samples-current":
+                // every bank at m_tau).
                 let index: Vec<(usize, usize)> =
                     demos.iter().enumerate().flat_map(|(di, d)| (0..d.len).map(move |t| (di, t))).collect();
                 let mut order: Vec<usize> = (0..index.len()).collect();
@@ -426,7 +428,7 @@ impl PredictiveSDM {
                         let d = &demos[di];
                         self.w[j * n..(j + 1) * n].copy_from_slice(d.p(t, n));
                         for i in 0..h {
-                            let at = (t + i).min(d.len - 1);
+                            let at = if ahead { (t + i).min(d.len - 1) } else { t };
                             self.banks[(i * m + j) * k..(i * m + j + 1) * k].copy_from_slice(d.m(at, k));
                         }
                     } else {
@@ -626,17 +628,11 @@ mod tests {
         };
         let (p, m) = stream(11);
         let demo = Demo::new(&p, &m, n, 1, 0).unwrap();
-        let cfg = SdmConfig { locations: t_len, input_dim: n, output_dim: 1, ..SdmConfig::default() };
+        // "samples-current": every bank a copy of the sampled pair's current motor.
+        let init = if old_init { InitKind::SamplesCurrent } else { InitKind::Samples };
+        let cfg = SdmConfig { locations: t_len, input_dim: n, output_dim: 1, init, ..SdmConfig::default() };
         let mut mem = PredictiveSDM::new(cfg, history, None, false).unwrap();
-        mem.initialize(&[demo]).unwrap();
-        if old_init {
-            // Every bank a copy of bank 0, the sampled pair's current motor m_tau.
-            let bank0 = mem.banks[..t_len].to_vec();
-            for i in 1..=history {
-                mem.banks[i * t_len..(i + 1) * t_len].copy_from_slice(&bank0);
-            }
-        }
-        mem.fit(&[demo], 1, true).unwrap();
+        mem.fit(&[demo], 1, false).unwrap();
         let (q, _) = stream(12);
         let (mut est, mut truth) = (Vec::new(), Vec::new());
         for row in q.chunks_exact(n).take(400) {

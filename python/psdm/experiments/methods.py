@@ -25,6 +25,10 @@ class Method:
     #: beyond the seed keep BEYOND_SEED_BETA, the gain they were built and measured
     #: with; the seed's methods take the default, chosen for banks that predict.
     beta: float | None = None
+    #: How fit starts the memory (`init`), or None for psdm's default ("samples":
+    #: bank i at the motor i steps later). The methods beyond the seed keep
+    #: "samples-current" (every bank at the current motor), as they were built.
+    init: str | None = None
 
     def describe(self) -> dict[str, Any]:
         return {
@@ -36,6 +40,7 @@ class Method:
             "destination": self.destination,
             "told_goal": self.destination == "goal",
             "beta": self.beta,
+            "init": self.init,
         }
 
     def context_lag(self, dt_secs: float) -> int:
@@ -43,9 +48,13 @@ class Method:
         return round(self.context_secs / dt_secs) if self.context_secs > 0 else 0
 
 
-#: The gain of equation 4 of the methods beyond the seed (the context address and
-#: the destination navigator): docs/results.md, "The seed's banks", measures both gains.
+#: The gain of equation 4 and the start of the banks of the methods beyond the
+#: seed (the context address and the destination navigator): the values they were
+#: built and measured with. Their fusion is then mostly a moving average of the
+#: Markov policy over the history, which measured better for them than banks that
+#: predict (docs/results.md, "The seed's banks").
 BEYOND_SEED_BETA = 0.2
+BEYOND_SEED_INIT = "samples-current"
 
 
 def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
@@ -59,15 +68,15 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     # The context address, beyond the seed: the same memories with the perception of
     # context_secs back in the address.
     c = protocol.context_secs
-    b = BEYOND_SEED_BETA
+    b, i = BEYOND_SEED_BETA, BEYOND_SEED_INIT
     out.append(Method("nearest-neighbour-ctx", "nearest-neighbour", context_secs=c))
-    out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c, beta=b))
-    out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c, beta=b))
+    out.append(Method("self-organizing-ctx", "self-organizing", context_secs=c, beta=b, init=i))
+    out.append(Method("predictive-h2-learned-ctx", "predictive", 2, "learned", context_secs=c, beta=b, init=i))
     # The destination navigator, beyond the seed: the seed's predictive memory with a
     # destination code in its address; the route belief infers it from the
     # perceptions alone ("-belief"), or the navigator is told the goal ("-goal").
-    out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief", beta=b))
-    out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal", beta=b))
+    out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief", beta=b, init=i))
+    out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal", beta=b, init=i))
     if not protocol.methods:
         return out
     known = {m.name for m in out}
@@ -127,5 +136,6 @@ def build_navigator(
         gamma=method.gamma,
         context_lag=lag,
         **({} if method.beta is None else {"beta": method.beta}),
+        **({} if method.init is None else {"init": method.init}),
     )
     return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag, destination=method.destination)
