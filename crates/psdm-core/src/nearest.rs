@@ -119,7 +119,7 @@ impl NearestNeighbour {
         check_len("perception", p.len(), self.input_dim)?;
         check_finite("perception", p)?;
         if self.is_empty() {
-            return Err(CoreError::Empty("the lookup table is empty; fit it first".into()));
+            return Err(CoreError::Empty("the lookup table is empty: fit it first".into()));
         }
         let n = self.input_dim;
         if let Some(tree) = self.lookup_index() {

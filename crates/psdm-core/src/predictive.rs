@@ -180,6 +180,16 @@ impl PredictiveSDM {
         }
     }
 
+    /// Recall needs a trained memory: a fresh one's banks are 0 and would answer 0
+    /// for every perception without a word. `fit`, or one `partial_fit` step, trains it.
+    fn check_trained(&self) -> Result<()> {
+        if self.fitted || self.steps_trained > 0 {
+            Ok(())
+        } else {
+            Err(CoreError::Empty("the memory is not trained: fit it (or partial_fit) first".into()))
+        }
+    }
+
     fn check_perception(&self, p: &[f64]) -> Result<()> {
         check_len("perception", p.len(), self.cfg.input_dim)?;
         check_finite("perception", p)
@@ -259,6 +269,7 @@ impl PredictiveSDM {
 
     /// [`Self::act`] into a caller's buffer of length k: no allocation once the history is full.
     pub fn act_into(&mut self, p: &[f64], temperature: Option<f64>, out: &mut [f64]) -> Result<()> {
+        self.check_trained()?;
         self.check_perception(p)?;
         check_len("action buffer", out.len(), self.cfg.output_dim)?;
         let t = self.recall_temperature(temperature)?;
@@ -298,6 +309,7 @@ impl PredictiveSDM {
     /// The fused actions for a whole sequence of perceptions (T x n, row-major) from an
     /// empty history; the memory's own navigation history is left untouched.
     pub fn predict(&self, perceptions: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
+        self.check_trained()?;
         let n = self.cfg.input_dim;
         if perceptions.len() % n != 0 {
             return Err(CoreError::dimension(
@@ -326,6 +338,7 @@ impl PredictiveSDM {
 
     /// Every bank's estimate for perception `p`: H x k, row i = sum_j P_j bank_i[j].
     pub fn bank_estimates(&self, p: &[f64], temperature: Option<f64>) -> Result<Vec<f64>> {
+        self.check_trained()?;
         self.check_perception(p)?;
         let t = self.recall_temperature(temperature)?;
         let mut est = vec![0.0; self.banks_count() * self.cfg.output_dim];
@@ -589,6 +602,19 @@ fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Recall from a memory that was never trained is an error, not zeros; one
+    /// partial_fit step is training.
+    #[test]
+    fn an_untrained_memory_refuses_to_recall() {
+        let cfg = SdmConfig { locations: 4, input_dim: 2, output_dim: 1, ..SdmConfig::default() };
+        let mut mem = PredictiveSDM::new(cfg, 1, None, false).unwrap();
+        let msg = mem.act(&[0.1, 0.2], None).unwrap_err().to_string();
+        assert!(msg.contains("not trained"), "{msg}");
+        assert!(mem.predict(&[0.1, 0.2], None).is_err() && mem.bank_estimates(&[0.1, 0.2], None).is_err());
+        mem.partial_fit(&[0.1, 0.2], &[0.5]).unwrap();
+        assert!(mem.act(&[0.1, 0.2], None).is_ok());
+    }
 
     /// Copies of a fitted memory share one recall index, built once in the
     /// original, and recall what the original recalls; an unfitted memory's copy
