@@ -283,3 +283,57 @@ def test_the_corpus_would_catch_a_traceback(tmp_path: Path, valid: dict[str, byt
     with pytest.raises(AssertionError, match="raised RuntimeError"):
         cli("show", path, "-o", tmp_path / "x.svg")
     assert re.match(r"psdm: error:", cli("show", ROOT / "README.md", "-o", tmp_path / "never.svg")[1])
+
+
+HOSTILE_JSON = [
+    "[" * 100_000 + "]" * 100_000,  # nesting deeper than any parser's stack
+    '{"kind": "run", "seed": ' + "9" * 5000 + "}",  # an integer of 5,000 digits
+    '{"kind": "run", "trajectory": {"poses": [[1e999, 0, 0]]}}',
+    '{"kind": "run"}',
+    '{"suites": [{"suite": "sweep"}]}',  # a sweep without results
+    '{"suites": [{"suite": "aliasing", "results": [{"method": 3}]}]}',
+    '{"suites": "x", "aggregates": 5}',
+    '{"kind": "run", "metrics": {"outcome": []}, "trajectory": {"poses": "x"}, "arena": {"toml": 7}}',
+]
+
+
+@pytest.mark.parametrize("text", HOSTILE_JSON, ids=range(len(HOSTILE_JSON)))
+def test_hostile_json_for_show_is_one_line(tmp_path: Path, text: str) -> None:
+    path = tmp_path / "doc.json"
+    path.write_text(text)
+    for flag, out in (("-o", "x.svg"), ("--html", "x.html")):
+        code, err = cli("show", path, flag, tmp_path / out)
+        assert code == 2, err
+        assert not (tmp_path / out).exists()
+
+
+@CORPUS
+@given(how=st.sampled_from(["drop", "value", "kind"]), key=st.integers(0, 50), value=_odd_json())
+def test_run_json_for_the_replay(tmp_path: Path, valid: dict[str, bytes], how: str, key: int, value: object) -> None:
+    doc = json.loads(valid["run.json"])
+    target = _paths(doc)[key % len(_paths(doc))]
+    if how == "drop":
+        _set(doc, target, None, delete=True)
+    elif how == "value":
+        _set(doc, target, value)
+    else:
+        doc["kind"] = value
+    path = tmp_path / "run.json"
+    path.write_text(json.dumps(doc))
+    code, _ = cli("show", path, "--html", tmp_path / "x.html")
+    assert (tmp_path / "x.html").exists() == (code == 0)
+    (tmp_path / "x.html").unlink(missing_ok=True)
+
+
+def test_inputs_that_are_not_regular_files_are_refused(tmp_path: Path, valid: dict[str, bytes]) -> None:
+    import os
+
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)  # a reader would block until a writer comes
+    code, err = cli("show", fifo, "-o", tmp_path / "x.svg")
+    assert code == 2 and "not a regular file" in err
+    code, err = cli("show", tmp_path, "-o", tmp_path / "x.svg")
+    assert code == 2 and "not a regular file" in err
+    if Path("/dev/zero").exists():
+        code, err = cli("show", "/dev/zero", "-o", tmp_path / "x.svg")
+        assert code == 2 and "not a regular file" in err

@@ -28,6 +28,7 @@ from psdm.jsonout import dumps
 from psdm.parallel import max_threads
 from psdm.runs import eval_protocol, navigate_run, phase_lines, render_document, replay_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
+from psdm_cli.inputs import MAX_DOCUMENT_BYTES, malformed, read_bounded
 from psdm_cli.outputs import all_or_none, check_outputs
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
@@ -513,16 +514,18 @@ def show(
     check_outputs([source], [("-o", output), ("--rerun", rerun), ("--html", html_out)])
     recording = door("rerun") if rerun is not None else None
     try:
-        doc = json.loads(source.read_text())
+        doc = json.loads(read_bounded(source, MAX_DOCUMENT_BYTES, "a run.json or results.json"))
     except json.JSONDecodeError as e:
         raise fail(f"{source}: not JSON ({e})") from None
     except UnicodeDecodeError:
         raise fail(f"{source}: not JSON (a binary file; a model file is drawn by `psdm navigate --svg`)") from None
+    except (RecursionError, ValueError) as e:  # nesting too deep; an integer of thousands of digits
+        raise fail(f"{source}: not a psdm document ({type(e).__name__}: {str(e).splitlines()[0][:120]})") from None
     if not isinstance(doc, dict):
         raise fail(f"{source}: not a psdm run.json or results.json (a JSON {type(doc).__name__})")
     if rerun is not None and doc.get("kind") != "run":
         raise fail(f"{source}: --rerun records a run (psdm navigate's run.json), not a results document")
-    with all_or_none([output, rerun, html_out]):
+    with all_or_none([output, rerun, html_out]), malformed(source):
         if output is not None:
             psdm.save_svg(render_document(doc, suite=suite, method=method, chart=chart), output)
         if recording is not None and rerun is not None:

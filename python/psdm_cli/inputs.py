@@ -1,0 +1,48 @@
+"""Reading what a user hands a command: regular files only, of bounded size, and a
+document whose content is not what psdm wrote is one error line, not a traceback."""
+
+from __future__ import annotations
+
+import contextlib
+import stat
+from collections.abc import Iterator
+from pathlib import Path
+
+from psdm import PsdmError
+from psdm_cli.errors import fail
+
+#: The largest run.json or results.json `show` reads: a results document of every
+#: suite over many seeds is a few tens of MB; 512 MiB is far above any.
+MAX_DOCUMENT_BYTES = 512 * 2**20
+
+
+def read_bounded(path: Path, limit: int, what: str) -> str:
+    """The text of `path`, which must be a regular file of at most `limit` bytes (a
+    FIFO would block, /dev/zero would never end)."""
+    try:
+        st = path.stat()
+    except OSError as e:
+        raise fail(f"{path}: {e.strerror or e}") from None
+    if not stat.S_ISREG(st.st_mode):
+        raise fail(f"{path}: not a regular file; {what} is read from a file")
+    if st.st_size > limit:
+        raise fail(f"{path}: {st.st_size} bytes, more than {what} can hold ({limit} bytes at most)")
+    with path.open("rb") as f:
+        data = f.read(limit + 1)
+    if len(data) > limit:
+        raise fail(f"{path}: grew past {limit} bytes while it was read")
+    return data.decode("utf-8")
+
+
+@contextlib.contextmanager
+def malformed(source: Path) -> Iterator[None]:
+    """A document that parses as JSON but is not one psdm wrote (keys missing, a
+    string where a number goes, numbers out of range) fails wherever it is first
+    used; inside this block that is one line naming the file and what was wrong."""
+    try:
+        yield
+    except PsdmError:
+        raise  # psdm's own errors already name what is wrong
+    except (KeyError, TypeError, IndexError, AttributeError, OverflowError, RecursionError, ValueError) as e:
+        detail = str(e).splitlines()[0][:160] if str(e) else ""
+        raise fail(f"{source}: not a psdm run.json or results.json ({type(e).__name__}: {detail})") from None
