@@ -10,6 +10,7 @@ from typing import Any, TypeVar
 import typer
 
 import psdm
+from psdm.experiments.aggregate import SEED_MAX as _SEED_MAX
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -19,9 +20,9 @@ def fail(message: str) -> typer.Exit:
     return typer.Exit(code=2)
 
 
-#: Seeds are integers in [0, 2^32): the suites derive many seeds from one by
-#: multiplication, and those must stay below 2^64.
-SEED_MAX = 2**32 - 1
+#: Seeds are integers in [0, 2^32) (psdm.experiments.aggregate.SEED_MAX, which
+#: --seeds shares).
+SEED_MAX = _SEED_MAX
 
 
 def check_seed(seed: int) -> None:

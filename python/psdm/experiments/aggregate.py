@@ -10,6 +10,10 @@ from typing import Any
 import psdm
 from psdm.experiments.stats import wilson
 
+#: The largest seed (as `psdm eval --seed` takes): the suites derive many seeds
+#: from one by multiplication, and those must stay below 2^64.
+SEED_MAX = 2**32 - 1
+
 
 def parse_seeds(text: str) -> list[int]:
     """ "0-4" (a range, both ends), "0,2,7", or a mix ("0-2,9"): the seeds, in order, once each."""
@@ -27,8 +31,10 @@ def parse_seeds(text: str) -> list[int]:
                 seeds.append(int(part))
     except ValueError:
         raise psdm.ParameterError(f"--seeds {text!r}: expected a range A-B, a list A,B,C or both (0-4,9)") from None
-    if not seeds or any(s < 0 or s >= 2**63 for s in seeds):
-        raise psdm.ParameterError(f"--seeds {text!r}: seeds are integers from 0 to 2^63 - 1")
+    bad = [s for s in seeds if not 0 <= s <= SEED_MAX]
+    if not seeds or bad:
+        what = f"seed {bad[0]} is out of range; " if bad else ""
+        raise psdm.ParameterError(f"--seeds {text!r}: {what}seeds are integers from 0 to {SEED_MAX}, as for --seed")
     return list(dict.fromkeys(seeds))
 
 
