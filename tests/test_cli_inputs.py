@@ -37,6 +37,10 @@ def test_seeds_out_of_range(tmp_path, seed):
     one_line(run("record", SMALL, "--route", "up", "-o", out.with_suffix(".csv"), "--seed", seed), "--seed")
     one_line(run("train", SMALL, "-o", out.with_suffix(".psdm"), "--seed", seed), "--seed")
     one_line(run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", out, "--seed", seed), "--seed")
+    if seed >= 0:  # --seeds takes the range --seed takes, and names the seed out of it
+        one_line(
+            run("eval", "--suite", "aliasing", "--arena", SMALL, "-o", out, "--seeds", f"0,{seed}"), f"seed {seed}"
+        )
     model = tmp_path / "m.psdm"
     r = run("train", SMALL, "-o", model, "--memory", "self-organizing", "--locations", "32", "--demos-per-route", "1")
     assert r.returncode == 0, r.stderr
