@@ -337,3 +337,51 @@ def test_inputs_that_are_not_regular_files_are_refused(tmp_path: Path, valid: di
     if Path("/dev/zero").exists():
         code, err = cli("show", "/dev/zero", "-o", tmp_path / "x.svg")
         assert code == 2 and "not a regular file" in err
+
+
+def _lying_npz(path: Path) -> None:
+    """An NPZ whose array headers claim 10^12 rows and whose members hold 64 bytes."""
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        for k in ("perception", "motor", "pose"):
+            header = io.BytesIO()
+            np.lib.format.write_array_header_1_0(
+                header, {"descr": "<f8", "fortran_order": False, "shape": (10**12, 16)}
+            )
+            z.writestr(f"{k}.npy", header.getvalue() + b"\0" * 64)
+    path.write_bytes(buf.getvalue())
+
+
+def test_lying_headers_and_non_regular_files_are_one_line(tmp_path: Path, valid: dict[str, bytes]) -> None:
+    import os
+
+    lie = tmp_path / "lie.npz"
+    _lying_npz(lie)
+    code, err = cli("train", "--log", lie, "-o", tmp_path / "m.psdm")
+    assert code == 2 and "claims shape" in err
+    for name in ("arena.toml", "log.csv", "log.npz", "model.psdm"):
+        os.mkfifo(tmp_path / name)  # a reader would block until a writer came
+    out = tmp_path / "o.psdm"
+    for args in (
+        ("train", tmp_path / "arena.toml"),
+        ("train", "--log", tmp_path / "log.csv"),
+        ("train", "--log", tmp_path / "log.npz"),
+        ("train", "--log", "/dev/zero"),
+    ):
+        code, err = cli(*args, "-o", out)
+        assert code == 2 and "not a regular file" in err, (args, err)
+    arena = tmp_path / "small.toml"
+    arena.write_bytes(valid["small.toml"])
+    nav = ("navigate", tmp_path / "model.psdm", arena, "--start", "0.8,0.8,0.8", "-o", tmp_path / "r.json")
+    code, err = cli(*nav)
+    assert code == 2 and "not a regular file" in err, err
+    assert not out.exists() and not (tmp_path / "r.json").exists()
+
+
+def test_a_csv_with_a_byte_order_mark_reads(tmp_path: Path, valid: dict[str, bytes]) -> None:
+    plain, marked = tmp_path / "a.csv", tmp_path / "b.csv"
+    plain.write_bytes(valid["up.csv"])
+    marked.write_bytes(b"\xef\xbb\xbf" + valid["up.csv"])
+    a, b = psdm.load_log(plain), psdm.load_log(marked)
+    np.testing.assert_array_equal(a.perception, b.perception)
+    np.testing.assert_array_equal(a.motor, b.motor)

@@ -4,6 +4,7 @@
 from __future__ import annotations
 
 import os
+import stat
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -13,19 +14,54 @@ import numpy as np
 from psdm._psdm import Demonstration, LogError, PsdmError
 from psdm.atomic import write_atomic
 
+#: The largest log psdm reads (4 GiB: hours of teleoperation at 100 Hz are a few MB).
+MAX_LOG_BYTES = 4 << 30
+
+
+def _check_regular(p: Path) -> None:
+    """A log is a regular file of bounded size: a FIFO would block the read, a device
+    such as /dev/zero would never end."""
+    st = p.stat()  # a missing file stays a FileNotFoundError
+    if not stat.S_ISREG(st.st_mode):
+        raise LogError(f"{p}: not a regular file (a FIFO, a device or a directory); a log is read from a file")
+    if st.st_size > MAX_LOG_BYTES:
+        raise LogError(f"{p}: {st.st_size} bytes, more than a log may hold ({MAX_LOG_BYTES} bytes)")
+
+
+def _check_npz_shapes(f: Any, p: Path) -> None:
+    """Every array's header against the bytes its member holds: a header that claims
+    a huge shape would otherwise be allocated before its data is found missing."""
+    with zipfile.ZipFile(f) as zf:
+        for info in zf.infolist():
+            if not info.filename.endswith(".npy"):
+                continue
+            with zf.open(info) as m:
+                version = np.lib.format.read_magic(m)
+                read = np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+                shape, _, dtype = read(m)
+            need = int(np.prod(shape, dtype=object)) * dtype.itemsize
+            if need > info.file_size:
+                raise LogError(
+                    f"{p}: array {info.filename[:-4]!r} claims shape {shape} ({need} bytes) but holds {info.file_size}"
+                )
+    f.seek(0)
+
 
 def load_log(path: str | os.PathLike[str]) -> Demonstration:
     """Reads a log written by ``save_log``, ``psdm record`` or a real robot."""
     p = Path(path)
+    _check_regular(p)
     if p.suffix.lower() == ".npz":
         try:
             # Our own handle, so that a file numpy cannot parse is closed all the same.
-            with open(p, "rb") as f, np.load(f, allow_pickle=False) as z:
-                missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
-                if missing:
-                    raise LogError(f"{p}: missing array(s) {missing}; expected perception, motor, pose")
-                arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files}
-        except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile) as e:
+            with open(p, "rb") as f:
+                _check_npz_shapes(f, p)
+                with np.load(f, allow_pickle=False) as z:
+                    missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
+                    if missing:
+                        raise LogError(f"{p}: missing array(s) {missing}; expected perception, motor, pose")
+                    arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files}
+        except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile, MemoryError) as e:
             if isinstance(e, LogError):
                 raise
             if isinstance(e, FileNotFoundError):
@@ -37,7 +73,8 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
             raise LogError(f"{p}: {e}") from None
     if p.suffix.lower() == ".csv":
         try:
-            text = p.read_text()
+            # utf-8-sig: a byte-order mark (spreadsheets write one) is not part of the first column's name.
+            text = p.read_bytes().decode("utf-8-sig")
         except UnicodeDecodeError:
             raise LogError(f"{p}: not a text CSV file (it holds bytes that are not UTF-8)") from None
         return Demonstration.from_csv(text, str(p))

@@ -327,7 +327,8 @@ impl Model {
 
     /// `load`, with the extra arrays stored beside the memory.
     pub fn load_with(path: &Path) -> Result<(Model, Value, Vec<Extra>)> {
-        let bytes = std::fs::read(path).map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
+        let bytes = read_bounded(path, MAX_MODEL_BYTES)
+            .map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
         Model::from_bytes_with(&bytes, &path.display().to_string())
     }
 }
@@ -344,6 +345,43 @@ fn predictive_parts(p: &PredictiveSDM, header: &mut Header, arrays: &mut Vec<(St
     arrays.push(("banks".into(), Dtype::F64, vec![h, m, k], f64_bytes(&p.banks)));
     arrays.push(("gamma".into(), Dtype::F64, vec![h], f64_bytes(&p.gamma)));
 }
+
+/// The bytes of `path`, which must be a regular file of at most `limit` bytes: a
+/// FIFO would block the read (and Ctrl-C with it), a device such as /dev/zero would
+/// never end. Shared by every reader of user files (arenas, logs, model files).
+pub fn read_bounded(path: &Path, limit: u64) -> std::io::Result<Vec<u8>> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        return Err(Error::new(ErrorKind::InvalidInput, "not a regular file (a FIFO, a device or a directory)"));
+    }
+    if meta.len() > limit {
+        return Err(Error::new(
+            ErrorKind::InvalidData,
+            format!("{} bytes, more than the {limit} this file may hold", meta.len()),
+        ));
+    }
+    let mut bytes = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)?.take(limit + 1).read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > limit {
+        return Err(Error::new(ErrorKind::InvalidData, format!("grew past {limit} bytes while it was read")));
+    }
+    Ok(bytes)
+}
+
+/// [`read_bounded`] as UTF-8 text (a leading byte-order mark dropped, as
+/// spreadsheets write one).
+pub fn read_text_bounded(path: &Path, limit: u64) -> std::io::Result<String> {
+    let text = String::from_utf8(read_bounded(path, limit)?)
+        .map_err(|e| std::io::Error::new(std::io::ErrorKind::InvalidData, e))?;
+    Ok(match text.strip_prefix('\u{feff}') {
+        Some(rest) => rest.to_string(),
+        None => text,
+    })
+}
+
+/// The largest model file psdm reads (64 GiB: far above any memory it can train).
+pub const MAX_MODEL_BYTES: u64 = 64 << 30;
 
 /// Writes `bytes` to `path` so that a reader sees the old file or the whole new
 /// one, never a part: a temporary file in the same directory, synced, then renamed.

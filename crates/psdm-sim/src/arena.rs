@@ -241,8 +241,8 @@ fn line_of(text: &str, offset: usize) -> usize {
 
 impl Arena {
     pub fn load(path: &std::path::Path) -> Result<Arena> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
+        let text = psdm_core::model_file::read_text_bounded(path, 64 << 20)
+            .map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
         Arena::from_toml(&text, &path.display().to_string())
     }
 

@@ -155,8 +155,8 @@ impl Demonstration {
     }
 
     pub fn load_csv(path: &Path) -> Result<Demonstration> {
-        let text =
-            std::fs::read_to_string(path).map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
+        let text = psdm_core::model_file::read_text_bounded(path, 4 << 30)
+            .map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
         Demonstration::from_csv(&text, &path.display().to_string())
     }
 

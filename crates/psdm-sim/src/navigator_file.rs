@@ -76,7 +76,8 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
 
 /// Loads a navigator saved by [`save`]; returns it and the stored `extra`.
 pub fn load(path: &Path) -> Result<(Navigator, Value)> {
-    let bytes = std::fs::read(path).map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
+    let bytes = psdm_core::model_file::read_bounded(path, psdm_core::model_file::MAX_MODEL_BYTES)
+        .map_err(|e| CoreError::Io { path: path.display().to_string(), source: e })?;
     from_bytes(&bytes, &path.display().to_string())
 }
 
