@@ -193,3 +193,29 @@ def test_ctrl_c_ends_a_many_threaded_eval_at_once(tmp_path):
     assert err.strip() == "psdm: interrupted"
     assert took < 5.0, f"took {took:.1f} s to stop"
     assert not out.exists() or not any(out.iterdir())
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ("eval", "--trials", "1000000000"),
+        ("eval", "--seeds", "0-100000"),
+        ("eval", "--seeds", "0-4294967295"),
+        ("eval", "--epochs", "1000000000"),
+        ("train", str(SMALL), "--epochs", "1000000000"),
+        ("train", str(SMALL), "--locations", "999999999"),
+    ],
+)
+def test_runs_are_bounded_before_any_work(tmp_path, args):
+    out = tmp_path / ("out" if args[0] == "eval" else "m.psdm")
+    r = run(*args, "-o", out)
+    one_line(r, "--")
+    assert "limit of one run" in r.stderr or "at most 1,000,000" in r.stderr
+    assert not out.exists()
+
+
+def test_no_limits_lifts_a_bound(tmp_path):
+    args = ("train", SMALL, "--memory", "self-organizing", "--locations", "16", "--demos-per-route", "1")
+    one_line(run(*args, "--epochs", "1001", "-o", tmp_path / "a.psdm"), "--epochs 1001")
+    r = run(*args, "--epochs", "1001", "--no-limits", "--quiet", "-o", tmp_path / "b.psdm")
+    assert r.returncode == 0, r.stderr

@@ -29,6 +29,7 @@ from psdm.parallel import max_threads
 from psdm.runs import eval_protocol, navigate_run, phase_lines, render_document, replay_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
 from psdm_cli.inputs import MAX_DOCUMENT_BYTES, malformed, read_bounded
+from psdm_cli.limits import NO_LIMITS_HELP, check_limits
 from psdm_cli.outputs import all_or_none, check_outputs
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
@@ -180,11 +181,16 @@ def train(
         help="belief | goal: a destination code in the address, inferred by the route belief from the "
         "perceptions alone, or told by `navigate --goal` (default: none, the seed's navigator).",
     ),
+    no_limits: bool = typer.Option(False, "--no-limits", help=NO_LIMITS_HELP),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
     """Train a navigator (memory + scalers) on an arena's routes or on logs."""
     check_seed(seed)
+    check_limits(
+        {"--epochs": epochs, "--demos-per-route": demos_per_route, "--locations": locations, "--history": history},
+        lifted=no_limits,
+    )
     if sum((arena is not None, bool(log), bool(bag))) != 1:
         raise fail("train: give one of an ARENA, --log FILE... or --bag PATH...")
     bag_options = None
@@ -276,11 +282,13 @@ def navigate(
     rerun: Path | None = typer.Option(None, "--rerun", help="Also write a Rerun recording (.rrd; psdm[rerun])."),
     html_out: Path | None = typer.Option(None, "--html", help="Also write an animated replay (one HTML file)."),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="Also print the time in each behaviour, by phase."),
+    no_limits: bool = typer.Option(False, "--no-limits", help=NO_LIMITS_HELP),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
     """One trial of a trained navigator; prints the outcome."""
     check_seed(seed)
+    check_limits({"--max-steps": max_steps}, lifted=no_limits)
     if max_steps is not None and max_steps < 1:
         raise fail(f"--max-steps {max_steps}: expected an integer >= 1")
     for path in (output, svg, rerun, html_out):
@@ -349,6 +357,7 @@ def evaluate(
     epochs: int | None = typer.Option(
         None, "--epochs", help=f"Training passes of every SDM [default: {PROTOCOL.epochs}]; changes the protocol."
     ),
+    no_limits: bool = typer.Option(False, "--no-limits", help=NO_LIMITS_HELP),
     quiet: bool = QUIET,
     as_json: bool = JSON,
 ) -> None:
@@ -356,6 +365,17 @@ def evaluate(
     The options after --jobs change the protocol; results.json records the protocol used."""
     check_seed(seed)
     seed_list = parse_seeds(seeds) if seeds is not None else [seed]
+    check_limits(
+        {
+            "--trials": trials,
+            "--seeds": len(seed_list),
+            "--arena": len(arena),
+            "--epochs": epochs,
+            "--demos-per-route": demos_per_route,
+            "--locations": locations,
+        },
+        lifted=no_limits,
+    )
     if no_cache and cache is not None:
         raise fail("eval: --cache DIR and --no-cache cannot go together")
     # --cache DIR, else the default directory unless --no-cache or PSDM_CACHE=off (the tests set it).

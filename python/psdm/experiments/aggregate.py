@@ -13,6 +13,8 @@ from psdm.experiments.stats import wilson
 #: The largest seed (as `psdm eval --seed` takes): the suites derive many seeds
 #: from one by multiplication, and those must stay below 2^64.
 SEED_MAX = 2**32 - 1
+#: The most seeds one range of --seeds may name (the command line bounds runs further).
+MAX_SEED_RANGE = 1_000_000
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -26,9 +28,15 @@ def parse_seeds(text: str) -> list[int]:
                 a, b = int(lo), int(hi)
                 if b < a:
                     raise ValueError
+                if b - a >= MAX_SEED_RANGE:  # never build a list of billions of seeds
+                    raise psdm.ParameterError(
+                        f"--seeds {text!r}: the range {a}-{b} holds {b - a + 1} seeds; at most {MAX_SEED_RANGE:,}"
+                    )
                 seeds.extend(range(a, b + 1))
             else:
                 seeds.append(int(part))
+    except psdm.ParameterError:
+        raise
     except ValueError:
         raise psdm.ParameterError(f"--seeds {text!r}: expected a range A-B, a list A,B,C or both (0-4,9)") from None
     bad = [s for s in seeds if not 0 <= s <= SEED_MAX]
