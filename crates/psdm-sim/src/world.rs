@@ -49,7 +49,7 @@ pub fn is_convex(v: &[[f64; 2]]) -> bool {
         let (a, b, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
         let (u, w) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
         let cross = u[0] * w[1] - u[1] * w[0];
-        if !(cross.abs() >= 1e-12) {
+        if cross.is_nan() || cross.abs() < 1e-12 {
             return false; // collinear, a repeated vertex, or not a number
         }
         if sign == 0.0 {
