@@ -128,6 +128,7 @@ def build_navigator(
 ) -> psdm.Navigator:
     """Trains the method's memory on the demonstrations behind the fitted scalers."""
     lag = method.context_lag(dt_secs)
+    beta = protocol.beta if protocol.beta is not None else method.beta
     mem = new_memory(
         method.kind,
         locations=locations_for(demos, protocol.locations),
@@ -135,7 +136,7 @@ def build_navigator(
         history=method.history,
         gamma=method.gamma,
         context_lag=lag,
-        **({} if method.beta is None else {"beta": method.beta}),
+        **({} if beta is None or method.kind == "nearest-neighbour" else {"beta": beta}),
         **({} if method.init is None else {"init": method.init}),
     )
     return psdm.Navigator.fit(mem, demos, epochs=protocol.epochs, context_lag=lag, destination=method.destination)

@@ -13,6 +13,9 @@ class Protocol:
     # actuator noise and the operator's wander (arena [behaviours] teacher_wander_*).
     demos_per_route: int = 12
     epochs: int = 1
+    # beta of equation 4 for every SDM method, replacing each method's own (None:
+    # the method's, which is psdm's default or Method.beta); scripts/seed_banks.py.
+    beta: float | None = None
     # Locations of every SDM; None: one location per training pair (docs/experiments.md
     # says why: docs/results.md, "Data and capacity").
     locations: int | None = None

@@ -156,7 +156,12 @@ def _train_all(
     keys: list[str] = []
     if cache is not None:
         arena_key, demos_key = arena_hash(arena), demos_hash(demos)
-        training = {"epochs": p.epochs, "locations": p.locations, "dt": arena.config["robot"]["dt_secs"]}
+        training = {
+            "epochs": p.epochs,
+            "locations": p.locations,
+            "beta": p.beta,
+            "dt": arena.config["robot"]["dt_secs"],
+        }
         keys = [
             cache.key(arena=arena_key, seed=seed, demos=demos_key, method=m.describe(), training=training)
             for m in methods
