@@ -116,7 +116,7 @@ def main() -> None:
     ap.add_argument("--seeds", default="0-2", help="as psdm eval --seeds")
     ap.add_argument(
         "--methods",
-        default="self-organizing,predictive-h8-uniform,predictive-h2-learned-ctx,"
+        default="self-organizing,predictive-h8-uniform,predictive-h16-uniform,predictive-h2-learned-ctx,"
         "predictive-h8-uniform-belief,predictive-h8-uniform-goal",
     )
     ap.add_argument("--write", type=Path, default=None)
