@@ -14,6 +14,7 @@ to m_t than to m_{t-i}, which an action with a persistent unforeseeable componen
 
     .venv/bin/python scripts/bank_diagnostic.py                 # the example arenas
     .venv/bin/python scripts/bank_diagnostic.py --arena my.toml --histories 8,16
+    .venv/bin/python scripts/bank_diagnostic.py --histories 8 --knn    # and the k-NN regression
 
 Exit status 1 if any bank i >= 1 does not predict (the check of docs/results.md).
 """
@@ -25,8 +26,10 @@ import sys
 from dataclasses import replace
 from pathlib import Path
 
+import numpy as np
+
 import psdm
-from psdm.experiments.banks import bank_rows
+from psdm.experiments.banks import bank_rows, corr, rms
 from psdm.experiments.methods import Method, build_navigator
 from psdm.experiments.protocol import PROTOCOL
 from psdm.experiments.suites import builtin_arena
@@ -36,12 +39,39 @@ from psdm.experiments.training import record_demos
 HELD_OUT_OFFSET = 7919
 
 
+def knn_rows(demos: list, held_out: list, lags: tuple[int, ...] = (2, 4, 8), ks: tuple[int, ...] = (1, 10, 50)) -> None:
+    """The same comparison for a k-nearest-neighbour regression of m_{tau+i} on the
+    standardised p_tau over the training pairs (near the conditional mean for a
+    large k): how close any predictor of these data gets to m_t and to m_{t-i}."""
+    from scipy.spatial import cKDTree
+
+    P = np.concatenate([d.perception for d in demos])
+    mu, sd = P.mean(0), P.std(0) + 1e-12
+    print("\n| lag i | k | corr with m_t | corr with m_{t-i} | RMS to m_t | RMS to m_{t-i} |")
+    print("|---|---|---|---|---|---|")
+    for i in lags:
+        X = np.concatenate([(d.perception - mu) / sd for d in demos])
+        Y = np.concatenate([d.motor[np.minimum(np.arange(len(d)) + i, len(d) - 1), 1] for d in demos])
+        tree = cKDTree(X)
+        for k in ks:
+            est, now, then = [], [], []
+            for d in held_out:
+                _, idx = tree.query((d.perception - mu) / sd, k=k)
+                pred = Y[idx].reshape(len(d), -1).mean(1)
+                est.append(pred[: len(d) - i])
+                now.append(d.motor[i:, 1])
+                then.append(d.motor[: len(d) - i, 1])
+            e, a, b = (np.concatenate(x) for x in (est, now, then))
+            print(f"| {i} | {k} | {corr(e, a):.2f} | {corr(e, b):.2f} | {rms(e, a):.3f} | {rms(e, b):.3f} |")
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--arena", type=Path, action="append", help="arena files (default: the example arenas)")
     ap.add_argument("--histories", default="2,4,8,16", help="histories of the predictive methods")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--held-out", type=int, default=3, help="held-out recordings per route")
+    ap.add_argument("--knn", action="store_true", help="also the k-nearest-neighbour regression per arena")
     args = ap.parse_args()
     arenas = args.arena or [builtin_arena(s) for s in ("aliasing", "branching", "homing")]
     histories = [int(x) for x in args.histories.split(",")]
@@ -67,6 +97,9 @@ def main() -> int:
                     f" | {row['corr_delay']:.2f} | {row['rms_now']:.3f} | {row['rms_then']:.3f}"
                     f" | {row['rms_delay']:.3f} | {'yes' if ok else 'NO'} | {'yes' if nearer else 'no'} |"
                 )
+        if args.knn:
+            print(f"\n{arena.name}:")
+            knn_rows(demos, held_out)
     print(f"\n{failures} bank(s) predict m_t no better than bank 0 at the same perception", file=sys.stderr)
     return 1 if failures else 0
 
