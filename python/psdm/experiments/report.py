@@ -280,8 +280,8 @@ def write_results(doc: dict[str, Any], out_dir: Path) -> list[str]:
     out_dir.mkdir(parents=True, exist_ok=True)
     written: list[str] = []
     try:
-        figures(doc, out_dir, written)
-        doc["figures"] = list(written)
+        names = list(figures(doc, out_dir, written))
+        doc["figures"] = names
         text = dumps(doc, str(out_dir / "results.json")).encode()
         write_atomic(out_dir / "summary.md", markdown(doc).encode())
         written.append("summary.md")
@@ -290,4 +290,4 @@ def write_results(doc: dict[str, Any], out_dir: Path) -> list[str]:
         for name in written:
             (out_dir / name).unlink(missing_ok=True)
         raise
-    return doc["figures"]
+    return names
