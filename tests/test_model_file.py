@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import struct
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -151,3 +152,36 @@ def test_memories_and_navigators_pickle_through_their_model_file(rng):
     k.write_many(bits, bits)
     back = pickle.loads(pickle.dumps(k))
     np.testing.assert_array_equal(back.read_many(bits), k.read_many(bits))
+
+
+def test_a_header_that_lies_is_refused(tmp_path, rng):
+    """Version 0, a deleted checksum (version 2 files must carry one) and an absurd
+    context lag in a navigator's header are ModelFileErrors, not loaded models."""
+    mem, _ = _trained(rng)
+    path = tmp_path / "m.psdm"
+    mem.save(path)
+    good = path.read_bytes()
+    path.write_bytes(_rewrite_header(good, lambda m: m.update(format_version=0)))
+    with pytest.raises(psdm.ModelFileError, match="format_version 0"):
+        psdm.load(path)
+    path.write_bytes(_rewrite_header(good, lambda m: m.pop("checksum")))
+    with pytest.raises(psdm.ModelFileError, match="no checksum"):
+        psdm.load(path)
+    # A version 1 file (written before the checksum) without one still loads.
+    path.write_bytes(_rewrite_header(good, lambda m: (m.pop("checksum"), m.update(format_version=1))))
+    assert psdm.load(path).steps_trained == mem.steps_trained
+
+
+def test_an_absurd_context_lag_is_refused(tmp_path):
+    arena = psdm.Arena.load(Path(__file__).parent / "data" / "small.toml")
+    demos = [arena.record(r, seed=i) for i, r in enumerate(arena.route_names)]
+    nav = psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=16, input_dim=32), demos, context_lag=3)
+    path = tmp_path / "nav.psdm"
+    nav.save(path)
+
+    def absurd(m):  # type: ignore[no-untyped-def]
+        m["user"]["navigator"]["context_lag"] = 10**15
+
+    path.write_bytes(_rewrite_header(path.read_bytes(), absurd))
+    with pytest.raises(psdm.PsdmError, match="context_lag"):
+        psdm.Navigator.load(path)

@@ -19,7 +19,12 @@ use crate::predictive::{Parts, PredictiveSDM};
 use crate::self_organizing::SelfOrganizingSDM;
 
 /// The version this psdm writes; it reads every version up to this one.
-pub const FORMAT_VERSION: u64 = 1;
+pub const FORMAT_VERSION: u64 = 2;
+
+/// The first format version whose files must carry the arrays' checksum: from 2 on
+/// a header without one is refused (deleting it does not turn the check off);
+/// version 1 files were written before it and load unchecked.
+const CHECKSUM_FROM: u64 = 2;
 const KEY: &str = "psdm";
 
 /// A named f64 array stored beside a memory by the layers above (a navigator's
@@ -61,7 +66,7 @@ struct Header {
     #[serde(default)]
     user: Value,
     /// FNV-1a (64 bits, hex) over every array: name, dtype, shape and bytes, in
-    /// name order. Files written before it have none and load unchecked.
+    /// name order. Required from format version 2; version 1 files may lack it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     checksum: Option<String>,
 }
@@ -217,6 +222,9 @@ impl Model {
             .get("format_version")
             .and_then(Value::as_u64)
             .ok_or_else(|| bad("psdm header has no integer format_version".into()))?;
+        if version == 0 {
+            return Err(bad("psdm header has format_version 0; psdm's model files start at 1".into()));
+        }
         if version > FORMAT_VERSION {
             return Err(CoreError::ModelVersion {
                 origin: origin.to_string(),
@@ -225,6 +233,11 @@ impl Model {
             });
         }
         let header: Header = serde_json::from_value(raw).map_err(|e| bad(format!("psdm header: {e}")))?;
+        if header.checksum.is_none() && version >= CHECKSUM_FROM {
+            return Err(bad(format!(
+                "psdm header (format version {version}) has no checksum: the file was edited or is not psdm's"
+            )));
+        }
         if let Some(want) = &header.checksum {
             let tensors = st.tensors();
             let got = checksum(tensors.iter().map(|(n, t)| (n.as_str(), t.dtype(), t.shape(), t.data())));

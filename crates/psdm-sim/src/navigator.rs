@@ -68,6 +68,21 @@ pub fn scale_demonstrations(demos: &[TrainingDemo]) -> Result<(Scaler, Scaler, V
 
 /// The memory's address dimension for a navigator with this context lag and no
 /// destinations; destinations add one dimension each.
+/// The longest context lag a navigator takes: 100,000 steps (hours at the usual
+/// dt). The navigator keeps the last context_lag + 1 perceptions, so a lag read
+/// from a file must not ask for a buffer the size of the address space.
+pub const MAX_CONTEXT_LAG: usize = 100_000;
+
+fn check_lag(context_lag: usize) -> Result<()> {
+    if context_lag > MAX_CONTEXT_LAG {
+        return Err(SimError::argument(
+            "context_lag",
+            format!("{context_lag}: expected at most {MAX_CONTEXT_LAG} steps"),
+        ));
+    }
+    Ok(())
+}
+
 pub fn address_dim(context_lag: usize) -> usize {
     if context_lag == 0 { PERCEPTION_DIM } else { 2 * PERCEPTION_DIM }
 }
@@ -298,6 +313,7 @@ impl Navigator {
         context_lag: usize,
         destinations: Option<Destinations>,
     ) -> Result<Navigator> {
+        check_lag(context_lag)?;
         let (n, k) = memory.dims();
         let codes = destinations.as_ref().map_or(0, |d| d.list.len());
         let want = address_dim(context_lag) + codes;
@@ -402,6 +418,7 @@ impl Navigator {
         context_lag: usize,
         destinations: Option<(DestinationMode, DestinationConfig)>,
     ) -> Result<Navigator> {
+        check_lag(context_lag)?;
         let (n, k) = memory.dims();
         let want = address_dim(context_lag);
         if n != want || k != 2 {
