@@ -195,6 +195,29 @@ def test_ctrl_c_ends_a_many_threaded_eval_at_once(tmp_path):
     assert not out.exists() or not any(out.iterdir())
 
 
+@pytest.mark.parametrize("delay", [0.05, 0.2, 0.4])
+def test_ctrl_c_while_psdm_starts_is_one_line(delay):
+    """Ctrl-C during the imports (numpy, the extension, Typer): the same line and
+    status as later, not a KeyboardInterrupt traceback (exit -2)."""
+    import signal
+    import time
+
+    p = subprocess.Popen(
+        [sys.executable, "-m", "psdm_cli", "info"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
+    )
+    time.sleep(delay)
+    p.send_signal(signal.SIGINT)
+    err = p.communicate(timeout=30)[1]
+    if p.returncode == 0:
+        return  # `info` finished before the signal came
+    assert "Traceback" not in err, err
+    assert p.returncode in (130, -signal.SIGINT) and (err.strip() in ("psdm: interrupted", "")), (p.returncode, err)
+
+
 @pytest.mark.parametrize(
     "args",
     [

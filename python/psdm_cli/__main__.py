@@ -1,5 +1,5 @@
 """Allows ``python -m psdm_cli``."""
 
-from psdm_cli.main import app
+from psdm_cli.entry import main
 
-app()
+main()
