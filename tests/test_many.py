@@ -8,6 +8,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import jsonschema
@@ -225,3 +226,27 @@ def test_warnings_print_as_one_line(tmp_path):
     assert r.returncode == 0, r.stderr
     lines = [x for x in r.stderr.splitlines() if x.strip()]
     assert lines and all(x.startswith("psdm: warning: CacheWarning: cache entry ") for x in lines), r.stderr
+
+
+def test_temporaries_of_killed_writers_are_removed_once_stale(tmp_path):
+    cache = NavigatorCache(tmp_path)
+    nav = psdm.Navigator.load(_one_model(tmp_path))
+    key = "ab" + "0" * 62
+    d = cache.path(key).parent
+    d.mkdir(parents=True)
+    stale, fresh = d / f".{key}.psdm.tmp-123-0", d / f".{key}.psdm.tmp-124-0"
+    stale.write_bytes(b"half a model")
+    fresh.write_bytes(b"being written now")
+    old = time.time() - 2 * 3600
+    os.utime(stale, (old, old))
+    cache.store(key, nav, {"name": "m"})
+    assert not stale.exists() and fresh.exists() and cache.path(key).exists()
+
+
+def _one_model(tmp_path):
+    path = tmp_path / "m.psdm"
+    r = psdm_cli(
+        "train", SMALL, "-o", path, "--memory", "self-organizing", "--locations", "16", "--demos-per-route", "1"
+    )
+    assert r.returncode == 0, r.stderr
+    return path

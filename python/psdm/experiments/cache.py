@@ -12,11 +12,13 @@ stale navigators). docs/scaling.md says more.
 
 from __future__ import annotations
 
+import contextlib
 import contextvars
 import functools
 import hashlib
 import json
 import os
+import time
 import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -126,9 +128,25 @@ class NavigatorCache:
         p = self.path(key)
         try:
             p.parent.mkdir(parents=True, exist_ok=True)
+            _remove_stale_temporaries(p.parent)
             nav.save(p, metadata={"cache": {"key": key, "info": info, "psdm_version": psdm.__version__}})
         except OSError as e:
             warnings.warn(f"cache entry {p} cannot be written ({e}); going on without it", CacheWarning, stacklevel=2)
+
+
+#: A temporary file of an atomic write older than this was left by a process that
+#: was killed mid-write (kill -9): no write takes an hour.
+STALE_SECS = 3600.0
+
+
+def _remove_stale_temporaries(directory: Path) -> None:
+    """Removes the temporaries that killed writers left in a cache directory (the
+    hidden ".NAME.tmp-PID-N" of a model file being saved), once they are stale."""
+    now = time.time()
+    for t in directory.glob(".*.tmp*"):
+        with contextlib.suppress(OSError):  # another process may remove it first
+            if now - t.stat().st_mtime > STALE_SECS:
+                t.unlink()
 
 
 @contextmanager
