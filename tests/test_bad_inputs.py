@@ -385,3 +385,27 @@ def test_a_csv_with_a_byte_order_mark_reads(tmp_path: Path, valid: dict[str, byt
     a, b = psdm.load_log(plain), psdm.load_log(marked)
     np.testing.assert_array_equal(a.perception, b.perception)
     np.testing.assert_array_equal(a.motor, b.motor)
+
+
+def test_a_figure_with_a_coordinate_that_is_not_finite_is_refused(tmp_path: Path) -> None:
+    import drawsvg as dw
+
+    from psdm.render import save_svg
+
+    d = dw.Drawing(10, 10)
+    d.append(dw.Line(0, 0, float("inf"), 1))
+    with pytest.raises(psdm.ParameterError, match="not finite"):
+        save_svg(d, tmp_path / "x.svg")
+    assert not (tmp_path / "x.svg").exists()
+    # Through show: a results document whose success rate is 1e999 (JSON's infinity).
+    out = tmp_path / "res"
+    small = tmp_path / "small.toml"
+    small.write_text(SMALL)
+    args = ("eval", "--suite", "one-one", "--arena", small, "--trials", 1, "--methods", "nearest-neighbour")
+    assert cli(*args, "--demos-per-route", 1, "-o", out)[0] == 0
+    doc = json.loads((out / "results.json").read_text())
+    doc["suites"][0]["results"][0]["success_rate"] = 1e308
+    forged = tmp_path / "forged.json"
+    forged.write_text(json.dumps(doc).replace("1e+308", "1e999"))
+    code, err = cli("show", forged, "--chart", "-o", tmp_path / "chart.svg")
+    assert code == 2 and "not finite" in err and not (tmp_path / "chart.svg").exists()

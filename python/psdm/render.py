@@ -6,6 +6,7 @@ Written with drawsvg (a real SVG writer)."""
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Iterable, Mapping, Sequence
 from functools import partial
 from typing import Any
@@ -13,7 +14,7 @@ from typing import Any
 import drawsvg as dw
 import numpy as np
 
-from psdm._psdm import Arena
+from psdm._psdm import Arena, ParameterError
 from psdm.atomic import write_atomic
 
 #: Colour of each behaviour (index = the code in ``TrialResult.behaviours``).
@@ -298,6 +299,22 @@ def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set
     d.append(g)
 
 
+#: The attributes of the drawn SVG that hold numbers only (coordinates, sizes, paths).
+_NUMERIC_NAMES = (
+    "x|y|x1|y1|x2|y2|cx|cy|r|rx|ry|width|height|d|points|transform|viewBox|stroke-width|font-size"
+    "|data-rate|data-x-lo|data-x-hi"
+)
+_NUMERIC = re.compile(rf'\s({_NUMERIC_NAMES})="([^"]*)"')
+#: What a NaN or an infinity becomes in one of them.
+_NOT_FINITE = re.compile(r"inf|nan", re.IGNORECASE)
+
+
 def save_svg(drawing: dw.Drawing, path: str | os.PathLike[str]) -> None:
-    """Writes a drawing atomically."""
-    write_atomic(path, drawing.as_svg().encode())
+    """Writes a drawing atomically. A drawing with a coordinate that is not finite
+    (from a document that holds 1e999 or NaN where a number goes) is refused: every
+    viewer would draw it wrong or not at all."""
+    text = drawing.as_svg()
+    for _, value in _NUMERIC.findall(text):
+        if _NOT_FINITE.search(value):
+            raise ParameterError(f"{path}: the figure would hold a coordinate that is not finite ({value[:60]!r})")
+    write_atomic(path, text.encode())
