@@ -242,3 +242,11 @@ def test_no_limits_lifts_a_bound(tmp_path):
     one_line(run(*args, "--epochs", "1001", "-o", tmp_path / "a.psdm"), "--epochs 1001")
     r = run(*args, "--epochs", "1001", "--no-limits", "--quiet", "-o", tmp_path / "b.psdm")
     assert r.returncode == 0, r.stderr
+
+
+def test_the_teachers_options_without_an_arena_are_bad_input(tmp_path):
+    log = tmp_path / "up.csv"
+    assert run("record", SMALL, "--route", "up", "-o", log, "--quiet").returncode == 0
+    for extra in (("--routes", "nope"), ("--demos-per-route", "3")):
+        one_line(run("train", "--log", log, *extra, "-o", tmp_path / "m.psdm"), f"{extra[0]} goes with an ARENA")
+    assert not (tmp_path / "m.psdm").exists()

@@ -170,7 +170,11 @@ def train(
     gamma: str | None = typer.Option(
         None, "--gamma", help="uniform | learned | comma-separated weights [predictive; default: uniform]"
     ),
-    demos_per_route: int = typer.Option(PROTOCOL.demos_per_route, "--demos-per-route"),
+    demos_per_route: int | None = typer.Option(
+        None,
+        "--demos-per-route",
+        help=f"[ARENA] Teacher recordings per route [default: {PROTOCOL.demos_per_route}].",
+    ),
     seed: int = typer.Option(0, "--seed", help="Seed of the memory and of the recordings."),
     context_lag: int = typer.Option(
         0, "--context-lag", help="Address with the perception and the one N steps back (0: perception alone)."
@@ -193,6 +197,10 @@ def train(
     )
     if sum((arena is not None, bool(log), bool(bag))) != 1:
         raise fail("train: give one of an ARENA, --log FILE... or --bag PATH...")
+    if arena is None:  # the teacher's options mean nothing without an arena to drive
+        for flag, value in (("--routes", routes), ("--demos-per-route", demos_per_route)):
+            if value is not None:
+                raise fail(f"train: {flag} goes with an ARENA (the teacher's recordings), not with --log or --bag")
     bag_options = None
     if bag:
         if motor_topic is None:
@@ -229,7 +237,7 @@ def train(
             schedule=schedule,
             beta=beta,
             gamma=gamma,
-            demos_per_route=demos_per_route,
+            demos_per_route=PROTOCOL.demos_per_route if demos_per_route is None else demos_per_route,
             seed=seed,
             context_lag=context_lag,
             destination=destination,
