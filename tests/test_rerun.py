@@ -109,3 +109,15 @@ def test_what_cannot_be_recorded_is_a_one_line_error(run, tmp_path):
     assert not (tmp_path / "x.rrd").exists()
     r = runner.invoke(app, ["show", str(run / "run.json")])
     assert r.exit_code == 2 and "--rerun" in r.output
+
+
+@pytest.mark.parametrize("field", ["motors", "perceptions", "behaviours"])
+def test_non_numeric_data_is_a_one_line_error(run, tmp_path, field):
+    doc = json.loads((run / "run.json").read_text())
+    doc["trajectory"][field][1] = ["a", None] if field != "behaviours" else "x"
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(doc))
+    r = CliRunner().invoke(app, ["show", str(bad), "--rerun", str(tmp_path / "x.rrd")])
+    assert r.exit_code == 2 and len(r.output.strip().splitlines()) == 1, r.output
+    assert r.exception is None or isinstance(r.exception, SystemExit)
+    assert not (tmp_path / "x.rrd").exists()
