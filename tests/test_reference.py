@@ -120,6 +120,19 @@ def test_history_zero_is_self_organizing(rng):
     np.testing.assert_array_equal(a.predict(demo[0]), b.predict(demo[0]))
 
 
+def test_more_locations_than_samples_copy_the_samples_again(rng):
+    """Locations beyond the number of training pairs start on the data (location j
+    copies location j - T), not at random in the data's box, where a random code
+    dimension could win every recall."""
+    P, M = random_demo(rng, 50, 4, 2)
+    mem = psdm.PredictiveSDM(locations=120, input_dim=4, output_dim=2, history=2, init="samples")
+    mem.initialize(P, M)
+    rows = {tuple(r): i for i, r in enumerate(P)}
+    picked = [rows[tuple(w)] for w in mem.addresses]  # every address is a sample
+    assert len(set(picked[:50])) == 50 and picked[50:] == picked[:50] + picked[:20]
+    np.testing.assert_array_equal(mem.banks[:, 50:100], mem.banks[:, :50])
+
+
 def test_samples_init_copies_training_pairs(rng):
     P, M = random_demo(rng, 50, 4, 2)
     mem = psdm.PredictiveSDM(locations=20, input_dim=4, output_dim=2, history=2, init="samples")

@@ -424,7 +424,11 @@ impl PredictiveSDM {
             InitKind::Samples | InitKind::SamplesCurrent => {
                 let ahead = self.cfg.init == InitKind::Samples;
                 // Partial Fisher-Yates over all samples: distinct samples while there
-                // are enough; locations beyond the number of samples start at random.
+                // are enough; locations beyond the number of samples copy the samples
+                // again in the same shuffled order (location j the sample of location
+                // j mod T), so that every location starts where the data is. Random
+                // ones would lie anywhere in the data's box, also in dimensions that
+                // are a code (the destination navigator's), and win recalls there.
                 // A sampled location copies the perception p_tau, and bank i the motor
                 // m_{tau+i} of the same demonstration (clamped at its end): bank i
                 // indexed by p_tau predicts the action i steps later (equation 4 per
@@ -434,10 +438,12 @@ impl PredictiveSDM {
                     demos.iter().enumerate().flat_map(|(di, d)| (0..d.len).map(move |t| (di, t))).collect();
                 let mut order: Vec<usize> = (0..index.len()).collect();
                 for j in 0..m {
-                    if j < order.len() {
-                        let r = j + rng.below((order.len() - j) as u64) as usize;
-                        order.swap(j, r);
-                        let (di, t) = index[order[j]];
+                    if !order.is_empty() {
+                        if j < order.len() {
+                            let r = j + rng.below((order.len() - j) as u64) as usize;
+                            order.swap(j, r);
+                        }
+                        let (di, t) = index[order[j % order.len()]];
                         let d = &demos[di];
                         self.w[j * n..(j + 1) * n].copy_from_slice(d.p(t, n));
                         for i in 0..h {
