@@ -50,6 +50,8 @@ def _check_npz_shapes(f: Any, p: Path) -> None:
 def load_log(path: str | os.PathLike[str]) -> Demonstration:
     """Reads a log written by ``save_log``, ``psdm record`` or a real robot."""
     p = Path(path)
+    if p.suffix.lower() not in (".npz", ".csv"):
+        raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
     _check_regular(p)
     if p.suffix.lower() == ".npz":
         try:
