@@ -11,7 +11,7 @@ Side by side on the same addresses and probes, one thread each: scipy's
 within the cut's radius, sqrt(d_min^2 + 52 lambda)), and scikit-learn's
 `KNeighborsRegressor.predict` (k-d tree, 10 neighbours, distance weights; a
 different estimator, shown for its speed), each when installed (`pip install
-psdm[sklearn]` brings both). Prints markdown tables; never fails on time.
+predictive-sdm[sklearn]` brings both). Prints markdown tables; never fails on time.
 
 Two ways for the memory to grow: **denser** (more demonstrations of the same
 routes, as above) and **wider** (the protocol's 12 demonstrations per route, over

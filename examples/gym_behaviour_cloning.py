@@ -8,7 +8,7 @@ from the perception alone to (speed, steering). Both then drive through
 `psdm/Navigate-v0` from starts the environment draws, with the seed's reflexes.
 stable-baselines3 and imitation need torch, which cannot be installed on this
 project's machines (its PyPI wheels bring CUDA); the environment is the standard
-Gymnasium API they take. Needs `pip install psdm[gym,sklearn]`; about a minute.
+Gymnasium API they take. Needs `pip install predictive-sdm[gym,sklearn]`; about a minute.
 
     .venv/bin/python examples/gym_behaviour_cloning.py [--episodes 20]
 """

@@ -1,7 +1,7 @@
 """Cross-validate psdm's self-organizing memory against scikit-learn's
 k-nearest-neighbour regressor on the robot's own demonstrations (perception ->
 motor command), one fold per group of demonstrations so that no fold tests on a
-drive it trained on. Needs `pip install psdm[sklearn]`.
+drive it trained on. Needs `pip install predictive-sdm[sklearn]`.
 
     .venv/bin/python examples/sklearn_cross_validation.py
 """

@@ -25,7 +25,7 @@ def rng() -> np.random.Generator:
 
 
 def extra(module: str):
-    """Imports an optional extra's module (psdm[gym], [ros], [rerun], [sklearn]).
+    """Imports an optional extra's module (predictive-sdm[gym], [ros], [rerun], [sklearn]).
     Without it the test is skipped, unless PSDM_EXTRAS=required (the Makefile's
     test target and CI set it), where a missing extra is a failure."""
     import importlib

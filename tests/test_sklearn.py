@@ -67,7 +67,7 @@ def test_predictive_regressor_trains_on_the_sequences_lengths_gives(rng):
 
 
 # Checks scikit-learn itself skips here: the array API check needs SCIPY_ARRAY_API=1
-# and array_api_strict; the pandas check needs pandas (psdm[sklearn] does not bring it).
+# and array_api_strict; the pandas check needs pandas (predictive-sdm[sklearn] does not bring it).
 SKIPPED_BY_SKLEARN = {"check_array_api_input", "check_regressor_data_not_an_array"}
 
 

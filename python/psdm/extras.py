@@ -18,5 +18,5 @@ def door(extra: str) -> Any:
         return importlib.import_module(DOORS[extra])
     except ModuleNotFoundError as e:
         raise ParameterError(
-            f"this needs the [{extra}] extra (pip install 'psdm[{extra}]'): {e.name} is missing"
+            f"this needs the [{extra}] extra (pip install 'predictive-sdm[{extra}]'): {e.name} is missing"
         ) from None

@@ -1,4 +1,4 @@
-"""A Gymnasium environment over psdm's simulator (`pip install psdm[gym]`).
+"""A Gymnasium environment over psdm's simulator (`pip install predictive-sdm[gym]`).
 
     import gymnasium as gym
     import psdm.gym  # registers psdm/Navigate-v0

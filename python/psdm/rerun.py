@@ -1,4 +1,4 @@
-"""Rerun recordings of a run (`pip install psdm[rerun]`): the arena as static
+"""Rerun recordings of a run (`pip install predictive-sdm[rerun]`): the arena as static
 entities, the robot's pose, every sensor reading, the motor command and the
 behaviour layer on a `sim_time` timeline, in the arena's `world` frame in metres.
 

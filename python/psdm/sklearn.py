@@ -1,4 +1,4 @@
-"""scikit-learn estimators over psdm's memories (`pip install psdm[sklearn]`).
+"""scikit-learn estimators over psdm's memories (`pip install predictive-sdm[sklearn]`).
 
 `SelfOrganizingRegressor` is the self-organizing SDM (seed section 3) as a
 regressor: `fit(X, y)` trains it on the rows of X in order, `predict(X)` recalls

@@ -32,7 +32,9 @@ class RayExecutor:
         try:
             import ray
         except ModuleNotFoundError:
-            raise psdm.ParameterError("--executor ray needs the [ray] extra (pip install 'psdm[ray]')") from None
+            raise psdm.ParameterError(
+                "--executor ray needs the [ray] extra (pip install 'predictive-sdm[ray]')"
+            ) from None
         self.ray = ray
         self.started = False
         if not ray.is_initialized():
