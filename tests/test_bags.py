@@ -20,7 +20,7 @@ from conftest import extra
 extra("rosbags")
 from rosbags.rosbag2 import StoragePlugin, Writer  # noqa: E402
 
-from psdm.bags import read_bag, typestore, write_bag  # noqa: E402
+from psdm.bags import PSDM_TOPICS, read_bag, typestore, write_bag  # noqa: E402
 from psdm_cli.main import app  # noqa: E402
 
 ARENA = builtin_arena("aliasing")
@@ -242,8 +242,21 @@ def test_bad_bags_are_one_line_errors(tmp_path, demos):
     )
     assert r.exit_code == 2 and len(r.output.strip().splitlines()) == 1, r.output
     assert not (tmp_path / "m.psdm").exists()
-    r = CliRunner().invoke(app, ["train", "--bag", str(bag), "-o", str(tmp_path / "m.psdm")])
+    r = CliRunner().invoke(
+        app, ["train", "--bag", str(bag), "--perception-topic", "/x", "-o", str(tmp_path / "m.psdm")]
+    )
     assert r.exit_code == 2 and "--motor-topic" in r.output
+
+
+def test_a_bag_psdm_wrote_trains_with_no_options(tmp_path):
+    bag = tmp_path / "drive.mcap"
+    runner = CliRunner()
+    assert runner.invoke(app, ["record", str(ARENA), "--route", "C", "--bag", str(bag), "--quiet"]).exit_code == 0
+    r = runner.invoke(app, ["train", "--bag", str(bag), "-o", str(tmp_path / "m.psdm"), "--quiet"])
+    assert r.exit_code == 0, r.output
+    read = read_bag(bag)  # the same defaults from Python: psdm's topics, the pose included
+    (d,) = read.demonstrations
+    assert np.any(d.pose != 0) and read.report.messages.keys() == set(PSDM_TOPICS.values())
 
 
 def test_record_writes_a_bag_that_trains(tmp_path):

@@ -93,7 +93,9 @@ def test_train_from_arena_and_from_logs(tmp_path, model):
     log = tmp_path / "up.csv"
     assert run("record", SMALL, "--route", "up", "-o", log).returncode == 0
     out = tmp_path / "so.psdm"
-    r = run("train", "--log", log, "-o", out, "--memory", "self-organizing", *FAST)
+    r = run(
+        "train", "--log", log, "-o", out, "--memory", "self-organizing", *FAST[:4]
+    )  # no --demos-per-route: no teacher
     assert r.returncode == 0, r.stderr
     assert "trained self-organizing on 1 demonstrations" in r.stdout
     assert isinstance(psdm.Navigator.load(out).memory, psdm.SelfOrganizingSDM)
@@ -107,7 +109,7 @@ def test_train_errors(tmp_path):
     out = tmp_path / "m.psdm"
     assert_fails(run("train", "-o", out), "give one of an ARENA, --log")
     assert_fails(run("train", SMALL, "--log", SMALL, "-o", out), "give one of an ARENA")
-    assert_fails(run("train", "--bag", out, "--perception-topic", "/p", "-o", out), "--bag needs --motor-topic")
+    assert_fails(run("train", "--bag", tmp_path / "bag", "--perception-topic", "/p", "-o", out), "--motor-topic")
     assert_fails(run("train", SMALL, "--motor-topic", "/m", "-o", out), "go with --bag")
     assert_fails(run("train", SMALL, "--routes", "up,zz", "-o", out), "'zz' is not a route")
     assert_fails(run("train", SMALL, "--memory", "kanerva", "-o", out), "kanerva", "continuous")

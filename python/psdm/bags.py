@@ -1,4 +1,4 @@
-"""ROS bags in and out (`pip install psdm[ros]`), through rosbags: ROS 1 bags and
+"""ROS bags in and out (`pip install predictive-sdm[ros]`), through rosbags: ROS 1 bags and
 ROS 2 bags (sqlite3 or MCAP storage), no ROS install needed.
 
 `read_bag` turns a teleoperation bag into Demonstrations: a perception topic
@@ -157,10 +157,15 @@ def _last_at(stamps: _F64, at: _F64) -> npt.NDArray[np.int64]:
     return np.searchsorted(stamps, at, side="right").astype(np.int64) - 1
 
 
+#: The topics `write_bag` (`psdm record --bag`) writes, which `read_bag` reads when
+#: it is given none.
+PSDM_TOPICS = {"perception": "/psdm/perception", "motor": "/psdm/motor", "pose": "/psdm/pose"}
+
+
 def read_bag(
     path: str | os.PathLike[str],
     *,
-    motor_topic: str,
+    motor_topic: str | None = None,
     perception_topic: str | None = None,
     perception_topics: Sequence[str] | None = None,
     pose_topic: str | None = None,
@@ -174,13 +179,21 @@ def read_bag(
     step taken at the first topic's stamps). `wheelbase_m` is needed for a Twist
     motor topic. `pose_topic` (geometry_msgs/msg/PoseStamped) fills the poses
     (else zeros). `split_gap_s` starts a new demonstration wherever perception
-    stamps are further apart (default: one demonstration per bag).
+    stamps are further apart (default: one demonstration per bag). Given no
+    topic at all, the topics psdm writes (`PSDM_TOPICS`: a bag of `psdm record
+    --bag`) are read, the pose where the bag has it.
     """
     p = Path(path)
     where = str(p)
+    defaults = motor_topic is None and perception_topic is None and perception_topics is None
+    if defaults:
+        motor_topic, perception_topic = PSDM_TOPICS["motor"], PSDM_TOPICS["perception"]
+    if motor_topic is None:
+        raise LogError(f"{where}: give the motor topic (motor_topic=, on the command line --motor-topic)")
     if (perception_topic is None) == (perception_topics is None):
         raise LogError(
-            f"{where}: give one of perception_topic (an array topic) or perception_topics (16 scalar topics)"
+            f"{where}: give one of perception_topic= / --perception-topic (an array topic) or"
+            " perception_topics= / --perception-topics (16 scalar topics)"
         )
     if perception_topics is not None and len(perception_topics) != 16:
         raise LogError(f"{where}: perception_topics: expected 16 topics, got {len(perception_topics)}")
@@ -194,6 +207,8 @@ def read_bag(
         reader.open()
     except Exception as e:
         raise LogError(f"{where}: not a readable ROS bag ({type(e).__name__}: {e})") from None
+    if defaults and pose_topic is None and any(c.topic == PSDM_TOPICS["pose"] for c in reader.connections):
+        pose_topic = PSDM_TOPICS["pose"]
     try:
         if perception_topic is not None:
             msgs, _, t = _series(reader, perception_topic, ARRAYS, "perception", where, report)
@@ -313,9 +328,10 @@ def write_bag(
     tmp = tmp_root / out.name
     try:
         with Writer(tmp, version=9, storage_plugin=plugin) as w:
-            c_p = w.add_connection("/psdm/perception", "std_msgs/msg/Float64MultiArray", typestore=store)
-            c_m = w.add_connection("/psdm/motor", "ackermann_msgs/msg/AckermannDriveStamped", typestore=store)
-            c_pose = w.add_connection("/psdm/pose", "geometry_msgs/msg/PoseStamped", typestore=store)
+            kinds = ("std_msgs/msg/Float64MultiArray", "ackermann_msgs/msg/AckermannDriveStamped")
+            c_p = w.add_connection(PSDM_TOPICS["perception"], kinds[0], typestore=store)
+            c_m = w.add_connection(PSDM_TOPICS["motor"], kinds[1], typestore=store)
+            c_pose = w.add_connection(PSDM_TOPICS["pose"], "geometry_msgs/msg/PoseStamped", typestore=store)
             c_tf = w.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=store)
             base = 0.0
             for d in demos:

@@ -79,7 +79,9 @@ def record(
     route: str = typer.Option(..., "--route", help="The route the teacher drives."),
     output: Path | None = typer.Option(None, "-o", "--output", help="The log to write (.csv or .npz)."),
     bag: Path | None = typer.Option(
-        None, "--bag", help="Also (or instead) write a ROS 2 bag directory (psdm[ros]; opens in Foxglove, RViz)."
+        None,
+        "--bag",
+        help="Also (or instead) write a ROS 2 bag directory (predictive-sdm[ros]; opens in Foxglove, RViz).",
     ),
     bag_storage: str = typer.Option("mcap", "--bag-storage", help="[--bag] mcap | sqlite3"),
     noise: bool = typer.Option(
@@ -126,7 +128,9 @@ def record(
 def train(
     arena: Path | None = typer.Argument(None, help="Arena TOML file: the teacher records its routes."),
     log: list[Path] = typer.Option([], "--log", help="Train from teleoperation logs (.csv/.npz) instead."),
-    bag: list[Path] = typer.Option([], "--bag", help="Train from ROS 1/2 bags instead (psdm[ros]; docs/ecosystem.md)."),
+    bag: list[Path] = typer.Option(
+        [], "--bag", help="Train from ROS 1/2 bags instead (predictive-sdm[ros]; docs/ecosystem.md)."
+    ),
     perception_topic: str | None = typer.Option(
         None, "--perception-topic", help="[--bag] A Float32/Float64MultiArray topic of the 16 perception values."
     ),
@@ -134,7 +138,9 @@ def train(
         None, "--perception-topics", help="[--bag] 16 comma-separated Illuminance/Range topics, stacked in order."
     ),
     motor_topic: str | None = typer.Option(
-        None, "--motor-topic", help="[--bag] An AckermannDriveStamped, Twist or TwistStamped topic."
+        None,
+        "--motor-topic",
+        help="[--bag] An AckermannDriveStamped, Twist or TwistStamped topic (no topic given: psdm's own, /psdm/...).",
     ),
     pose_topic: str | None = typer.Option(None, "--pose-topic", help="[--bag] A PoseStamped topic (optional)."),
     wheelbase: float | None = typer.Option(
@@ -203,8 +209,6 @@ def train(
                 raise fail(f"train: {flag} goes with an ARENA (the teacher's recordings), not with --log or --bag")
     bag_options = None
     if bag:
-        if motor_topic is None:
-            raise fail("train: --bag needs --motor-topic")
         bag_options = {
             "perception_topic": perception_topic,
             "perception_topics": perception_topics.split(",") if perception_topics else None,
@@ -287,7 +291,9 @@ def navigate(
     seed: int = typer.Option(0, "--seed", help="Noise seed."),
     noise: bool = typer.Option(True, "--noise/--no-noise", help="Sensor and actuator noise."),
     svg: Path | None = typer.Option(None, "--svg", help="Also draw the run."),
-    rerun: Path | None = typer.Option(None, "--rerun", help="Also write a Rerun recording (.rrd; psdm[rerun])."),
+    rerun: Path | None = typer.Option(
+        None, "--rerun", help="Also write a Rerun recording (.rrd; predictive-sdm[rerun])."
+    ),
     html_out: Path | None = typer.Option(None, "--html", help="Also write an animated replay (one HTML file)."),
     verbose: bool = typer.Option(False, "--verbose", "-v", help="Also print the time in each behaviour, by phase."),
     no_limits: bool = typer.Option(False, "--no-limits", help=NO_LIMITS_HELP),
@@ -345,7 +351,9 @@ def evaluate(
     ),
     no_cache: bool = typer.Option(False, "--no-cache", help="Train every method afresh (no cache read or written)."),
     executor: str = typer.Option(
-        "local", "--executor", help="local (this machine's threads) | ray (Ray tasks; psdm[ray]; docs/scaling.md)."
+        "local",
+        "--executor",
+        help="local (this machine's threads) | ray (Ray tasks; predictive-sdm[ray]; docs/scaling.md).",
     ),
     address: str | None = typer.Option(
         None, "--address", help="[ray] An existing Ray cluster (ray start --head); default: start a local Ray."
@@ -518,7 +526,9 @@ def show(
     source: Path = typer.Argument(..., help="A run.json (psdm navigate) or results.json (psdm eval)."),
     output: Path | None = typer.Option(None, "-o", "--output", help="The SVG to write."),
     rerun: Path | None = typer.Option(
-        None, "--rerun", help="For run.json: write a Rerun recording (.rrd; psdm[rerun]) instead of, or with, the SVG."
+        None,
+        "--rerun",
+        help="For run.json: write a Rerun recording (.rrd; predictive-sdm[rerun]) instead of, or with, the SVG.",
     ),
     html_out: Path | None = typer.Option(
         None,
