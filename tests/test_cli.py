@@ -321,3 +321,16 @@ def test_train_and_eval_name_their_phases(tmp_path):
     assert events[0] == ("recording demonstrations", 0)
     assert events[1] == ("training 1 methods", 0)
     assert all(k > 0 and d == "trials of self-organizing" for d, k in events[2:])
+
+
+def test_navigate_without_a_goal_on_an_arena_without_home_takes_the_nearest_route(tmp_path, model):
+    no_home = tmp_path / "no_home.toml"
+    text = SMALL.read_text()
+    no_home.write_text(text[: text.index("[home]")] if "[home]" in text else text)
+    x, y, _ = psdm.Arena.load(no_home).start_pose("across")
+    out = tmp_path / "run.json"
+    r = run("navigate", model, no_home, "--start", f"{x + 0.05},{y},0", "--max-steps", "30", "-o", out)
+    assert r.returncode == 0, r.stderr
+    assert "going to route 'across', whose start is nearest" in r.stdout and f"wrote {out}" in r.stdout
+    doc = json.loads(out.read_text())
+    assert doc["goal"] == "across" and "nearest" in doc["goal_chosen"]

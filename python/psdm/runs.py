@@ -3,6 +3,7 @@ navigation trial, and re-render saved documents."""
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Callable, Sequence
 from dataclasses import replace
@@ -262,6 +263,20 @@ def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def _nearest_route(a: psdm.Arena, start: Sequence[float]) -> tuple[str, str]:
+    """The goal of a run given none on an arena without a [home]: the route whose
+    start is nearest the robot's, and the line that says so."""
+    if not a.route_names:
+        raise psdm.ParameterError(f"--goal: arena '{a.name}' has no [home] and no routes; nothing to go to")
+    dist = {r: math.hypot(a.start_pose(r)[0] - start[0], a.start_pose(r)[1] - start[1]) for r in a.route_names}
+    route = min(a.route_names, key=lambda r: dist[r])
+    goals = ", ".join(a.route_names)
+    return (
+        route,
+        f"no --goal and no [home]: going to route '{route}', whose start is nearest ({dist[route]:.2f} m; goals: {goals})",
+    )
+
+
 def navigate_run(
     model: PathLike,
     arena: PathLike,
@@ -274,8 +289,9 @@ def navigate_run(
     """One trial of a saved navigator; the run document (docs/results-format.md)."""
     nav = psdm.Navigator.load(model)
     a = psdm.Arena.load(arena)
+    goal_chosen = None
     if goal is None and a.home is None:
-        raise psdm.ParameterError(f"--goal: arena '{a.name}' has no [home]; give a route name")
+        goal, goal_chosen = _nearest_route(a, start)
     others = a.rival_goals(goal)
     res = psdm.run_trial(a, nav, start, goal=goal, other_goals=others, seed=seed, max_steps=max_steps)
     # What the navigator recalled at each step (the replay's summary): the run's own
@@ -289,6 +305,7 @@ def navigate_run(
         "arena": {"name": a.name} | arena_info(Path(arena).read_text(), str(arena)),
         "start": list(start),
         "goal": res.goal,
+        "goal_chosen": goal_chosen,
         "seed": seed,
         "metrics": res.metrics(),
         "trajectory": {

@@ -286,7 +286,9 @@ def navigate(
     arena: Path = typer.Argument(..., help="Arena TOML file."),
     start: str = typer.Option(..., "--start", help="x,y,heading in metres and radians."),
     output: Path = typer.Option(..., "-o", "--output", help="The run's JSON."),
-    goal: str | None = typer.Option(None, "--goal", help="A route name or 'home' (default: home)."),
+    goal: str | None = typer.Option(
+        None, "--goal", help="A route name or 'home' (default: home, else the route whose start is nearest)."
+    ),
     max_steps: int | None = typer.Option(None, "--max-steps", help="Step limit (default: the arena's)."),
     seed: int = typer.Option(0, "--seed", help="Noise seed."),
     noise: bool = typer.Option(True, "--noise/--no-noise", help="Sensor and actuator noise."),
@@ -326,7 +328,9 @@ def navigate(
             p.unlink(missing_ok=True)
         raise
     m = run["metrics"]
-    lines = [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]
+    lines = [run["goal_chosen"]] if run["goal_chosen"] else []
+    lines += [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]
+    lines += [f"wrote {p}" for p in (output, svg, rerun, html_out) if p is not None]
     if verbose:
         lines += phase_lines(run)
     _emit(m, as_json, quiet, lines)
