@@ -273,7 +273,8 @@ def _nearest_route(a: psdm.Arena, start: Sequence[float]) -> tuple[str, str]:
     goals = ", ".join(a.route_names)
     return (
         route,
-        f"no --goal and no [home]: going to route '{route}', whose start is nearest ({dist[route]:.2f} m; goals: {goals})",
+        f"no --goal and no [home]: going to route '{route}', whose start is nearest"
+        f" ({dist[route]:.2f} m; goals: {goals})",
     )
 
 

@@ -54,8 +54,10 @@ def info(quiet: bool = QUIET, as_json: bool = JSON) -> None:
         "memory_defaults": psdm.DEFAULTS,
         "protocol": PROTOCOL.to_dict(),
     }
-    lines = [f"psdm {psdm.__version__} (model format {psdm.FORMAT_VERSION})", "memory defaults:"]
+    lines = [f"psdm {psdm.__version__} (model format {psdm.FORMAT_VERSION})", "memory defaults (Python constructors):"]
     lines += [f"  {k} = {v}" for k, v in psdm.DEFAULTS.items()]
+    # What `psdm train` takes without --locations: one location per training pair.
+    lines += ["train's defaults: the memory defaults, but locations = one per training pair"]
     protocol = PROTOCOL.to_dict()
     if protocol["locations"] is None:
         protocol["locations"] = "one per training pair"
