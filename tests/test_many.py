@@ -250,3 +250,11 @@ def _one_model(tmp_path):
     )
     assert r.returncode == 0, r.stderr
     return path
+
+
+def test_psdm_cache_is_off_or_an_error_and_eval_says_where_its_cache_is(tmp_path):
+    r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "a", env={"PSDM_CACHE": "/x"})
+    assert r.returncode == 2 and "PSDM_CACHE='/x'" in r.stderr and "PSDM_CACHE_DIR" in r.stderr
+    cache = tmp_path / "c"
+    r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "b", "--cache", cache)
+    assert r.returncode == 0 and f"(cache: {cache})" in r.stdout, r.stdout

@@ -401,10 +401,13 @@ def evaluate(
     if no_cache and cache is not None:
         raise fail("eval: --cache DIR and --no-cache cannot go together")
     # --cache DIR, else the default directory unless --no-cache or PSDM_CACHE=off (the tests set it).
+    env_cache = os.environ.get("PSDM_CACHE", "")
+    if env_cache not in ("", "off"):
+        raise fail(f"PSDM_CACHE={env_cache!r}: expected 'off' (PSDM_CACHE_DIR=PATH or --cache PATH sets the directory)")
     if cache is not None:
         store: NavigatorCache | None = NavigatorCache(cache)
     else:
-        store = None if no_cache or os.environ.get("PSDM_CACHE") == "off" else NavigatorCache(default_dir())
+        store = None if no_cache or env_cache == "off" else NavigatorCache(default_dir())
     arenas: list[Path | None] = list(dict.fromkeys(arena)) or [None]
     if executor not in ("local", "ray"):
         raise fail(f"--executor {executor!r}: expected local or ray")
@@ -520,7 +523,11 @@ def evaluate(
         for row in aggregate_rows(doc["aggregates"]):
             table.add_row(*row)
         out.print(table)
-    cached = "" if store is None else f"; {store.hits} trained navigators from the cache, {store.misses} trained"
+    cached = (
+        ""
+        if store is None
+        else f"; {store.hits} trained navigators from the cache, {store.misses} trained (cache: {store.root})"
+    )
     typer.echo(
         f"wrote {output}/results.json, summary.md and {len(doc['figures'])} figures in {doc['elapsed_secs']:.0f} s"
         + cached
