@@ -40,6 +40,7 @@ from psdm._psdm import (
     run_trials,
     simd_level,
 )
+from psdm.examples import example_arena, example_arena_names, example_arena_path
 from psdm.logs import load_log, save_log
 from psdm.parallel import threads
 from psdm.render import render_arena, save_svg
@@ -69,6 +70,9 @@ __all__ = [
     "TrialResult",
     "__version__",
     "atomic",
+    "example_arena",
+    "example_arena_names",
+    "example_arena_path",
     "load",
     "load_log",
     "render_arena",

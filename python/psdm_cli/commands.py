@@ -70,6 +70,21 @@ def info(quiet: bool = QUIET, as_json: bool = JSON) -> None:
     _emit(data, as_json, quiet, lines)
 
 
+@one_line_errors
+def arenas(
+    show: str | None = typer.Option(None, "--show", help="Print this bundled arena's TOML (to copy and edit)."),
+    quiet: bool = QUIET,
+    as_json: bool = JSON,
+) -> None:
+    """List the example arenas that ship with psdm, or print one."""
+    if show is not None:
+        path = psdm.example_arena_path(show)
+        _emit({"name": show, "path": str(path), "toml": path.read_text()}, as_json, quiet, [path.read_text()])
+        return
+    rows = [{"name": n, "path": str(psdm.example_arena_path(n))} for n in psdm.example_arena_names()]
+    _emit({"arenas": rows}, as_json, quiet, [f"{r['name']:<10} {r['path']}" for r in rows])
+
+
 def _log_suffix(path: Path) -> None:
     if path.suffix.lower() not in (".csv", ".npz"):
         raise fail(f"{path}: a log is written as .csv or .npz")

@@ -55,6 +55,7 @@ def main(
 
 
 app.command()(commands.info)
+app.command()(commands.arenas)
 app.command()(commands.record)
 app.command()(commands.train)
 app.command()(commands.navigate)

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 import psdm
+from psdm.examples import ARENAS
 from psdm.experiments import starts
 from psdm.experiments.cache import ACTIVE, arena_hash, demos_hash
 from psdm.experiments.executor import ACTIVE as EXECUTOR
@@ -23,7 +24,7 @@ from psdm.experiments.stats import Geodesic, check_grid, summarise
 from psdm.experiments.training import arena_info, record_demos, training_error
 from psdm.parallel import map_threads, threads
 
-EXAMPLES = Path(__file__).resolve().parents[1] / "arenas"
+EXAMPLES = ARENAS
 SUITES = ("homing", "aliasing", "sweep", "branching", "one-one")
 #: The seed's figure 3(a) case each suite covers.
 CASES = {
