@@ -334,3 +334,10 @@ def test_navigate_without_a_goal_on_an_arena_without_home_takes_the_nearest_rout
     assert "going to route 'across', whose start is nearest" in r.stdout and f"wrote {out}" in r.stdout
     doc = json.loads(out.read_text())
     assert doc["goal"] == "across" and "nearest" in doc["goal_chosen"]
+
+
+def test_help_keeps_the_bracketed_defaults():
+    # Rich took "[SDMs; default: 0.05]" for markup and dropped it, leaving stray spaces.
+    for cmd, want in (("train", "default: 0.05]"), ("eval", "[default: 12]")):
+        r = run(cmd, "--help")
+        assert r.returncode == 0 and want in " ".join(r.stdout.split()), r.stdout

@@ -172,31 +172,31 @@ def train(
     routes: str | None = typer.Option(None, "--routes", help="Comma-separated route names (default: all)."),
     memory: str = typer.Option("predictive", "--memory", help="self-organizing | predictive | nearest-neighbour"),
     locations: int | None = typer.Option(
-        None, "--locations", help="Number of memory locations [SDMs; default: one per training pair]"
+        None, "--locations", help="Number of memory locations \\[SDMs; default: one per training pair]"
     ),
     history: int | None = typer.Option(
-        None, "--history", help=f"History length [predictive; default: {psdm.DEFAULTS['history']}]"
+        None, "--history", help=f"History length \\[predictive; default: {psdm.DEFAULTS['history']}]"
     ),
     epochs: int = typer.Option(PROTOCOL.epochs, "--epochs", help="Passes over the demonstrations."),
     temperature_start: float | None = typer.Option(
-        None, "--temperature-start", help=f"[SDMs; default: {psdm.DEFAULTS['temperature_start']}]"
+        None, "--temperature-start", help=f"\\[SDMs; default: {psdm.DEFAULTS['temperature_start']}]"
     ),
     temperature_end: float | None = typer.Option(
-        None, "--temperature-end", help=f"[SDMs; default: {psdm.DEFAULTS['temperature_end']}]"
+        None, "--temperature-end", help=f"\\[SDMs; default: {psdm.DEFAULTS['temperature_end']}]"
     ),
     schedule: str | None = typer.Option(
-        None, "--schedule", help=f"geometric | linear [SDMs; default: {psdm.DEFAULTS['schedule']}]"
+        None, "--schedule", help=f"geometric | linear \\[SDMs; default: {psdm.DEFAULTS['schedule']}]"
     ),
     beta: float | None = typer.Option(
-        None, "--beta", help=f"Motor gain of eq. 4, in (0, 1) [SDMs; default: {psdm.DEFAULTS['beta']}]"
+        None, "--beta", help=f"Motor gain of eq. 4, in (0, 1) \\[SDMs; default: {psdm.DEFAULTS['beta']}]"
     ),
     gamma: str | None = typer.Option(
-        None, "--gamma", help="uniform | learned | comma-separated weights [predictive; default: uniform]"
+        None, "--gamma", help="uniform | learned | comma-separated weights \\[predictive; default: uniform]"
     ),
     demos_per_route: int | None = typer.Option(
         None,
         "--demos-per-route",
-        help=f"[ARENA] Teacher recordings per route [default: {PROTOCOL.demos_per_route}].",
+        help=f"\\[ARENA] Teacher recordings per route \\[default: {PROTOCOL.demos_per_route}].",
     ),
     seed: int = typer.Option(0, "--seed", help="Seed of the memory and of the recordings."),
     context_lag: int = typer.Option(
@@ -368,16 +368,16 @@ def evaluate(
         None, "--seeds", help="Several seeds, each a full run (0-4, 0,2,7 or 0-2,9); replaces --seed."
     ),
     cache: Path | None = typer.Option(
-        None, "--cache", help="Keep trained navigators here and reuse them [default: the user's cache directory]."
+        None, "--cache", help="Keep trained navigators here and reuse them \\[default: the user's cache directory]."
     ),
     no_cache: bool = typer.Option(False, "--no-cache", help="Train every method afresh (no cache read or written)."),
     executor: str = typer.Option(
         "local",
         "--executor",
-        help="local (this machine's threads) | ray (Ray tasks; predictive-sdm[ray]; docs/scaling.md).",
+        help="local (this machine's threads) | ray (Ray tasks; predictive-sdm\\[ray]; docs/scaling.md).",
     ),
     address: str | None = typer.Option(
-        None, "--address", help="[ray] An existing Ray cluster (ray start --head); default: start a local Ray."
+        None, "--address", help="\\[ray] An existing Ray cluster (ray start --head); default: start a local Ray."
     ),
     jobs: int | None = typer.Option(None, "--jobs", help="Threads (default: all cores)."),
     methods: str | None = typer.Option(
@@ -386,13 +386,13 @@ def evaluate(
     demos_per_route: int | None = typer.Option(
         None,
         "--demos-per-route",
-        help=f"Teacher recordings per route [default: {PROTOCOL.demos_per_route}]; changes the protocol.",
+        help=f"Teacher recordings per route \\[default: {PROTOCOL.demos_per_route}]; changes the protocol.",
     ),
     locations: int | None = typer.Option(
-        None, "--locations", help="Locations of every SDM [default: one per training pair]; changes the protocol."
+        None, "--locations", help="Locations of every SDM \\[default: one per training pair]; changes the protocol."
     ),
     epochs: int | None = typer.Option(
-        None, "--epochs", help=f"Training passes of every SDM [default: {PROTOCOL.epochs}]; changes the protocol."
+        None, "--epochs", help=f"Training passes of every SDM \\[default: {PROTOCOL.epochs}]; changes the protocol."
     ),
     no_limits: bool = typer.Option(False, "--no-limits", help=NO_LIMITS_HELP),
     quiet: bool = QUIET,
