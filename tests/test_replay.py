@@ -137,6 +137,8 @@ def test_show_replays_a_run_and_a_results_trajectory(run, tmp_path):
     data = _data(out)
     np.testing.assert_allclose(data["poses"], np.round(np.array(kept[1]["poses"], dtype=float), 4))
     assert data["recall"] is None and "recomputed" in data["readings"]
+    # The header states the trial's goal and how it ended.
+    assert f"to {kept[1]['route']}: {kept[1]['outcome']}" in data["title"], data["title"]
     r = runner.invoke(
         app,
         ["show", str(res / "results.json"), "--html", str(out), "--method", "nearest-neighbour", "--trajectory", "99"],

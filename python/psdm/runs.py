@@ -444,7 +444,7 @@ def replay_document(
         t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
         m = doc.get("metrics", {})
         outcome = str(m.get("outcome")) + (f" at {m['reached']}" if m.get("reached") else "")
-        title = f"{a.name}: run to {doc.get('goal')} (seed {doc.get('seed')})"
+        title = f"{a.name}: run to {doc.get('goal')} (seed {doc.get('seed')}), {outcome}"
         return write_replay(a, t, path, title=title, outcome=outcome)
     chosen, where = _chosen_suite(doc, suite)
     method = _chosen_method(chosen, where, method)
@@ -458,7 +458,10 @@ def replay_document(
         )
     t = _trajectory(mine[trajectory], f"{where}: {method} trajectory {trajectory}")
     ended = str(t.get("outcome")) if t.get("outcome") else None
-    title = f"{chosen['suite']}: {method}, trajectory {trajectory}"
+    # The trial's goal: its route's (aliasing, branching, one-one), else home.
+    goal = t.get("route") or "home"
+    reached = f" at {t['reached']}" if t.get("reached") and t.get("reached") != goal else ""
+    title = f"{chosen['suite']}: {method}, trajectory {trajectory}, to {goal}: {ended}{reached}"
     return write_replay(a, t, path, title=title, outcome=ended)
 
 
