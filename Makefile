@@ -77,9 +77,10 @@ bench: venv-test build
 	cargo bench -p psdm-sim --bench nav_step
 
 # The main job on the embedded defaults: the aliasing suite (seed figure 5) on the
-# example arena that ships inside the package; results in results/.
+# example arena that ships inside the package; results in results/, its cache of
+# trained navigators inside .venv (nothing outside the clone but cargo's own cache).
 demo: build
-	$(VENV)/bin/psdm eval --suite aliasing -o results
+	PSDM_CACHE_DIR=$(abspath $(VENV))/navigator-cache $(VENV)/bin/psdm eval --suite aliasing -o results
 
 clean:
 	rm -rf $(VENV) target
