@@ -438,20 +438,21 @@ impl PredictiveSDM {
                     demos.iter().enumerate().flat_map(|(di, d)| (0..d.len).map(move |t| (di, t))).collect();
                 let mut order: Vec<usize> = (0..index.len()).collect();
                 for j in 0..m {
-                    if !order.is_empty() {
-                        if j < order.len() {
-                            let r = j + rng.below((order.len() - j) as u64) as usize;
-                            order.swap(j, r);
-                        }
-                        let (di, t) = index[order[j % order.len()]];
-                        let d = &demos[di];
-                        self.w[j * n..(j + 1) * n].copy_from_slice(d.p(t, n));
-                        for i in 0..h {
-                            let at = if ahead { (t + i).min(d.len - 1) } else { t };
-                            self.banks[(i * m + j) * k..(i * m + j + 1) * k].copy_from_slice(d.m(at, k));
-                        }
-                    } else {
+                    if order.is_empty() {
+                        // Demonstrations of no steps: nothing to copy.
                         random_row(&mut rng, j, &mut self.w, &mut self.banks);
+                        continue;
+                    }
+                    if j < order.len() {
+                        let r = j + rng.below((order.len() - j) as u64) as usize;
+                        order.swap(j, r);
+                    }
+                    let (di, t) = index[order[j % order.len()]];
+                    let d = &demos[di];
+                    self.w[j * n..(j + 1) * n].copy_from_slice(d.p(t, n));
+                    for i in 0..h {
+                        let at = if ahead { (t + i).min(d.len - 1) } else { t };
+                        self.banks[(i * m + j) * k..(i * m + j + 1) * k].copy_from_slice(d.m(at, k));
                     }
                 }
             }

@@ -239,9 +239,12 @@ fn line_of(text: &str, offset: usize) -> usize {
     text[..offset.min(text.len())].matches('\n').count() + 1
 }
 
+/// The largest arena file psdm reads (64 MiB: an arena of thousands of obstacles is kilobytes).
+pub const MAX_ARENA_BYTES: u64 = 64 << 20;
+
 impl Arena {
     pub fn load(path: &std::path::Path) -> Result<Arena> {
-        let text = psdm_core::model_file::read_text_bounded(path, 64 << 20)
+        let text = psdm_core::model_file::read_text_bounded(path, MAX_ARENA_BYTES)
             .map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
         Arena::from_toml(&text, &path.display().to_string())
     }

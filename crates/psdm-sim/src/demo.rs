@@ -33,6 +33,9 @@ pub fn csv_columns() -> Vec<String> {
     c
 }
 
+/// The largest CSV log psdm reads (4 GiB, as psdm.logs.MAX_LOG_BYTES: hours at 100 Hz are a few MB).
+pub const MAX_LOG_BYTES: u64 = 4 << 30;
+
 impl Demonstration {
     pub fn len(&self) -> usize {
         self.time.len()
@@ -155,7 +158,7 @@ impl Demonstration {
     }
 
     pub fn load_csv(path: &Path) -> Result<Demonstration> {
-        let text = psdm_core::model_file::read_text_bounded(path, 4 << 30)
+        let text = psdm_core::model_file::read_text_bounded(path, MAX_LOG_BYTES)
             .map_err(|e| SimError::Io { path: path.display().to_string(), source: e })?;
         Demonstration::from_csv(&text, &path.display().to_string())
     }

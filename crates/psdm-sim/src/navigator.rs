@@ -66,8 +66,6 @@ pub fn scale_demonstrations(demos: &[TrainingDemo]) -> Result<(Scaler, Scaler, V
     Ok((ps, ms, scaled))
 }
 
-/// The memory's address dimension for a navigator with this context lag and no
-/// destinations; destinations add one dimension each.
 /// The longest context lag a navigator takes: 100,000 steps (hours at the usual
 /// dt). The navigator keeps the last context_lag + 1 perceptions, so a lag read
 /// from a file must not ask for a buffer the size of the address space.
@@ -83,6 +81,8 @@ fn check_lag(context_lag: usize) -> Result<()> {
     Ok(())
 }
 
+/// The memory's address dimension for a navigator with this context lag and no
+/// destinations; destinations add one dimension each.
 pub fn address_dim(context_lag: usize) -> usize {
     if context_lag == 0 { PERCEPTION_DIM } else { 2 * PERCEPTION_DIM }
 }
