@@ -104,6 +104,17 @@ def test_a_failing_second_output_leaves_no_first_one(made, tmp_path):
     assert not svg.exists()
 
 
+def test_a_failure_removes_what_it_overwrote_and_keeps_what_it_did_not_reach(made, tmp_path):
+    old = tmp_path / "old.svg"
+    old.write_text("a figure of an earlier run")
+    r = run("show", made / "run.json", "-o", old, "--html", tmp_path / "missing" / "replay.html")
+    assert r.returncode != 0 and not old.exists()  # overwritten by this run, then removed
+    kept = tmp_path / "kept.html"
+    kept.write_text("a replay of an earlier run")
+    r = run("show", made / "run.json", "-o", tmp_path / "missing" / "fig.svg", "--html", kept)
+    assert r.returncode != 0 and kept.read_text() == "a replay of an earlier run"
+
+
 def test_threads_saving_one_path_do_not_collide(made, tmp_path):
     nav = psdm.Navigator.load(made / "m.psdm")
     target, errors = tmp_path / "same.psdm", []

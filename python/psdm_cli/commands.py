@@ -331,8 +331,7 @@ def navigate(
     run = navigate_run(model, arena, _pose(start), goal=goal, max_steps=max_steps, seed=seed if noise else None)
     text = dumps(run, str(output))
     # All outputs or none: the figure and the recording first, removed again if the run cannot be written.
-    extra = [p for p in (svg, rerun, html_out) if p is not None]
-    try:
+    with all_or_none([svg, html_out, rerun, output]):
         if svg is not None:
             psdm.save_svg(render_document(run), svg)
         if html_out is not None:
@@ -340,10 +339,6 @@ def navigate(
         if recording is not None and rerun is not None:
             recording.write_run(run, rerun)
         psdm.atomic.write_atomic(output, text.encode())
-    except BaseException:
-        for p in extra:
-            p.unlink(missing_ok=True)
-        raise
     m = run["metrics"]
     lines = [run["goal_chosen"]] if run["goal_chosen"] else []
     lines += [f"{m['outcome']} after {m['steps']} steps ({m['time_secs']:.1f} s), {m['collisions']} collisions"]

@@ -36,17 +36,30 @@ def check_outputs(inputs: Iterable[Path | None], outputs: Iterable[tuple[str, Pa
         seen.append((flag, out))
 
 
+def _identity(p: Path) -> tuple[int, int] | None:
+    """What tells whether a path was written: its inode and modification time (an
+    atomic write replaces the file, so both change), or None if it does not exist."""
+    try:
+        st = p.stat()
+    except OSError:
+        return None
+    return st.st_ino, st.st_mtime_ns
+
+
 @contextlib.contextmanager
 def all_or_none(paths: Iterable[Path | None]) -> Iterator[None]:
     """Inside the block the outputs are written one after another; if the block
-    fails, every one of them that did not exist before it is removed (a bag is a
-    directory), so a failed command leaves no output behind."""
-    fresh = [p for p in paths if p is not None and not p.exists() and not p.is_symlink()]
+    fails, every one of them that the block wrote (a bag is a directory) is
+    removed, so a failed command leaves no output behind, and a file of an
+    earlier run that the block did not reach is kept."""
+    before = {p: _identity(p) for p in paths if p is not None and not p.is_symlink()}
     try:
         yield
     except BaseException:
-        for p in fresh:
-            if p.is_dir() and not p.is_symlink():
+        for p, was in before.items():
+            if _identity(p) in (None, was):
+                continue
+            if p.is_dir():
                 shutil.rmtree(p, ignore_errors=True)
             else:
                 p.unlink(missing_ok=True)
