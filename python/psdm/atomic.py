@@ -1,8 +1,10 @@
-"""Atomic file writes: a temporary file beside the target, then a rename."""
+"""User files in and out: atomic writes (a temporary file beside the target, then a
+rename), and the check a file passes before it is read."""
 
 from __future__ import annotations
 
 import os
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -39,3 +41,15 @@ def write_atomic(path: str | os.PathLike[str], data: bytes | Callable[[IO[bytes]
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def check_regular_file(path: Path, limit: int, what: str, error: Callable[[str], BaseException]) -> int:
+    """The size of `path`, which must be a regular file of at most `limit` bytes (a
+    FIFO would block the read, a device such as /dev/zero would never end); else
+    `error(message)` is raised. A missing file stays the OSError of `stat`."""
+    st = path.stat()
+    if not stat.S_ISREG(st.st_mode):
+        raise error(f"{path}: not a regular file (a FIFO, a device or a directory); {what} is read from a file")
+    if st.st_size > limit:
+        raise error(f"{path}: {st.st_size} bytes, more than {what} may hold ({limit} bytes)")
+    return st.st_size

@@ -4,7 +4,6 @@
 from __future__ import annotations
 
 import os
-import stat
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -12,20 +11,10 @@ from typing import Any
 import numpy as np
 
 from psdm._psdm import Demonstration, LogError, PsdmError
-from psdm.atomic import write_atomic
+from psdm.atomic import check_regular_file, write_atomic
 
 #: The largest log psdm reads (4 GiB: hours of teleoperation at 100 Hz are a few MB).
 MAX_LOG_BYTES = 4 << 30
-
-
-def _check_regular(p: Path) -> None:
-    """A log is a regular file of bounded size: a FIFO would block the read, a device
-    such as /dev/zero would never end."""
-    st = p.stat()  # a missing file stays a FileNotFoundError
-    if not stat.S_ISREG(st.st_mode):
-        raise LogError(f"{p}: not a regular file (a FIFO, a device or a directory); a log is read from a file")
-    if st.st_size > MAX_LOG_BYTES:
-        raise LogError(f"{p}: {st.st_size} bytes, more than a log may hold ({MAX_LOG_BYTES} bytes)")
 
 
 def _check_npz_shapes(f: Any, p: Path) -> None:
@@ -52,7 +41,7 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
     p = Path(path)
     if p.suffix.lower() not in (".npz", ".csv"):
         raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
-    _check_regular(p)
+    check_regular_file(p, MAX_LOG_BYTES, "a log", LogError)  # a missing file stays FileNotFoundError
     if p.suffix.lower() == ".npz":
         try:
             # Our own handle, so that a file numpy cannot parse is closed all the same.

@@ -4,11 +4,11 @@ document whose content is not what psdm wrote is one error line, not a traceback
 from __future__ import annotations
 
 import contextlib
-import stat
 from collections.abc import Iterator
 from pathlib import Path
 
 from psdm import PsdmError
+from psdm.atomic import check_regular_file
 from psdm_cli.errors import fail
 
 #: The largest run.json or results.json `show` reads: a results document of every
@@ -20,13 +20,9 @@ def read_bounded(path: Path, limit: int, what: str) -> str:
     """The text of `path`, which must be a regular file of at most `limit` bytes (a
     FIFO would block, /dev/zero would never end)."""
     try:
-        st = path.stat()
+        check_regular_file(path, limit, what, fail)
     except OSError as e:
         raise fail(f"{path}: {e.strerror or e}") from None
-    if not stat.S_ISREG(st.st_mode):
-        raise fail(f"{path}: not a regular file; {what} is read from a file")
-    if st.st_size > limit:
-        raise fail(f"{path}: {st.st_size} bytes, more than {what} can hold ({limit} bytes at most)")
     with path.open("rb") as f:
         data = f.read(limit + 1)
     if len(data) > limit:
