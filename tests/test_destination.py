@@ -141,7 +141,7 @@ def test_model_file_keeps_the_destinations(tmp_path, demos):
 
 def test_bad_destination_arguments(demos):
     mem = psdm.SelfOrganizingSDM(locations=32, input_dim=16, seed=0)
-    with pytest.raises(psdm.ParameterError, match="'belief' or 'goal'"):
+    with pytest.raises(psdm.ParameterError, match="'belief', 'goal' or 'graph'"):
         psdm.Navigator.fit(mem, demos, destination="home")
     with pytest.raises(psdm.ParameterError, match="destination_radius_m"):
         psdm.Navigator.fit(mem, demos, destination_radius_m=2.0)

@@ -512,8 +512,10 @@ class Navigator:
         around a copy of it.
 
         `destination`: None (the seed's navigator), "belief" (the destination code in
-        the address comes from the route belief, inferred from the perceptions alone)
-        or "goal" (told the goal by `set_goal` or `run_trial(goal=...)`). Destinations
+        the address comes from the route belief, inferred from the perceptions alone),
+        "goal" (told the goal by `set_goal` or `run_trial(goal=...)`) or "graph" (told
+        the goal, and localising itself on a graph of the demonstrations to plan
+        across them; each demonstration needs `.pose` at every step). Destinations
         are the groups of demonstrations that end within `destination_radius_m` of
         each other, so each demonstration needs `.pose`; the fitted memory then has
         one more input dimension per destination. docs/memories.md has the equations.
@@ -524,8 +526,8 @@ class Navigator:
         address (0: the perception alone).
         """
     @property
-    def destination(self) -> Literal["belief", "goal"] | None:
-        """None, "belief" or "goal": where the destination code in the address comes from."""
+    def destination(self) -> Literal["belief", "goal", "graph"] | None:
+        """None, "belief", "goal" or "graph": where the destination code in the address comes from."""
     @property
     def destinations(self) -> list[tuple[str, tuple[float, float]]]:
         """The destinations, as (name, (x, y)): the route names of the demonstrations
@@ -561,6 +563,16 @@ class Navigator:
         """Where on the training routes each location was learned (m, 2): the position of
         the training step whose address is nearest the location's; None if the
         demonstrations had no poses.
+        """
+    @property
+    def graph_nodes(self) -> _F64 | None:
+        """The graph navigator's route graph: its nodes' (x, y, heading), (K, 3); None
+        for the other navigators.
+        """
+    @property
+    def landmarks(self) -> dict[str, Any] | None:
+        """The graph navigator's landmarks, fitted on the demonstrations: {"light": (x,
+        y, intensity), "beacons": [(x, y, intensity), ...]}; None for the others.
         """
     def predict_many(self, sequences: Sequence[_Floats], *, goals: Sequence[_Floats] | None = None) -> list[_F64]:
         """`predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one
@@ -765,8 +777,10 @@ def run_trials(
     other_goals: Iterable[_GoalArg] | None = None,
     seeds: int | Sequence[int] | None = None,
     max_steps: int | None = None,
+    kidnaps: _Floats | None = None,
 ) -> list[TrialResult]:
     """Runs a batch of trials from `starts` (N, 3): natively and in parallel for a Teacher,
     a Navigator or a memory; one by one for a Python callable. `seeds`: None
-    (noise-free), an int s (trial i gets s + i) or N ints.
+    (noise-free), an int s (trial i gets s + i) or N ints. `kidnaps` (N, 4): trial
+    i is carried to (x, y, heading) = row[1..4] before step row[0] (a step < 1: never).
     """

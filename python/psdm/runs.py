@@ -15,7 +15,7 @@ import numpy as np
 
 import psdm
 from psdm.experiments.charts import success_chart
-from psdm.experiments.methods import locations_for, methods_for, new_memory
+from psdm.experiments.methods import OPT_IN, locations_for, methods_for, new_memory
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.training import arena_info, record_demos, training_error
@@ -91,7 +91,7 @@ def eval_protocol(
         text += f" {flag} {value}"
     if methods is not None:
         names = tuple(v.strip() for v in methods.split(",") if v.strip())
-        known = [m.name for m in methods_for(PROTOCOL)]
+        known = [m.name for m in methods_for(PROTOCOL) + OPT_IN]
         for name in names:
             if name not in known:
                 raise psdm.ParameterError(f"--methods: {name!r} is not a method (expected some of {', '.join(known)})")
@@ -171,8 +171,8 @@ def train_navigator(
     (ROS bags, read with `bag_options`) replace the arena or the logs; the summary's
     "notes" say what the bags' reports found (gaps, late stamps, dropped steps)."""
     check_options(memory, {"locations": locations, "history": history, "gamma": gamma, **params})
-    if destination not in (None, "belief", "goal"):
-        raise psdm.ParameterError(f"--destination {destination!r}: expected belief or goal")
+    if destination not in (None, "belief", "goal", "graph"):
+        raise psdm.ParameterError(f"--destination {destination!r}: expected belief, goal or graph")
 
     def memory_with(count: int) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
         return cli_memory(

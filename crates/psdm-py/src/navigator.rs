@@ -8,6 +8,7 @@ use psdm_sim::{
     Controller, DestinationConfig, DestinationMode, NavMemory, Navigator, PERCEPTION_DIM, Region, Scaler, TrainingDemo,
 };
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use serde_json::Value;
 
 use crate::convert::{floats, natural, owned, readonly};
@@ -162,8 +163,10 @@ impl PyNavigator {
     /// around a copy of it.
     ///
     /// `destination`: None (the seed's navigator), "belief" (the destination code in
-    /// the address comes from the route belief, inferred from the perceptions alone)
-    /// or "goal" (told the goal by `set_goal` or `run_trial(goal=...)`). Destinations
+    /// the address comes from the route belief, inferred from the perceptions alone),
+    /// "goal" (told the goal by `set_goal` or `run_trial(goal=...)`) or "graph" (told
+    /// the goal, and localising itself on a graph of the demonstrations to plan
+    /// across them; each demonstration needs `.pose` at every step). Destinations
     /// are the groups of demonstrations that end within `destination_radius_m` of
     /// each other, so each demonstration needs `.pose`; the fitted memory then has
     /// one more input dimension per destination. docs/memories.md has the equations.
@@ -185,7 +188,7 @@ impl PyNavigator {
             None => {
                 if destination_radius_m.is_some() {
                     return Err(ParameterError::new_err(
-                        "destination_radius_m: only used with destination='belief' or 'goal'",
+                        "destination_radius_m: only used with destination='belief', 'goal' or 'graph'",
                     )
                     .into());
                 }
@@ -211,7 +214,7 @@ impl PyNavigator {
         self.lock().context_lag()
     }
 
-    /// None, "belief" or "goal": where the destination code in the address comes from.
+    /// None, "belief", "goal" or "graph": where the destination code in the address comes from.
     #[getter]
     fn destination(&self) -> Option<&'static str> {
         self.lock().destinations().map(|d| d.mode.name())
@@ -332,6 +335,32 @@ impl PyNavigator {
     fn location_xy<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
         let nav = self.lock();
         nav.location_xy().map(|xy| readonly(py, xy.to_vec(), &[xy.len() / 2, 2])).transpose()
+    }
+
+    /// The graph navigator's route graph: its nodes' (x, y, heading), (K, 3); None
+    /// for the other navigators.
+    #[getter]
+    fn graph_nodes<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
+        let nav = self.lock();
+        nav.graph()
+            .map(|g| {
+                let v: Vec<f64> = g.graph.nodes.pose.iter().flatten().copied().collect();
+                readonly(py, v, &[g.graph.nodes.len(), 3])
+            })
+            .transpose()
+    }
+
+    /// The graph navigator's landmarks, fitted on the demonstrations: {"light": (x,
+    /// y, intensity), "beacons": [(x, y, intensity), ...]}; None for the others.
+    #[getter]
+    fn landmarks<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyDict>>> {
+        let nav = self.lock();
+        let Some(g) = nav.graph() else { return Ok(None) };
+        let l = &g.landmarks;
+        let d = PyDict::new(py);
+        d.set_item("light", (l.light.0[0], l.light.0[1], l.light.1))?;
+        d.set_item("beacons", l.beacons.iter().map(|b| (b.0[0], b.0[1], b.1)).collect::<Vec<_>>())?;
+        Ok(Some(d))
     }
 
     /// `predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one

@@ -41,7 +41,7 @@ impl PyEpisode {
         let start = pose_arg(start, "start")?;
         let a = arena.0.clone();
         let (goal, region, others) = goals(&a, goal, other_goals)?;
-        let spec = TrialSpec { start, goal: region, other_goals: others, seed, max_steps };
+        let spec = TrialSpec { start, goal: region, other_goals: others, seed, max_steps, kidnap: None };
         let ep = Episode::start(&a, &spec)?;
         Ok(PyEpisode { arena: a, ep, goal, seed })
     }

@@ -307,16 +307,17 @@ pub fn run_trial(
     let seed = seed.map(|s| convert::seed(s, "seed")).transpose()?;
     let max_steps = natural_opt(max_steps, "max_steps")?;
     let starts = vec![pose_arg(start, "start")?];
-    let ends = Ends { goal, other_goals, max_steps };
+    let ends = Ends { goal, other_goals, max_steps, kidnaps: vec![None] };
     let mut out = trials(py, arena, controller, starts, vec![seed], ends)?;
     Ok(out.remove(0))
 }
 
 /// Runs a batch of trials from `starts` (N, 3): natively and in parallel for a Teacher,
 /// a Navigator or a memory; one by one for a Python callable. `seeds`: None
-/// (noise-free), an int s (trial i gets s + i) or N ints.
+/// (noise-free), an int s (trial i gets s + i) or N ints. `kidnaps` (N, 4): trial
+/// i is carried to (x, y, heading) = row[1..4] before step row[0] (a step < 1: never).
 #[pyfunction]
-#[pyo3(signature = (arena, controller, starts, *, goal=None, other_goals=None, seeds=None, max_steps=None))]
+#[pyo3(signature = (arena, controller, starts, *, goal=None, other_goals=None, seeds=None, max_steps=None, kidnaps=None))]
 #[allow(clippy::too_many_arguments)] // one per Python argument
 pub fn run_trials(
     py: Python<'_>,
@@ -327,9 +328,37 @@ pub fn run_trials(
     other_goals: Option<&Bound<'_, PyAny>>,
     seeds: Option<&Bound<'_, PyAny>>,
     max_steps: Option<i128>,
+    kidnaps: Option<&Bound<'_, PyAny>>,
 ) -> Result<Vec<PyTrialResult>> {
     let max_steps = natural_opt(max_steps, "max_steps")?;
     let (flat, n) = floats(starts, "starts", 2, &[3])?;
+    let kidnaps = match kidnaps {
+        None => vec![None; n],
+        Some(k) => {
+            let (rows, m) = floats(k, "kidnaps", 2, &[4])?;
+            if m != n {
+                return Err(crate::errors::DimensionError::new_err(format!(
+                    "kidnaps: expected {n} rows (one per start), got {m}"
+                ))
+                .into());
+            }
+            rows.chunks(4)
+                .map(|r| {
+                    if r[0] >= 1.0 && r[0] <= u32::MAX as f64 && r[0].fract() == 0.0 {
+                        Ok(Some((r[0] as usize, psdm_sim::Pose::new(r[1], r[2], r[3]))))
+                    } else if r[0] < 1.0 {
+                        Ok(None)
+                    } else {
+                        Err(crate::errors::ParameterError::new_err(format!(
+                            "kidnaps: step {} is not a whole number of steps",
+                            r[0]
+                        ))
+                        .into())
+                    }
+                })
+                .collect::<Result<Vec<_>>>()?
+        }
+    };
     let poses: Vec<psdm_sim::Pose> = flat.chunks(3).map(|c| psdm_sim::Pose::new(c[0], c[1], c[2])).collect();
     let seed_list: Vec<Option<u64>> = match seeds {
         None => vec![None; n],
@@ -353,7 +382,7 @@ pub fn run_trials(
             }
         }
     };
-    trials(py, arena, controller, poses, seed_list, Ends { goal, other_goals, max_steps })
+    trials(py, arena, controller, poses, seed_list, Ends { goal, other_goals, max_steps, kidnaps })
 }
 
 /// What ends every trial of a batch, as the Python arguments give it.
@@ -361,6 +390,8 @@ struct Ends<'a, 'py> {
     goal: Option<&'a Bound<'py, PyAny>>,
     other_goals: Option<&'a Bound<'py, PyAny>>,
     max_steps: Option<usize>,
+    /// Per trial, the kidnapping (step, pose), if any.
+    kidnaps: Vec<Option<(usize, psdm_sim::Pose)>>,
 }
 
 fn trials(
@@ -377,7 +408,15 @@ fn trials(
     let specs: Vec<TrialSpec> = starts
         .iter()
         .zip(&seeds)
-        .map(|(s, seed)| TrialSpec { start: *s, goal: region, other_goals: others.clone(), seed: *seed, max_steps })
+        .zip(&ends.kidnaps)
+        .map(|((s, seed), kidnap)| TrialSpec {
+            start: *s,
+            goal: region,
+            other_goals: others.clone(),
+            seed: *seed,
+            max_steps,
+            kidnap: *kidnap,
+        })
         .collect();
     let results = match controller_arg(controller)? {
         Ctl::Native(c) => crate::threads::detach_long(py, || psdm_sim::run_trials(&a, &c, &specs))?,

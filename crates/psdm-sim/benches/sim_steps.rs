@@ -27,6 +27,7 @@ fn bench(c: &mut Criterion) {
             other_goals: vec![],
             seed: Some(seed),
             max_steps: Some(steps),
+            kidnap: None,
         };
         let mut g = c.benchmark_group(format!("sim/{name}"));
         g.throughput(Throughput::Elements(steps as u64));

@@ -14,6 +14,10 @@ pub struct Observation<'a> {
     pub pose: &'a Pose,
     pub readings: &'a Readings,
     pub perception: &'a [f64; PERCEPTION_DIM],
+    /// What the wheel odometry measured of the last step (forward m, leftward m,
+    /// turn rad): the robot's own motion, which a controller may integrate. The
+    /// pose is the truth, for the teacher; a learned controller never reads it.
+    pub odometry: [f64; 3],
 }
 
 /// A navigation controller. It is consulted at every step, also when a reflex layer

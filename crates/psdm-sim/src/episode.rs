@@ -15,6 +15,29 @@ use crate::robot::{advance, collides};
 use crate::sensors::{Readings, sense};
 use crate::trial_record::{Outcome, TrialResult, TrialSpec};
 
+/// The random stream of the wheel odometry's noise.
+const ODOMETRY_STREAM: u64 = 19;
+/// The odometry's relative error on the distance travelled (1 sigma).
+pub const ODOMETRY_SCALE_NOISE: f64 = 0.02;
+/// The odometry's error on the turn per metre travelled (1 sigma, rad/m): drift.
+pub const ODOMETRY_TURN_NOISE_RAD_PER_M: f64 = 0.02;
+
+/// The motion from `a` to `b` in `a`'s frame (forward, leftward, turn), with the
+/// wheel odometry's noise if `rng` is given.
+fn measure_motion(a: &Pose, b: &Pose, rng: Option<&mut Rng>) -> [f64; 3] {
+    let (s, c) = a.heading_rad.sin_cos();
+    let (dx, dy) = (b.x - a.x, b.y - a.y);
+    let mut m = [c * dx + s * dy, -s * dx + c * dy, crate::pose::wrap(b.heading_rad - a.heading_rad)];
+    if let Some(g) = rng {
+        let k = 1.0 + ODOMETRY_SCALE_NOISE * g.normal();
+        let d = m[0].hypot(m[1]);
+        m[0] *= k;
+        m[1] *= k;
+        m[2] += ODOMETRY_TURN_NOISE_RAD_PER_M * d * g.normal();
+    }
+    m
+}
+
 /// What one step did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct StepReport {
@@ -33,6 +56,11 @@ pub struct Episode {
     spec: TrialSpec,
     max_steps: usize,
     rng: Option<Rng>,
+    /// The wheel odometry's own noise stream (so that every other draw, and every
+    /// earlier result, is unchanged by it).
+    odometry_rng: Option<Rng>,
+    /// What the odometry measured of the last step (see [`Self::odometry`]).
+    odometry: [f64; 3],
     layers: Layers,
     pose: Pose,
     readings: Option<(Readings, [f64; PERCEPTION_DIM])>,
@@ -55,12 +83,22 @@ impl Episode {
                 ),
             ));
         }
+        if let Some((_, to)) = spec.kidnap
+            && (!arena.world.inside_walls(to.x, to.y) || collides(arena, &to))
+        {
+            return Err(SimError::argument(
+                "kidnap",
+                format!("pose ({}, {}, {}) puts the robot inside a wall or an obstacle", to.x, to.y, to.heading_rad),
+            ));
+        }
         let max_steps = spec.max_steps.unwrap_or(arena.trial.max_steps);
         let cap = max_steps.min(1 << 16);
         let mut ep = Episode {
             spec: spec.clone(),
             max_steps,
             rng: spec.seed.map(|s| Rng::with_stream(s, 13)),
+            odometry_rng: spec.seed.map(|s| Rng::with_stream(s, ODOMETRY_STREAM)),
+            odometry: [0.0; 3],
             layers: Layers::new(),
             pose: start,
             readings: None,
@@ -91,6 +129,15 @@ impl Episode {
             return Some(Outcome::Success);
         }
         self.spec.other_goals.iter().find(|(_, g)| g.contains(p.xy())).map(|(n, _)| Outcome::WrongGoal(n.clone()))
+    }
+
+    /// What the robot's wheel odometry measured of its last step, in the robot's
+    /// frame before the step: (forward m, leftward m, turn rad); zeros before the
+    /// first step. The true motion with a relative error of ODOMETRY_SCALE_NOISE on
+    /// the distance and ODOMETRY_TURN_NOISE_RAD_PER_M on the turn (none noise-free).
+    /// A kidnapping is not seen by it.
+    pub fn odometry(&self) -> [f64; 3] {
+        self.odometry
     }
 
     /// The pose now.
@@ -171,7 +218,8 @@ impl Episode {
             Some(g) => (speed * (1.0 + r.speed_noise * g.normal()), steer + r.steering_noise_rad * g.normal()),
             None => (speed, steer),
         };
-        let (next, _) = advance(arena, &self.pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
+        let (mut next, _) = advance(arena, &self.pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
+        self.odometry = measure_motion(&self.pose, &next, self.odometry_rng.as_mut());
         res.path_length_m += dist(self.pose.xy(), next.xy());
         res.perceptions.push(perception);
         res.motors.push(report.command);
@@ -180,6 +228,16 @@ impl Episode {
         res.poses.push([next.x, next.y, next.heading_rad]);
         res.steps += 1;
         let step = res.steps;
+        if let Some((k, to)) = self.spec.kidnap
+            && k == step
+        {
+            // The pose after step k (before step k + 1) is where the robot is put.
+            next = to;
+            self.pose = to;
+            if let Some(last) = res.poses.last_mut() {
+                *last = [to.x, to.y, to.heading_rad];
+            }
+        }
         let mut outcome = self.reached(&next);
         if outcome.is_none() {
             if self.res.collisions > tc.max_collisions {

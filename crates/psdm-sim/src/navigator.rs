@@ -21,6 +21,10 @@ use crate::body::PERCEPTION_DIM;
 use crate::controller::{Controller, Observation};
 use crate::destination::{Destination, DestinationConfig, RouteBelief, destinations_for, group_ends, noise_floor};
 use crate::error::{Result, SimError};
+use crate::landmarks::{Landmarks, SensorModel};
+use crate::localiser::Localiser;
+use crate::pose::wrap;
+use crate::route_graph::{GraphConfig, Nodes, RouteGraph};
 use crate::scaler::Scaler;
 
 /// The lowest log-belief a code carries (a destination a goal rules out: weight
@@ -200,6 +204,10 @@ pub enum DestinationMode {
     Belief,
     /// Told: the destinations the trial's goal names (method names end in "-goal").
     Goal,
+    /// Told, and with the route graph: the robot localises itself on the
+    /// demonstrations and follows the shortest path over them to the goal, and
+    /// acts as `Goal` where it is lost (method names end in "-graph").
+    Graph,
 }
 
 impl DestinationMode {
@@ -207,14 +215,21 @@ impl DestinationMode {
         match self {
             DestinationMode::Belief => "belief",
             DestinationMode::Goal => "goal",
+            DestinationMode::Graph => "graph",
         }
+    }
+
+    /// Whether the trial's goal is told (goal and graph).
+    pub fn told(self) -> bool {
+        self != DestinationMode::Belief
     }
 
     pub fn parse(s: &str) -> Result<DestinationMode> {
         match s {
             "belief" => Ok(DestinationMode::Belief),
             "goal" => Ok(DestinationMode::Goal),
-            other => Err(SimError::argument("destination", format!("'{other}': expected 'belief' or 'goal'"))),
+            "graph" => Ok(DestinationMode::Graph),
+            other => Err(SimError::argument("destination", format!("'{other}': expected 'belief', 'goal' or 'graph'"))),
         }
     }
 }
@@ -263,6 +278,118 @@ pub struct Navigator {
     /// of the training step whose address is nearest the location's. None when the
     /// demonstrations had no positions.
     location_xy: Option<Vec<f64>>,
+    /// The graph navigator's route graph and where it believes it is.
+    graph: Option<Box<GraphState>>,
+}
+
+/// The route graph, the localiser on it, and the plan to the told goal.
+#[derive(Clone, Debug)]
+pub struct GraphState {
+    pub graph: RouteGraph,
+    /// The light and beacons as the demonstrations show them.
+    pub landmarks: Landmarks,
+    localiser: Localiser,
+    /// The cost-to-go of every node to the told goal (empty before one is told).
+    ctg: Vec<f64>,
+    /// The plan of the last step: the nodes it aims along (empty: lost).
+    plan: Vec<usize>,
+    /// The last confident estimate, and for how many steps in a row the estimate
+    /// has been confident and where the one before it said.
+    last: Option<[f64; 3]>,
+    settled: usize,
+}
+
+/// The graph navigator follows its plan once its estimate has been confident and
+/// steady for this many steps in a row (until then, it acts as told the goal).
+const SETTLE_STEPS: usize = 5;
+
+/// `pose` moved by `odometry` (forward, leftward, turn in its frame).
+fn shift(pose: [f64; 3], odometry: [f64; 3]) -> [f64; 3] {
+    let (s, c) = pose[2].sin_cos();
+    let [f, l, t] = odometry;
+    [pose[0] + c * f - s * l, pose[1] + s * f + c * l, wrap(pose[2] + t)]
+}
+
+impl GraphState {
+    /// The localiser's estimate after the last step and the weight behind it.
+    pub fn estimate(&self) -> Option<([f64; 3], f64)> {
+        self.localiser.estimate()
+    }
+    /// The nodes of the last step's plan (empty where the robot was lost).
+    pub fn plan(&self) -> &[usize] {
+        &self.plan
+    }
+
+    /// The state around `graph`, whose nodes' perceptions `perception` scaled.
+    fn new(graph: RouteGraph, perception: &Scaler) -> Result<GraphState> {
+        if graph.steer_per_curvature() <= 0.0 {
+            return Err(SimError::argument(
+                "demonstrations",
+                "they never turn, so the graph navigator cannot learn how steering bends the path",
+            ));
+        }
+        let localiser = Localiser::new(&graph);
+        let raw: Vec<Vec<f64>> = (0..graph.nodes.len())
+            .map(|u| {
+                let mut o = vec![0.0; PERCEPTION_DIM];
+                perception.inverse(graph.perception(u), &mut o);
+                o
+            })
+            .collect();
+        let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
+        let landmarks = Landmarks::fit(SensorModel::seed(), &graph.nodes.pose, &views);
+        Ok(GraphState { graph, landmarks, localiser, ctg: Vec::new(), plan: Vec::new(), last: None, settled: 0 })
+    }
+
+    /// Localises on the graph; where the estimate is confident and a path to the
+    /// goal starts near it, the command that pursues the path: the steering that
+    /// bends the path through the point `lookahead_m` along it (the demonstrations'
+    /// steering per curvature times 2 sin(alpha) / distance, alpha its bearing),
+    /// at the speed the demonstration was driven at there. None: lost.
+    fn follow(&mut self, raw: &[f64], scaled: &[f64], odometry: Option<[f64; 3]>, tau: f64) -> Option<[f64; 2]> {
+        self.localiser.step(&self.graph, &self.landmarks, raw, scaled, odometry, tau);
+        self.plan.clear();
+        let (pose, weight) = self.localiser.estimate()?;
+        // Confident, and where it was a step ago (moved as the odometry says).
+        let moved = self.last.map(|l| shift(l, odometry.unwrap_or([0.0; 3])));
+        let steady = moved.is_some_and(|m| {
+            (m[0] - pose[0]).hypot(m[1] - pose[1]) <= self.graph.config.cluster_radius_m
+                && wrap(m[2] - pose[2]).abs() <= self.graph.config.cluster_heading_rad
+        });
+        let confident = weight >= self.graph.config.confidence;
+        self.settled = if confident && steady { self.settled + 1 } else { 0 };
+        self.last = confident.then_some(pose);
+        if self.settled < SETTLE_STEPS || self.ctg.is_empty() {
+            return None;
+        }
+        let look = self.graph.config.lookahead_m;
+        let (u, target) = match self.graph.entry(pose, &self.ctg) {
+            Some(u) => {
+                self.plan = self.graph.plan(u, &self.ctg, look);
+                (u, self.graph.nodes.pose[*self.plan.last()?])
+            }
+            // Off the routes: toward the node where driving there and on costs least.
+            None => {
+                let u = self.graph.approach(pose, &self.ctg)?;
+                let q = self.graph.nodes.pose[u];
+                self.plan = vec![u];
+                if (q[0] - pose[0]).hypot(q[1] - pose[1]) > look {
+                    (u, q)
+                } else {
+                    self.plan = self.graph.plan(u, &self.ctg, look);
+                    (u, self.graph.nodes.pose[*self.plan.last()?])
+                }
+            }
+        };
+        let speed = self.graph.nodes.motor[u][0];
+        let (dx, dy) = (target[0] - pose[0], target[1] - pose[1]);
+        let d = dx.hypot(dy);
+        if d < 1e-6 {
+            return Some(self.graph.nodes.motor[u]);
+        }
+        let alpha = wrap(dy.atan2(dx) - pose[2]);
+        Some([speed, self.graph.steer_per_curvature() * 2.0 * alpha.sin() / d])
+    }
 }
 
 /// What a navigator with destinations is built from: the destinations (`list`),
@@ -353,6 +480,7 @@ impl Navigator {
             address: vec![0.0; n],
             action: vec![0.0; k],
             location_xy: None,
+            graph: None,
         })
     }
 
@@ -475,6 +603,22 @@ impl Navigator {
         }
         let setup = DestinationSetup { mode, list, config, index, noise_floor: tau };
         let mut nav = Navigator::with_destinations(mem, (ps, ms), context_lag, setup)?;
+        if mode == DestinationMode::Graph {
+            let mut rows = Vec::with_capacity(demos.len());
+            for (i, (d, (p, _))) in demos.iter().zip(&scaled).enumerate() {
+                let xy = d.xy.as_deref().filter(|v| v.len() == 2 * (d.perception.len() / PERCEPTION_DIM));
+                let xy = xy.ok_or_else(|| {
+                    SimError::argument(
+                        "demonstrations",
+                        format!("demonstration {i} has no positions (one x, y per step); the graph navigator builds its graph from where the demonstrations went"),
+                    )
+                })?;
+                rows.push((p.as_slice(), d.motor.as_slice(), xy, of[i]));
+            }
+            let graph = GraphConfig::default();
+            let nodes = Nodes::sample(&rows, graph.node_spacing_m);
+            nav.set_graph(nodes, graph)?;
+        }
         if let Some(xy) = xy {
             let rows: Vec<f64> = coded.iter().flat_map(|(p, _)| p.iter().copied()).collect();
             nav.location_xy = Some(nav.learned_where(&rows, &xy, want + g));
@@ -486,6 +630,26 @@ impl Navigator {
         self.context_lag
     }
 
+    /// The graph navigator's route graph and localiser (None for the others).
+    pub fn graph(&self) -> Option<&GraphState> {
+        self.graph.as_deref()
+    }
+
+    /// Gives a graph-mode navigator its route graph (a navigator file stores the
+    /// nodes); an error for the other modes.
+    pub fn set_graph(&mut self, nodes: Nodes, config: GraphConfig) -> Result<()> {
+        let graph_mode = self.destinations.as_ref().is_some_and(|d| d.mode == DestinationMode::Graph);
+        if !graph_mode {
+            return Err(SimError::argument("graph", "only a navigator with destination 'graph' has a route graph"));
+        }
+        let g = self.destinations.as_ref().map_or(0, |d| d.list.len());
+        if let Some(&bad) = nodes.destination.iter().find(|&&x| x >= g) {
+            return Err(SimError::argument("graph", format!("a node of destination {bad}; there are {g}")));
+        }
+        self.graph = Some(Box::new(GraphState::new(RouteGraph::new(nodes, config)?, &self.perception)?));
+        Ok(())
+    }
+
     pub fn destinations(&self) -> Option<&Destinations> {
         self.destinations.as_ref()
     }
@@ -495,10 +659,17 @@ impl Navigator {
     /// destinations, is not told (it ignores the goal).
     pub fn set_goal(&mut self, goal: &Region) -> Result<()> {
         if let Some(d) = self.destinations.as_mut()
-            && d.mode == DestinationMode::Goal
+            && d.mode.told()
         {
             let hit = destinations_for(&d.list, goal, d.config.radius_m)?;
             d.belief.restrict(Some(&hit));
+            if let Some(g) = self.graph.as_mut() {
+                let avoid: Vec<[f64; 2]> = (0..d.list.len())
+                    .filter(|h| !hit.contains(h))
+                    .flat_map(|h| d.list[h].ends.iter().copied())
+                    .collect();
+                g.ctg = g.graph.cost_to_go(&hit, &avoid);
+            }
             d.told = Some(hit);
         }
         Ok(())
@@ -506,6 +677,13 @@ impl Navigator {
 
     /// The motor command for a raw perception; extends the perception history.
     pub fn act(&mut self, perception: &[f64]) -> Result<[f64; 2]> {
+        self.act_moved(perception, None)
+    }
+
+    /// [`Self::act`] with what the wheel odometry measured of the last step
+    /// (forward m, leftward m, turn rad), which the graph navigator integrates;
+    /// None: not known (the graph navigator's particles then diffuse).
+    pub fn act_moved(&mut self, perception: &[f64], odometry: Option<[f64; 3]>) -> Result<[f64; 2]> {
         if perception.len() != PERCEPTION_DIM {
             return Err(SimError::argument(
                 "perception",
@@ -514,7 +692,7 @@ impl Navigator {
         }
         let n = PERCEPTION_DIM;
         if let Some(d) = &self.destinations
-            && d.mode == DestinationMode::Goal
+            && d.mode.told()
             && d.told.is_none()
         {
             return Err(SimError::argument(
@@ -562,6 +740,11 @@ impl Navigator {
         self.memory.act_into(&self.address, &mut self.action)?;
         let mut out = [0.0; 2];
         self.motor.inverse(&self.action, &mut out);
+        if let (Some(g), Some(d)) = (self.graph.as_mut(), self.destinations.as_ref()) {
+            if let Some(c) = g.follow(perception, &now, odometry, d.noise_floor()) {
+                out = c;
+            }
+        }
         Ok(out)
     }
 }
@@ -648,6 +831,12 @@ impl Controller for Navigator {
     fn reset(&mut self) {
         self.recent.clear();
         self.memory.reset();
+        if let Some(g) = self.graph.as_mut() {
+            g.localiser.reset(&g.graph);
+            g.plan.clear();
+            g.last = None;
+            g.settled = 0;
+        }
         if let Some(d) = self.destinations.as_mut() {
             d.belief.reset();
         }
@@ -656,7 +845,7 @@ impl Controller for Navigator {
         Navigator::set_goal(self, goal)
     }
     fn command(&mut self, obs: &Observation) -> Result<[f64; 2]> {
-        self.act(obs.perception)
+        self.act_moved(obs.perception, Some(obs.odometry))
     }
     fn belief(&self) -> Option<Vec<f64>> {
         self.destinations.as_ref().map(|d| d.probabilities())

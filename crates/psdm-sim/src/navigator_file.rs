@@ -14,6 +14,7 @@ use serde_json::{Value, json};
 use crate::destination::{Destination, DestinationConfig};
 use crate::error::Result;
 use crate::navigator::{DestinationMode, DestinationSetup, NavMemory, Navigator};
+use crate::route_graph::{GraphConfig, Nodes};
 use crate::scaler::Scaler;
 
 fn scaler_json(s: &Scaler) -> Value {
@@ -41,7 +42,51 @@ pub fn header(nav: &Navigator) -> Value {
             "noise_floor": d.noise_floor(),
         });
     }
+    if let Some(g) = nav.graph() {
+        let c = &g.graph.config;
+        h["graph"] = json!({
+            "node_spacing_m": c.node_spacing_m,
+            "join_radius_m": c.join_radius_m,
+            "join_heading_rad": c.join_heading_rad,
+            "turn_cost_m_per_rad": c.turn_cost_m_per_rad,
+            "hop_radius_m": c.hop_radius_m,
+            "hop_cost_factor": c.hop_cost_factor,
+            "avoid_radius_m": c.avoid_radius_m,
+            "lookahead_m": c.lookahead_m,
+            "particles": c.particles,
+            "match_radius_m": c.match_radius_m,
+            "match_heading_rad": c.match_heading_rad,
+            "confidence": c.confidence,
+            "cluster_radius_m": c.cluster_radius_m,
+            "cluster_heading_rad": c.cluster_heading_rad,
+        });
+    }
     h
+}
+
+/// The arrays of the route graph's nodes: name, columns.
+const GRAPH_ARRAYS: [(&str, usize); 5] = [
+    ("graph.pose", 3),
+    ("graph.perception", PERCEPTION_DIM),
+    ("graph.motor", 2),
+    ("graph.demo", 1),
+    ("graph.destination", 1),
+];
+
+fn graph_arrays(n: &Nodes) -> Vec<Extra> {
+    let k = n.len();
+    let data: [Vec<f64>; 5] = [
+        n.pose.iter().flatten().copied().collect(),
+        n.perception.clone(),
+        n.motor.iter().flatten().copied().collect(),
+        n.demo.iter().map(|&d| d as f64).collect(),
+        n.destination.iter().map(|&d| d as f64).collect(),
+    ];
+    GRAPH_ARRAYS
+        .iter()
+        .zip(data)
+        .map(|(&(name, cols), data)| Extra { name: name.into(), shape: vec![k, cols], data })
+        .collect()
 }
 
 /// The array of where each location was learned (m x 2).
@@ -68,6 +113,9 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
                 .collect()
         })
         .unwrap_or_default();
+    if let Some(g) = nav.graph() {
+        arrays.extend(graph_arrays(&g.graph.nodes));
+    }
     if let Some(xy) = nav.location_xy() {
         arrays.push(Extra { name: LOCATION_XY.into(), shape: vec![xy.len() / 2, 2], data: xy.to_vec() });
     }
@@ -108,6 +156,7 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
         Model::NearestNeighbour(t) => NavMemory::NearestNeighbour(t),
         Model::Kanerva(_) => return Err(bad("a KanervaSDM cannot drive the robot".into()).into()),
     };
+    let nav_header_graph = nav.get("graph").cloned();
     let built = match nav.get("destinations") {
         None => Navigator::new(mem, ps, ms, lag),
         Some(d) => {
@@ -173,6 +222,66 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
             .into());
         }
         nav.set_location_xy(Some(a.data.clone())).map_err(|e| bad(e.to_string()))?;
+    }
+    if let Some(g) = nav_header_graph {
+        let num = |k: &str| -> std::result::Result<f64, CoreError> {
+            g.get(k).and_then(Value::as_f64).ok_or_else(|| bad(format!("navigator.graph.{k} is not a number")))
+        };
+        let particles = g
+            .get("particles")
+            .and_then(Value::as_u64)
+            .ok_or_else(|| bad("navigator.graph.particles is not a whole number".into()))?;
+        let config = GraphConfig {
+            node_spacing_m: num("node_spacing_m")?,
+            join_radius_m: num("join_radius_m")?,
+            join_heading_rad: num("join_heading_rad")?,
+            turn_cost_m_per_rad: num("turn_cost_m_per_rad")?,
+            hop_radius_m: num("hop_radius_m")?,
+            hop_cost_factor: num("hop_cost_factor")?,
+            avoid_radius_m: num("avoid_radius_m")?,
+            lookahead_m: num("lookahead_m")?,
+            particles: usize::try_from(particles).unwrap_or(usize::MAX),
+            match_radius_m: num("match_radius_m")?,
+            match_heading_rad: num("match_heading_rad")?,
+            confidence: num("confidence")?,
+            cluster_radius_m: num("cluster_radius_m")?,
+            cluster_heading_rad: num("cluster_heading_rad")?,
+        };
+        let mut cols: Vec<&[f64]> = Vec::new();
+        let mut k = None;
+        for (name, c) in GRAPH_ARRAYS {
+            let a = arrays
+                .iter()
+                .find(|a| a.name == name)
+                .ok_or_else(|| bad(format!("array 'x.{name}' (the route graph) is missing")))?;
+            let rows = a.shape.first().copied().unwrap_or(0);
+            if a.shape != [rows, c] || k.is_some_and(|k| k != rows) {
+                return Err(bad(format!(
+                    "array 'x.{name}' has shape {:?}; expected (N, {c}), N as the others",
+                    a.shape
+                ))
+                .into());
+            }
+            k = Some(rows);
+            cols.push(&a.data);
+        }
+        let index = |v: f64, what: &str| -> std::result::Result<usize, CoreError> {
+            if v >= 0.0 && v.fract() == 0.0 && v < u32::MAX as f64 {
+                Ok(v as usize)
+            } else {
+                Err(bad(format!("array 'x.graph.{what}' holds {v}; expected whole numbers >= 0")))
+            }
+        };
+        let nodes = Nodes {
+            pose: cols[0].chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            perception: cols[1].to_vec(),
+            motor: cols[2].chunks(2).map(|c| [c[0], c[1]]).collect(),
+            demo: cols[3].iter().map(|&v| index(v, "demo")).collect::<std::result::Result<_, _>>()?,
+            destination: cols[4].iter().map(|&v| index(v, "destination")).collect::<std::result::Result<_, _>>()?,
+        };
+        nav.set_graph(nodes, config).map_err(|e| bad(e.to_string()))?;
+    } else if nav.destinations().is_some_and(|d| d.mode == DestinationMode::Graph) {
+        return Err(bad("a graph navigator without navigator.graph".into()).into());
     }
     Ok((nav, user.get("extra").cloned().unwrap_or(Value::Null)))
 }

@@ -18,8 +18,9 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
         psdm_core::cancel::check()?;
         let step = ep.steps();
         let pose = *ep.pose();
+        let odometry = ep.odometry();
         let (readings, perception) = ep.sense(arena);
-        let nav = controller.command(&Observation { step, pose: &pose, readings, perception })?;
+        let nav = controller.command(&Observation { step, pose: &pose, readings, perception, odometry })?;
         if let Some(b) = controller.belief() {
             ep.push_belief(b);
         }

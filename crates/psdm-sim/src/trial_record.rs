@@ -41,6 +41,9 @@ pub struct TrialSpec {
     /// Noise seed; `None` runs noise-free.
     pub seed: Option<u64>,
     pub max_steps: Option<usize>,
+    /// Kidnapping: before step k, the robot is carried to this pose, and its
+    /// odometry does not see it (the `kidnapped` start set).
+    pub kidnap: Option<(usize, Pose)>,
 }
 
 /// Everything a trial recorded, per step, and its metrics.

@@ -42,6 +42,7 @@ fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
                 other_goals: vec![],
                 seed: Some(3),
                 max_steps: None,
+                kidnap: None,
             };
             t.reset();
             let res = run_trial(&a, &mut t as &mut dyn Controller, &spec).unwrap();
@@ -98,6 +99,7 @@ fn trial_batches_do_not_depend_on_the_thread_count() {
             other_goals: vec![],
             seed: Some(100 + i),
             max_steps: None,
+            kidnap: None,
         })
         .collect();
     let run = |threads: usize| {

@@ -42,7 +42,7 @@ def bank_rows(nav: psdm.Navigator, held_out: Sequence[psdm.Demonstration]) -> li
     now: list[list[np.ndarray]] = [[] for _ in range(h)]
     then: list[list[np.ndarray]] = [[] for _ in range(h)]
     for d in held_out:
-        goal = np.array([*d.pose[-1, :2], 1e-3]) if nav.destination == "goal" else None
+        goal = np.array([*d.pose[-1, :2], 1e-3]) if nav.destination in ("goal", "graph") else None
         r = nav.recall(d.perception, goal=goal)
         steer = d.motor[:, 1]
         for i in range(h):

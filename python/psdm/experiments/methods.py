@@ -19,7 +19,8 @@ class Method:
     #: Seconds back of the perception that joins the current one in the address (0: none).
     context_secs: float = 0.0
     #: The destination code in the address: None (none), "belief" (inferred from the
-    #: perceptions alone) or "goal" (told the goal; the method's name ends in "-goal").
+    #: perceptions alone), "goal" (told the goal; the method's name ends in "-goal")
+    #: or "graph" (told the goal, with the route graph; the name ends in "-graph").
     destination: str | None = None
     #: beta of equation 4, or None for psdm's default (docs/memories.md). The methods
     #: beyond the seed keep BEYOND_SEED_BETA, the gain they were built and measured
@@ -38,15 +39,23 @@ class Method:
             "gamma": self.gamma,
             "context_secs": self.context_secs,
             "destination": self.destination,
-            "told_goal": self.destination == "goal",
+            "told_goal": self.told_goal,
             "beta": self.beta,
             "init": self.init,
         }
+
+    @property
+    def told_goal(self) -> bool:
+        """Whether a trial tells the method its goal."""
+        return self.destination in TOLD
 
     def context_lag(self, dt_secs: float) -> int:
         """The context lag in steps of the arena's time step."""
         return round(self.context_secs / dt_secs) if self.context_secs > 0 else 0
 
+
+#: The destinations that tell the navigator the trial's goal.
+TOLD = ("goal", "graph")
 
 #: The gain of equation 4 and the start of the banks of the methods beyond the
 #: seed (the context address and the destination navigator): the values they were
@@ -77,13 +86,34 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     # perceptions alone ("-belief"), or the navigator is told the goal ("-goal").
     out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief", beta=b, init=i))
     out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal", beta=b, init=i))
+
     if not protocol.methods:
         return out
+    out += OPT_IN
     known = {m.name for m in out}
     for name in protocol.methods:
         if name not in known:
             raise psdm.ParameterError(f"method {name!r}: expected one of {', '.join(m.name for m in out)}")
     return [m for m in out if m.name in protocol.methods]
+
+
+#: Methods that run only when named (`--methods`): the graph navigator, the
+#: told-goal navigator with a route graph over the demonstrations on which it
+#: localises itself and plans (docs/memories.md, "The graph navigator"). It is
+#: not among the defaults: from anywhere it measured within noise of the
+#: told-goal navigator, at about seven times its cost per step
+#: (docs/results.md, "From anywhere").
+OPT_IN = [
+    Method(
+        "predictive-h8-uniform-graph",
+        "predictive",
+        8,
+        "uniform",
+        destination="graph",
+        beta=BEYOND_SEED_BETA,
+        init=BEYOND_SEED_INIT,
+    )
+]
 
 
 METHODS = methods_for()

@@ -53,7 +53,7 @@ def table_rows(suite: dict[str, Any]) -> list[list[str]]:
         rows.append(
             [
                 (f"L={r['shared_length_m']:g} " if "shared_length_m" in r else "") + r["start_set"],
-                r["method"] + (" (told the goal)" if r["method"].endswith("-goal") else ""),
+                r["method"] + (" (told the goal)" if r["method"].endswith(("-goal", "-graph")) else ""),
                 f"{_pct(r['success_rate'])} [{_pct(lo)}, {_pct(hi)}]",
                 _pct(r["wrong_goal_rate"]),
                 "-" if t is None else f"{t:.1f}",
@@ -87,11 +87,12 @@ def markdown(doc: dict[str, Any]) -> str:
         out.extend("| " + " | ".join(r) + " |" for r in table_rows(s))
         if s.get("per_route"):
             out.append("\nWhere each route's trials ended (goal reached or outcome):\n")
-            out.append("| method | route | reached |")
-            out.append("|---|---|---|")
+            out.append("| method | start set | route | reached |")
+            out.append("|---|---|---|---|")
             for pr in s["per_route"]:
                 reached = ", ".join(f"{k}: {v}" for k, v in sorted(pr["reached"].items()))
-                out.append(f"| {pr['method']} | {pr['route']} | {reached} |")
+                # Records written before the told start sets had only route starts.
+                out.append(f"| {pr['method']} | {pr.get('start_set', 'route-starts')} | {pr['route']} | {reached} |")
     if several(doc):
         out.append("\n## Over seeds and arenas\n")
         out.append("Pooled: the successes of every seed over all their trials, with the Wilson interval.\n")

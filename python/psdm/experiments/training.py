@@ -52,7 +52,7 @@ def training_error(nav: psdm.Navigator, demos: Sequence[psdm.Demonstration]) -> 
     """RMS over all steps and motor components of the navigator's open-loop output
     (every demonstration from an empty history; in parallel)."""
     # A navigator told the goal is told where each demonstration ended.
-    goals = [(*d.pose[-1, :2], 1e-3) for d in demos] if nav.destination == "goal" else None
+    goals = [(*d.pose[-1, :2], 1e-3) for d in demos] if nav.destination in ("goal", "graph") else None
     outs = nav.predict_many([d.perception for d in demos], goals=goals)
     err = sum(float(np.sum((out - d.motor) ** 2)) for out, d in zip(outs, demos, strict=True))
     count = sum(out.size for out in outs)

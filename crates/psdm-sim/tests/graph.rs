@@ -1,0 +1,186 @@
+//! The graph navigator on the example aliasing arena: composing routes, being
+//! kidnapped, its model file; and the wheel odometry and kidnapping of a trial.
+
+use std::path::PathBuf;
+
+use psdm_core::{SdmConfig, SelfOrganizingSDM};
+use psdm_sim::navigator::address_dim;
+use psdm_sim::route_graph::{GraphConfig, Nodes, RouteGraph};
+use psdm_sim::{
+    Arena, DestinationConfig, DestinationMode, Episode, NavMemory, Navigator, Outcome, Pose, Region, TrainingDemo,
+    TrialSpec, navigator_file, record, run_trial,
+};
+
+fn example(name: &str) -> Arena {
+    let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas").join(name);
+    Arena::load(&p).unwrap()
+}
+
+/// A graph navigator trained on `per_route` noisy demonstrations of every route.
+fn graph_navigator(arena: &Arena, per_route: u64) -> Navigator {
+    let mut demos = Vec::new();
+    for (i, r) in arena.routes.iter().enumerate() {
+        for k in 0..per_route {
+            let d = record(arena, r, None, Some(1000 * i as u64 + k), None).unwrap().demonstration;
+            demos.push(TrainingDemo {
+                perception: d.perception.iter().flatten().copied().collect(),
+                motor: d.motor.iter().flatten().copied().collect(),
+                end: d.pose.last().map(|p| [p[0], p[1]]),
+                route: Some(r.name.clone()),
+                xy: Some(d.pose.iter().flat_map(|p| [p[0], p[1]]).collect()),
+            });
+        }
+    }
+    let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();
+    let cfg = SdmConfig { locations: pairs, input_dim: address_dim(0), output_dim: 2, seed: 3, ..SdmConfig::default() };
+    let mem = NavMemory::SelfOrganizing(SelfOrganizingSDM::new(cfg).unwrap());
+    let dest = Some((DestinationMode::Graph, DestinationConfig::default()));
+    Navigator::fit(&mem, &demos, 1, 0, dest).unwrap()
+}
+
+fn spec(arena: &Arena, start: Pose, goal: &str, seed: u64, kidnap: Option<(usize, Pose)>) -> TrialSpec {
+    let others: Vec<(String, Region)> = arena
+        .routes
+        .iter()
+        .filter(|r| r.name != goal)
+        .map(|r| (r.name.clone(), arena.goal_region(&r.name).unwrap()))
+        .collect();
+    TrialSpec {
+        start,
+        goal: arena.goal_region(goal).unwrap(),
+        other_goals: others,
+        seed: Some(seed),
+        max_steps: None,
+        kidnap,
+    }
+}
+
+fn route_start(arena: &Arena, name: &str) -> Pose {
+    let w = &arena.routes.iter().find(|r| r.name == name).unwrap().waypoints;
+    Pose::new(w[0][0], w[0][1], (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]))
+}
+
+/// Route C runs west to east across the arena; A's last leg crosses it on its way
+/// north-west to A's goal. No demonstration drives from C's start to A's goal:
+/// the robot must leave C where A crosses it.
+#[test]
+fn a_robot_on_route_c_told_goal_a_switches_routes_where_they_cross() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 6);
+    let start = route_start(&arena, "C");
+    let mut reached = 0;
+    for seed in 0..5 {
+        let mut c = nav.clone();
+        let r = run_trial(&arena, &mut c, &spec(&arena, start, "A", seed, None)).unwrap();
+        reached += usize::from(r.outcome == Outcome::Success);
+        // It leaves C: it never gets within 1 m of C's end.
+        let c_end = arena.goal_region("C").unwrap().center;
+        assert!(
+            r.poses.iter().all(|p| (p[0] - c_end[0]).hypot(p[1] - c_end[1]) > 1.0),
+            "seed {seed}: drove on to C's goal"
+        );
+    }
+    assert!(reached >= 4, "reached A from C's start in {reached} of 5 trials");
+}
+
+/// Carried from route A's first stretch to route D's start mid-run, unseen by its
+/// odometry, the robot finds itself again on D and still reaches A's goal, which
+/// D crosses A's route on the way to.
+#[test]
+fn a_kidnapped_robot_finds_itself_again_and_reaches_its_goal() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 6);
+    let to = route_start(&arena, "D");
+    let mut reached = 0;
+    for seed in 0..5 {
+        let mut c = nav.clone();
+        let s = spec(&arena, route_start(&arena, "A"), "A", seed, Some((60, to)));
+        let r = run_trial(&arena, &mut c, &s).unwrap();
+        // The trial's record shows the carry: the pose after step 60 is D's start.
+        assert_eq!(r.poses[60], [to.x, to.y, to.heading_rad]);
+        reached += usize::from(r.outcome == Outcome::Success);
+    }
+    assert!(reached >= 4, "reached A after the kidnapping in {reached} of 5 trials");
+}
+
+#[test]
+fn the_graph_navigator_survives_its_model_file() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 3);
+    let dir = std::env::temp_dir().join(format!("psdm-graph-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("g.psdm");
+    navigator_file::save(&nav, &path, &serde_json::Value::Null).unwrap();
+    let (back, _) = navigator_file::load(&path).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+    let (a, b) = (nav.graph().unwrap(), back.graph().unwrap());
+    assert_eq!(a.graph.nodes, b.graph.nodes);
+    assert_eq!(a.graph.config, b.graph.config);
+    let start = route_start(&arena, "B");
+    let s = spec(&arena, start, "B", 9, None);
+    let (mut x, mut y) = (nav.clone(), back);
+    let (rx, ry) = (run_trial(&arena, &mut x, &s).unwrap(), run_trial(&arena, &mut y, &s).unwrap());
+    assert_eq!(rx.poses, ry.poses);
+}
+
+/// Two parallel demonstrations, the second a metre to the side: the cost-to-go
+/// runs along each, a hop joins them, and a node of the goal's demonstration
+/// needs no hop.
+#[test]
+fn cost_to_go_follows_the_demonstrations_and_hops_between_them() {
+    let n = psdm_sim::PERCEPTION_DIM;
+    let mut rows = Vec::new();
+    let mut data = Vec::new();
+    for (d, y) in [(0usize, 0.0), (1, 1.0)] {
+        let xy: Vec<f64> = (0..50).flat_map(|t| [0.1 * t as f64, y + 0.001 * (t * t) as f64]).collect();
+        data.push((vec![0.0; 50 * n], [0.3, 0.1].repeat(50), xy, d));
+    }
+    for (p, m, xy, d) in &data {
+        rows.push((p.as_slice(), m.as_slice(), xy.as_slice(), *d));
+    }
+    let nodes = Nodes::sample(&rows, 0.1);
+    let g = RouteGraph::new(nodes, GraphConfig::default()).unwrap();
+    let ctg = g.cost_to_go(&[1], &[]);
+    let k = g.nodes.len();
+    let last1 = k - 1;
+    assert_eq!(ctg[last1], 0.0);
+    // Along demonstration 1, the cost falls toward its end.
+    let of1: Vec<usize> = (0..k).filter(|&u| g.nodes.demo[u] == 1).collect();
+    assert!(of1.windows(2).all(|w| ctg[w[0]] > ctg[w[1]]));
+    // Demonstration 0 reaches it only by a hop: at least 3 times the metre between.
+    let first0 = 0;
+    assert!(ctg[first0].is_finite() && ctg[first0] > ctg[of1[0]]);
+    // Keeping away from demonstration 1's end blocks nothing of destination 1 itself.
+    assert_eq!(g.cost_to_go(&[1], &[[g.nodes.pose[last1][0], g.nodes.pose[last1][1]]])[first0], ctg[first0]);
+}
+
+/// The odometry measures the motion in the robot's frame (noise-free: exactly);
+/// a kidnapping moves the robot without the odometry seeing it.
+#[test]
+fn odometry_measures_each_step_and_misses_a_kidnapping() {
+    let arena = example("aliasing.toml");
+    let start = Pose::new(2.0, 2.0, 0.3);
+    let to = Pose::new(7.0, 7.0, -1.0);
+    let goal = Region { center: [9.0, 9.5], radius: 0.3 };
+    let s = TrialSpec { start, goal, other_goals: vec![], seed: None, max_steps: Some(30), kidnap: Some((10, to)) };
+    let mut ep = Episode::start(&arena, &s).unwrap();
+    assert_eq!(ep.odometry(), [0.0; 3]);
+    for step in 0..20 {
+        let before = *ep.pose();
+        ep.act(&arena, [0.3, 0.2], false).unwrap();
+        let after = if step == 9 { None } else { Some(*ep.pose()) };
+        let [f, l, t] = ep.odometry();
+        if let Some(a) = after {
+            let (sn, cs) = before.heading_rad.sin_cos();
+            let (dx, dy) = (a.x - before.x, a.y - before.y);
+            assert!((f - (cs * dx + sn * dy)).abs() < 1e-12 && (l - (-sn * dx + cs * dy)).abs() < 1e-12);
+            assert!((t - psdm_sim::pose::wrap(a.heading_rad - before.heading_rad)).abs() < 1e-12);
+        } else {
+            // Step 10 ends at the kidnap pose; its odometry is the short step driven.
+            assert_eq!(*ep.pose(), to);
+            assert!(f.hypot(l) < 0.1, "the odometry saw the carry: {f}, {l}");
+        }
+    }
+    let bad = TrialSpec { kidnap: Some((5, Pose::new(-1.0, 5.0, 0.0))), ..s };
+    assert!(Episode::start(&arena, &bad).is_err());
+}
