@@ -33,6 +33,11 @@ class Protocol:
     aliasing_trials_per_route: int = 25
     start_jitter_m: float = 0.15
     start_jitter_deg: float = 10.0
+    # Told the goal (aliasing and branching): per route, trials from anywhere (at
+    # least min_home_distance_m from the goal) and kidnapped (from the route's start,
+    # carried to an anywhere pose after a fraction of the route's duration).
+    told_trials_per_route: int = 25
+    kidnap_after: tuple[float, float] = (0.2, 0.6)
     # One-one (the seed's figure 3(a)): one route followed from perturbed starts.
     one_one_trials: int = 50
     one_one_lateral_m: float = 0.5

@@ -1,5 +1,5 @@
-"""Seeded start poses: near a route, anywhere, at a route's start (jittered), and
-around a route's start (perturbed)."""
+"""Seeded start poses: near a route, anywhere, at a route's start (jittered), at a
+route's start and kidnapped, and around a route's start (perturbed)."""
 
 from __future__ import annotations
 
@@ -81,6 +81,21 @@ def anywhere(
         return pose if far and _free(arena, pose) else None
 
     return _sample(n, draw, f"arena '{arena.name}': no room for {n} start poses")
+
+
+def kidnapped(
+    arena: psdm.Arena, route: str, n: int, rng: np.random.Generator, steps: int, p: Protocol = PROTOCOL
+) -> tuple[np.ndarray, np.ndarray]:
+    """From the route's start (jittered), carried to an `anywhere` pose (for the
+    route's goal) after a uniform fraction `kidnap_after` of `steps`, the route's
+    demonstrated duration. Returns the starts (N, 3) and the kidnappings (N, 4):
+    step, x, y, heading."""
+    poses = route_start(arena, route, n, rng, p)
+    gx, gy, _ = arena.goal_region(route)
+    to = anywhere(arena, n, rng, (gx, gy), p)
+    lo, hi = p.kidnap_after
+    at = np.maximum(1, np.round(rng.uniform(lo, hi, n) * steps))
+    return poses, np.column_stack([at, to])
 
 
 def route_start(arena: psdm.Arena, route: str, n: int, rng: np.random.Generator, p: Protocol = PROTOCOL) -> np.ndarray:

@@ -8,7 +8,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -35,8 +35,22 @@ CASES = {
     "one-one": "one-one",
 }
 Progress = Callable[[str, int], None]
-#: A start set: (name, route or None, start poses (N, 3), goal, other goals).
-StartSet = tuple[str, str | None, np.ndarray, str, list[str]]
+
+
+class StartSet(NamedTuple):
+    """Trials from `poses` (N, 3) to `goal`, `others` ending them as wrong goals;
+    `route` names the route the starts belong to (None: the arena). `kidnaps`
+    (N, 4): when and where each trial's robot is carried (None: never).
+    `told_only`: run only for the methods told the goal (from anywhere, a method
+    that is not told has no goal to go to)."""
+
+    name: str
+    route: str | None
+    poses: np.ndarray
+    goal: str
+    others: list[str]
+    kidnaps: np.ndarray | None = None
+    told_only: bool = False
 
 
 def builtin_arena(suite: str) -> Path:
@@ -82,19 +96,15 @@ class Trial:
 Source = tuple[str, str]
 
 
-def _trials(
-    arena: psdm.Arena, nav: psdm.Navigator, poses: np.ndarray, goal: str, others: list[str], seeds: int
-) -> list[Trial]:
+def _trials(arena: psdm.Arena, nav: psdm.Navigator, s: StartSet, seeds: int) -> list[Trial]:
     """One batch: a method's navigator from every start of a start set."""
-    res = psdm.run_trials(arena, nav, poses, goal=goal, other_goals=others, seeds=seeds)
+    res = psdm.run_trials(arena, nav, s.poses, goal=s.goal, other_goals=s.others, seeds=seeds, kidnaps=s.kidnaps)
     return [Trial.of(r) for r in res]
 
 
-def trial_task(
-    source: Source, nav: psdm.Navigator, poses: np.ndarray, goal: str, others: list[str], seeds: int
-) -> list[Trial]:
+def trial_task(source: Source, nav: psdm.Navigator, s: StartSet, seeds: int) -> list[Trial]:
     """A batch of trials as a task of its own (the Ray executor's unit)."""
-    return _trials(psdm.Arena.from_toml(*source), nav, poses, goal, others, seeds)
+    return _trials(psdm.Arena.from_toml(*source), nav, s, seeds)
 
 
 def record_task(
@@ -221,25 +231,34 @@ def _batches(
     batch_seed = [seed * 1_000_003 + 10_000 * idx for idx in range(len(sets))]
     ex = EXECUTOR.get()
     ran: dict[tuple[int, int], list[Trial]] = {}
+
+    def runs(mi: int, idx: int) -> bool:
+        return trained[mi][0].told_goal or not sets[idx].told_only
+
     if ex is not None:
-        calls = [(mi, idx) for mi in range(len(trained)) for idx in range(len(sets))]
+        calls = [(mi, idx) for mi in range(len(trained)) for idx in range(len(sets)) if runs(mi, idx)]
         refs = [ex.put(nav) for _, nav, _ in trained]
 
         def finished(j: int) -> None:
             mi, idx = calls[j]
             if progress:  # the bar advances by the trials of each finished task, and counts the tasks
-                progress(f"{ex.tasks_done} tasks done, trials of {trained[mi][0].name}", len(sets[idx][2]))
+                progress(f"{ex.tasks_done} tasks done, trials of {trained[mi][0].name}", len(sets[idx].poses))
 
-        args = [(source, refs[mi], sets[idx][2], sets[idx][3], sets[idx][4], batch_seed[idx]) for mi, idx in calls]
+        args = [(source, refs[mi], sets[idx], batch_seed[idx]) for mi, idx in calls]
         ran = dict(zip(calls, ex.run(trial_task, args, on_done=finished), strict=True))
     for mi, (method, nav, _) in enumerate(trained):
         by_set: dict[str, list[tuple[Trial, float]]] = {}
-        for idx, (set_name, route, poses, goal, others) in enumerate(sets):
+        for idx, st in enumerate(sets):
+            if not runs(mi, idx):
+                continue
+            set_name, route, poses, goal = st.name, st.route, st.poses, st.goal
             gx, gy, gr = arena.goal_region(goal)
             if goal not in geo:
                 geo[goal] = Geodesic(arena, (gx, gy))
-            res = ran[(mi, idx)] if ex is not None else _trials(arena, nav, poses, goal, others, batch_seed[idx])
-            shortest = [geo[goal].length(s[:2], gr) for s in poses]
+            res = ran[(mi, idx)] if ex is not None else _trials(arena, nav, st, batch_seed[idx])
+            # A kidnapped robot's shortest path starts where it is put.
+            at = poses if st.kidnaps is None else st.kidnaps[:, 1:]
+            shortest = [geo[goal].length(s[:2], gr) for s in at]
             by_set.setdefault(set_name, []).extend(zip(res, shortest, strict=True))
             per = p.trajectories_kept if route is None else 1
             chosen = list(res[:per])
@@ -251,7 +270,9 @@ def _batches(
                 for r in res:
                     key = r.reached or r.outcome
                     reached[key] = reached.get(key, 0) + 1
-                per_route.append({"method": method.name, "route": route, "n": len(res), "reached": reached})
+                per_route.append(
+                    {"method": method.name, "start_set": set_name, "route": route, "n": len(res), "reached": reached}
+                )
             if progress and ex is None:
                 progress(f"trials of {method.name}", len(poses))
         for set_name, pairs in by_set.items():
@@ -319,8 +340,8 @@ def _homing(
     home = arena.home[:2]
     rng = np.random.default_rng(seed)
     sets: list[StartSet] = [
-        ("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
-        ("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
+        StartSet("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
+        StartSet("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
     ]
     out = _suite_record("homing", arena, arena_info(text, str(arena_path)), seed, p)
     return out | {"trials_per_start_set": n} | _run_sets(arena, (text, str(arena_path)), sets, seed, p, progress)
@@ -346,27 +367,40 @@ def _aliasing(
     (one-many) is the same on an arena whose routes share their start."""
     text, arena = _load(arena_path)
     source = (text, str(arena_path))
-    out = _aliasing_on(arena, source, n=p.aliasing_trials_per_route, seed=seed, p=p, progress=progress)
+    out = _aliasing_on(arena, source, n=p.aliasing_trials_per_route, seed=seed, p=p, progress=progress, told=True)
     return _suite_record(name, arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
 def _aliasing_on(
-    arena: psdm.Arena, source: Source, *, n: int, seed: int, p: Protocol, progress: Progress | None
+    arena: psdm.Arena,
+    source: Source,
+    *,
+    n: int,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None,
+    told: bool = False,
 ) -> dict[str, Any]:
-    """From every route's start, `n` trials to its own goal."""
+    """From every route's start, `n` trials to its own goal; with `told`, also
+    `told_trials_per_route` from anywhere and kidnapped, for the methods told the
+    goal (drawn after the route starts, so that those stay as they were)."""
     names = arena.route_names
     rng = np.random.default_rng(seed)
     sets = [
-        (
-            "route-starts",
-            r,
-            starts.route_start(arena, r, n, rng, p),
-            r,
-            arena.rival_goals(r),
-        )
-        for r in names
+        StartSet("route-starts", r, starts.route_start(arena, r, n, rng, p), r, arena.rival_goals(r)) for r in names
     ]
-    return {"trials_per_route": n} | _run_sets(arena, source, sets, seed, p, progress)
+    if told:
+        m = p.told_trials_per_route
+        for r in names:
+            gx, gy, _ = arena.goal_region(r)
+            poses = starts.anywhere(arena, m, rng, (gx, gy), p)
+            sets.append(StartSet("anywhere", r, poses, r, arena.rival_goals(r), told_only=True))
+        for r in names:
+            steps = len(arena.record(r, noise=False))
+            poses, kidnaps = starts.kidnapped(arena, r, m, rng, steps, p)
+            sets.append(StartSet("kidnapped", r, poses, r, arena.rival_goals(r), kidnaps, told_only=True))
+    out = {"trials_per_route": n} | ({"told_trials_per_route": p.told_trials_per_route} if told else {})
+    return out | _run_sets(arena, source, sets, seed, p, progress)
 
 
 def _one_one(
@@ -382,7 +416,8 @@ def _one_one(
     route = arena.route_names[0]
     n = p.one_one_trials
     rng = np.random.default_rng(seed)
-    sets: list[StartSet] = [("perturbed-starts", route, starts.perturbed_start(arena, route, n, rng, p), route, [])]
+    poses = starts.perturbed_start(arena, route, n, rng, p)
+    sets: list[StartSet] = [StartSet("perturbed-starts", route, poses, route, [])]
     out = _suite_record("one-one", arena, arena_info(text, str(arena_path)), seed, p)
     run = _run_sets(arena, (text, str(arena_path)), sets, seed, p, progress, [route])
     return out | {"route": route, "trials_per_route": n} | run
@@ -438,7 +473,8 @@ def suite_size(name: str, arena_path: Path | None, trials: int | None, p: Protoc
         return m * 2 * (trials or p.homing_trials)
     if name in ("aliasing", "branching"):
         arena = psdm.Arena.load(arena_path or builtin_arena(name))
-        return m * len(arena.route_names) * (trials or p.aliasing_trials_per_route)
+        told = sum(x.told_goal for x in methods_for(p)) * 2 * (trials or p.told_trials_per_route)
+        return len(arena.route_names) * (m * (trials or p.aliasing_trials_per_route) + told)
     if name == "one-one":
         return m * (trials or p.one_one_trials)
     return m * 2 * (trials or p.sweep_trials_per_route) * len(p.sweep_lengths_m)
@@ -462,6 +498,7 @@ def run_suite(
             protocol,
             homing_trials=trials,
             aliasing_trials_per_route=trials,
+            told_trials_per_route=trials,
             sweep_trials_per_route=trials,
             one_one_trials=trials,
         )

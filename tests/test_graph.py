@@ -1,0 +1,118 @@
+"""The graph navigator from Python and the command line, kidnapping in a batch of
+trials, and the told start sets of the aliasing suite (docs/memories.md, "The graph
+navigator"; docs/experiments.md)."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import tomllib
+
+import psdm
+from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments.protocol import Protocol
+
+ROOT = Path(__file__).resolve().parents[1]
+ALIASING = ROOT / "python" / "psdm" / "arenas" / "aliasing.toml"
+SMALL = ROOT / "tests" / "data" / "small.toml"
+
+
+@pytest.fixture(scope="module")
+def arena() -> psdm.Arena:
+    return psdm.Arena.load(ALIASING)
+
+
+@pytest.fixture(scope="module")
+def nav(arena) -> psdm.Navigator:
+    demos = [arena.record(r, noise=True, seed=s) for r in arena.route_names for s in range(4)]
+    mem = psdm.SelfOrganizingSDM(locations=sum(len(d) for d in demos), input_dim=16, seed=0)
+    return psdm.Navigator.fit(mem, demos, destination="graph")
+
+
+def test_the_landmarks_are_where_the_arena_puts_them(nav):
+    """The light fitted on the demonstrations' readings by the sensors' law
+    cos(theta)/r^2 lies where the arena file puts it (the physical truth)."""
+    light = tomllib.loads(ALIASING.read_text())["light"]["position"]
+    lx, ly, intensity = nav.landmarks["light"]
+    assert math.hypot(lx - light[0], ly - light[1]) < 0.3
+    assert 0.8 < intensity < 1.2  # the arena's default intensity is 1
+    assert 1 <= len(nav.landmarks["beacons"]) <= 8
+    nodes = nav.graph_nodes
+    assert nodes.shape[1] == 3 and len(nodes) > 100
+    assert nav.destination == "graph"
+
+
+def test_a_kidnapping_moves_the_robot_after_its_step(arena, nav):
+    starts = np.array([arena.start_pose("A"), arena.start_pose("B")])
+    kidnaps = np.array([[30, 5.0, 6.0, 0.5], [0, 0.0, 0.0, 0.0]])  # the second: never
+    a, b = psdm.run_trials(arena, nav, starts, goal="A", seeds=3, kidnaps=kidnaps)
+    assert np.allclose(a.poses[30], [5.0, 6.0, 0.5])
+    assert not np.allclose(b.poses[1:], [0.0, 0.0, 0.0])
+    with pytest.raises(psdm.DimensionError, match="kidnaps"):
+        psdm.run_trials(arena, nav, starts, goal="A", kidnaps=kidnaps[:1])
+    with pytest.raises(psdm.ParameterError, match="kidnap"):
+        psdm.run_trials(arena, nav, starts, goal="A", kidnaps=np.array([[5, -3.0, 5.0, 0.0]] * 2))
+    with pytest.raises(psdm.ParameterError, match="whole number"):
+        psdm.run_trials(arena, nav, starts, goal="A", kidnaps=np.array([[2.5, 5.0, 6.0, 0.0]] * 2))
+
+
+def test_the_graph_navigator_survives_save_and_load(tmp_path, arena, nav):
+    path = tmp_path / "g.psdm"
+    nav.save(path)
+    back = psdm.Navigator.load(path)
+    assert back.destination == "graph"
+    assert np.array_equal(back.graph_nodes, nav.graph_nodes)
+    assert back.landmarks == nav.landmarks
+    start = arena.start_pose("C")
+    x = psdm.run_trial(arena, nav, start, goal="C", seed=4)
+    y = psdm.run_trial(arena, back, start, goal="C", seed=4)
+    assert np.array_equal(x.poses, y.poses)
+
+
+def test_a_graph_navigator_without_positions_is_refused(arena):
+    demos = [arena.record(r, noise=True, seed=1) for r in arena.route_names]
+    pairs = [(d.perception, d.motor) for d in demos]
+    mem = psdm.SelfOrganizingSDM(locations=200, input_dim=16, seed=0)
+    with pytest.raises(psdm.ParameterError):
+        psdm.Navigator.fit(mem, pairs, destination="graph")
+
+
+def run(*args: object) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "psdm_cli", *map(str, args)], capture_output=True, text=True, check=False
+    )
+
+
+def test_cli_trains_a_graph_navigator_and_navigates_with_it(tmp_path, arena):
+    model = tmp_path / "g.psdm"
+    fast = ["--locations", "400", "--demos-per-route", "2"]
+    r = run("train", ALIASING, "-o", model, "--memory", "self-organizing", "--destination", "graph", "--quiet", *fast)
+    assert r.returncode == 0, r.stderr
+    assert psdm.Navigator.load(model).destination == "graph"
+    out = tmp_path / "run.json"
+    start = ",".join(str(v) for v in arena.start_pose("D"))
+    r = run("navigate", model, ALIASING, "--start", start, "--goal", "D", "-o", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    assert json.loads(out.read_text())["metrics"]["goal"] == "D"
+
+
+def test_the_told_start_sets_run_for_the_told_methods_only():
+    p = Protocol(methods=("nearest-neighbour", "predictive-h8-uniform-goal"), demos_per_route=2)
+    doc = run_suite("aliasing", arena=SMALL, trials=2, seed=0, protocol=p)
+    sets = {(r["method"], r["start_set"]) for r in doc["results"]}
+    assert sets == {
+        ("nearest-neighbour", "route-starts"),
+        ("predictive-h8-uniform-goal", "route-starts"),
+        ("predictive-h8-uniform-goal", "anywhere"),
+        ("predictive-h8-uniform-goal", "kidnapped"),
+    }
+    routes = len(psdm.Arena.load(SMALL).route_names)
+    assert all(r["n"] == 2 * routes for r in doc["results"])
+    assert doc["told_trials_per_route"] == 2
+    assert PROTOCOL.told_trials_per_route == 25
