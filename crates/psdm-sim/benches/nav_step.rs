@@ -3,7 +3,8 @@
 //! kernels, the reference of issue 14's "within 2x"). The navigators are trained
 //! as the suites train them, one location per pair, on the example aliasing
 //! arena's teacher recordings (4 routes x 12 noisy demonstrations, about 7,000
-//! pairs). One thread; `cargo bench -p psdm-sim --bench nav_step`.
+//! pairs); the told navigators go to route A's goal, the graph navigator without
+//! odometry (`predict`). One thread; `cargo bench -p psdm-sim --bench nav_step`.
 
 use std::path::PathBuf;
 
@@ -23,7 +24,7 @@ fn demos() -> Vec<TrainingDemo> {
                 motor: d.motor.iter().flatten().copied().collect(),
                 end: d.pose.last().map(|p| [p[0], p[1]]),
                 route: Some(route.name.clone()),
-                ..TrainingDemo::default()
+                xy: Some(d.pose.iter().flat_map(|p| [p[0], p[1]]).collect()),
             });
         }
     }
@@ -41,16 +42,23 @@ fn bench(c: &mut Criterion) {
     let h8 = NavMemory::Predictive(PredictiveSDM::new(cfg, 8, None, false).unwrap());
     let belief = Some((DestinationMode::Belief, DestinationConfig::default()));
     let fit = |t: &NavMemory, d| pool.install(|| Navigator::fit(t, &demos, 1, 0, d).unwrap());
+    let told = |m| Some((m, DestinationConfig::default()));
     let navs = [
         ("self-organizing", fit(&so, None)),
         ("predictive-h8", fit(&h8, None)),
         ("predictive-h8-belief", fit(&h8, belief)),
+        ("predictive-h8-goal", fit(&h8, told(DestinationMode::Goal))),
+        ("predictive-h8-graph", fit(&h8, told(DestinationMode::Graph))),
     ];
+    // The told navigators go to route A's goal.
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas/aliasing.toml");
+    let goal = Arena::load(&path).unwrap().goal_region("A").unwrap();
     let mut g = c.benchmark_group(format!("navigation step, m = {pairs}"));
     g.sample_size(10);
     for (name, nav) in &navs {
+        let goal = nav.destinations().is_some_and(|d| d.mode.told()).then_some(&goal);
         g.bench_function(format!("{name}, 2,000 steps"), |b| {
-            b.iter(|| pool.install(|| nav.predict(&probe, None).unwrap()))
+            b.iter(|| pool.install(|| nav.predict(&probe, goal).unwrap()))
         });
     }
     // The reference: one dense saliency over all m addresses plus the H = 9 bank

@@ -166,16 +166,20 @@ impl Landmarks {
     /// The photoreceptor and IR readings (perception units) predicted at `pose`.
     pub fn predict(&self, pose: [f64; 3]) -> ([f64; PHOTOS], [f64; IRS]) {
         let m = &self.model;
-        let g = m.photo_gain(pose, self.light.0);
-        let photo = g.map(|x| m.compress(self.light.1 * x));
-        let mut ir = [0.0; IRS];
-        for &(c, k) in &self.beacons {
-            let g = m.ir_gain(pose, c);
-            for j in 0..IRS {
-                ir[j] += k * g[j];
+        let photo =
+            m.receptors(pose, &m.mounts.photo).map(|(p, d)| m.compress(lambert(p, d, self.light.0, self.light.1).1));
+        let irs = m.receptors(pose, &m.mounts.ir);
+        let ir = irs.map(|(p, d)| {
+            let mut sum = 0.0;
+            for &(c, k) in &self.beacons {
+                let (cos, v) = lambert(p, d, c, k);
+                if cos >= m.mounts.ir_cos_half_fov {
+                    sum += v;
+                }
             }
-        }
-        (photo, ir.map(|x| m.compress(x)))
+            m.compress(sum)
+        });
+        (photo, ir)
     }
 }
 

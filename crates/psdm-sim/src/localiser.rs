@@ -104,32 +104,34 @@ impl Localiser {
     ) {
         let rng = &mut self.rng;
         for p in self.particles.iter_mut() {
-            let (f, l, t, sxy, sh) = match odometry {
-                Some([f, l, t]) => {
-                    let d = f.hypot(l);
-                    (f * (1.0 + 0.05 * rng.normal()), l, t + (0.1 * d + 0.005) * rng.normal(), 0.005, 0.0)
-                }
-                None => (0.0, 0.0, 0.05 * rng.normal(), 0.03, 0.0),
+            let (a, b) = normal_pair(rng);
+            let (f, l, t) = match odometry {
+                Some([f, l, t]) => (f * (1.0 + 0.05 * a), l, t + (0.1 * f.hypot(l) + 0.005) * b),
+                // No odometry: a random walk of 0.03 m forward and 0.05 rad.
+                None => (0.03 * a, 0.0, 0.05 * b),
             };
+            let (x, y) = normal_pair(rng);
             let (s, c) = p[2].sin_cos();
-            p[0] += c * f - s * l + sxy * rng.normal();
-            p[1] += s * f + c * l + sxy * rng.normal();
-            p[2] = wrap(p[2] + t + sh);
+            p[0] += c * f - s * l + 0.005 * x;
+            p[1] += s * f + c * l + 0.005 * y;
+            p[2] = wrap(p[2] + t);
         }
         let unknown = -0.5 * UNKNOWN_SIGMAS * UNKNOWN_SIGMAS;
         let c = &graph.config;
         self.loglik.resize(self.particles.len(), 0.0);
         let weigh = Weigh::new(landmarks, raw);
+        // The perception's squared distance to every node's, once per step.
+        let d2: Vec<f64> = (0..graph.nodes.len()).map(|u| sq_dist(perception, graph.perception(u))).collect();
         for (p, ll) in self.particles.iter().zip(self.loglik.iter_mut()) {
             let mut best = f64::INFINITY;
-            for u in graph.near(p[0], p[1]) {
+            let r2 = c.match_radius_m * c.match_radius_m;
+            graph.matching(*p, |u| {
                 let q = graph.nodes.pose[u];
-                if (q[0] - p[0]).hypot(q[1] - p[1]) > c.match_radius_m || wrap(q[2] - p[2]).abs() > c.match_heading_rad
-                {
-                    continue;
+                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+                if dx * dx + dy * dy <= r2 && angle(q[2], p[2]) <= c.match_heading_rad {
+                    best = best.min(d2[u]);
                 }
-                best = best.min(sq_dist(perception, graph.perception(u)));
-            }
+            });
             // The appearance along the routes, relative to a pose off them.
             let appearance = if best.is_finite() {
                 let z = (best.sqrt() / tau).min(WORST_SIGMAS);
@@ -172,15 +174,17 @@ impl Localiser {
         let n = (len / 2).max(c.particles);
         let m = ((fresh * n as f64).round() as usize).min(n);
         let mut next = systematic(&self.particles, &w, n - m, self.rng.uniform());
-        next.extend(self.fresh(graph, perception, m / 2));
+        next.extend(self.fresh(graph, &d2, m / 2));
         next.extend(self.fresh_anywhere(graph, &weigh, m - m / 2));
         self.particles = next;
         self.logw = vec![0.0; self.particles.len()];
     }
 
-    /// `m` particles: of 10 m poses drawn uniformly, those the landmarks explain best.
+    /// `m` particles: of 10 m poses drawn uniformly (at most as many as the
+    /// configured particles), those the landmarks explain best.
     fn fresh_anywhere(&mut self, graph: &RouteGraph, weigh: &Weigh, m: usize) -> Vec<[f64; 3]> {
-        let mut cands: Vec<(f64, [f64; 3])> = (0..10 * m)
+        let draws = (10 * m).min(graph.config.particles).max(m);
+        let mut cands: Vec<(f64, [f64; 3])> = (0..draws)
             .map(|_| {
                 let p = uniform_pose(&mut self.rng, graph.bounds());
                 (weigh.loglik(p), p)
@@ -190,13 +194,14 @@ impl Localiser {
         cands.into_iter().take(m).map(|(_, p)| p).collect()
     }
 
-    /// `m` particles at the nodes whose perceptions are nearest `perception`.
-    fn fresh(&mut self, graph: &RouteGraph, perception: &[f64], m: usize) -> Vec<[f64; 3]> {
+    /// `m` particles at the nodes whose perceptions are nearest (`d2`: the squared
+    /// distance of every node's).
+    fn fresh(&mut self, graph: &RouteGraph, d2: &[f64], m: usize) -> Vec<[f64; 3]> {
         if m == 0 {
             return Vec::new();
         }
         let k = graph.nodes.len();
-        let mut d: Vec<(f64, usize)> = (0..k).map(|u| (sq_dist(perception, graph.perception(u)), u)).collect();
+        let mut d: Vec<(f64, usize)> = d2.iter().copied().zip(0..k).collect();
         let pool = (4 * m).min(k);
         d.select_nth_unstable_by(pool - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         d.truncate(pool);
@@ -237,6 +242,21 @@ fn systematic(particles: &[[f64; 3]], w: &[f64], count: usize, u0: f64) -> Vec<[
         out.push(particles[i]);
     }
     out
+}
+
+/// Two independent standard normals from one Box-Muller draw.
+fn normal_pair(rng: &mut Rng) -> (f64, f64) {
+    let u1 = 1.0 - rng.uniform();
+    let u2 = rng.uniform();
+    let r = (-2.0 * u1.ln()).sqrt();
+    let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
+    (r * c, r * s)
+}
+
+/// |a - b| for headings in [-pi, pi], wrapped to [0, pi].
+fn angle(a: f64, b: f64) -> f64 {
+    let d = (a - b).abs();
+    if d > std::f64::consts::PI { std::f64::consts::TAU - d } else { d }
 }
 
 /// A pose uniform over `bounds` widened by WIDEN_M, any heading.

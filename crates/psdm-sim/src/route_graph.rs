@@ -195,6 +195,12 @@ pub struct RouteGraph {
     edges: Vec<Vec<(usize, f64)>>,
     cell: f64,
     grid: HashMap<(i64, i64), Vec<usize>>,
+    /// The nodes by position (cells of `match_radius_m` over the nodes' box) and
+    /// heading (bins of `match_heading_rad`), as offsets into `match_nodes`: what
+    /// the localiser compares a particle with.
+    match_start: Vec<usize>,
+    match_nodes: Vec<usize>,
+    match_dims: [i64; 3],
     /// Steering per unit of path curvature, fitted on the demonstrations.
     steer_per_curvature: f64,
     bounds: [f64; 4],
@@ -229,15 +235,52 @@ impl RouteGraph {
             edges: vec![Vec::new(); k],
             cell,
             grid,
+            match_start: Vec::new(),
+            match_nodes: Vec::new(),
+            match_dims: [0; 3],
             steer_per_curvature: 0.0,
             bounds: [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
         };
         for p in &g.nodes.pose {
             g.bounds = [g.bounds[0].min(p[0]), g.bounds[1].min(p[1]), g.bounds[2].max(p[0]), g.bounds[3].max(p[1])];
         }
+        g.build_match_grid();
         g.build_edges();
         g.steer_per_curvature = g.fit_steering();
         Ok(g)
+    }
+
+    fn build_match_grid(&mut self) {
+        let r = self.config.match_radius_m;
+        let bins = (std::f64::consts::TAU / self.config.match_heading_rad).floor().max(1.0) as i64;
+        let nx = ((self.bounds[2] - self.bounds[0]) / r).floor() as i64 + 1;
+        let ny = ((self.bounds[3] - self.bounds[1]) / r).floor() as i64 + 1;
+        self.match_dims = [nx, ny, bins];
+        let mut cells: Vec<Vec<usize>> = vec![Vec::new(); (nx * ny * bins) as usize];
+        for (u, p) in self.nodes.pose.iter().enumerate() {
+            if let Some(c) = self.match_cell(p[0], p[1], heading_bin(p[2], bins)) {
+                cells[c].push(u);
+            }
+        }
+        self.match_start = Vec::with_capacity(cells.len() + 1);
+        self.match_nodes = Vec::with_capacity(self.nodes.len());
+        for c in &cells {
+            self.match_start.push(self.match_nodes.len());
+            self.match_nodes.extend_from_slice(c);
+        }
+        self.match_start.push(self.match_nodes.len());
+    }
+
+    /// The match grid's cell of position (x, y) and heading bin h, if inside.
+    fn match_cell(&self, x: f64, y: f64, h: i64) -> Option<usize> {
+        let r = self.config.match_radius_m;
+        let [nx, ny, nh] = self.match_dims;
+        let i = ((x - self.bounds[0]) / r).floor();
+        let j = ((y - self.bounds[1]) / r).floor();
+        if !(i >= 0.0 && j >= 0.0 && i < nx as f64 && j < ny as f64) {
+            return None;
+        }
+        Some(((i as i64 * ny + j as i64) * nh + h.rem_euclid(nh)) as usize)
     }
 
     fn build_edges(&mut self) {
@@ -313,6 +356,24 @@ impl RouteGraph {
         (-1..=1).flat_map(move |di| {
             (-1..=1).flat_map(move |dj| self.grid.get(&(i + di, j + dj)).into_iter().flatten().copied())
         })
+    }
+
+    /// The nodes that may lie within `match_radius_m` and `match_heading_rad` of
+    /// `pose` (a superset: the neighbouring cells and heading bins).
+    pub fn matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
+        let r = self.config.match_radius_m;
+        let h = heading_bin(pose[2], self.match_dims[2]);
+        for dx in [-r, 0.0, r] {
+            for dy in [-r, 0.0, r] {
+                for dh in -1..=1 {
+                    if let Some(c) = self.match_cell(pose[0] + dx, pose[1] + dy, h + dh) {
+                        for &u in &self.match_nodes[self.match_start[c]..self.match_start[c + 1]] {
+                            each(u);
+                        }
+                    }
+                }
+            }
+        }
     }
 
     /// The nodes in the grid cells that reach within `r` of (x, y).
@@ -441,6 +502,12 @@ impl RouteGraph {
         }
         path
     }
+}
+
+/// The bin (of `bins` over the circle) of a heading in (-pi, pi].
+fn heading_bin(h: f64, bins: i64) -> i64 {
+    let t = (h + std::f64::consts::PI) / std::f64::consts::TAU;
+    ((t * bins as f64).floor() as i64).rem_euclid(bins)
 }
 
 fn key(x: f64, y: f64, cell: f64) -> (i64, i64) {
