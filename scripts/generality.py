@@ -12,8 +12,9 @@ The arenas are written as files and run by one `psdm eval --suite aliasing
 --seeds ... --arena ...` (so any executor and the cache apply); the table is its
 aggregates.
 
-Prints one markdown table: per arena (kind-variant) and method, the success over
-the seeds (25 trials per route each) and the worst seed.
+Prints one markdown table: per arena (kind-variant), start set and method, the
+success over the seeds (25 trials per route each), its between-seed bootstrap
+interval and the worst seed.
 """
 
 from __future__ import annotations
@@ -147,11 +148,14 @@ def main() -> None:
     ]
     subprocess.run([*cmd, "--executor", a.executor, "-o", str(res), "--quiet"], check=True)
     doc = json.loads((res / "results.json").read_text())
-    print("| arena | method | success (all seeds) | worst seed |")
-    print("|---|---|---|---|")
+    print("| arena | start set | method | success (all seeds) | between seeds [95%] | worst seed |")
+    print("|---|---|---|---|---|---|")
     for g in doc["aggregates"]:
         share = f"{100 * g['success_rate']:.0f}% ({g['successes']}/{g['n']})"
-        print(f"| {g['arena']} | {g['method']} | {share} | {100 * g['success_min']:.0f}% |")
+        boot = g.get("success_seed_ci95")
+        between = "-" if boot is None else f"[{100 * boot[0]:.0f}%, {100 * boot[1]:.0f}%]"
+        worst = f"{100 * g['success_min']:.0f}%"
+        print(f"| {g['arena']} | {g['start_set']} | {g['method']} | {share} | {between} | {worst} |")
 
 
 if __name__ == "__main__":

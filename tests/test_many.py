@@ -4,6 +4,7 @@ gives the same results, and a corrupt entry is retrained with a warning."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import subprocess
@@ -258,3 +259,18 @@ def test_psdm_cache_is_off_or_an_error_and_eval_says_where_its_cache_is(tmp_path
     cache = tmp_path / "c"
     r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "b", "--cache", cache)
     assert r.returncode == 0 and f"(cache: {cache})" in r.stdout, r.stdout
+
+
+def test_the_between_seed_bootstrap_against_its_exact_distribution():
+    from psdm.experiments.aggregate import seed_bootstrap
+
+    assert seed_bootstrap([7], [10]) is None
+    assert seed_bootstrap([3, 3, 3], [10, 10, 10]) == [0.3, 0.3]
+    # Two seeds at 0% and 100%: a resample is 0 (1/4), 1/2 (1/2) or 1 (1/4).
+    assert seed_bootstrap([0, 10], [10, 10]) == [0.0, 1.0]
+    # Three seeds: the 27 equally likely resamples give the pooled rate exactly;
+    # 2,000 draws put the percentiles within one step of the exact quantiles.
+    k, n = [2, 5, 9], [10, 10, 10]
+    exact = sorted(sum(k[i] for i in c) / 30 for c in itertools.product(range(3), repeat=3))
+    lo, hi = seed_bootstrap(k, n)
+    assert exact[0] <= lo <= exact[2] and exact[-3] <= hi <= exact[-1]

@@ -90,6 +90,14 @@ impl Localiser {
         &self.particles
     }
 
+    /// The particles' weights, summing to 1.
+    pub fn weights(&self) -> Vec<f64> {
+        let top = self.logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let w: Vec<f64> = self.logw.iter().map(|l| (l - top).exp()).collect();
+        let total: f64 = w.iter().sum();
+        w.into_iter().map(|x| x / total).collect()
+    }
+
     /// One step: move by `odometry` (None: unknown motion, a wider diffusion),
     /// weigh by the scaled `perception`, estimate, resample.
     /// `raw` the perception as the sensors read it, `perception` scaled.

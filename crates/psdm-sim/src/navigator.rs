@@ -297,7 +297,17 @@ pub struct GraphState {
     /// has been confident and where the one before it said.
     last: Option<[f64; 3]>,
     settled: usize,
+    /// Where the demonstrations of the destinations not told ended.
+    avoid: Vec<[f64; 2]>,
+    /// The demonstrations' mean speed.
+    cruise: f64,
 }
+
+/// While lost, the robot turns away from another destination's goal that the
+/// particles put this close ahead ...
+const KEEP_CLEAR_M: f64 = 0.6;
+/// ... with at least this much of their weight.
+const KEEP_CLEAR_WEIGHT: f64 = 0.25;
 
 /// The graph navigator follows its plan once its estimate has been confident and
 /// steady for this many steps in a row (until then, it acts as told the goal).
@@ -320,6 +330,37 @@ impl GraphState {
         &self.plan
     }
 
+    /// While lost: if the particles put another destination's goal ahead (the
+    /// point KEEP_CLEAR_M ahead within KEEP_CLEAR_M of where its demonstrations
+    /// ended) with a weight of at least KEEP_CLEAR_WEIGHT, the turn of 35 degrees
+    /// either way that the particles put clearer of them, at the demonstrations'
+    /// mean speed; else None (the memory drives).
+    fn keep_clear(&self) -> Option<[f64; 2]> {
+        if self.avoid.is_empty() {
+            return None;
+        }
+        let w = self.localiser.weights();
+        let danger = |turn: f64| -> f64 {
+            self.localiser
+                .particles()
+                .iter()
+                .zip(&w)
+                .filter(|(p, _)| {
+                    let (s, c) = (p[2] + turn).sin_cos();
+                    let ahead = [p[0] + KEEP_CLEAR_M * c, p[1] + KEEP_CLEAR_M * s];
+                    self.avoid.iter().any(|e| (e[0] - ahead[0]).hypot(e[1] - ahead[1]) < KEEP_CLEAR_M)
+                })
+                .map(|(_, w)| w)
+                .sum()
+        };
+        if danger(0.0) < KEEP_CLEAR_WEIGHT {
+            return None;
+        }
+        let turn = 35f64.to_radians();
+        let side = if danger(turn) <= danger(-turn) { turn } else { -turn };
+        Some([self.cruise, self.graph.steer_per_curvature() * 2.0 * side.sin() / KEEP_CLEAR_M])
+    }
+
     /// The state around `graph`, whose nodes' perceptions `perception` scaled.
     fn new(graph: RouteGraph, perception: &Scaler) -> Result<GraphState> {
         if graph.steer_per_curvature() <= 0.0 {
@@ -338,7 +379,18 @@ impl GraphState {
             .collect();
         let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
         let landmarks = Landmarks::fit(SensorModel::seed(), &graph.nodes.pose, &views);
-        Ok(GraphState { graph, landmarks, localiser, ctg: Vec::new(), plan: Vec::new(), last: None, settled: 0 })
+        let cruise = graph.nodes.motor.iter().map(|m| m[0]).sum::<f64>() / graph.nodes.len() as f64;
+        Ok(GraphState {
+            graph,
+            landmarks,
+            localiser,
+            ctg: Vec::new(),
+            plan: Vec::new(),
+            last: None,
+            settled: 0,
+            avoid: Vec::new(),
+            cruise,
+        })
     }
 
     /// Localises on the graph; where the estimate is confident and a path to the
@@ -360,7 +412,7 @@ impl GraphState {
         self.settled = if confident && steady { self.settled + 1 } else { 0 };
         self.last = confident.then_some(pose);
         if self.settled < SETTLE_STEPS || self.ctg.is_empty() {
-            return None;
+            return self.keep_clear();
         }
         let look = self.graph.config.lookahead_m;
         let (u, target) = match self.graph.entry(pose, &self.ctg) {
@@ -669,6 +721,7 @@ impl Navigator {
                     .flat_map(|h| d.list[h].ends.iter().copied())
                     .collect();
                 g.ctg = g.graph.cost_to_go(&hit, &avoid);
+                g.avoid = avoid;
             }
             d.told = Some(hit);
         }

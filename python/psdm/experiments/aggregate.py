@@ -7,8 +7,29 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 import psdm
 from psdm.experiments.stats import wilson
+
+#: Resamples of the between-seed bootstrap, and the seed of its generator (the
+#: interval is the same at every run).
+BOOTSTRAP_RESAMPLES = 2000
+BOOTSTRAP_SEED = 0
+
+
+def seed_bootstrap(successes: Sequence[int], trials: Sequence[int]) -> list[float] | None:
+    """The 95% interval of the pooled success rate under resampling the seeds (each
+    seed's successes and trials together, with replacement): how much the result
+    moves from one set of seeds to another, which the pooled Wilson interval (the
+    trials of every seed as independent) does not say. None for a single seed."""
+    if len(successes) < 2:
+        return None
+    k, n = np.asarray(successes, dtype=float), np.asarray(trials, dtype=float)
+    pick = np.random.default_rng(BOOTSTRAP_SEED).integers(0, len(k), size=(BOOTSTRAP_RESAMPLES, len(k)))
+    rates = k[pick].sum(axis=1) / n[pick].sum(axis=1)
+    lo, hi = np.percentile(rates, [2.5, 97.5])
+    return [float(lo), float(hi)]
 
 #: The largest seed (as `psdm eval --seed` takes): the suites derive many seeds
 #: from one by multiplication, and those must stay below 2^64.
@@ -91,7 +112,8 @@ def _key(suite: dict[str, Any], row: dict[str, Any], labels: dict[str | None, st
 def aggregates(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """Per (suite, arena by its content, method, start set, shared length): the seeds, the mean,
     min and max of the per-seed success rates, the pooled successes over the
-    seeds with their Wilson interval, and the pooled wrong-goal rate."""
+    seeds with their Wilson interval and their between-seed bootstrap interval
+    (`seed_bootstrap`), and the pooled wrong-goal rate."""
     labels = arena_labels(records)
     groups: dict[tuple[Any, ...], list[tuple[int, dict[str, Any]]]] = {}
     for s in records:
@@ -116,6 +138,7 @@ def aggregates(records: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
                 "successes": k,
                 "success_rate": k / n if n else 0.0,
                 "success_ci95": [lo, hi],
+                "success_seed_ci95": seed_bootstrap([r["successes"] for _, r in rows], [r["n"] for _, r in rows]),
                 "success_mean": sum(rates) / len(rates),
                 "success_min": min(rates),
                 "success_max": max(rates),
@@ -132,6 +155,7 @@ AGG_HEADER = [
     "method",
     "seeds",
     "pooled success [95% CI]",
+    "between seeds [95%]",
     "mean",
     "min-max",
     "wrong goal",
@@ -147,6 +171,7 @@ def aggregate_rows(aggs: Sequence[dict[str, Any]]) -> list[list[str]]:
     rows = []
     for a in aggs:
         lo, hi = a["success_ci95"]
+        boot = a.get("success_seed_ci95")
         seeds = a["seeds"]
         run = len(seeds) > 1 and seeds == list(range(seeds[0], seeds[-1] + 1))
         span = f"{seeds[0]}-{seeds[-1]}" if run else ",".join(map(str, seeds))
@@ -158,6 +183,7 @@ def aggregate_rows(aggs: Sequence[dict[str, Any]]) -> list[list[str]]:
                 a["method"],
                 span,
                 f"{pct(a['success_rate'])} [{pct(lo)}, {pct(hi)}]",
+                "-" if boot is None else f"[{pct(boot[0])}, {pct(boot[1])}]",
                 pct(a["success_mean"]),
                 f"{pct(a['success_min'])}-{pct(a['success_max'])}",
                 pct(a["wrong_goal_rate"]),
