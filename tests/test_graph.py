@@ -116,3 +116,23 @@ def test_the_told_start_sets_run_for_the_told_methods_only():
     assert all(r["n"] == 2 * routes for r in doc["results"])
     assert doc["told_trials_per_route"] == 2
     assert PROTOCOL.told_trials_per_route == 25
+
+
+def test_the_run_figure_draws_the_graph(tmp_path, arena, nav):
+    """navigate's run.json of a graph navigator carries its nodes; its SVG draws one
+    dot per node, and a malformed graph is refused."""
+    import xml.etree.ElementTree as ET
+
+    model = tmp_path / "g.psdm"
+    nav.save(model)
+    out, svg = tmp_path / "run.json", tmp_path / "run.svg"
+    start = ",".join(str(v) for v in arena.start_pose("B"))
+    r = run("navigate", model, ALIASING, "--start", start, "--goal", "B", "-o", out, "--svg", svg, "--quiet")
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    assert len(doc["graph_nodes"]) == len(nav.graph_nodes)
+    ns = {"s": "http://www.w3.org/2000/svg"}
+    (group,) = [g for g in ET.parse(svg).getroot().iter("{http://www.w3.org/2000/svg}g") if g.get("id") == "graph"]
+    assert len(group.findall("s:circle", ns)) == len(nav.graph_nodes)
+    with pytest.raises(psdm.ParameterError, match="graph"):
+        psdm.render_arena(arena, graph=np.array([[np.nan, 1.0]]))

@@ -21,6 +21,8 @@ from psdm.atomic import write_atomic
 BEHAVIOUR_COLOURS = ("#1f5fbf", "#e08a00", "#c4161c")
 BEHAVIOUR_NAMES = ("navigation", "avoidance", "recovery")
 ROUTE_COLOUR = "#111111"
+#: The graph navigator's nodes (render_arena(graph=...)).
+GRAPH_COLOUR = "#7a9cc6"
 MARGIN_M = 0.8
 LIGHT_COLOUR = "#ffd400"
 BEACON_COLOUR = "#7b1fa2"
@@ -93,9 +95,12 @@ def render_arena(
     routes: Sequence[str] | None = None,
     title: str | None = None,
     px_per_m: float = 60.0,
+    graph: Any = None,
 ) -> dw.Drawing:
     """The arena with its training routes (all by default) and trajectories: objects
-    or mappings with ``poses`` (N, 3) and ``behaviours`` (N - 1,)."""
+    or mappings with ``poses`` (N, 3) and ``behaviours`` (N - 1,). `graph`: the
+    graph navigator's nodes, (K, 2) or (K, 3) (`Navigator.graph_nodes`), drawn as
+    dots under the trajectories: the places its plans run through."""
     f = _Frame(arena, px_per_m)
     d = dw.Drawing(f.width, f.height, id_prefix="psdm")
     d.append(dw.Rectangle(0, 0, f.width, f.height, fill="white"))
@@ -140,6 +145,14 @@ def render_arena(
         gpx, gpy = f.p(gx, gy)
         route_group.append(f.label(f"goal {', '.join(shared)}", 12, gpx + gr * f.s + 3, gpy + 4, fill=ROUTE_COLOUR))
     d.append(route_group)
+    if graph is not None:
+        nodes = np.asarray(graph, dtype=float)
+        if nodes.ndim != 2 or nodes.shape[1] not in (2, 3) or not np.isfinite(nodes[:, :2]).all():
+            raise ParameterError(f"graph: expected (K, 2) or (K, 3) finite positions, got shape {nodes.shape}")
+        dots = dw.Group(id="graph", fill=GRAPH_COLOUR)
+        for x, y in nodes[:, :2]:
+            dots.append(dw.Circle(*f.p(x, y), 1.3))
+        d.append(dots)
     paths = dw.Group(id="trajectories")
     start_sets: set[str] = set()
     labelled: set[str] = set()  # a wrong goal is named once, however many paths end there

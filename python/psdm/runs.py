@@ -324,7 +324,7 @@ def navigate_run(
                 "beliefs": np.round(res.beliefs, 4).tolist(),
             }
         ),
-    }
+    } | ({} if nav.graph_nodes is None else {"graph_nodes": np.round(nav.graph_nodes[:, :2], 3).tolist()})
 
 
 def _trajectory(t: Any, where: str) -> dict[str, Any]:
@@ -372,7 +372,7 @@ def render_document(
             t |= {"outcome": metrics["outcome"], "reached": metrics.get("reached")}
         except (KeyError, TypeError):
             raise psdm.ParameterError("not a complete run.json: metrics.outcome or model is missing") from None
-        return render_arena(a, trajectories=[t], title=title)
+        return render_arena(a, trajectories=[t], title=title, graph=doc.get("graph_nodes"))
     chosen, where = _chosen_suite(doc, suite)
     if chosen["suite"] == "sweep":
         return sweep_plot(chosen)

@@ -31,6 +31,7 @@ def seed_bootstrap(successes: Sequence[int], trials: Sequence[int]) -> list[floa
     lo, hi = np.percentile(rates, [2.5, 97.5])
     return [float(lo), float(hi)]
 
+
 #: The largest seed (as `psdm eval --seed` takes): the suites derive many seeds
 #: from one by multiplication, and those must stay below 2^64.
 SEED_MAX = 2**32 - 1
