@@ -361,8 +361,9 @@ impl GraphState {
         Some([self.cruise, self.graph.steer_per_curvature() * 2.0 * side.sin() / KEEP_CLEAR_M])
     }
 
-    /// The state around `graph`, whose nodes' perceptions `perception` scaled.
-    fn new(graph: RouteGraph, perception: &Scaler) -> Result<GraphState> {
+    /// The state around `graph`, whose nodes' perceptions `perception` scaled,
+    /// with `landmarks` (None: fitted on the nodes).
+    fn new(graph: RouteGraph, perception: &Scaler, landmarks: Option<Landmarks>) -> Result<GraphState> {
         if graph.steer_per_curvature() <= 0.0 {
             return Err(SimError::argument(
                 "demonstrations",
@@ -370,15 +371,17 @@ impl GraphState {
             ));
         }
         let localiser = Localiser::new(&graph);
-        let raw: Vec<Vec<f64>> = (0..graph.nodes.len())
-            .map(|u| {
-                let mut o = vec![0.0; PERCEPTION_DIM];
-                perception.inverse(graph.perception(u), &mut o);
-                o
-            })
-            .collect();
-        let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
-        let landmarks = Landmarks::fit(SensorModel::seed(), &graph.nodes.pose, &views);
+        let landmarks = landmarks.unwrap_or_else(|| {
+            let raw: Vec<Vec<f64>> = (0..graph.nodes.len())
+                .map(|u| {
+                    let mut o = vec![0.0; PERCEPTION_DIM];
+                    perception.inverse(graph.perception(u), &mut o);
+                    o
+                })
+                .collect();
+            let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
+            Landmarks::fit(SensorModel::seed(), &graph.nodes.pose, &views)
+        });
         let cruise = graph.nodes.motor.iter().map(|m| m[0]).sum::<f64>() / graph.nodes.len() as f64;
         Ok(GraphState {
             graph,
@@ -669,7 +672,7 @@ impl Navigator {
             }
             let graph = GraphConfig::default();
             let nodes = Nodes::sample(&rows, graph.node_spacing_m);
-            nav.set_graph(nodes, graph)?;
+            nav.set_graph(nodes, graph, None)?;
         }
         if let Some(xy) = xy {
             let rows: Vec<f64> = coded.iter().flat_map(|(p, _)| p.iter().copied()).collect();
@@ -687,9 +690,10 @@ impl Navigator {
         self.graph.as_deref()
     }
 
-    /// Gives a graph-mode navigator its route graph (a navigator file stores the
-    /// nodes); an error for the other modes.
-    pub fn set_graph(&mut self, nodes: Nodes, config: GraphConfig) -> Result<()> {
+    /// Gives a graph-mode navigator its route graph and landmarks (a navigator
+    /// file stores both; None: the landmarks are fitted on the nodes); an error for
+    /// the other modes.
+    pub fn set_graph(&mut self, nodes: Nodes, config: GraphConfig, landmarks: Option<Landmarks>) -> Result<()> {
         let graph_mode = self.destinations.as_ref().is_some_and(|d| d.mode == DestinationMode::Graph);
         if !graph_mode {
             return Err(SimError::argument("graph", "only a navigator with destination 'graph' has a route graph"));
@@ -698,7 +702,8 @@ impl Navigator {
         if let Some(&bad) = nodes.destination.iter().find(|&&x| x >= g) {
             return Err(SimError::argument("graph", format!("a node of destination {bad}; there are {g}")));
         }
-        self.graph = Some(Box::new(GraphState::new(RouteGraph::new(nodes, config)?, &self.perception)?));
+        let graph = RouteGraph::new(nodes, config)?;
+        self.graph = Some(Box::new(GraphState::new(graph, &self.perception, landmarks)?));
         Ok(())
     }
 

@@ -13,6 +13,7 @@ use serde_json::{Value, json};
 
 use crate::destination::{Destination, DestinationConfig};
 use crate::error::Result;
+use crate::landmarks::{Landmarks, SensorModel, Source};
 use crate::navigator::{DestinationMode, DestinationSetup, NavMemory, Navigator};
 use crate::route_graph::{GraphConfig, Nodes};
 use crate::scaler::Scaler;
@@ -59,9 +60,51 @@ pub fn header(nav: &Navigator) -> Value {
             "confidence": c.confidence,
             "cluster_radius_m": c.cluster_radius_m,
             "cluster_heading_rad": c.cluster_heading_rad,
+            "landmarks": landmarks_json(&g.landmarks),
         });
     }
     h
+}
+
+/// The fitted landmarks: each source as [x, y, intensity]; an RMS that the fit
+/// could not give (NaN) is null.
+fn landmarks_json(l: &Landmarks) -> Value {
+    let source = |s: &Source| json!([s.0[0], s.0[1], s.1]);
+    let rms = |v: f64| if v.is_finite() { json!(v) } else { Value::Null };
+    json!({
+        "light": source(&l.light),
+        "beacons": l.beacons.iter().map(source).collect::<Vec<_>>(),
+        "rms_photo": rms(l.rms_photo),
+        "rms_ir": rms(l.rms_ir),
+    })
+}
+
+/// [`landmarks_json`] read back; `bad` names what is wrong.
+fn landmarks_of(v: &Value, bad: impl Fn(String) -> CoreError) -> std::result::Result<Landmarks, CoreError> {
+    let source = |s: &Value| -> Option<Source> {
+        let a: [f64; 3] = serde_json::from_value(s.clone()).ok()?;
+        (a.iter().all(|x| x.is_finite()) && a[2] >= 0.0).then_some(([a[0], a[1]], a[2]))
+    };
+    let light = v
+        .get("light")
+        .and_then(source)
+        .ok_or_else(|| bad("navigator.graph.landmarks.light is not [x, y, intensity >= 0]".into()))?;
+    let beacons = v
+        .get("beacons")
+        .and_then(Value::as_array)
+        .and_then(|b| b.iter().map(source).collect::<Option<Vec<_>>>())
+        .ok_or_else(|| bad("navigator.graph.landmarks.beacons is not a list of [x, y, intensity >= 0]".into()))?;
+    let rms = |k: &str| -> std::result::Result<f64, CoreError> {
+        match v.get(k) {
+            Some(Value::Null) => Ok(f64::NAN),
+            Some(x) => x
+                .as_f64()
+                .filter(|r| *r >= 0.0)
+                .ok_or_else(|| bad(format!("navigator.graph.landmarks.{k} is not a number >= 0 or null"))),
+            None => Err(bad(format!("navigator.graph.landmarks.{k} is missing"))),
+        }
+    };
+    Ok(Landmarks { model: SensorModel::seed(), light, beacons, rms_photo: rms("rms_photo")?, rms_ir: rms("rms_ir")? })
 }
 
 /// The arrays of the route graph's nodes: name, columns.
@@ -279,7 +322,11 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
             demo: cols[3].iter().map(|&v| index(v, "demo")).collect::<std::result::Result<_, _>>()?,
             destination: cols[4].iter().map(|&v| index(v, "destination")).collect::<std::result::Result<_, _>>()?,
         };
-        nav.set_graph(nodes, config).map_err(|e| bad(e.to_string()))?;
+        let landmarks = g
+            .get("landmarks")
+            .ok_or_else(|| bad("navigator.graph.landmarks is missing".into()))
+            .and_then(|l| landmarks_of(l, bad))?;
+        nav.set_graph(nodes, config, Some(landmarks)).map_err(|e| bad(e.to_string()))?;
     } else if nav.destinations().is_some_and(|d| d.mode == DestinationMode::Graph) {
         return Err(bad("a graph navigator without navigator.graph".into()).into());
     }

@@ -116,6 +116,10 @@ fn the_graph_navigator_survives_its_model_file() {
     let (a, b) = (nav.graph().unwrap(), back.graph().unwrap());
     assert_eq!(a.graph.nodes, b.graph.nodes);
     assert_eq!(a.graph.config, b.graph.config);
+    // The landmarks are read back, not fitted again: the same to the bit.
+    let (la, lb) = (&a.landmarks, &b.landmarks);
+    assert_eq!((la.light, &la.beacons), (lb.light, &lb.beacons));
+    assert_eq!((la.rms_photo.to_bits(), la.rms_ir.to_bits()), (lb.rms_photo.to_bits(), lb.rms_ir.to_bits()));
     let start = route_start(&arena, "B");
     let s = spec(&arena, start, "B", 9, None);
     let (mut x, mut y) = (nav.clone(), back);
