@@ -10,7 +10,7 @@ DEMO_STAMP := $(VENV)/.demo-stamp
 TEST_STAMP := $(VENV)/.test-stamp
 export VIRTUAL_ENV := $(abspath $(VENV))
 
-.PHONY: all venv venv-test build fmt lint test test-rust test-python bench demo clean
+.PHONY: all venv venv-test build wheel wheel-check fmt lint test test-rust test-python bench demo clean
 
 all: test
 
@@ -44,6 +44,25 @@ venv-test: $(TEST_STAMP)
 # Release build of the extension, installed into the virtual environment.
 build: venv
 	$(VENV)/bin/maturin develop --release --quiet
+
+# The wheel a user outside the repository installs: one abi3 wheel (CPython 3.10
+# and later) with the extension, the example arenas, the replay's assets and the
+# results schema, in dist/.
+wheel: venv
+	rm -rf dist
+	$(VENV)/bin/maturin build --release --quiet -o dist
+
+# The wheel installed into a clean venv of its own, outside the source tree (so
+# that nothing in python/ is on the path), and the main job run from it: the proof
+# that the package data ships. Only the wheel's own dependencies are installed.
+WHEEL_VENV ?= $(abspath target/wheel-venv)
+wheel-check: wheel
+	rm -rf $(WHEEL_VENV)
+	$(PYTHON) -m venv $(WHEEL_VENV)
+	$(WHEEL_VENV)/bin/pip install --quiet dist/*.whl
+	cd $(WHEEL_VENV) && PSDM_CACHE=off bin/psdm eval --suite aliasing --quiet -o results \
+		&& bin/psdm show results/results.json --html results/replay.html --quiet \
+		&& bin/python $(abspath scripts/check_wheel.py) results
 
 fmt: venv-test
 	cargo fmt --all

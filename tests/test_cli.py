@@ -20,7 +20,7 @@ from psdm.runs import train_navigator
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "tests" / "data" / "small.toml"
-SCHEMA = json.loads((ROOT / "docs" / "results.schema.json").read_text())
+SCHEMA = psdm.results_schema()
 FAST = ["--locations", "64", "--epochs", "1", "--demos-per-route", "1"]
 
 

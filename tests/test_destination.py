@@ -200,7 +200,7 @@ def test_cli_eval_new_suites(tmp_path, suite):
     r = run("eval", "--suite", suite, "-o", out, "-q", *fast)
     assert r.returncode == 0, r.stderr
     doc = json.loads((out / "results.json").read_text())
-    schema = json.loads((ROOT / "docs" / "results.schema.json").read_text())
+    schema = psdm.results_schema()
     jsonschema.validate(doc, schema)
     s = doc["suites"][0]
     assert s["suite"] == suite and s["case"] == {"branching": "one-many", "one-one": "one-one"}[suite]

@@ -22,7 +22,7 @@ from psdm.experiments.stats import wilson
 from psdm.experiments.suites import builtin_arena, run_suite
 
 ROOT = Path(__file__).resolve().parents[1]
-SCHEMA = json.loads((ROOT / "docs" / "results.schema.json").read_text())
+SCHEMA = psdm.results_schema()
 SMALL = ROOT / "tests" / "data" / "small.toml"
 FAST = ["--methods", "self-organizing,nearest-neighbour", "--demos-per-route", "2", "--trials", "3"]
 

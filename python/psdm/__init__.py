@@ -44,6 +44,7 @@ from psdm.examples import example_arena, example_arena_names, example_arena_path
 from psdm.logs import load_log, save_log
 from psdm.parallel import threads
 from psdm.render import render_arena, save_svg
+from psdm.schema import results_schema
 
 __all__ = [
     "DEFAULTS",
@@ -76,6 +77,7 @@ __all__ = [
     "load",
     "load_log",
     "render_arena",
+    "results_schema",
     "run_trial",
     "run_trials",
     "address_dim",
