@@ -320,7 +320,8 @@ def test_train_and_eval_name_their_phases(tmp_path):
     )
     assert events[0] == ("recording demonstrations", 0)
     assert events[1] == ("training 1 methods", 0)
-    assert all(k > 0 and d == "trials of self-organizing" for d, k in events[2:])
+    assert events[2] == ("trained 1 of 1 methods (self-organizing)", 0)
+    assert all(k > 0 and d == "trials of self-organizing" for d, k in events[3:])
 
 
 def test_navigate_without_a_goal_on_an_arena_without_home_takes_the_nearest_route(tmp_path, model):

@@ -225,8 +225,11 @@ def test_warnings_print_as_one_line(tmp_path):
         e.write_bytes(b"not a model file")
     r = psdm_cli("eval", "--suite", "aliasing", "--arena", SMALL, *FAST, "-o", tmp_path / "b", "--cache", cache)
     assert r.returncode == 0, r.stderr
+    # Beside the cache's line and the progress lines (no terminal here), only one-line warnings.
     lines = [x for x in r.stderr.splitlines() if x.strip()]
-    assert lines and all(x.startswith("psdm: warning: CacheWarning: cache entry ") for x in lines), r.stderr
+    assert lines[0] == f"cache: {cache} (--no-cache trains afresh)"
+    warnings = [x for x in lines[1:] if not x.startswith("psdm eval: ")]
+    assert warnings and all(x.startswith("psdm: warning: CacheWarning: cache entry ") for x in warnings), r.stderr
 
 
 def test_temporaries_of_killed_writers_are_removed_once_stale(tmp_path):

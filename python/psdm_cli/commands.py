@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import sys
 import time
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,7 @@ from psdm_cli.errors import check_seed, fail, one_line_errors
 from psdm_cli.inputs import MAX_DOCUMENT_BYTES, malformed, read_bounded
 from psdm_cli.limits import NO_LIMITS_HELP, check_limits
 from psdm_cli.outputs import all_or_none, check_outputs
+from psdm_cli.progress import ProgressLines
 
 QUIET = typer.Option(False, "--quiet", "-q", help="Print nothing but errors.")
 JSON = typer.Option(False, "--json", help="Print machine-readable JSON on stdout.")
@@ -240,8 +242,13 @@ def train(
         raise fail("train: the topic, --wheelbase and --split-gap options go with --bag")
     check_outputs([arena, *log, *bag], [("-o", output)])
     # The phases on a terminal (recording, training, measuring), on stderr.
-    live = console.is_terminal and not (quiet or as_json)
-    with console.status("train") if live else contextlib.nullcontext() as status:
+    shown = not (quiet or as_json)
+    live = console.is_terminal and shown
+    plain = ProgressLines("train", sys.stderr) if shown and not live else None
+    with (
+        console.status("train") if live else contextlib.nullcontext() as status,
+        plain if plain is not None else contextlib.nullcontext(),
+    ):
         summary = train_navigator(
             output,
             arena=arena,
@@ -262,7 +269,7 @@ def train(
             seed=seed,
             context_lag=context_lag,
             destination=destination,
-            progress=status.update if status is not None else None,
+            progress=status.update if status is not None else (plain.phase if plain is not None else None),
         )
     if not (quiet or as_json):
         for note in summary["notes"]:
@@ -443,6 +450,8 @@ def evaluate(
     protocol, overrides = eval_protocol(
         methods=methods, demos_per_route=demos_per_route, locations=locations, epochs=epochs
     )
+    if store is not None and not (quiet or as_json):
+        console.print(f"cache: {store.root} (--no-cache trains afresh)", markup=False, highlight=False, soft_wrap=True)
     t0 = time.perf_counter()
     records = []
     # A local Ray gets --jobs CPUs (default: all); on a cluster, the cluster's.
@@ -451,14 +460,7 @@ def evaluate(
         psdm.threads(jobs),
         using(store),
         using_executor(ray_executor),
-        Progress(
-            TextColumn("{task.description:<28}"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeElapsedColumn(),
-            console=console,
-            disable=quiet or as_json or not console.is_terminal,
-        ) as bar,
+        _eval_progress(quiet or as_json) as bar,
     ):
         for n in names:
             places = arenas if n != "sweep" else [None]
@@ -541,6 +543,20 @@ def evaluate(
     typer.echo(
         f"wrote {output}/results.json, summary.md and {len(doc['figures'])} figures in {doc['elapsed_secs']:.0f} s"
         + cached
+    )
+
+
+def _eval_progress(silent: bool) -> Progress | ProgressLines:
+    """eval's progress: a live bar on a terminal, plain lines elsewhere, none when silent."""
+    if not silent and not console.is_terminal:
+        return ProgressLines("eval", sys.stderr)
+    return Progress(
+        TextColumn("{task.description:<28}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeElapsedColumn(),
+        console=console,
+        disable=silent,
     )
 
 

@@ -190,8 +190,13 @@ def _train_all(
             cache.store(keys[i], *trained)
         return trained
 
+    finished = iter(range(1, len(methods) + 1))  # next() is atomic under the GIL
+
     def one(i: int) -> Trained:
-        return lookup(i) or keep(i, _train_one(arena, demos, methods[i], seed, p))
+        trained = lookup(i) or keep(i, _train_one(arena, demos, methods[i], seed, p))
+        if progress:
+            progress(f"trained {next(finished)} of {len(methods)} methods ({methods[i].name})", 0)
+        return trained
 
     if ex is None:
         out = map_threads(one, list(range(len(methods))))
