@@ -208,6 +208,9 @@ def test_cli_eval_new_suites(tmp_path, suite):
     kept = [t for t in s["trajectories"] if t["method"].endswith("-belief")]
     assert kept and all(len(t["beliefs"]) == len(t["poses"]) - 1 for t in kept)
     assert (out / f"{suite}-predictive-h8-uniform-belief-belief.svg").exists()
+    # Told the goal, the belief is the goal throughout: no belief figure.
+    assert not (out / f"{suite}-predictive-h8-uniform-goal-belief.svg").exists()
+    assert "predictive-h8-uniform-goal-belief.svg" not in " ".join(doc["figures"])
     if suite == "one-one":
         assert {pr["route"] for pr in s["per_route"]} == {"south_west"}
     else:

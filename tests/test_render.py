@@ -34,7 +34,10 @@ def test_svg_has_arena_routes_and_paths(tmp_path):
     assert len(dashed) == len(arena.route_names)
     paths = [e for e in _by_id(root, "trajectories") if e.get("class") in ("navigation", "avoidance", "recovery")]
     assert len(paths) >= 2
-    assert len(list(_by_id(root, "home"))) == 2  # the X
+    # The home is a house (one closed outline), not a cross like a wrong goal's mark.
+    home = list(_by_id(root, "home"))
+    assert [e.tag for e in home] == [f"{SVG}path"] and home[0].get("fill") == "white"
+    assert home[0].get("d", "").rstrip().endswith("Z")
     _by_id(root, "scale-bar")
     texts = [e.text for e in root.iter("{http://www.w3.org/2000/svg}text")]
     assert "test" in texts and "1 m" in texts and "navigation" in texts
@@ -98,6 +101,33 @@ def test_no_label_runs_outside_the_figure(tmp_path):
             assert 0 <= x and x + 0.6 * size * len(t.text or "") <= width + 1, (name, t.text, x, width)
             assert float(t.get("y")) >= size - 1, (name, t.text)
         assert "home" in [t.text for t in root.iter(f"{SVG}text")] or arena.home is None
+        # Route and goal labels stay inside the arena's right wall.
+        x0, _, s = psdm.render.frame_of(arena)
+        wall = (arena.size[0] - x0) * s
+        for t in _by_id(root, "routes").iter(f"{SVG}text"):
+            x, size = float(t.get("x")), float(t.get("font-size"))
+            assert x + 0.6 * size * len(t.text or "") <= wall, (name, t.text, x, wall)
+
+
+def test_method_figures_say_their_success_and_how_many_trials_they_draw():
+    from psdm.experiments.report import method_caption
+
+    suite = {
+        "results": [
+            {"method": "m", "start_set": "route-starts", "success_rate": 0.5, "n": 100},
+            {"method": "m", "start_set": "anywhere", "success_rate": 0.25, "n": 40},
+            {"method": "other", "start_set": "route-starts", "success_rate": 1.0, "n": 100},
+        ]
+    }
+    caption = method_caption(suite, "m", 12)
+    assert caption == "success: route-starts 50% of 100, anywhere 25% of 40; 12 of the 140 trials drawn"
+    arena = psdm.Arena.load(ARENAS / "aliasing.toml")
+    root = ET.fromstring(psdm.render_arena(arena, caption=caption).as_svg())
+    assert _by_id(root, "caption").text == caption
+    # The legend grows by the caption's line; the scale bar stays beside the title.
+    plain = ET.fromstring(psdm.render_arena(arena).as_svg())
+    assert float(root.get("height")) == float(plain.get("height")) + 20
+    assert _by_id(root, "scale-bar").get("y1") == _by_id(plain, "scale-bar").get("y1")
 
 
 def test_start_sets_have_their_own_colours(tmp_path):

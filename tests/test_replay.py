@@ -68,12 +68,19 @@ def run(tmp_path_factory):
     return d
 
 
-def _data(page: Path) -> dict:
+def _page(page: Path) -> dict:
+    """The page's data: what its trials share, and "trials"."""
     text = page.read_text()
     start = text.index('<script type="application/json" id="psdm-data">') + len(
         '<script type="application/json" id="psdm-data">'
     )
     return json.loads(text[start : text.index("</script>", start)])
+
+
+def _data(page: Path) -> dict:
+    """The page's data as the page opens: what its trials share and the first trial shown."""
+    data = _page(page)
+    return data | data["trials"][data["initial"]]
 
 
 def test_the_page_is_self_contained_and_carries_the_run(run):
@@ -139,6 +146,18 @@ def test_show_replays_a_run_and_a_results_trajectory(run, tmp_path):
     assert data["recall"] is None and "recomputed" in data["readings"]
     # The header states the trial's goal and how it ended.
     assert f"to {kept[1]['route']}: {kept[1]['outcome']}" in data["title"], data["title"]
+    # The page holds every kept trajectory of the suite, each method's in order,
+    # and opens on the one asked for.
+    page = _page(out)
+    everything = doc["suites"][0]["trajectories"]
+    assert len(page["trials"]) == len(everything)
+    assert [t["method"] for t in page["trials"]] == [t["method"] for t in everything]
+    for shown, kept_one in zip(page["trials"], everything, strict=True):
+        np.testing.assert_allclose(shown["poses"], np.round(np.array(kept_one["poses"], dtype=float), 4))
+    assert page["trials"][page["initial"]]["method"] == "nearest-neighbour"
+    assert page["trials"][page["initial"]]["label"].startswith("1: to ")
+    text = out.read_text()
+    assert all(f'id="trial-{i}"' in text for i in range(len(everything)))
     r = runner.invoke(
         app,
         ["show", str(res / "results.json"), "--html", str(out), "--method", "nearest-neighbour", "--trajectory", "99"],
@@ -335,5 +354,84 @@ def test_in_a_real_browser_hostile_names_run_no_script(hostile):
             assert HOSTILE_ARENA in heading, heading
             errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
             assert errors == [], (page, errors)
+    finally:
+        browser.quit()
+
+
+@pytest.fixture(scope="module")
+def results_page(tmp_path_factory):
+    """The replay of a small evaluation's kept trajectories (two methods)."""
+    d = tmp_path_factory.mktemp("results-replay")
+    runner = CliRunner()
+    methods = "self-organizing,nearest-neighbour"
+    r = runner.invoke(
+        app, ["eval", "--suite", "aliasing", "--trials", "2", "--methods", methods, "-o", str(d), "--quiet"]
+    )
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(app, ["show", str(d / "results.json"), "--html", str(d / "replay.html"), "--quiet"])
+    assert r.exit_code == 0, r.output
+    return d / "replay.html"
+
+
+def test_in_a_real_browser_the_pickers_switch_methods_and_trials(results_page):
+    data = _page(results_page)
+    browser = _browser()
+    try:
+        browser.get(results_page.as_uri())
+        assert browser.execute_script("return window.psdmReplay.trials") == len(data["trials"]) > 1
+        methods = browser.execute_script("return [...document.getElementById('method').options].map(o => o.value)")
+        assert methods == list(dict.fromkeys(t["method"] for t in data["trials"]))
+        # Pick the other method, then its second trial, as a user would.
+        other = methods[1] if data["trials"][data["initial"]]["method"] == methods[0] else methods[0]
+        pick = (
+            "const s = document.getElementById(arguments[0]); s.value = arguments[1];"
+            "s.dispatchEvent(new Event('change'));"
+        )
+        browser.execute_script(pick, "method", other)
+        first = next(i for i, t in enumerate(data["trials"]) if t["method"] == other)
+        assert browser.execute_script("return window.psdmReplay.trial") == first
+        second = [i for i, t in enumerate(data["trials"]) if t["method"] == other][1]
+        browser.execute_script(pick, "trial", str(second))
+        assert browser.execute_script("return window.psdmReplay.trial") == second
+        assert browser.execute_script("return window.psdmReplay.steps") == len(data["trials"][second]["poses"]) - 1
+        # Only the chosen trial's path shows, and the heading names it.
+        shown = browser.execute_script(
+            "return [...document.querySelectorAll('g.trial')].filter(g => g.getAttribute('visibility') !== 'hidden')"
+            ".map(g => g.id)"
+        )
+        assert shown == [f"trial-{second}"]
+        assert (
+            browser.execute_script("return document.querySelector('h1').textContent") == data["trials"][second]["title"]
+        )
+        # The robot stands at that trial's first pose.
+        x, y, h = data["trials"][second]["poses"][0]
+        r = data["robot"]
+        cx, cy = x + r["body_offset_m"] * np.cos(h), y + r["body_offset_m"] * np.sin(h)
+        want = browser.execute_script("return window.psdmReplay.pixel(arguments[0], arguments[1])", cx, cy)
+        got = browser.execute_script(
+            "const b = document.getElementById('robot').getBBox(); return [b.x + b.width / 2, b.y + b.height / 2];"
+        )
+        assert abs(got[0] - want[0]) < 1.5 and abs(got[1] - want[1]) < 1.5
+        errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+        assert errors == []
+    finally:
+        browser.quit()
+
+
+def test_in_a_real_browser_the_steering_says_which_way(run):
+    data = _data(run / "replay.html")
+    steer = np.array(data["motors"])[:, 1]
+    left, right = int(np.argmax(steer)), int(np.argmin(steer))
+    assert steer[left] > 0.01 and steer[right] < -0.01
+    browser = _browser()
+    try:
+        browser.get((run / "replay.html").as_uri())
+        for k, side in ((left, "left"), (right, "right")):
+            browser.execute_script("window.psdmReplay.setStep(arguments[0])", k)
+            assert browser.execute_script("return document.getElementById('steerside').textContent") == side
+            bar = browser.execute_script(
+                "const b = document.getElementById('steerbar'); return [+b.getAttribute('x'), b.getAttribute('class')]"
+            )
+            assert (bar[0] >= 60) == (side == "left") and (bar[1] == "right") == (side == "right")
     finally:
         browser.quit()

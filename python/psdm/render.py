@@ -1,5 +1,5 @@
 """SVG figures in the style of the seed's figures 4 and 5: the floor in grey
-shades, obstacles white, the home as an X, training routes dashed, and the
+shades, obstacles white, the home as a house, training routes dashed, and the
 robot's paths coloured by the behaviour in control, with a legend and a scale bar.
 Written with drawsvg (a real SVG writer)."""
 
@@ -52,14 +52,15 @@ def _field(obj: Any, name: str) -> Any:
 class _Frame:
     """World metres to SVG pixels: y up in the world, down in SVG."""
 
-    def __init__(self, arena: Arena, px_per_m: float):
+    def __init__(self, arena: Arena, px_per_m: float, *, caption: bool = False):
         w, h = arena.size
         xs = [0.0, w, arena.light[0], *(b[0] for b in arena.beacons)]
         ys = [0.0, h, arena.light[1], *(b[1] for b in arena.beacons)]
         self.x0, self.x1 = min(xs) - MARGIN_M, max(xs) + MARGIN_M
         self.y0, self.y1 = min(ys) - MARGIN_M, max(ys) + MARGIN_M
         self.s = px_per_m
-        self.legend_h = 118.0
+        self.caption_h = 20.0 if caption else 0.0  # a caption line under the title
+        self.legend_h = 118.0 + self.caption_h
         self.width = (self.x1 - self.x0) * self.s
         self.height = (self.y1 - self.y0) * self.s + self.legend_h
 
@@ -73,6 +74,14 @@ class _Frame:
         if x + width > self.width - 2:
             x = max(2.0, x - width - 12)
         return dw.Text(text, size, x, max(y, size), **kw)
+
+    def beside(self, text: str, size: float, right_of: float, left_of: float, wall_m: float) -> float:
+        """Where a label starts: at `right_of` pixels, or ending at `left_of` where
+        it would cross the arena's right wall (at `wall_m` metres)."""
+        width = CHAR_W * size * len(text)
+        if right_of + width <= self.p(wall_m, 0)[0] - 4:
+            return right_of
+        return max(2.0, left_of - width)
 
     def pts(self, xy: Iterable[Sequence[float]]) -> list[float]:
         out: list[float] = []
@@ -96,12 +105,18 @@ def render_arena(
     title: str | None = None,
     px_per_m: float = 60.0,
     graph: Any = None,
+    grouped: bool = False,
+    caption: str | None = None,
 ) -> dw.Drawing:
     """The arena with its training routes (all by default) and trajectories: objects
     or mappings with ``poses`` (N, 3) and ``behaviours`` (N - 1,). `graph`: the
     graph navigator's nodes, (K, 2) or (K, 3) (`Navigator.graph_nodes`), drawn as
-    dots under the trajectories: the places its plans run through."""
-    f = _Frame(arena, px_per_m)
+    dots under the trajectories: the places its plans run through. `grouped`: each
+    trajectory in a group of its own (id "trial-i", class "trial"), each with its
+    own labels, for a page that shows one at a time (the replay). `caption`: a
+    line under the title (the evaluation's figures: the success rates and how many
+    trials are drawn)."""
+    f = _Frame(arena, px_per_m, caption=caption is not None)
     d = dw.Drawing(f.width, f.height, id_prefix="psdm")
     d.append(dw.Rectangle(0, 0, f.width, f.height, fill="white"))
     w, h = arena.size
@@ -129,7 +144,7 @@ def render_arena(
         route_group.append(line)
         sx, sy = f.p(*wp[0])
         route_group.append(dw.Circle(sx, sy, 4, fill=ROUTE_COLOUR))
-        route_group.append(f.label(name, 14, sx + 6, sy - 6, fill=ROUTE_COLOUR))
+        route_group.append(f.label(name, 14, f.beside(name, 14, sx + 6, sx - 6, w), sy - 6, fill=ROUTE_COLOUR))
         gx, gy, gr = arena.goal(name)
         goal = dw.Circle(*f.p(gx, gy), gr * f.s, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3")
         goal.args["class"] = "goal-region"
@@ -143,7 +158,9 @@ def render_arena(
         if arena.home is not None and np.hypot(gx - arena.home[0], gy - arena.home[1]) <= arena.home[2]:
             continue
         gpx, gpy = f.p(gx, gy)
-        route_group.append(f.label(f"goal {', '.join(shared)}", 12, gpx + gr * f.s + 3, gpy + 4, fill=ROUTE_COLOUR))
+        text = f"goal {', '.join(shared)}"
+        lx = f.beside(text, 12, gpx + gr * f.s + 3, gpx - gr * f.s - 3, w)
+        route_group.append(f.label(text, 12, lx, gpy + 4, fill=ROUTE_COLOUR))
     d.append(route_group)
     if graph is not None:
         nodes = np.asarray(graph, dtype=float)
@@ -156,7 +173,13 @@ def render_arena(
     paths = dw.Group(id="trajectories")
     start_sets: set[str] = set()
     labelled: set[str] = set()  # a wrong goal is named once, however many paths end there
-    for t in trajectories:
+    all_paths = paths
+    for n, t in enumerate(trajectories):
+        if grouped:
+            paths = dw.Group(id=f"trial-{n}")
+            paths.args["class"] = "trial"
+            all_paths.append(paths)
+            labelled = set()
         poses = np.asarray(_field(t, "poses"), dtype=float)
         beh = np.asarray(_field(t, "behaviours"), dtype=int)
         start = 0
@@ -182,15 +205,13 @@ def render_arena(
                 reached = _optional(t, "reached")
                 paths.append(_end_mark(f, poses[-1, :2], str(outcome), reached, label=reached not in labelled))
                 labelled.add(reached)
-    d.append(paths)
+    d.append(all_paths)
     if arena.home is not None:
         hx, hy, hr = arena.home
         cx, cy = f.p(hx, hy)
         r = max(hr * f.s, 8)
-        home = dw.Group(id="home", stroke="black")
-        home.args["stroke-width"] = 4
-        home.append(dw.Line(cx - r, cy - r, cx + r, cy + r))
-        home.append(dw.Line(cx - r, cy + r, cx + r, cy - r))
+        home = dw.Group(id="home")
+        home.append(_house(cx, cy, r))
         d.append(home)
         d.append(f.label("home", 13, cx + r + 4, cy - r, font_weight="bold", font_family="sans-serif"))
     lx, ly, _ = arena.light
@@ -199,7 +220,7 @@ def render_arena(
     for bx, by, _ in arena.beacons:
         beacons.append(_triangle(*f.p(bx, by)))
     d.append(beacons)
-    _legend(d, f, title or arena.name, home=arena.home is not None, start_sets=start_sets)
+    _legend(d, f, title or arena.name, home=arena.home is not None, start_sets=start_sets, caption=caption)
     return d
 
 
@@ -212,6 +233,17 @@ def _optional(t: Any, name: str) -> Any:
 
 def _dot(colour: str, x: float, y: float) -> dw.Circle:
     return dw.Circle(x, y, 3.5, fill=colour)
+
+
+def _house(x: float, y: float, r: float) -> dw.Lines:
+    """The home: a house (a square under a roof) centred on (x, y), r pixels from
+    its centre to its walls; not a cross, which marks a wrong goal."""
+    house = dw.Lines(
+        x - r, y + r, x + r, y + r, x + r, y - 0.1 * r, x, y - r, x - r, y - 0.1 * r,
+        close=True, fill="white", stroke="black",
+    )  # fmt: skip
+    house.args["stroke-width"] = 2.5
+    return house
 
 
 def _triangle(x: float, y: float) -> dw.Lines:
@@ -255,13 +287,18 @@ def _end_mark(f: _Frame, xy: Any, outcome: str, reached: Any, *, label: bool) ->
     return g
 
 
-def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set[str]) -> None:
+def _legend(
+    d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set[str], caption: str | None = None
+) -> None:
     """Everything the figure draws, in three rows under the title: the paths by
     behaviour and the routes; the light, beacons, goal regions and start markers;
     the outcome marks at the paths' ends."""
     g = dw.Group(id="legend", font_family="sans-serif")
     top = f.height - f.legend_h
     g.append(dw.Text(title, 16, 10, top + 22, font_weight="bold"))
+    if caption is not None:
+        g.append(dw.Text(caption, 12, 10, top + 40, fill="#333333", id="caption"))
+    top += f.caption_h
 
     def row(y: float, items: list[tuple[Any, str]]) -> None:
         x = 10.0
@@ -281,15 +318,7 @@ def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set
     first = [(line(BEHAVIOUR_COLOURS[i]), BEHAVIOUR_NAMES[i]) for i in range(3)]
     first.append((line(ROUTE_COLOUR, "8,6"), "training route"))
     if home:
-
-        def x_mark(x: float, y: float) -> dw.Group:
-            m = dw.Group(stroke="black")
-            m.args["stroke-width"] = 3
-            m.append(dw.Line(x - 6, y - 6, x + 6, y + 6))
-            m.append(dw.Line(x - 6, y + 6, x + 6, y - 6))
-            return m
-
-        first.append((x_mark, "home"))
+        first.append((lambda x, y: _house(x, y, 7), "home"))
     row(top + 46, first)
     second: list[tuple[Any, str]] = [
         (lambda x, y: dw.Circle(x, y, 7, fill=LIGHT_COLOUR, stroke="black"), "light"),
@@ -303,7 +332,7 @@ def _legend(d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set
     row(top + 98, [(partial(_mark, shape, c), label) for shape, c, label in OUTCOME_MARKS.values()])
     # Scale bar: 1 m.
     sx = f.width - f.s - 20
-    sy = top + 18
+    sy = f.height - f.legend_h + 18  # beside the title, above any caption
     bar = dw.Line(sx, sy, sx + f.s, sy, stroke="black")
     bar.args["stroke-width"] = 4
     bar.args["id"] = "scale-bar"

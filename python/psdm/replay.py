@@ -22,6 +22,8 @@ import json
 import math
 import os
 import re
+from collections.abc import Sequence
+from dataclasses import dataclass
 from importlib import resources
 from typing import Any
 
@@ -36,20 +38,81 @@ BEHAVIOURS = ("navigation", "avoidance", "recovery")
 _MARKER = re.compile(r"@(TITLE|SVG|DATA|CSS|JS)@")
 
 
+#: How many locations of highest saliency a run's recall summary keeps per step.
+RECALL_TOP = 5
+
+
+def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
+    """A run's recall summary from `Navigator.recall`, bounded per step: the
+    RECALL_TOP saliencies and where those locations were learned, the weights and
+    estimates of the terms equation 6 fused, and the fused command (JSON nulls
+    for what does not exist: a location beyond those with saliency > 0, a term
+    while the history fills)."""
+    return {
+        "k": int(recall["top"].shape[1]),
+        "saliency": rounded(np.where(recall["top"] >= 0, recall["saliency"], np.nan), 5),
+        "where": rounded(recall["where"], 3),
+        "weights": rounded(recall["weights"], 4),
+        "estimates": rounded(recall["estimates"], 4),
+        "fused": rounded(recall["commands"], 5),
+    }
+
+
+def trial_trajectory(
+    arena: psdm.Arena, result: psdm.TrialResult, navigator: psdm.Navigator | None = None
+) -> dict[str, Any]:
+    """A trial as the replay draws it: its poses, behaviours, motors and
+    perceptions, a destination navigator's belief, and, given the navigator that
+    drove it, what it recalled at each step (recomputed from the trial's own
+    perceptions from an empty history, told the goal, as `psdm navigate` does)."""
+    out: dict[str, Any] = {
+        "poses": result.poses,
+        "behaviours": result.behaviours,
+        "motors": result.motors,
+        "perceptions": result.perceptions,
+    }
+    if result.beliefs is not None and navigator is not None:
+        out |= {"beliefs": rounded(result.beliefs, 4), "destinations": [n for n, _ in navigator.destinations]}
+    if navigator is not None and result.steps:
+        recall = navigator.recall(result.perceptions, goal=arena.goal_region(result.goal), k=RECALL_TOP)
+        out["recall"] = recall_summary(recall)
+    return out
+
+
 def _rad(degrees: list[float]) -> list[float]:
     return [math.radians(d) for d in degrees]
 
 
-def replay_data(
+def _common(arena: psdm.Arena, px_per_m: float) -> dict[str, Any]:
+    """What every trial of a page shares: the frame, the time step, the body and its sensors."""
+    cfg = arena.config
+    x0, y1, s = frame_of(arena, px_per_m)
+    return {
+        "frame": {"x0": x0, "y1": y1, "s": s},
+        "dt": cfg["robot"]["dt_secs"],
+        "robot": {k: cfg["robot"][k] for k in ("length_m", "width_m", "body_offset_m")}
+        | {k: cfg["sensors"][k] for k in ("photo_mount_radius_m", "tilted_reach_m")},
+        "angles": {
+            "photo": _rad(cfg["sensors"]["photo_angles_deg"]),
+            "ir": _rad(cfg["sensors"]["ir_angles_deg"]),
+            "tilted": _rad(cfg["sensors"]["tilted_angles_deg"]),
+            "bump": _rad(cfg["sensors"]["bump_angles_deg"]),
+        },
+    }
+
+
+def trial_data(
     arena: psdm.Arena,
     trajectory: dict[str, Any],
     *,
     title: str,
     outcome: str | None = None,
-    px_per_m: float = 60.0,
+    method: str | None = None,
+    label: str | None = None,
 ) -> dict[str, Any]:
-    """What the page animates, from a checked trajectory (poses (T + 1, 3),
-    behaviours (T,), optionally motors, perceptions, recall, beliefs)."""
+    """What the page animates of one trial, from a checked trajectory (poses
+    (T + 1, 3), behaviours (T,), optionally motors, perceptions, recall, beliefs).
+    `method` and `label` name it in the page's pickers."""
     poses = np.asarray(trajectory["poses"], dtype=float)
     steps = len(poses) - 1
     # The bump switches have no noise: each step's are its pose's.
@@ -61,21 +124,11 @@ def replay_data(
         # A results document keeps no readings: the noise-free readings at each pose.
         perceptions = [r.perception for r in readings]
         note = "recomputed without noise at each pose (the document keeps no readings)"
-    cfg = arena.config
-    x0, y1, s = frame_of(arena, px_per_m)
-    data: dict[str, Any] = {
+    return {
         "title": title,
         "outcome": outcome,
-        "frame": {"x0": x0, "y1": y1, "s": s},
-        "dt": cfg["robot"]["dt_secs"],
-        "robot": {k: cfg["robot"][k] for k in ("length_m", "width_m", "body_offset_m")}
-        | {k: cfg["sensors"][k] for k in ("photo_mount_radius_m", "tilted_reach_m")},
-        "angles": {
-            "photo": _rad(cfg["sensors"]["photo_angles_deg"]),
-            "ir": _rad(cfg["sensors"]["ir_angles_deg"]),
-            "tilted": _rad(cfg["sensors"]["tilted_angles_deg"]),
-            "bump": _rad(cfg["sensors"]["bump_angles_deg"]),
-        },
+        "method": method,
+        "label": label or title,
         "poses": rounded(poses, 4),
         "behaviours": [int(b) for b in np.asarray(trajectory["behaviours"])[:steps]],
         "motors": None if trajectory.get("motors") is None else rounded(trajectory["motors"], 5),
@@ -86,13 +139,39 @@ def replay_data(
         "beliefs": trajectory.get("beliefs"),
         "destinations": trajectory.get("destinations"),
     }
-    return data
 
 
-def replay_html(arena: psdm.Arena, trajectory: dict[str, Any], *, title: str, outcome: str | None = None) -> str:
-    """The replay page as text."""
-    data = replay_data(arena, trajectory, title=title, outcome=outcome)
-    svg = render_arena(arena, trajectories=[trajectory], title=title).as_svg()
+@dataclass(frozen=True)
+class Trial:
+    """One trial of a replay page: its checked trajectory and how the page names it."""
+
+    trajectory: dict[str, Any]
+    title: str
+    outcome: str | None = None
+    method: str | None = None
+    label: str | None = None
+
+
+def replay_page(
+    arena: psdm.Arena, trials: Sequence[Trial], *, title: str, initial: int = 0, px_per_m: float = 60.0
+) -> str:
+    """The replay page as text: one trial, or several with a picker of method and
+    trial (a results document's kept trajectories), `initial` shown first."""
+    if not trials:
+        raise psdm.ParameterError("replay: no trajectories to replay")
+    if not 0 <= initial < len(trials):
+        raise psdm.ParameterError(f"replay: initial = {initial}: expected 0 to {len(trials) - 1}")
+    data = _common(arena, px_per_m) | {
+        "title": title,
+        "initial": initial,
+        "trials": [
+            trial_data(arena, t.trajectory, title=t.title, outcome=t.outcome, method=t.method, label=t.label)
+            for t in trials
+        ],
+    }
+    # Every trial's path in a group of its own; the page shows the current one.
+    drawn = [t.trajectory for t in trials]
+    svg = render_arena(arena, trajectories=drawn, title=title, px_per_m=px_per_m, grouped=True).as_svg()
     # The data is inert JSON: with every <, > and & as a JSON escape, no name in it can
     # close the <script> element or open a comment, whatever it holds.
     payload = json.dumps(data, allow_nan=False, separators=(",", ":"))
@@ -109,13 +188,48 @@ def replay_html(arena: psdm.Arena, trajectory: dict[str, Any], *, title: str, ou
     return _MARKER.sub(lambda m: parts[m.group(1)], _asset("page.html"))
 
 
+def replay_html(arena: psdm.Arena, trajectory: dict[str, Any], *, title: str, outcome: str | None = None) -> str:
+    """The replay page of one trial as text."""
+    return replay_page(arena, [Trial(trajectory, title, outcome)], title=title)
+
+
 def _asset(name: str) -> str:
     """The page, its style and its script, shipped in psdm/replay_assets."""
     return resources.files("psdm").joinpath("replay_assets", name).read_text(encoding="utf-8")
 
 
-def write_replay(arena: psdm.Arena, trajectory: dict[str, Any], path: str | os.PathLike[str], **kw: Any) -> int:
-    """Writes the replay atomically; returns its size in bytes."""
-    text = replay_html(arena, trajectory, **kw).encode()
+def write_replay(
+    arena: psdm.Arena,
+    trajectory: dict[str, Any] | psdm.TrialResult,
+    path: str | os.PathLike[str],
+    *,
+    title: str | None = None,
+    outcome: str | None = None,
+    navigator: psdm.Navigator | None = None,
+) -> int:
+    """Writes the replay of a trial atomically; returns its size in bytes.
+
+    `trajectory` is a `psdm.TrialResult` (`psdm.write_replay(arena, res,
+    "replay.html", navigator=nav)`: the title and outcome come from the trial,
+    and with the navigator the page shows what it recalled) or a checked
+    trajectory dict from a run or results document."""
+    if isinstance(trajectory, psdm.TrialResult):
+        res = trajectory
+        ended = res.outcome + (f" at {res.reached}" if res.reached and res.reached != res.goal else "")
+        title = title or f"{arena.name}: to {res.goal}, {ended} ({res.steps} steps)"
+        outcome = outcome or ended
+        trajectory = trial_trajectory(arena, res, navigator)
+    elif navigator is not None:
+        raise psdm.ParameterError("write_replay: navigator= goes with a TrialResult, not a trajectory dict")
+    if title is None:
+        raise psdm.ParameterError("write_replay: a trajectory dict needs title=")
+    return write_replay_page(arena, [Trial(trajectory, title, outcome)], path, title=title)
+
+
+def write_replay_page(
+    arena: psdm.Arena, trials: Sequence[Trial], path: str | os.PathLike[str], *, title: str, initial: int = 0
+) -> int:
+    """Writes a replay page of several trials (`replay_page`) atomically; returns its size in bytes."""
+    text = replay_page(arena, trials, title=title, initial=initial).encode()
     write_atomic(path, text)
     return len(text)

@@ -20,8 +20,8 @@ from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.training import arena_info, record_demos, training_error
 from psdm.extras import door
-from psdm.jsonout import rounded
 from psdm.render import render_arena
+from psdm.replay import Trial, trial_trajectory, write_replay, write_replay_page
 
 MEMORIES = ("self-organizing", "predictive", "nearest-neighbour")
 PathLike = str | os.PathLike[str]
@@ -243,26 +243,6 @@ def train_navigator(
     }
 
 
-#: How many locations of highest saliency a run's recall summary keeps per step.
-RECALL_TOP = 5
-
-
-def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
-    """A run's recall summary from `Navigator.recall`, bounded per step: the
-    RECALL_TOP saliencies and where those locations were learned, the weights and
-    estimates of the terms equation 6 fused, and the fused command (JSON nulls
-    for what does not exist: a location beyond those with saliency > 0, a term
-    while the history fills)."""
-    return {
-        "k": int(recall["top"].shape[1]),
-        "saliency": rounded(np.where(recall["top"] >= 0, recall["saliency"], np.nan), 5),
-        "where": rounded(recall["where"], 3),
-        "weights": rounded(recall["weights"], 4),
-        "estimates": rounded(recall["estimates"], 4),
-        "fused": rounded(recall["commands"], 5),
-    }
-
-
 def _nearest_route(a: psdm.Arena, start: Sequence[float]) -> tuple[str, str]:
     """The goal of a run given none on an arena without a [home]: the route whose
     start is nearest the robot's, and the line that says so."""
@@ -295,9 +275,8 @@ def navigate_run(
         goal, goal_chosen = _nearest_route(a, start)
     others = a.rival_goals(goal)
     res = psdm.run_trial(a, nav, start, goal=goal, other_goals=others, seed=seed, max_steps=max_steps)
-    # What the navigator recalled at each step (the replay's summary): the run's own
-    # perceptions through the navigator again, from an empty history, told the goal.
-    recall = nav.recall(res.perceptions, goal=a.goal_region(res.goal), k=RECALL_TOP) if res.steps else None
+    # What the navigator recalled at each step (the replay's summary) and its belief.
+    drawn = trial_trajectory(a, res, nav)
     return {
         "schema_version": 1,
         "kind": "run",
@@ -315,15 +294,7 @@ def navigate_run(
             "motors": np.round(res.motors, 5).tolist(),
             "perceptions": np.round(res.perceptions, 6).tolist(),
         }
-        | ({} if recall is None else {"recall": recall_summary(recall)})
-        | (
-            {}
-            if res.beliefs is None
-            else {
-                "destinations": [name for name, _ in nav.destinations],
-                "beliefs": np.round(res.beliefs, 4).tolist(),
-            }
-        ),
+        | {k: drawn[k] for k in ("recall", "destinations", "beliefs") if k in drawn},
     } | ({} if nav.graph_nodes is None else {"graph_nodes": np.round(nav.graph_nodes[:, :2], 3).tolist()})
 
 
@@ -437,8 +408,6 @@ def replay_document(
 ) -> int:
     """Writes the animated replay (psdm.replay) of a run document, or of one kept
     trajectory of a results document; returns its size in bytes."""
-    from psdm.replay import write_replay
-
     if doc.get("kind") == "run":
         a = _arena_of(doc, "run.json")
         t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
@@ -449,20 +418,37 @@ def replay_document(
     chosen, where = _chosen_suite(doc, suite)
     method = _chosen_method(chosen, where, method)
     a = _arena_of(chosen, where)
-    mine = [t for _, t in _kept(chosen, where, method)]
+    mine = [i for i, _ in _kept(chosen, where, method)]
     if not mine:
         raise psdm.ParameterError(f"{where}: no trajectories of {method} kept")
     if not 0 <= trajectory < len(mine):
         raise psdm.ParameterError(
             f"--trajectory {trajectory}: {method} has {len(mine)} kept trajectories (0-{len(mine) - 1})"
         )
-    t = _trajectory(mine[trajectory], f"{where}: {method} trajectory {trajectory}")
-    ended = str(t.get("outcome")) if t.get("outcome") else None
-    # The trial's goal: its route's (aliasing, branching, one-one), else home.
-    goal = t.get("route") or "home"
-    reached = f" at {t['reached']}" if t.get("reached") and t.get("reached") != goal else ""
-    title = f"{chosen['suite']}: {method}, trajectory {trajectory}, to {goal}: {ended}{reached}"
-    return write_replay(a, t, path, title=title, outcome=ended)
+    # Every kept trajectory of the suite, each method's numbered from 0 as
+    # --trajectory counts them; the page opens on the one asked for.
+    trials: list[Trial] = []
+    counts: dict[str, int] = {}
+    initial = 0
+    for raw in chosen.get("trajectories", []):
+        if not isinstance(raw, dict) or not isinstance(raw.get("method"), str):
+            continue
+        m = raw["method"]
+        n = counts.get(m, 0)
+        counts[m] = n + 1
+        t = _trajectory(raw, f"{where}: {m} trajectory {n}")
+        ended = str(t.get("outcome")) if t.get("outcome") else None
+        # The trial's goal: its route's (aliasing, branching, one-one), else home.
+        goal = t.get("route") or "home"
+        reached = f" at {t['reached']}" if t.get("reached") and t.get("reached") != goal else ""
+        start_set = f" ({t['start_set']})" if t.get("start_set") else ""
+        title = f"{chosen['suite']}: {m}, trajectory {n}, to {goal}: {ended}{reached}"
+        label = f"{n}: to {goal}{start_set}, {ended}{reached}"
+        if m == method and n == trajectory:
+            initial = len(trials)
+        trials.append(Trial(t, title, ended, m, label))
+    heading = f"{chosen['suite']} ({a.name}): {len(trials)} kept trajectories of {len(counts)} methods"
+    return write_replay_page(a, trials, path, title=heading, initial=initial)
 
 
 def _route_distance(arena: psdm.Arena, xy: np.ndarray) -> np.ndarray:

@@ -481,10 +481,13 @@ def evaluate(
     command += (f" --jobs {jobs}" if jobs is not None else "") + overrides
     command += " --no-cache" if no_cache else ""
     command += f" --executor {executor}" if executor != "local" else ""
-    doc = results_document(records, command=command)
-    doc["elapsed_secs"] = time.perf_counter() - t0
-    doc["cache"] = None if store is None else {"dir": str(store.root), "hits": store.hits, "misses": store.misses}
-    doc["executor"] = {"name": executor} | ({"tasks": ray_executor.tasks_done} if ray_executor is not None else {})
+    doc = results_document(
+        records,
+        command=command,
+        elapsed_secs=time.perf_counter() - t0,
+        cache=None if store is None else {"dir": str(store.root), "hits": store.hits, "misses": store.misses},
+        executor={"name": executor} | ({"tasks": ray_executor.tasks_done} if ray_executor is not None else {}),
+    )
     write_results(doc, output)
     if as_json:
         typer.echo(

@@ -21,14 +21,27 @@ from psdm.render import render_arena, save_svg
 SCHEMA_VERSION = 2
 
 
-def results_document(suites: Sequence[dict[str, Any]], *, command: str) -> dict[str, Any]:
-    """One record per (suite, arena, seed) that ran, and the aggregates over seeds."""
+def results_document(
+    suites: Sequence[dict[str, Any]],
+    *,
+    command: str,
+    elapsed_secs: float | None = None,
+    cache: dict[str, Any] | None = None,
+    executor: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """One record per (suite, arena, seed) that ran, and the aggregates over seeds:
+    results.json but its figures, which `write_results` adds. `elapsed_secs`
+    defaults to the records' own sum, `executor` to the local one; `cache` is
+    None (no navigator cache) or its dir, hits and misses."""
     return {
         "schema_version": SCHEMA_VERSION,
         "psdm_version": psdm.__version__,
         "command": command,
         "suites": list(suites),
         "aggregates": aggregates(suites),
+        "elapsed_secs": sum(s["elapsed_secs"] for s in suites) if elapsed_secs is None else elapsed_secs,
+        "cache": cache,
+        "executor": {"name": "local"} if executor is None else executor,
     }
 
 
@@ -127,12 +140,17 @@ def figures(doc: dict[str, Any], out_dir: Path, names: list[str] | None = None) 
         arena = psdm.Arena.from_toml(s["arena"]["toml"], s["arena"]["source"])
         methods = sorted({t["method"] for t in s["trajectories"]}, key=[m["name"] for m in s["methods"]].index)
         dt = float(arena.config["robot"]["dt_secs"])
+        told = {x["name"] for x in s["methods"] if x.get("told_goal")}
         for m in methods:
             traj = [t for t in s["trajectories"] if t["method"] == m]
             name = f"{tag}-{m}.svg"
-            save_svg(render_arena(arena, trajectories=traj, title=f"{s['suite']}: {m}"), out_dir / name)
+            caption = method_caption(s, m, len(traj))
+            save_svg(
+                render_arena(arena, trajectories=traj, title=f"{s['suite']}: {m}", caption=caption), out_dir / name
+            )
             names.append(name)
-            shown = belief_examples(traj)
+            # Told the goal, the belief is the told goal throughout: nothing to draw.
+            shown = [] if m in told else belief_examples(traj)
             if shown:
                 name = f"{tag}-{m}-belief.svg"
                 save_svg(belief_plot(shown, dt, title=f"{s['suite']}: {m}"), out_dir / name)
@@ -160,6 +178,15 @@ def over_seeds_charts(doc: dict[str, Any], out_dir: Path, names: list[str]) -> l
         save_svg(success_chart(record), out_dir / name)
         names.append(name)
     return names
+
+
+def method_caption(suite: dict[str, Any], method: str, drawn: int) -> str:
+    """A method figure's caption: its success rate in each start set, of how many
+    trials, and how many of them the figure draws."""
+    rows = [r for r in suite["results"] if r["method"] == method]
+    rates = ", ".join(f"{r['start_set']} {_pct(r['success_rate'])} of {r['n']}" for r in rows)
+    total = sum(int(r["n"]) for r in rows)
+    return f"success: {rates}; {drawn} of the {total} trials drawn"
 
 
 def belief_examples(traj: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -240,7 +267,7 @@ def belief_plot(
     left, right, top, gap = 60.0, 150.0, 30.0, 50.0
     height = top + len(trajectories) * (panel + gap) + 10
     pw = width - left - right
-    d = dw.Drawing(width, height, id_prefix="belief")
+    d = dw.Drawing(width, height, id_prefix="belief", font_family="sans-serif")
     d.append(dw.Rectangle(0, 0, width, height, fill="white"))
     d.append(dw.Text(title, 14, left, 18))
     for k, t in enumerate(trajectories):

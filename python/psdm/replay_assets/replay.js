@@ -8,7 +8,7 @@ const num = (v, d) => (typeof v === "number" && isFinite(v) ? v.toFixed(d) : "-"
 const px = v => (typeof v === "number" && isFinite(v) ? Math.max(0, Math.round(v)) : 0);
 const svg = document.querySelector("#arena svg");
 const NS = "http://www.w3.org/2000/svg";
-const F = D.frame, T = D.poses.length - 1;
+const F = D.frame;
 const P = (x, y) => [(x - F.x0) * F.s, (F.y1 - y) * F.s];
 function el(tag, attrs, parent){const e = document.createElementNS(NS, tag);
   for (const k in attrs) e.setAttribute(k, attrs[k]); (parent || layer).appendChild(e); return e;}
@@ -24,16 +24,37 @@ const photoRays = A.photo.map(() => el("line", {stroke: "#e0b000", "stroke-width
 const irRays = A.ir.map(() => el("line", {stroke: "#8a3fd0", "stroke-width": 2, "stroke-dasharray": "4 2"}, rays));
 const tiltSpots = A.tilted.map(() => el("circle", {r: 4, stroke: "#0a0", "stroke-width": 1.5}, spots));
 const bumpMarks = A.bump.map(() => el("circle", {r: 5, fill: "red", stroke: "black", visibility: "hidden"}, bumpG));
-const K = D.recall ? D.recall.where[0].length : 0;
-const recallMarks = [...Array(K)].map(() => el("circle", {fill: "#7a5fbf", "fill-opacity": 0.7, stroke: "white"}, recallG));
-const maxOf = (lo, hi) => { let m = 1e-9; for (const p of D.perceptions) for (let i = lo; i < hi; i++) m = Math.max(m, p[i] || 0); return m; };
-const photoMax = maxOf(0, 6), irMax = maxOf(12, 16);
-const slider = document.getElementById("slider"); slider.max = T;
+const slider = document.getElementById("slider");
 const $ = id => document.getElementById(id);
-$("readings").textContent = "Readings " + D.readings + ".";
-if (!D.beliefs) { $("belief-h").style.display = "none"; }
+// The current trial (C), its last step (T), its recall marks and sensor scales.
+let C = null, T = 0, current = -1, K = 0, recallMarks = [], photoMax = 1, irMax = 1;
 let step = 0, playing = false, timer = null;
-function pose(i){ return D.poses[Math.min(i, T)]; }
+const maxOf = (lo, hi) => { let m = 1e-9; for (const p of C.perceptions) for (let i = lo; i < hi; i++) m = Math.max(m, p[i] || 0); return m; };
+function option(select, value, text){ const o = document.createElement("option"); o.value = value; o.textContent = text; select.appendChild(o); }
+// The pickers, when the page holds several trials: methods in order of first
+// appearance, then that method's trials.
+const methods = [];
+D.trials.forEach(t => { const m = String(t.method); if (!methods.includes(m)) methods.push(m); });
+if (D.trials.length > 1) { $("pick").hidden = false; methods.forEach(m => option($("method"), m, m)); }
+function fillTrials(method){ const s = $("trial"); s.textContent = "";
+  D.trials.forEach((t, i) => { if (String(t.method) === method) option(s, i, t.label); }); }
+function select(i){
+  pause();
+  current = Math.max(0, Math.min(D.trials.length - 1, i)); C = D.trials[current]; T = C.poses.length - 1;
+  slider.max = T;
+  // Only the current trial's path is drawn.
+  D.trials.forEach((_, j) => { const g = document.getElementById("trial-" + j); if (g) g.setAttribute("visibility", j === current ? "visible" : "hidden"); });
+  recallMarks.forEach(c => c.remove());
+  K = C.recall ? C.recall.where[0].length : 0;
+  recallMarks = [...Array(K)].map(() => el("circle", {fill: "#7a5fbf", "fill-opacity": 0.7, stroke: "white"}, recallG));
+  photoMax = maxOf(0, 6); irMax = maxOf(12, 16);
+  $("readings").textContent = "Readings " + C.readings + ".";
+  $("belief-h").style.display = C.beliefs ? "" : "none"; $("belief").style.display = C.beliefs ? "" : "none";
+  document.querySelector("h1").textContent = C.title;
+  if (D.trials.length > 1) { const m = String(C.method); $("method").value = m; fillTrials(m); $("trial").value = String(current); }
+  draw(0);
+}
+function pose(i){ return C.poses[Math.min(i, T)]; }
 function draw(i){
   step = Math.max(0, Math.min(T, i)); slider.value = step;
   const [x, y, h] = pose(step), c = Math.cos(h), s = Math.sin(h);
@@ -42,7 +63,7 @@ function draw(i){
   body.setAttribute("points", corners.map(p => p.join(",")).join(" "));
   const [nx, ny] = P(cx, cy), [tx, ty] = P(cx + L * c, cy + L * s);
   nose.setAttribute("x1", nx); nose.setAttribute("y1", ny); nose.setAttribute("x2", tx); nose.setAttribute("y2", ty);
-  const k = Math.min(step, T - 1), p = D.perceptions[k] || [];
+  const k = Math.min(step, T - 1), p = C.perceptions[k] || [];
   const ray = (line, ang, v, max) => { const a = h + ang, mx = cx + R.photo_mount_radius_m * Math.cos(a), my = cy + R.photo_mount_radius_m * Math.sin(a);
     const len = 0.05 + 0.6 * (v || 0) / max, [x1, y1] = P(mx, my), [x2, y2] = P(mx + len * Math.cos(a), my + len * Math.sin(a));
     line.setAttribute("x1", x1); line.setAttribute("y1", y1); line.setAttribute("x2", x2); line.setAttribute("y2", y2); };
@@ -51,22 +72,25 @@ function draw(i){
   A.tilted.forEach((ang, j) => { const a = h + ang, [sx, sy] = P(cx + R.tilted_reach_m * Math.cos(a), cy + R.tilted_reach_m * Math.sin(a));
     const g = Math.round(255 * Math.max(0, Math.min(1, p[6 + j] || 0)));
     tiltSpots[j].setAttribute("cx", sx); tiltSpots[j].setAttribute("cy", sy); tiltSpots[j].setAttribute("fill", `rgb(${g},${g},${g})`); });
-  const bits = step < T ? D.bumps[step] : 0;
+  const bits = step < T ? C.bumps[step] : 0;
   A.bump.forEach((ang, j) => { const a = h + ang, [bx, by] = P(cx + (L + 0.02) * Math.cos(a), cy + (L + 0.02) * Math.sin(a));
     bumpMarks[j].setAttribute("cx", bx); bumpMarks[j].setAttribute("cy", by);
     bumpMarks[j].setAttribute("visibility", (bits >> j) & 1 ? "visible" : "hidden"); });
-  const beh = step < T ? D.behaviours[step] : D.behaviours[T - 1];
+  const beh = step < T ? C.behaviours[step] : C.behaviours[T - 1];
   $("behaviour").textContent = ["navigation", "avoidance", "recovery"][beh]; $("behaviour").className = "badge b" + beh;
-  $("clock").textContent = `step ${step} / ${T}, t = ${(step * D.dt).toFixed(2)} s` + (step === T && D.outcome ? ` (${D.outcome})` : "");
-  const m = D.motors ? D.motors[k] : null;
+  $("clock").textContent = `step ${step} / ${T}, t = ${(step * D.dt).toFixed(2)} s` + (step === T && C.outcome ? ` (${C.outcome})` : "");
+  const m = C.motors ? C.motors[k] : null;
   $("speedv").textContent = m ? m[0].toFixed(3) : "-"; $("steerv").textContent = m ? m[1].toFixed(3) : "-";
+  // Positive steering turns left (counter-clockwise): its bar grows right of the centre line.
+  $("steerside").textContent = m && Math.abs(m[1]) >= 5e-4 ? (m[1] > 0 ? "left" : "right") : "";
+  $("steerbar").setAttribute("class", m && m[1] < 0 ? "right" : "");
   const bar = (id, v, max) => { const w = Math.min(60, 60 * Math.abs(v) / max); $(id).setAttribute("x", v >= 0 ? 60 : 60 - w); $(id).setAttribute("width", w); };
   if (m) { bar("speedbar", m[0], 0.4); bar("steerbar", m[1], 0.6); }
   const names = ["photo 0-5", "tilted 0-5", "IR 0-3"], groups = [[0, 6], [6, 12], [12, 16]];
   $("sensors").innerHTML = "<table>" + groups.map(([a, b], g) => `<tr><td>${names[g]}</td><td>${p.slice(a, b).map(v => num(v, 3)).join(" ")}</td></tr>`).join("")
     + `<tr><td>bumps</td><td>${[0, 1, 2, 3, 4].map(j => (bits >> j) & 1 ? "&#9679;" : "&#9675;").join(" ")}</td></tr></table>`;
-  if (D.recall) {
-    const r = D.recall, sal = r.saliency[k], wh = r.where[k];
+  if (C.recall) {
+    const r = C.recall, sal = r.saliency[k], wh = r.where[k];
     recallMarks.forEach((c, j) => { const w = wh[j];
       if (!w || w[0] == null || !sal[j]) { c.setAttribute("visibility", "hidden"); return; }
       const [rx, ry] = P(w[0], w[1]); c.setAttribute("cx", rx); c.setAttribute("cy", ry);
@@ -80,8 +104,8 @@ function draw(i){
     rows += `<tr><th>fused (eq. 6)</th><td></td><td>${num(fz[0], 3)}</td><td>${num(fz[1], 3)}</td></tr>`;
     $("recall").innerHTML = rows + "</table>";
   } else { $("recall").innerHTML = '<p class="note">No recall summary: the document is not a run of a saved navigator.</p>'; }
-  if (D.beliefs) { const b = D.beliefs[Math.min(k, D.beliefs.length - 1)];
-    $("belief").innerHTML = "<table>" + D.destinations.map((n, j) => `<tr><td>${esc(n)}</td><td><span class="bar" style="width:${px(120 * b[j])}px"></span> ${num(b[j], 3)}</td></tr>`).join("") + "</table>"; }
+  if (C.beliefs) { const b = C.beliefs[Math.min(k, C.beliefs.length - 1)];
+    $("belief").innerHTML = "<table>" + C.destinations.map((n, j) => `<tr><td>${esc(n)}</td><td><span class="bar" style="width:${px(120 * b[j])}px"></span> ${num(b[j], 3)}</td></tr>`).join("") + "</table>"; }
 }
 function tick(){ if (step >= T) { pause(); return; } draw(step + 1); }
 function play(){ if (step >= T) draw(0); playing = true; $("play").innerHTML = "&#10074;&#10074; pause";
@@ -90,6 +114,9 @@ function pause(){ playing = false; $("play").innerHTML = "&#9654; play"; clearIn
 $("play").addEventListener("click", () => playing ? pause() : play());
 slider.addEventListener("input", () => draw(parseInt(slider.value, 10)));
 $("speed").addEventListener("change", () => { if (playing) play(); });
+$("method").addEventListener("change", () => { const m = $("method").value;
+  select(D.trials.findIndex(t => String(t.method) === m)); });
+$("trial").addEventListener("change", () => select(parseInt($("trial").value, 10)));
 document.addEventListener("keydown", e => {
   if (e.target.tagName === "SELECT") return;
   if (e.key === " ") { e.preventDefault(); playing ? pause() : play(); }
@@ -99,6 +126,7 @@ document.addEventListener("keydown", e => {
   else if (e.key === "End") { pause(); draw(T); }
   else if (e.key === "+" || e.key === "-") { const s = $("speed"); s.selectedIndex = Math.max(0, Math.min(s.options.length - 1, s.selectedIndex + (e.key === "+" ? 1 : -1))); if (playing) play(); }
 });
-window.psdmReplay = {steps: T, setStep: draw, get step(){ return step; }, pixel: P};
-draw(0);
+window.psdmReplay = {get steps(){ return T; }, setStep: draw, get step(){ return step; }, pixel: P,
+  select, get trial(){ return current; }, trials: D.trials.length};
+select(typeof D.initial === "number" ? D.initial : 0);
 })();
