@@ -44,6 +44,7 @@ from psdm.examples import example_arena, example_arena_names, example_arena_path
 from psdm.logs import load_log, save_log
 from psdm.parallel import threads
 from psdm.render import render_arena, save_svg
+from psdm.replay import write_replay
 from psdm.schema import results_schema
 
 __all__ = [
@@ -85,4 +86,5 @@ __all__ = [
     "save_svg",
     "simd_level",
     "threads",
+    "write_replay",
 ]
