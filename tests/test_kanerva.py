@@ -114,3 +114,20 @@ def test_every_hamming_kernel_activates_the_same_locations():
     assert "portable" in seen
     assert len(set(seen.values())) == 1, seen.keys()
     assert len(ast.literal_eval(next(iter(seen.values())))[0]) > 0
+
+
+def test_a_memory_that_holds_nothing_refuses_to_read(tmp_path):
+    """Like every memory that was never trained: one clear error, not a word of zeros."""
+    mem = psdm.KanervaSDM(address_bits=64, data_bits=8, locations=200, radius=26, seed=0)
+    a = np.random.default_rng(0).integers(0, 2, 64, dtype=np.uint8)
+    for read in (lambda: mem.read(a), lambda: mem.read_many(a[None, :])):
+        with pytest.raises(psdm.EmptyInputError, match="holds nothing: write to it first"):
+            read()
+    mem.save(tmp_path / "empty.psdm")
+    with pytest.raises(psdm.EmptyInputError):
+        psdm.load(tmp_path / "empty.psdm").read(a)
+    assert mem.read_many(np.zeros((0, 64), dtype=np.uint8)).shape == (0, 8)  # nothing asked, nothing read
+    mem.write(a, np.ones(8, dtype=np.uint8))
+    np.testing.assert_array_equal(mem.read(a), np.ones(8))
+    mem.save(tmp_path / "one.psdm")
+    np.testing.assert_array_equal(psdm.load(tmp_path / "one.psdm").read(a), np.ones(8))

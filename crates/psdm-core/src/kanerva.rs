@@ -30,6 +30,10 @@ pub struct KanervaSDM {
     pub(crate) addresses: Vec<u64>,
     /// m x data_bits.
     pub(crate) counters: Vec<i32>,
+    /// Whether anything was ever written (a loaded memory: whether a counter is
+    /// not 0). Reading a memory that holds nothing is an error, as for every
+    /// memory that was never trained, not a word of zeros.
+    pub(crate) written: bool,
 }
 
 impl KanervaSDM {
@@ -81,7 +85,7 @@ impl KanervaSDM {
                 }
             }
         }
-        Ok(KanervaSDM { locations, address_bits, data_bits, radius, seed, words, addresses, counters })
+        Ok(KanervaSDM { locations, address_bits, data_bits, radius, seed, words, addresses, counters, written: false })
     }
 
     pub fn locations(&self) -> usize {
@@ -213,6 +217,15 @@ impl KanervaSDM {
         Ok(())
     }
 
+    /// Whether anything was ever written to the memory.
+    pub fn written(&self) -> bool {
+        self.written
+    }
+
+    fn check_written(&self) -> Result<()> {
+        if self.written { Ok(()) } else { Err(CoreError::Empty("the memory holds nothing: write to it first".into())) }
+    }
+
     /// Adds the bipolar word (1 -> +1, 0 -> -1) to every activated location;
     /// counters saturate at the i32 limits. Returns how many locations were written.
     pub fn write(&mut self, address: &[u8], data: &[u8]) -> Result<usize> {
@@ -220,6 +233,7 @@ impl KanervaSDM {
         self.check_data(data)?;
         let hits = self.activated_packed(&a);
         let k = self.data_bits;
+        self.written = true;
         for &j in &hits {
             for (c, &b) in self.counters[j * k..(j + 1) * k].iter_mut().zip(data) {
                 *c = c.saturating_add(if b == 1 { 1 } else { -1 });
@@ -258,6 +272,7 @@ impl KanervaSDM {
             ));
         }
         let mut a = Self::pack(address, self.address_bits, "address")?;
+        self.check_written()?;
         let mut word = Vec::new();
         for _ in 0..iterations {
             word = self.read_sums_packed(&a).iter().map(|&s| u8::from(s > 0)).collect();
@@ -291,6 +306,7 @@ impl KanervaSDM {
             self.check_data(d)?;
         }
         let hits = self.activated_batch(&packed);
+        self.written |= rows > 0;
         for (h, d) in hits.iter().zip(data.chunks(k)) {
             for &j in h {
                 for (c, &b) in self.counters[j * k..(j + 1) * k].iter_mut().zip(d) {
@@ -317,6 +333,9 @@ impl KanervaSDM {
             return Ok(words?.concat());
         }
         let packed: Vec<Vec<u64>> = addresses.chunks(n).map(|a| Self::pack(a, n, "address")).collect::<Result<_>>()?;
+        if !packed.is_empty() {
+            self.check_written()?;
+        }
         let k = self.data_bits;
         let mut out = Vec::with_capacity(packed.len() * k);
         for h in self.activated_batch(&packed) {

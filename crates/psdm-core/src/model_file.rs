@@ -272,6 +272,7 @@ impl Model {
                 let c = array("counters", Dtype::I32, &[p.locations, p.data_bits])?;
                 k.addresses = a.chunks_exact(8).map(|x| u64::from_le_bytes(x.try_into().unwrap_or([0; 8]))).collect();
                 k.counters = c.chunks_exact(4).map(|x| i32::from_le_bytes(x.try_into().unwrap_or([0; 4]))).collect();
+                k.written = k.counters.iter().any(|&c| c != 0);
                 Model::Kanerva(k)
             }
             kind @ ("self-organizing" | "predictive") => {
