@@ -15,6 +15,7 @@ __all__ = [
     "DimensionError",
     "EmptyInputError",
     "FORMAT_VERSION",
+    "MAX_ARENA_BYTES",
     "KanervaSDM",
     "LogError",
     "ModelFileError",
@@ -46,6 +47,8 @@ __all__ = [
 
 __version__: str
 FORMAT_VERSION: int
+#: The largest arena file psdm reads (bytes).
+MAX_ARENA_BYTES: int
 DEFAULTS: dict[str, Any]
 
 _Floats: TypeAlias = npt.ArrayLike

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import stat
 import tempfile
+import threading
 from collections.abc import Callable
 from pathlib import Path
 from typing import IO, Any
@@ -53,3 +54,31 @@ def check_regular_file(path: Path, limit: int, what: str, error: Callable[[str],
     if st.st_size > limit:
         raise error(f"{path}: {st.st_size} bytes, more than {what} may hold ({limit} bytes)")
     return st.st_size
+
+
+def read_regular_file(path: Path, limit: int, what: str, error: Callable[[str], BaseException]) -> bytes:
+    """The bytes of `path`, checked as by `check_regular_file`, read on a thread of
+    its own: a stalled network mount can keep a read waiting for as long as it
+    likes, and the calling thread then still answers Ctrl-C (KeyboardInterrupt at
+    once; the read is abandoned, and its thread ends with the read or with the
+    process). A file that grows past `limit` while it is read is `error` too."""
+    out: list[bytes] = []
+    failed: list[BaseException] = []
+
+    def read() -> None:
+        try:
+            check_regular_file(path, limit, what, error)
+            with path.open("rb") as f:
+                out.append(f.read(limit + 1))
+        except BaseException as e:  # handed to the caller's thread
+            failed.append(e)
+
+    reader = threading.Thread(target=read, name="psdm-read", daemon=True)
+    reader.start()
+    while reader.is_alive():
+        reader.join(0.05)  # a wait the main thread's signal handlers interrupt
+    if failed:
+        raise failed[0]
+    if len(out[0]) > limit:
+        raise error(f"{path}: grew past {limit} bytes while it was read")
+    return out[0]

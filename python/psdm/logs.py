@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 import zipfile
 from pathlib import Path
@@ -11,7 +12,7 @@ from typing import Any
 import numpy as np
 
 from psdm._psdm import Demonstration, LogError, PsdmError
-from psdm.atomic import check_regular_file, write_atomic
+from psdm.atomic import read_regular_file, write_atomic
 
 #: The largest log psdm reads (4 GiB: hours of teleoperation at 100 Hz are a few MB).
 MAX_LOG_BYTES = 4 << 30
@@ -41,11 +42,12 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
     p = Path(path)
     if p.suffix.lower() not in (".npz", ".csv"):
         raise LogError(f"{p}: unknown log format '{p.suffix}'; expected .csv or .npz")
-    check_regular_file(p, MAX_LOG_BYTES, "a log", LogError)  # a missing file stays FileNotFoundError
+    # Read on a thread of its own (Ctrl-C answers even on a stalled mount); a missing
+    # file stays FileNotFoundError.
+    data = read_regular_file(p, MAX_LOG_BYTES, "a log", LogError)
     if p.suffix.lower() == ".npz":
         try:
-            # Our own handle, so that a file numpy cannot parse is closed all the same.
-            with open(p, "rb") as f:
+            with io.BytesIO(data) as f:
                 _check_npz_shapes(f, p)
                 with np.load(f, allow_pickle=False) as z:
                     missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
@@ -65,7 +67,7 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
     if p.suffix.lower() == ".csv":
         try:
             # utf-8-sig: a byte-order mark (spreadsheets write one) is not part of the first column's name.
-            text = p.read_bytes().decode("utf-8-sig")
+            text = data.decode("utf-8-sig")
         except UnicodeDecodeError:
             raise LogError(f"{p}: not a text CSV file (it holds bytes that are not UTF-8)") from None
         return Demonstration.from_csv(text, str(p))

@@ -18,7 +18,7 @@ from psdm.experiments.charts import success_chart
 from psdm.experiments.methods import OPT_IN, locations_for, methods_for, new_memory
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import sweep_plot
-from psdm.experiments.training import arena_info, record_demos, training_error
+from psdm.experiments.training import arena_info, arena_text, record_demos, training_error
 from psdm.extras import door
 from psdm.render import render_arena
 from psdm.replay import Trial, trial_trajectory, write_replay, write_replay_page
@@ -282,7 +282,7 @@ def navigate_run(
         "kind": "run",
         "psdm_version": psdm.__version__,
         "model": str(model),
-        "arena": {"name": a.name} | arena_info(Path(arena).read_text(), str(arena)),
+        "arena": {"name": a.name} | arena_info(arena_text(arena), str(arena)),
         "start": list(start),
         "goal": res.goal,
         "goal_chosen": goal_chosen,

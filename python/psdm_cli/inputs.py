@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from psdm import PsdmError
-from psdm.atomic import check_regular_file
+from psdm.atomic import read_regular_file
 from psdm_cli.errors import fail
 
 #: The largest run.json or results.json `show` reads: a results document of every
@@ -20,13 +20,9 @@ def read_bounded(path: Path, limit: int, what: str) -> str:
     """The text of `path`, which must be a regular file of at most `limit` bytes (a
     FIFO would block, /dev/zero would never end)."""
     try:
-        check_regular_file(path, limit, what, fail)
+        data = read_regular_file(path, limit, what, fail)
     except OSError as e:
         raise fail(f"{path}: {e.strerror or e}") from None
-    with path.open("rb") as f:
-        data = f.read(limit + 1)
-    if len(data) > limit:
-        raise fail(f"{path}: grew past {limit} bytes while it was read")
     return data.decode("utf-8")
 
 

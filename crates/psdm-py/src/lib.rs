@@ -33,7 +33,7 @@ fn simd_level() -> &'static str {
 /// or NearestNeighbour.
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> errors::Result<Py<PyAny>> {
-    let (model, user) = crate::threads::detach(py, || Model::load(&path))?;
+    let (model, user) = crate::threads::detach_read(py, move || Model::load(&path))??;
     Ok(match model {
         Model::Kanerva(k) => Py::new(py, PyKanerva(Shared::new(k, user)))?.into_any(),
         Model::SelfOrganizing(s) => Py::new(py, PySelfOrganizing(Shared::new(s, user)))?.into_any(),
@@ -46,6 +46,7 @@ fn load(py: Python<'_>, path: PathBuf) -> errors::Result<Py<PyAny>> {
 fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FORMAT_VERSION", psdm_core::FORMAT_VERSION)?;
+    m.add("MAX_ARENA_BYTES", psdm_sim::arena::MAX_ARENA_BYTES)?;
     m.add("DEFAULTS", memories::defaults(m.py())?)?;
     m.add_class::<PyKanerva>()?;
     m.add_class::<PySelfOrganizing>()?;

@@ -440,14 +440,14 @@ impl PyNavigator {
     /// Loads a navigator saved by `save` (or by `psdm train`).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> Result<Self> {
-        let (nav, _) = crate::threads::detach(py, || navigator_file::load(&path))?;
+        let (nav, _) = crate::threads::detach_read(py, move || navigator_file::load(&path))??;
         Ok(PyNavigator(Mutex::new(nav)))
     }
 
     /// The metadata stored beside the navigator's header by `save(metadata=...)`.
     #[staticmethod]
     fn load_metadata<'py>(py: Python<'py>, path: PathBuf) -> Result<Bound<'py, PyAny>> {
-        let (_, user) = crate::threads::detach(py, || psdm_core::Model::load(&path))?;
+        let (_, user) = crate::threads::detach_read(py, move || psdm_core::Model::load(&path))??;
         from_json(py, user.get("extra").unwrap_or(&Value::Null))
     }
 }

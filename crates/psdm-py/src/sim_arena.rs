@@ -34,7 +34,7 @@ impl PyArena {
     /// Reads and validates an arena TOML file.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> Result<Self> {
-        let a = crate::threads::detach(py, || Arena::load(&path))?;
+        let a = crate::threads::detach_read(py, move || Arena::load(&path))??;
         Ok(PyArena(Arc::new(a)))
     }
 

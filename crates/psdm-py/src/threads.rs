@@ -15,6 +15,7 @@ use std::collections::HashMap;
 use std::sync::{Arc, mpsc};
 use std::time::Duration;
 
+use pyo3::exceptions::{PyOSError, PyRuntimeError};
 use pyo3::prelude::*;
 use rayon::{ThreadPool, ThreadPoolBuilder};
 
@@ -178,4 +179,35 @@ where
         Some(r) => r.map_err(Into::into),
         None => unreachable!("a panic in the helper thread propagates out of the scope"),
     }
+}
+
+/// [`detach`] for reading a user's file: a stalled network mount can keep a read
+/// waiting for as long as it likes, and nothing can stop the read itself. It runs
+/// on a thread of its own while the calling thread wakes every 50 ms to run
+/// Python's signal handlers; a KeyboardInterrupt (Ctrl-C) is raised at once and
+/// the read is abandoned (reading has no effect to undo; its thread ends with the
+/// read or with the process).
+pub fn detach_read<T, F>(py: Python<'_>, f: F) -> Result<T>
+where
+    F: FnOnce() -> T + Send + 'static,
+    T: Send + 'static,
+{
+    let (tx, rx) = mpsc::channel();
+    std::thread::Builder::new()
+        .name("psdm-read".into())
+        .spawn(move || {
+            let _ = tx.send(f());
+        })
+        .map_err(|e| Error::Py(PyOSError::new_err(format!("cannot start a thread to read with: {e}"))))?;
+    py.detach(move || {
+        loop {
+            match rx.recv_timeout(SIGNAL_POLL) {
+                Ok(r) => return Ok(r),
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    return Err(Error::Py(PyRuntimeError::new_err("the thread reading the file panicked")));
+                }
+                Err(mpsc::RecvTimeoutError::Timeout) => Python::attach(|py| py.check_signals())?,
+            }
+        }
+    })
 }

@@ -21,7 +21,7 @@ from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.stats import Geodesic, check_grid, summarise
-from psdm.experiments.training import arena_info, record_demos, training_error
+from psdm.experiments.training import arena_info, arena_text, record_demos, training_error
 from psdm.parallel import map_threads, threads
 
 EXAMPLES = ARENAS
@@ -328,7 +328,7 @@ def _run_sets(
 
 def _load(arena_path: Path) -> tuple[str, psdm.Arena]:
     """A suite's arena file: its text (recorded in the results) and the arena."""
-    text = arena_path.read_text()
+    text = arena_text(arena_path)
     return text, psdm.Arena.from_toml(text, str(arena_path))
 
 

@@ -5,13 +5,24 @@ arena as a results document records it."""
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 import psdm
+from psdm.atomic import read_regular_file
 from psdm.experiments.protocol import Protocol
+
+
+def arena_text(path: str | os.PathLike[str]) -> str:
+    """An arena file's text, read as `psdm.Arena.load` reads it: a regular file of
+    at most MAX_ARENA_BYTES, on a thread of its own (Ctrl-C answers on a stalled
+    mount)."""
+    p = Path(path)
+    return read_regular_file(p, psdm._psdm.MAX_ARENA_BYTES, "an arena", psdm.ArenaError).decode("utf-8")
 
 
 def arena_info(text: str, source: str) -> dict[str, Any]:
