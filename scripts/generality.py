@@ -8,9 +8,10 @@ beacons and floor, so `--variants` gives new arenas.
         [--write DIR]   # keep the generated arena files and the eval's results there
         [--executor ray]
 
-The arenas are written as files and run by one `psdm eval --suite aliasing
---seeds ... --arena ...` (so any executor and the cache apply); the table is its
-aggregates.
+The arenas are written as files and run by one call of
+`psdm.experiments.evaluate` (the aliasing suite over every arena and seed, the
+user's navigator cache unless PSDM_CACHE=off, any executor); results.json goes
+beside them and the table is its aggregates.
 
 Prints one markdown table: per arena (kind-variant), start set and method, the
 success over the seeds (25 trials per route each), its between-seed bootstrap
@@ -20,14 +21,19 @@ interval and the worst seed.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import subprocess
-import sys
+import os
 import tempfile
 from pathlib import Path
 
 import numpy as np
+
+from psdm.experiments import evaluate
+from psdm.experiments.aggregate import parse_seeds
+from psdm.experiments.cache import NavigatorCache, default_dir
+from psdm.experiments.executor import RayExecutor
+from psdm.experiments.report import write_results
+from psdm.runs import eval_protocol
 
 KINDS = ("curved", "three-share", "obstacle-merge", "merge-cross", "vertical-4m")
 
@@ -130,24 +136,22 @@ def main() -> None:
         for v in range(a.variants):
             path = out_dir / f"{kind}-{v}.toml"
             path.write_text(arena_toml(kind, v))
-            arenas += ["--arena", str(path)]
-    # One eval over every generated arena and seed; its aggregates are the table.
-    res = out_dir / "results"
-    cmd = [
-        sys.executable,
-        "-m",
-        "psdm_cli",
-        "eval",
-        "--suite",
-        "aliasing",
-        "--seeds",
-        a.seeds,
-        "--methods",
-        a.methods,
-        *arenas,
-    ]
-    subprocess.run([*cmd, "--executor", a.executor, "-o", str(res), "--quiet"], check=True)
-    doc = json.loads((res / "results.json").read_text())
+            arenas.append(path)
+    # One evaluation over every generated arena and seed; its aggregates are the table.
+    protocol, _ = eval_protocol(methods=a.methods, demos_per_route=None, locations=None)
+    cache = None if os.environ.get("PSDM_CACHE") == "off" else NavigatorCache(default_dir())
+    executor = RayExecutor() if a.executor == "ray" else None
+    command = f"scripts/generality.py --variants {a.variants} --seeds {a.seeds} --methods {a.methods}"
+    doc = evaluate(
+        ["aliasing"],
+        arenas=arenas,
+        seeds=parse_seeds(a.seeds),
+        protocol=protocol,
+        cache=cache,
+        executor=executor,
+        command=command,
+    )
+    write_results(doc, out_dir / "results")
     print("| arena | start set | method | success (all seeds) | between seeds [95%] | worst seed |")
     print("|---|---|---|---|---|---|")
     for g in doc["aggregates"]:

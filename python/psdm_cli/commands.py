@@ -6,7 +6,6 @@ import contextlib
 import json
 import os
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -16,14 +15,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 import psdm
-from psdm.experiments import PROTOCOL, run_suite
+from psdm.experiments import PROTOCOL
 from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, parse_seeds
-from psdm.experiments.cache import NavigatorCache, default_dir, using
+from psdm.experiments.cache import NavigatorCache, default_dir
+from psdm.experiments.evaluate import evaluate as run_evaluation
 from psdm.experiments.executor import RayExecutor
-from psdm.experiments.executor import using as using_executor
 from psdm.experiments.methods import methods_for
-from psdm.experiments.report import HEADER, results_document, several, table_rows, write_results
-from psdm.experiments.suites import SUITES, check_suite, suite_size
+from psdm.experiments.report import HEADER, several, table_rows, write_results
+from psdm.experiments.suites import SUITES, check_suite
 from psdm.extras import door
 from psdm.jsonout import dumps
 from psdm.parallel import max_threads
@@ -452,42 +451,27 @@ def evaluate(
     )
     if store is not None and not (quiet or as_json):
         console.print(f"cache: {store.root} (--no-cache trains afresh)", markup=False, highlight=False, soft_wrap=True)
-    t0 = time.perf_counter()
-    records = []
-    # A local Ray gets --jobs CPUs (default: all); on a cluster, the cluster's.
-    ray_executor = RayExecutor(address=address, num_cpus=jobs) if executor == "ray" else None
-    with (
-        psdm.threads(jobs),
-        using(store),
-        using_executor(ray_executor),
-        _eval_progress(quiet or as_json) as bar,
-    ):
-        for n in names:
-            places = arenas if n != "sweep" else [None]
-            total = sum(suite_size(n, a, trials, protocol) for a in places) * len(seed_list)
-            task = bar.add_task(n, total=total)
-
-            def advance(desc: str, k: int, task: Any = task, n: str = n) -> None:
-                bar.update(task, advance=k, description=f"{n}: {desc}")
-
-            for a in places:
-                for one_seed in seed_list:
-                    records.append(
-                        run_suite(n, arena=a, trials=trials, seed=one_seed, protocol=protocol, progress=advance)
-                    )
     command = f"psdm eval --suite {suite}" + "".join(f" --arena {a}" for a in arena)
     command += f" --trials {trials}" if trials is not None else ""
     command += f" --seeds {seeds}" if seeds is not None else f" --seed {seed}"
     command += (f" --jobs {jobs}" if jobs is not None else "") + overrides
     command += " --no-cache" if no_cache else ""
     command += f" --executor {executor}" if executor != "local" else ""
-    doc = results_document(
-        records,
-        command=command,
-        elapsed_secs=time.perf_counter() - t0,
-        cache=None if store is None else {"dir": str(store.root), "hits": store.hits, "misses": store.misses},
-        executor={"name": executor} | ({"tasks": ray_executor.tasks_done} if ray_executor is not None else {}),
-    )
+    # A local Ray gets --jobs CPUs (default: all); on a cluster, the cluster's.
+    ray_executor = RayExecutor(address=address, num_cpus=jobs) if executor == "ray" else None
+    with _eval_progress(quiet or as_json) as bar:
+        doc = run_evaluation(
+            names,
+            arenas=arena,
+            seeds=seed_list,
+            trials=trials,
+            protocol=protocol,
+            cache=store,
+            executor=ray_executor,
+            jobs=jobs,
+            progress=bar,
+            command=command,
+        )
     write_results(doc, output)
     if as_json:
         typer.echo(
@@ -509,7 +493,7 @@ def evaluate(
                             )
                         }
                         | ({"shared_length_m": r["shared_length_m"]} if "shared_length_m" in r else {})
-                        for s in records
+                        for s in doc["suites"]
                         for r in s["results"]
                     ],
                     "aggregates": doc["aggregates"] if several(doc) else [],
@@ -524,7 +508,7 @@ def evaluate(
     out = Console()
     if not out.is_terminal:
         out = Console(width=160)  # a pipe or a file: no need to squeeze the table
-    for s in records:
+    for s in doc["suites"]:
         table = Table(title=f"{s['suite']} ({s.get('arena', {}).get('name', 'fork arenas')}, seed {s['seed']})")
         for h in HEADER:
             table.add_column(h)

@@ -68,13 +68,13 @@ class ProgressLines:
         if kind is None and self.pending:
             self._write()
 
-    def add_task(self, description: str, total: int) -> int:
+    def add_task(self, description: str, /, *, total: int) -> int:
         self.tasks.append(_Task(description, 0, total))
         self.current = len(self.tasks) - 1
         self._tick(force=True)
         return self.current
 
-    def update(self, task: int, advance: int = 0, description: str | None = None) -> None:
+    def update(self, task: int, /, *, advance: int = 0, description: str | None = None) -> None:
         with self.lock:
             entry = self.tasks[task]
             entry.done += advance
