@@ -39,3 +39,21 @@ def test_stub_docstrings_are_the_native_modules():
     # The doc comment of one method, from the Rust source, is in the stub.
     assert "Reads the word (data_bits,) at an address" in stub
     assert psdm.KanervaSDM.read.__doc__ is not None and "Reads the word" in psdm.KanervaSDM.read.__doc__
+
+
+def test_the_architecture_map_names_every_module():
+    """docs/architecture.md is the map: every source file of the crates and the
+    packages is named in it (lib.rs and __init__.py aside)."""
+    root = DOCS.parent
+    text = (DOCS / "architecture.md").read_text()
+    folders = ["crates/psdm-core/src", "crates/psdm-sim/src", "crates/psdm-py/src"]
+    folders += ["python/psdm", "python/psdm/experiments", "python/psdm_cli"]
+    missing = [
+        f"{folder}/{f.name}"
+        for folder in folders
+        for f in sorted((root / folder).iterdir())
+        if f.suffix in (".rs", ".py")
+        and f.name not in ("lib.rs", "__init__.py", "__main__.py")
+        and not re.search(r"(?<![\w.])" + re.escape(f.name) + r"\b", text)
+    ]
+    assert missing == [], f"docs/architecture.md does not name {missing}"
