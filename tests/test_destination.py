@@ -141,7 +141,7 @@ def test_model_file_keeps_the_destinations(tmp_path, demos):
 
 def test_bad_destination_arguments(demos):
     mem = psdm.SelfOrganizingSDM(locations=32, input_dim=16, seed=0)
-    with pytest.raises(psdm.ParameterError, match="'belief', 'goal' or 'graph'"):
+    with pytest.raises(psdm.ParameterError, match="'belief', 'goal', 'graph' or 'recognise'"):
         psdm.Navigator.fit(mem, demos, destination="home")
     with pytest.raises(psdm.ParameterError, match="destination_radius_m"):
         psdm.Navigator.fit(mem, demos, destination_radius_m=2.0)
@@ -215,3 +215,40 @@ def test_cli_eval_new_suites(tmp_path, suite):
         assert {pr["route"] for pr in s["per_route"]} == {"south_west"}
     else:
         assert "(told the goal)" in (out / "summary.md").read_text()
+
+
+def test_recognise_votes_for_three_seconds_then_holds_the_winner(tmp_path, demos):
+    """The recognise-then-hold baseline: for the first 30 steps the belief (as the
+    belief navigator's), while the destination with the training perception nearest
+    each step's perception gets a vote (a numpy transcription here); from then on
+    the winner alone, as if told."""
+    arena = psdm.Arena.load(SMALL)
+    recorded = [arena.record(r, noise=True, seed=s) for r in arena.route_names for s in (1, 2)]
+    nav = fit(recorded, "recognise")
+    believing = fit(recorded, "belief")
+    assert nav.destination == "recognise"
+    route = arena.route_names[-1]
+    res = psdm.run_trial(arena, nav, arena.start_pose(route), seed=3, max_steps=80)
+    same = psdm.run_trial(arena, believing, arena.start_pose(route), seed=3, max_steps=80)
+    # Until the vote ends the navigator is the belief navigator, step for step.
+    np.testing.assert_array_equal(res.beliefs[:29], same.beliefs[:29])
+    np.testing.assert_array_equal(res.motors[:29], same.motors[:29])
+    scale = lambda p: (p - nav.perception_center) / nav.perception_scale  # noqa: E731
+    centers = np.array([c for _, c in nav.destinations])
+    group = [int(np.argmin(np.hypot(*(centers - d.pose[-1, :2]).T))) for d in recorded]
+    index = [
+        np.concatenate([scale(d.perception) for d, g in zip(recorded, group, strict=True) if g == h])
+        for h in range(len(centers))
+    ]
+    votes = np.zeros(len(centers), dtype=int)
+    for p in scale(res.perceptions[:30]):
+        votes[int(np.argmin([((ix - p) ** 2).sum(1).min() for ix in index]))] += 1
+    held = int(np.argmax(votes))
+    assert votes.sum() == 30
+    # From step 30 on the belief is the held destination alone.
+    assert (res.beliefs[29:, held] == 1.0).all()
+    nav.save(tmp_path / "r.psdm")
+    back = psdm.Navigator.load(tmp_path / "r.psdm")
+    assert back.destination == "recognise"
+    again = psdm.run_trial(arena, back, arena.start_pose(route), seed=3, max_steps=80)
+    np.testing.assert_array_equal(again.poses, res.poses)

@@ -518,7 +518,9 @@ class Navigator:
         the address comes from the route belief, inferred from the perceptions alone),
         "goal" (told the goal by `set_goal` or `run_trial(goal=...)`) or "graph" (told
         the goal, and localising itself on a graph of the demonstrations to plan
-        across them; each demonstration needs `.pose` at every step). Destinations
+        across them; each demonstration needs `.pose` at every step) or "recognise"
+        (a baseline, not told: the destination nearest the first 3 s of perceptions,
+        by vote, then held as if told). Destinations
         are the groups of demonstrations that end within `destination_radius_m` of
         each other, so each demonstration needs `.pose`; the fitted memory then has
         one more input dimension per destination. docs/memories.md has the equations.
@@ -529,8 +531,8 @@ class Navigator:
         address (0: the perception alone).
         """
     @property
-    def destination(self) -> Literal["belief", "goal", "graph"] | None:
-        """None, "belief", "goal" or "graph": where the destination code in the address comes from."""
+    def destination(self) -> Literal["belief", "goal", "graph", "recognise"] | None:
+        """None, "belief", "goal", "graph" or "recognise": where the destination code in the address comes from."""
     @property
     def destinations(self) -> list[tuple[str, tuple[float, float]]]:
         """The destinations, as (name, (x, y)): the route names of the demonstrations

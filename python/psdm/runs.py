@@ -166,13 +166,13 @@ def train_navigator(
     (`locations`, `history`, `gamma` and `params` such as `beta`) default to the
     protocol's and the memories' defaults when None (`locations`: one location per
     training pair); giving one that `memory` does not use is a
-    `psdm.ParameterError`. `destination` ("belief" or "goal") adds the destination
+    `psdm.ParameterError`. `destination` ("belief", "goal", "graph" or "recognise") adds the destination
     code to the address (docs/memories.md, "The destination navigator"). `bags`
     (ROS bags, read with `bag_options`) replace the arena or the logs; the summary's
     "notes" say what the bags' reports found (gaps, late stamps, dropped steps)."""
     check_options(memory, {"locations": locations, "history": history, "gamma": gamma, **params})
-    if destination not in (None, "belief", "goal", "graph"):
-        raise psdm.ParameterError(f"--destination {destination!r}: expected belief, goal or graph")
+    if destination not in (None, "belief", "goal", "graph", "recognise"):
+        raise psdm.ParameterError(f"--destination {destination!r}: expected belief, goal, graph or recognise")
 
     def memory_with(count: int) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
         return cli_memory(

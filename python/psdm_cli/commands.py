@@ -206,8 +206,9 @@ def train(
     destination: str | None = typer.Option(
         None,
         "--destination",
-        help="belief | goal: a destination code in the address, inferred by the route belief from the "
-        "perceptions alone, or told by `navigate --goal` (default: none, the seed's navigator).",
+        help="belief | goal | graph | recognise: a destination code in the address, inferred by the route "
+        "belief from the perceptions alone, told by `navigate --goal` (goal; graph also plans over the "
+        "demonstrations), or recognised from the first 3 s and held (default: none, the seed's navigator).",
     ),
     no_limits: bool = typer.Option(False, "--no-limits", help=NO_LIMITS_HELP),
     quiet: bool = QUIET,

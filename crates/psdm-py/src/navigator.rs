@@ -166,7 +166,9 @@ impl PyNavigator {
     /// the address comes from the route belief, inferred from the perceptions alone),
     /// "goal" (told the goal by `set_goal` or `run_trial(goal=...)`) or "graph" (told
     /// the goal, and localising itself on a graph of the demonstrations to plan
-    /// across them; each demonstration needs `.pose` at every step). Destinations
+    /// across them; each demonstration needs `.pose` at every step) or "recognise"
+    /// (a baseline, not told: the destination nearest the first 3 s of perceptions,
+    /// by vote, then held as if told). Destinations
     /// are the groups of demonstrations that end within `destination_radius_m` of
     /// each other, so each demonstration needs `.pose`; the fitted memory then has
     /// one more input dimension per destination. docs/memories.md has the equations.
@@ -214,7 +216,7 @@ impl PyNavigator {
         self.lock().context_lag()
     }
 
-    /// None, "belief", "goal" or "graph": where the destination code in the address comes from.
+    /// None, "belief", "goal", "graph" or "recognise": where the destination code in the address comes from.
     #[getter]
     fn destination(&self) -> Option<&'static str> {
         self.lock().destinations().map(|d| d.mode.name())

@@ -47,11 +47,21 @@ pub struct DestinationConfig {
     /// weigh b_h^kappa (1: the Bayesian mixture; large: the believed destination's
     /// memory alone unless the belief is undecided).
     pub sharpness: f64,
+    /// The recognise-then-hold baseline: how many first steps vote (3 s at the
+    /// arenas' default 0.1 s step).
+    pub recognise_steps: usize,
 }
 
 impl Default for DestinationConfig {
     fn default() -> Self {
-        DestinationConfig { radius_m: 1.0, code_scale: 10.0, noise_quantile: 0.9, cap: 10.0, sharpness: 100.0 }
+        DestinationConfig {
+            radius_m: 1.0,
+            code_scale: 10.0,
+            noise_quantile: 0.9,
+            cap: 10.0,
+            sharpness: 100.0,
+            recognise_steps: 30,
+        }
     }
 }
 
@@ -68,6 +78,9 @@ impl DestinationConfig {
         positive("code_scale", self.code_scale)?;
         positive("belief_cap", self.cap)?;
         positive("sharpness", self.sharpness)?;
+        if self.recognise_steps == 0 {
+            return Err(SimError::argument("recognise_steps", "0: expected an integer >= 1"));
+        }
         if !(self.noise_quantile > 0.0 && self.noise_quantile <= 1.0) {
             return Err(SimError::argument(
                 "noise_quantile",
@@ -280,6 +293,22 @@ impl RouteBelief {
             }
         }
         self.believed()
+    }
+
+    /// The allowed destination with a training perception nearest `p` (the first
+    /// on a tie; None if none has rows).
+    pub fn nearest(&self, p: &[f64]) -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        for (g, rows) in self.index.iter().enumerate() {
+            if !self.allowed[g] {
+                continue;
+            }
+            let r = rows.chunks_exact(PERCEPTION_DIM).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min);
+            if r.is_finite() && best.is_none_or(|(_, b)| r < b) {
+                best = Some((g, r));
+            }
+        }
+        best.map(|(g, _)| g)
     }
 
     /// The scores s_g <= 0 (log-odds against the best; -infinity: not allowed).

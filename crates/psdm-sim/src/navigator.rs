@@ -208,6 +208,11 @@ pub enum DestinationMode {
     /// demonstrations and follows the shortest path over them to the goal, and
     /// acts as `Goal` where it is lost (method names end in "-graph").
     Graph,
+    /// A baseline, not told: the route belief for the first
+    /// `DestinationConfig::recognise_steps` steps, while the destination nearest
+    /// each perception gets a vote; then the winner held, acted on as if told
+    /// (method names end in "-recognise").
+    Recognise,
 }
 
 impl DestinationMode {
@@ -216,12 +221,13 @@ impl DestinationMode {
             DestinationMode::Belief => "belief",
             DestinationMode::Goal => "goal",
             DestinationMode::Graph => "graph",
+            DestinationMode::Recognise => "recognise",
         }
     }
 
     /// Whether the trial's goal is told (goal and graph).
     pub fn told(self) -> bool {
-        self != DestinationMode::Belief
+        matches!(self, DestinationMode::Goal | DestinationMode::Graph)
     }
 
     pub fn parse(s: &str) -> Result<DestinationMode> {
@@ -229,7 +235,11 @@ impl DestinationMode {
             "belief" => Ok(DestinationMode::Belief),
             "goal" => Ok(DestinationMode::Goal),
             "graph" => Ok(DestinationMode::Graph),
-            other => Err(SimError::argument("destination", format!("'{other}': expected 'belief', 'goal' or 'graph'"))),
+            "recognise" => Ok(DestinationMode::Recognise),
+            other => Err(SimError::argument(
+                "destination",
+                format!("'{other}': expected 'belief', 'goal', 'graph' or 'recognise'"),
+            )),
         }
     }
 }
@@ -243,6 +253,10 @@ pub struct Destinations {
     belief: RouteBelief,
     /// Goal mode: the destinations the goal names (None: no goal told yet).
     told: Option<Vec<usize>>,
+    /// Recognise mode: the votes so far, the steps voted and the destination held.
+    votes: Vec<usize>,
+    voted: usize,
+    held: Option<usize>,
 }
 
 impl Destinations {
@@ -484,7 +498,8 @@ impl Navigator {
             ));
         }
         let belief = RouteBelief::new(index, noise_floor, config.cap)?;
-        let dest = Destinations { mode, list, config, belief, told: None };
+        let votes = vec![0; list.len()];
+        let dest = Destinations { mode, list, config, belief, told: None, votes, voted: 0, held: None };
         Navigator::build(memory, scalers.0, scalers.1, context_lag, Some(dest))
     }
 
@@ -773,6 +788,19 @@ impl Navigator {
             self.address[n..base].copy_from_slice(&back);
         }
         if let Some(d) = self.destinations.as_mut() {
+            if d.mode == DestinationMode::Recognise && d.held.is_none() {
+                if let Some(nearest) = d.belief.nearest(&now) {
+                    d.votes[nearest] += 1;
+                }
+                d.voted += 1;
+                if d.voted >= d.config.recognise_steps {
+                    // The most votes, the first on a tie; then acted on as if told.
+                    let most = d.votes.iter().copied().max().unwrap_or(0);
+                    let h = d.votes.iter().position(|&v| v == most).unwrap_or(0);
+                    d.held = Some(h);
+                    d.belief.restrict(Some(&[h]));
+                }
+            }
             let g = d.belief.update(&now);
             let beta = d.config.code_scale;
             let code = &mut self.address[base..];
@@ -896,6 +924,12 @@ impl Controller for Navigator {
             g.settled = 0;
         }
         if let Some(d) = self.destinations.as_mut() {
+            if d.mode == DestinationMode::Recognise {
+                d.votes.iter_mut().for_each(|v| *v = 0);
+                d.voted = 0;
+                d.held = None;
+                d.belief.restrict(None);
+            }
             d.belief.reset();
         }
     }

@@ -40,6 +40,7 @@ pub fn header(nav: &Navigator) -> Value {
             "noise_quantile": d.config.noise_quantile,
             "cap": d.config.cap,
             "sharpness": d.config.sharpness,
+            "recognise_steps": d.config.recognise_steps,
             "noise_floor": d.noise_floor(),
         });
     }
@@ -230,13 +231,21 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
                     }
                 })
                 .collect::<std::result::Result<_, _>>()?;
-            let config = DestinationConfig {
-                radius_m: num("radius_m")?,
-                code_scale: num("code_scale")?,
-                noise_quantile: num("noise_quantile")?,
-                cap: num("cap")?,
-                sharpness: num("sharpness")?,
-            };
+            let config =
+                DestinationConfig {
+                    radius_m: num("radius_m")?,
+                    code_scale: num("code_scale")?,
+                    noise_quantile: num("noise_quantile")?,
+                    cap: num("cap")?,
+                    sharpness: num("sharpness")?,
+                    // Files written before the recognise baseline have none: the default.
+                    recognise_steps: match d.get("recognise_steps") {
+                        None => DestinationConfig::default().recognise_steps,
+                        Some(v) => v.as_u64().filter(|&n| (1..=1_000_000).contains(&n)).ok_or_else(|| {
+                            bad("navigator.destinations.recognise_steps: expected an integer >= 1".into())
+                        })? as usize,
+                    },
+                };
             let mut index = Vec::with_capacity(list.len());
             for g in 0..list.len() {
                 let name = format!("destination.{g}");

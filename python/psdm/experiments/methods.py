@@ -20,7 +20,8 @@ class Method:
     context_secs: float = 0.0
     #: The destination code in the address: None (none), "belief" (inferred from the
     #: perceptions alone), "goal" (told the goal; the method's name ends in "-goal")
-    #: or "graph" (told the goal, with the route graph; the name ends in "-graph").
+    #: "graph" (told the goal, with the route graph; the name ends in "-graph") or
+    #: "recognise" (the baseline: recognised from the first seconds, then held).
     destination: str | None = None
     #: beta of equation 4, or None for psdm's default (docs/memories.md). The methods
     #: beyond the seed keep BEYOND_SEED_BETA, the gain they were built and measured
@@ -85,6 +86,11 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
     # destination code in its address; the route belief infers it from the
     # perceptions alone ("-belief"), or the navigator is told the goal ("-goal").
     out.append(Method("predictive-h8-uniform-belief", "predictive", 8, "uniform", destination="belief", beta=b, init=i))
+    # The baseline beside it: the destination recognised from the first 3 s (the
+    # nearest demonstrations vote), then held and acted on as if told.
+    out.append(
+        Method("predictive-h8-uniform-recognise", "predictive", 8, "uniform", destination="recognise", beta=b, init=i)
+    )
     out.append(Method("predictive-h8-uniform-goal", "predictive", 8, "uniform", destination="goal", beta=b, init=i))
 
     if not protocol.methods:
