@@ -65,19 +65,23 @@ impl SensorModel {
         })
     }
 
-    /// cos/r^2 of a unit source at `at` for every photoreceptor at `pose`.
-    fn photo_gain(&self, pose: [f64; 3], source: [f64; 2]) -> [f64; PHOTOS] {
-        self.receptors(pose, &self.mounts.photo).map(|(p, d)| lambert(p, d, source, 1.0).1)
+    /// cos/r^2 of a unit source at `source` for every photoreceptor of `rx` (where
+    /// they sit and face at one pose: `receptors`, computed once per pose).
+    fn photo_gain(&self, rx: &[Receptor; PHOTOS], source: [f64; 2]) -> [f64; PHOTOS] {
+        rx.map(|(p, d)| lambert(p, d, source, 1.0).1)
     }
 
-    /// cos/r^2 of a unit source for every IR receiver at `pose`, within its field of view.
-    fn ir_gain(&self, pose: [f64; 3], source: [f64; 2]) -> [f64; IRS] {
-        self.receptors(pose, &self.mounts.ir).map(|(p, d)| {
+    /// cos/r^2 of a unit source for every IR receiver of `rx`, within its field of view.
+    fn ir_gain(&self, rx: &[Receptor; IRS], source: [f64; 2]) -> [f64; IRS] {
+        rx.map(|(p, d)| {
             let (cos, v) = lambert(p, d, source, 1.0);
             if cos >= self.mounts.ir_cos_half_fov { v } else { 0.0 }
         })
     }
 }
+
+/// Where a receptor sits and the unit vector it faces.
+type Receptor = ([f64; 2], (f64, f64));
 
 /// A source: position and intensity.
 pub type Source = ([f64; 2], f64);
@@ -103,8 +107,13 @@ impl Landmarks {
         let region = [x0 - WIDEN_M, y0 - WIDEN_M, x1 + WIDEN_M, y1 + WIDEN_M];
         let photo_obs: Vec<[f64; PHOTOS]> = raw.iter().map(|r| std::array::from_fn(|j| r[j])).collect();
         let ir_obs: Vec<[f64; IRS]> = raw.iter().map(|r| std::array::from_fn(|j| r[PHOTOS + TILTED + j])).collect();
+        // The receptors at every pose, once: the candidate sources of the searches
+        // below change, the poses do not (the same values as computed per call).
+        let photo_rx: Vec<[Receptor; PHOTOS]> =
+            poses.iter().map(|&p| model.receptors(p, &model.mounts.photo)).collect();
+        let ir_rx: Vec<[Receptor; IRS]> = poses.iter().map(|&p| model.receptors(p, &model.mounts.ir)).collect();
         let explained0 = vec![[0.0; PHOTOS]; poses.len()];
-        let light = fit_source(&model, poses, &photo_obs, &explained0, region, |p, c| model.photo_gain(p, c));
+        let light = fit_source(&model, &photo_rx, &photo_obs, &explained0, region, |p, c| model.photo_gain(p, c));
         let (light, rms_photo) = match light {
             Some((src, err)) => (src, (err / (poses.len() * PHOTOS) as f64).sqrt()),
             None => (([0.0, 0.0], 0.0), f64::NAN),
@@ -113,14 +122,14 @@ impl Landmarks {
         let mut explained: Vec<[f64; IRS]> = vec![[0.0; IRS]; poses.len()];
         let mut remaining = squared_error(&model, &ir_obs, &explained);
         for _ in 0..MAX_BEACONS {
-            let Some(((c, k), e)) = fit_source(&model, poses, &ir_obs, &explained, region, |p, c| model.ir_gain(p, c))
+            let Some(((c, k), e)) = fit_source(&model, &ir_rx, &ir_obs, &explained, region, |p, c| model.ir_gain(p, c))
             else {
                 break;
             };
             if e > 0.95 * remaining {
                 break;
             }
-            for (ex, &p) in explained.iter_mut().zip(poses) {
+            for (ex, p) in explained.iter_mut().zip(&ir_rx) {
                 let g = model.ir_gain(p, c);
                 for j in 0..IRS {
                     ex[j] += k * g[j];
@@ -135,21 +144,21 @@ impl Landmarks {
                 let (c, k) = beacons[b];
                 let others: Vec<[f64; IRS]> = explained
                     .iter()
-                    .zip(poses)
-                    .map(|(ex, &p)| {
+                    .zip(&ir_rx)
+                    .map(|(ex, p)| {
                         let g = model.ir_gain(p, c);
                         std::array::from_fn(|j| ex[j] - k * g[j])
                     })
                     .collect();
                 let near = [c[0] - 2.0, c[1] - 2.0, c[0] + 2.0, c[1] + 2.0];
                 if let Some(((c2, k2), e)) =
-                    fit_source(&model, poses, &ir_obs, &others, near, |p, c| model.ir_gain(p, c))
+                    fit_source(&model, &ir_rx, &ir_obs, &others, near, |p, c| model.ir_gain(p, c))
                     && e < remaining
                 {
                     explained = others
                         .iter()
-                        .zip(poses)
-                        .map(|(o, &p)| {
+                        .zip(&ir_rx)
+                        .map(|(o, p)| {
                             let g = model.ir_gain(p, c2);
                             std::array::from_fn(|j| o[j] + k2 * g[j])
                         })
@@ -196,11 +205,11 @@ fn squared_error<const N: usize>(m: &SensorModel, obs: &[[f64; N]], explained: &
 /// position found is then refined in perception units.
 fn fit_source<const N: usize>(
     m: &SensorModel,
-    poses: &[[f64; 3]],
+    poses: &[[Receptor; N]],
     obs: &[[f64; N]],
     explained: &[[f64; N]],
     region: [f64; 4],
-    gain: impl Fn([f64; 3], [f64; 2]) -> [f64; N] + Sync,
+    gain: impl Fn(&[Receptor; N], [f64; 2]) -> [f64; N] + Sync,
 ) -> Option<(Source, f64)> {
     // Residual raw intensity and its weight, per reading.
     let r: Vec<[f64; N]> =
@@ -210,7 +219,7 @@ fn fit_source<const N: usize>(
     let fast = |c: [f64; 2]| -> (f64, f64) {
         let (mut num, mut den) = (0.0, 0.0);
         for ((p, ri), wi) in poses.iter().zip(&r).zip(&w) {
-            let g = gain(*p, c);
+            let g = gain(p, c);
             for j in 0..N {
                 num += wi[j] * g[j] * ri[j];
                 den += wi[j] * g[j] * g[j];
@@ -224,7 +233,7 @@ fn fit_source<const N: usize>(
     if k0.is_nan() || k0 <= 0.0 {
         return None;
     }
-    let gains: Vec<[f64; N]> = poses.iter().map(|&p| gain(p, c)).collect();
+    let gains: Vec<[f64; N]> = poses.iter().map(|p| gain(p, c)).collect();
     let err = |k: f64| -> f64 {
         gains
             .iter()
