@@ -26,7 +26,6 @@ from gymnasium import spaces
 import psdm
 from psdm.experiments import PROTOCOL, starts
 from psdm.experiments.stats import Geodesic
-from psdm.experiments.suites import builtin_arena
 
 ENV_ID = "psdm/Navigate-v0"
 _F64 = npt.NDArray[np.float64]
@@ -34,7 +33,7 @@ _F64 = npt.NDArray[np.float64]
 
 def _arena(arena: str | Path | psdm.Arena | None) -> psdm.Arena:
     if arena is None:
-        return psdm.Arena.load(builtin_arena("aliasing"))
+        return psdm.example_arena("aliasing")
     if isinstance(arena, psdm.Arena):
         return arena
     return psdm.Arena.load(arena)
