@@ -404,49 +404,10 @@ def evaluate(
     The options after --jobs change the protocol; results.json records the protocol used."""
     check_seed(seed)
     seed_list = parse_seeds(seeds) if seeds is not None else [seed]
-    check_limits(
-        {
-            "--trials": trials,
-            "--seeds": len(seed_list),
-            "--arena": len(arena),
-            "--epochs": epochs,
-            "--demos-per-route": demos_per_route,
-            "--locations": locations,
-        },
-        lifted=no_limits,
-    )
-    if no_cache and cache is not None:
-        raise fail("eval: --cache DIR and --no-cache cannot go together")
-    # --cache DIR, else the default directory unless --no-cache or PSDM_CACHE=off (the tests set it).
-    env_cache = os.environ.get("PSDM_CACHE", "")
-    if env_cache not in ("", "off"):
-        raise fail(f"PSDM_CACHE={env_cache!r}: expected 'off' (PSDM_CACHE_DIR=PATH or --cache PATH sets the directory)")
-    if cache is not None:
-        store: NavigatorCache | None = NavigatorCache(cache)
-    else:
-        store = None if no_cache or env_cache == "off" else NavigatorCache(default_dir())
-    arenas: list[Path | None] = list(dict.fromkeys(arena)) or [None]
-    if executor not in ("local", "ray"):
-        raise fail(f"--executor {executor!r}: expected local or ray")
-    if address is not None and executor != "ray":
-        raise fail("--address goes with --executor ray")
-    if output.exists() and not output.is_dir():
-        raise fail(f"-o {output}: exists and is not a directory")
-    _check_writable(output / "results.json", create_dirs=True)
-    check_outputs(arena or [], [("-o", output / "results.json"), ("-o", output / "summary.md")])
-    names = list(SUITES) if suite == "all" else [suite]
-    if any(n not in SUITES for n in names):
-        raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
-    if jobs is not None:
-        # More threads than four per core only thrash (and 10,000 froze the machine).
-        most = max_threads()
-        if not 1 <= jobs <= most:
-            raise fail(f"--jobs {jobs}: expected an integer from 1 to {most} (4 per core on this machine)")
-    for n in names:  # validate everything before any work
-        for a in arenas:
-            check_suite(n, a if n != "sweep" else None)
-    if trials is not None and trials < 1:
-        raise fail(f"--trials {trials}: expected an integer >= 1")
+    limits = {"--trials": trials, "--seeds": len(seed_list), "--arena": len(arena), "--epochs": epochs}
+    check_limits(limits | {"--demos-per-route": demos_per_route, "--locations": locations}, lifted=no_limits)
+    store = _eval_cache(cache, no_cache)
+    names = _eval_checks(suite, output, arena, executor, address, jobs, trials)
     protocol, overrides = eval_protocol(
         methods=methods, demos_per_route=demos_per_route, locations=locations, epochs=epochs
     )
@@ -456,8 +417,7 @@ def evaluate(
     command += f" --trials {trials}" if trials is not None else ""
     command += f" --seeds {seeds}" if seeds is not None else f" --seed {seed}"
     command += (f" --jobs {jobs}" if jobs is not None else "") + overrides
-    command += " --no-cache" if no_cache else ""
-    command += f" --executor {executor}" if executor != "local" else ""
+    command += (" --no-cache" if no_cache else "") + (f" --executor {executor}" if executor != "local" else "")
     # A local Ray gets --jobs CPUs (default: all); on a cluster, the cluster's.
     ray_executor = RayExecutor(address=address, num_cpus=jobs) if executor == "ray" else None
     with _eval_progress(quiet or as_json) as bar:
@@ -474,35 +434,72 @@ def evaluate(
             command=command,
         )
     write_results(doc, output)
+    _eval_report(doc, output, store, quiet=quiet, as_json=as_json)
+
+
+def _eval_cache(cache: Path | None, no_cache: bool) -> NavigatorCache | None:
+    """--cache DIR, else the default directory unless --no-cache or PSDM_CACHE=off (the tests set it)."""
+    if no_cache and cache is not None:
+        raise fail("eval: --cache DIR and --no-cache cannot go together")
+    env_cache = os.environ.get("PSDM_CACHE", "")
+    if env_cache not in ("", "off"):
+        raise fail(f"PSDM_CACHE={env_cache!r}: expected 'off' (PSDM_CACHE_DIR=PATH or --cache PATH sets the directory)")
+    if cache is not None:
+        return NavigatorCache(cache)
+    return None if no_cache or env_cache == "off" else NavigatorCache(default_dir())
+
+
+def _eval_checks(
+    suite: str,
+    output: Path,
+    arena: list[Path],
+    executor: str,
+    address: str | None,
+    jobs: int | None,
+    trials: int | None,
+) -> list[str]:
+    """eval's options, checked before any work, each error naming its flag; the suites to run."""
+    if executor not in ("local", "ray"):
+        raise fail(f"--executor {executor!r}: expected local or ray")
+    if address is not None and executor != "ray":
+        raise fail("--address goes with --executor ray")
+    if output.exists() and not output.is_dir():
+        raise fail(f"-o {output}: exists and is not a directory")
+    _check_writable(output / "results.json", create_dirs=True)
+    check_outputs(arena or [], [("-o", output / "results.json"), ("-o", output / "summary.md")])
+    names = list(SUITES) if suite == "all" else [suite]
+    if any(n not in SUITES for n in names):
+        raise fail(f"--suite {suite!r}: expected {', '.join(SUITES)} or all")
+    if jobs is not None:
+        # More threads than four per core only thrash (and 10,000 froze the machine).
+        most = max_threads()
+        if not 1 <= jobs <= most:
+            raise fail(f"--jobs {jobs}: expected an integer from 1 to {most} (4 per core on this machine)")
+    arenas: list[Path | None] = list(dict.fromkeys(arena)) or [None]
+    for n in names:  # validate everything before any work
+        for a in arenas:
+            check_suite(n, a if n != "sweep" else None)
+    if trials is not None and trials < 1:
+        raise fail(f"--trials {trials}: expected an integer >= 1")
+    return names
+
+
+def _eval_report(
+    doc: dict[str, Any], output: Path, store: NavigatorCache | None, *, quiet: bool, as_json: bool
+) -> None:
+    """What eval prints once it has written its results: JSON, or the tables and one line."""
     if as_json:
-        typer.echo(
-            dumps(
-                {
-                    "output": str(output),
-                    "elapsed_secs": doc["elapsed_secs"],
-                    "results": [
-                        {"suite": s["suite"]}
-                        | {
-                            k: r[k]
-                            for k in (
-                                "method",
-                                "start_set",
-                                "n",
-                                "success_rate",
-                                "wrong_goal_rate",
-                                "spl",
-                            )
-                        }
-                        | ({"shared_length_m": r["shared_length_m"]} if "shared_length_m" in r else {})
-                        for s in doc["suites"]
-                        for r in s["results"]
-                    ],
-                    "aggregates": doc["aggregates"] if several(doc) else [],
-                    "cache": doc["cache"],
-                },
-                "--json output",
-            )
-        )
+        keys = ("method", "start_set", "n", "success_rate", "wrong_goal_rate", "spl")
+        rows = [
+            {"suite": s["suite"]}
+            | {k: r[k] for k in keys}
+            | ({"shared_length_m": r["shared_length_m"]} if "shared_length_m" in r else {})
+            for s in doc["suites"]
+            for r in s["results"]
+        ]
+        aggregates = doc["aggregates"] if several(doc) else []
+        summary = {"output": str(output), "elapsed_secs": doc["elapsed_secs"], "results": rows}
+        typer.echo(dumps(summary | {"aggregates": aggregates, "cache": doc["cache"]}, "--json output"))
         return
     if quiet:
         return
