@@ -253,10 +253,10 @@ pub struct Destinations {
     belief: RouteBelief,
     /// Goal mode: the destinations the goal names (None: no goal told yet).
     told: Option<Vec<usize>>,
-    /// Recognise mode: the votes so far, the steps voted and the destination held.
+    /// Recognise mode: the votes so far and the steps voted (the vote is over, and
+    /// its winner held by the belief's restriction, once `recognise_steps` voted).
     votes: Vec<usize>,
     voted: usize,
-    held: Option<usize>,
 }
 
 impl Destinations {
@@ -499,7 +499,7 @@ impl Navigator {
         }
         let belief = RouteBelief::new(index, noise_floor, config.cap)?;
         let votes = vec![0; list.len()];
-        let dest = Destinations { mode, list, config, belief, told: None, votes, voted: 0, held: None };
+        let dest = Destinations { mode, list, config, belief, told: None, votes, voted: 0 };
         Navigator::build(memory, scalers.0, scalers.1, context_lag, Some(dest))
     }
 
@@ -788,7 +788,7 @@ impl Navigator {
             self.address[n..base].copy_from_slice(&back);
         }
         if let Some(d) = self.destinations.as_mut() {
-            if d.mode == DestinationMode::Recognise && d.held.is_none() {
+            if d.mode == DestinationMode::Recognise && d.voted < d.config.recognise_steps {
                 if let Some(nearest) = d.belief.nearest(&now) {
                     d.votes[nearest] += 1;
                 }
@@ -797,7 +797,6 @@ impl Navigator {
                     // The most votes, the first on a tie; then acted on as if told.
                     let most = d.votes.iter().copied().max().unwrap_or(0);
                     let h = d.votes.iter().position(|&v| v == most).unwrap_or(0);
-                    d.held = Some(h);
                     d.belief.restrict(Some(&[h]));
                 }
             }
@@ -927,7 +926,6 @@ impl Controller for Navigator {
             if d.mode == DestinationMode::Recognise {
                 d.votes.iter_mut().for_each(|v| *v = 0);
                 d.voted = 0;
-                d.held = None;
                 d.belief.restrict(None);
             }
             d.belief.reset();
