@@ -16,7 +16,7 @@ to m_t than to m_{t-i}, which an action with a persistent unforeseeable componen
     .venv/bin/python scripts/bank_diagnostic.py --arena my.toml --histories 8,16
     .venv/bin/python scripts/bank_diagnostic.py --histories 8 --knn    # and the k-NN regression
 
-Exit status 1 if any bank i >= 1 does not predict (the check of docs/results.md).
+Exit status 1 if any bank i >= 1 does not predict (the check of docs/memories.md, "What the banks hold").
 """
 
 from __future__ import annotations

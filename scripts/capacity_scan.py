@@ -1,5 +1,5 @@
 """The aliasing suite's route-start trials for a few methods as the amount of
-training data and the number of memory locations grow (docs/results.md, "Data
+training data and the number of memory locations grow (docs/history/results-2026-12-16.md, "Data
 and capacity").
 
     .venv/bin/python scripts/capacity_scan.py [--methods self-organizing-ctx,nearest-neighbour-ctx]

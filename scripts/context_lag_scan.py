@@ -1,5 +1,5 @@
 """The aliasing suite's route-start trials for the self-organizing navigator at
-several context lags and seeds (docs/results.md, "Context address: lag scan").
+several context lags and seeds (docs/history/results-2026-12-16.md, "The context lag with this protocol").
 
     .venv/bin/python scripts/context_lag_scan.py [--lags 0,16,24,32] [--seeds 0,1,2]
 

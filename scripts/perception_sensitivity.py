@@ -1,5 +1,5 @@
 """How far the perception moves when the robot moves along a route, across it, or
-turns, against the sensor noise (docs/results.md, "What the perception sees").
+turns, against the sensor noise (docs/history/results-2026-12-16.md, "Data and capacity").
 
     .venv/bin/python scripts/perception_sensitivity.py [ARENA.toml] [--step 0.25] [--seed 0]
 

@@ -57,3 +57,30 @@ def test_the_architecture_map_names_every_module():
         and not re.search(r"(?<![\w.])" + re.escape(f.name) + r"\b", text)
     ]
     assert missing == [], f"docs/architecture.md does not name {missing}"
+
+
+def test_results_is_the_current_results_only():
+    """docs/results.md holds the current tables (history lives in docs/history/)."""
+    lines = (DOCS / "results.md").read_text().splitlines()
+    assert len(lines) <= 400, f"docs/results.md has {len(lines)} lines"
+
+
+def test_section_references_name_sections_that_exist():
+    """`docs/X.md, "Section"` anywhere in the repository names a heading of X."""
+    root = DOCS.parent
+    sources = [root / "README.md", root / "CONTRIBUTING.md", *DOCS.rglob("*.md")]
+    for folder in ("python", "scripts", "benches", "crates", "tests"):
+        sources += [p for p in (root / folder).rglob("*") if p.suffix in (".py", ".rs", ".md", ".toml")]
+    sources = [p for p in sources if "history" not in p.parts and p.name != "test_docs.py"]
+    ref = re.compile(r'(docs/[\w/.-]+\.md),\s+"([^"]+)"')
+    # A section is a heading, a paragraph's bold label or a table's field name.
+    label = re.compile(r"^(?:#+ |\*\*|\| `)(.*)$", flags=re.M)
+    broken = []
+    for path in sources:
+        text = " ".join(re.sub(r"^\s*(//[/!]|#)", " ", path.read_text(), flags=re.M).split())
+        for doc, section in ref.findall(text):
+            target = root / doc
+            labels = label.findall(target.read_text()) if target.exists() else []
+            if not any(h.startswith(section) for h in labels):
+                broken.append(f'{path.relative_to(root)}: {doc}, "{section}"')
+    assert broken == [], "\n".join(broken)

@@ -17,7 +17,7 @@ class Protocol:
     # the method's, which is psdm's default or Method.beta); scripts/seed_banks.py.
     beta: float | None = None
     # Locations of every SDM; None: one location per training pair (docs/experiments.md
-    # says why: docs/results.md, "Data and capacity").
+    # says why: docs/history/results-2026-12-16.md, "Data and capacity").
     locations: int | None = None
     histories: tuple[int, ...] = (2, 4, 8, 16)
     # The context address (an extension beyond the seed): the perception of this many
