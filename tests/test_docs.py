@@ -43,19 +43,22 @@ def test_stub_docstrings_are_the_native_modules():
 
 def test_the_architecture_map_names_every_module():
     """docs/architecture.md is the map: every source file of the crates and the
-    packages is named in it (lib.rs and __init__.py aside)."""
+    packages is named in it, with its folder (lib.rs, mod.rs and __init__.py aside)."""
     root = DOCS.parent
     text = (DOCS / "architecture.md").read_text()
     folders = ["crates/psdm-core/src", "crates/psdm-sim/src", "crates/psdm-py/src"]
-    folders += ["python/psdm", "python/psdm/experiments", "python/psdm_cli"]
-    missing = [
-        f"{folder}/{f.name}"
-        for folder in folders
-        for f in sorted((root / folder).iterdir())
-        if f.suffix in (".rs", ".py")
-        and f.name not in ("lib.rs", "__init__.py", "__main__.py")
-        and not re.search(r"(?<![\w.])" + re.escape(f.name) + r"\b", text)
-    ]
+    folders += ["python/psdm", "python/psdm_cli"]
+    skip = ("lib.rs", "mod.rs", "__init__.py", "__main__.py")
+    missing = []
+    for folder in folders:
+        for f in sorted((root / folder).rglob("*")):
+            if f.suffix not in (".rs", ".py") or f.name in skip:
+                continue
+            # Named as folder/file where it lives in a subfolder, else by its name.
+            sub = f.parent.relative_to(root / folder)
+            name = f.name if sub == Path(".") else f"{sub.as_posix()}/{f.name}"
+            if not re.search(r"(?<![\w.])" + re.escape(name) + r"\b", text):
+                missing.append(f"{folder}/{name}")
     assert missing == [], f"docs/architecture.md does not name {missing}"
 
 

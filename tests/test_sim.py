@@ -253,3 +253,18 @@ def test_nearest_neighbour_lookup(tmp_path, aliasing):
     np.testing.assert_array_equal(back.keys, table.keys)
     res = psdm.run_trial(aliasing, nav, aliasing.start_pose("C"), goal="C", seed=1)
     assert res.steps > 0
+
+
+def test_the_perception_layout_is_what_the_readings_are_made_of():
+    """psdm.PERCEPTION_LAYOUT names each slice of the perception: the photo and IR
+    values are log10(1 + I / reference) of the raw intensities, the tilted ones the
+    greys as read (docs/simulator.md)."""
+    arena = psdm.example_arena("aliasing")
+    ref = arena.config["sensors"]["reference_intensity"]
+    r = arena.sense((3.0, 4.0, 0.7))
+    groups = {name: (start, stop) for name, start, stop, _ in psdm.PERCEPTION_LAYOUT}
+    assert list(groups) == ["photo", "tilted", "ir"]
+    assert groups["photo"][0] == 0 and groups["ir"][1] == len(r.perception) == 16
+    raw = {"photo": np.log10(1 + r.photo / ref), "tilted": r.tilted, "ir": np.log10(1 + r.ir / ref)}
+    for name, (start, stop) in groups.items():
+        np.testing.assert_allclose(r.perception[start:stop], raw[name], rtol=1e-12, err_msg=name)

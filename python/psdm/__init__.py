@@ -13,6 +13,7 @@ from psdm import (
 from psdm._psdm import (
     DEFAULTS,
     FORMAT_VERSION,
+    PERCEPTION_LAYOUT,
     Arena,
     ArenaError,
     Demonstration,
@@ -62,6 +63,7 @@ __all__ = [
     "ModelVersionError",
     "Navigator",
     "NearestNeighbour",
+    "PERCEPTION_LAYOUT",
     "NonFiniteError",
     "ParameterError",
     "PredictiveSDM",

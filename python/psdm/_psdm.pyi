@@ -16,6 +16,7 @@ __all__ = [
     "EmptyInputError",
     "FORMAT_VERSION",
     "MAX_ARENA_BYTES",
+    "PERCEPTION_LAYOUT",
     "KanervaSDM",
     "LogError",
     "ModelFileError",
@@ -49,6 +50,8 @@ __version__: str
 FORMAT_VERSION: int
 #: The largest arena file psdm reads (bytes).
 MAX_ARENA_BYTES: int
+#: The perception vector's groups, in order: (name, start, stop, what a value is).
+PERCEPTION_LAYOUT: list[tuple[str, int, int, str]]
 DEFAULTS: dict[str, Any]
 
 _Floats: TypeAlias = npt.ArrayLike

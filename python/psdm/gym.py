@@ -47,8 +47,11 @@ def perception_bounds(arena: psdm.Arena) -> tuple[_F64, _F64]:
     would be false), and the tilted receptors' greys in [0, 1] (noise is clamped
     there) or the configured obstacle value."""
     tilted_high = max(1.0, float(arena.config["sensors"]["obstacle_value"]))
-    low = np.zeros(16)
-    high = np.concatenate([np.full(6, np.inf), np.full(6, tilted_high), np.full(4, np.inf)])
+    low = np.zeros(psdm.PERCEPTION_LAYOUT[-1][2])
+    high = np.full_like(low, np.inf)
+    for name, start, stop, _ in psdm.PERCEPTION_LAYOUT:
+        if name == "tilted":
+            high[start:stop] = tilted_high
     return low, high
 
 

@@ -98,6 +98,8 @@ def _common(arena: psdm.Arena, px_per_m: float) -> dict[str, Any]:
             "tilted": _rad(cfg["sensors"]["tilted_angles_deg"]),
             "bump": _rad(cfg["sensors"]["bump_angles_deg"]),
         },
+        # The perception's groups (psdm.PERCEPTION_LAYOUT): name, start, stop.
+        "layout": [[name, start, stop] for name, start, stop, _ in psdm.PERCEPTION_LAYOUT],
     }
 
 

@@ -5,8 +5,8 @@
 //! and 2 threads; throughput is in bytes of addresses read.
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use psdm_core::HammingKernel as Kernel;
 use psdm_core::KanervaSDM;
-use psdm_core::hamming::Kernel;
 use rayon::prelude::*;
 
 const M: usize = 1_000_000;

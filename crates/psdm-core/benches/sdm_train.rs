@@ -5,7 +5,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use psdm_core::rng::Rng;
-use psdm_core::{Demo, PredictiveSDM, SdmConfig};
+use psdm_core::{Demo, Gamma, PredictiveSDM, SdmConfig};
 
 const STEPS: usize = 2000;
 
@@ -27,7 +27,7 @@ fn bench(c: &mut Criterion) {
             ..SdmConfig::default()
         };
         for history in [8usize, 0] {
-            let mut mem = PredictiveSDM::new(cfg.clone(), history, None, false).unwrap();
+            let mut mem = PredictiveSDM::new(cfg.clone(), history, Gamma::Uniform).unwrap();
             mem.initialize(&[demo]).unwrap();
             let name = if history == 0 { "fit_plain" } else { "fit" };
             g.bench_function(BenchmarkId::new(name, format!("m{m}_n{n}")), |b| {

@@ -29,6 +29,29 @@ impl GammaMode {
     }
 }
 
+/// How a predictive memory weighs its banks' estimates (equation 6's gamma): the
+/// one argument that says it, so that no impossible combination can be built.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub enum Gamma {
+    /// gamma_i = 1 / H.
+    #[default]
+    Uniform,
+    /// Given by the user: H non-negative weights, not all 0.
+    Given(Vec<f64>),
+    /// Fitted after training by non-negative least squares, normalised to sum 1.
+    Learned,
+}
+
+impl Gamma {
+    pub fn mode(&self) -> GammaMode {
+        match self {
+            Gamma::Uniform => GammaMode::Uniform,
+            Gamma::Given(_) => GammaMode::Given,
+            Gamma::Learned => GammaMode::Learned,
+        }
+    }
+}
+
 /// The fusion weights of a predictive memory built without them: uniform.
 pub const DEFAULT_GAMMA: GammaMode = GammaMode::Uniform;
 

@@ -9,30 +9,30 @@
 //! Pure Rust: no Python, no I/O but (de)serialisation of model files.
 
 pub mod cancel;
-pub mod config;
-pub mod demo;
-pub mod error;
-pub mod hamming;
-pub mod index;
-pub mod kanerva;
-pub mod model_file;
-pub mod nearest;
-pub mod nnls;
-pub mod predictive;
-pub mod recall;
+mod config;
+mod demo;
+mod error;
+pub mod file;
+mod kernels;
+mod memories;
 pub mod rng;
-pub mod saliency;
-pub mod schedule;
-pub mod self_organizing;
-pub mod simd;
-pub mod update;
+mod schedule;
 
-pub use config::{DEFAULT_GAMMA, DEFAULT_HISTORY, GammaMode, InitKind, SdmConfig};
+pub use config::{DEFAULT_GAMMA, DEFAULT_HISTORY, Gamma, GammaMode, InitKind, SdmConfig};
 pub use demo::{Demo, OwnedDemo};
 pub use error::{CoreError, Result};
-pub use kanerva::KanervaSDM;
-pub use model_file::{Extra, FORMAT_VERSION, Model};
-pub use nearest::NearestNeighbour;
-pub use predictive::PredictiveSDM;
+pub use file::{Extra, FORMAT_VERSION, Model};
+/// The k-d tree over rows of f64 (exact nearest neighbours): the layers above
+/// find where a location was learned with it.
+pub use kernels::index::KdTree;
+/// Equation 2's dense saliencies over all addresses (the reference a benchmark
+/// compares the recall over the cut with).
+pub use kernels::simd::saliency_into as dense_saliency_into;
+/// The compiled variants of the kernels, and which one this CPU runs.
+pub use kernels::{hamming::Kernel as HammingKernel, simd::Level as SimdLevel};
+pub use memories::kanerva::KanervaSDM;
+pub use memories::memory::{Memory, Recall, top_k};
+pub use memories::nearest::NearestNeighbour;
+pub use memories::predictive::PredictiveSDM;
+pub use memories::self_organizing::SelfOrganizingSDM;
 pub use schedule::ScheduleKind;
-pub use self_organizing::SelfOrganizingSDM;

@@ -3,6 +3,23 @@
 //! Written out here rather than taken from a crate so that a seed gives the same
 //! numbers in every release of psdm: model files and experiments depend on it.
 
+/// The sub-streams of a seed, one per purpose, all in one place: two purposes
+/// never share a stream of the same seed. Changing one changes every result.
+pub mod stream {
+    /// A memory's initial addresses (SDMs) or hard locations (Kanerva).
+    pub const ADDRESSES: u64 = 0;
+    /// `fit`'s initialisation from the training data.
+    pub const FIT: u64 = 1;
+    /// A recording's sensor noise, wander and teacher (control/demo.rs).
+    pub const RECORDING: u64 = 11;
+    /// A trial's sensor and motor noise (trials/episode.rs).
+    pub const TRIAL: u64 = 13;
+    /// `Arena.sense(pose, noise=True, seed=s)`: one reading's noise.
+    pub const SENSE: u64 = 17;
+    /// A trial's wheel odometry noise.
+    pub const ODOMETRY: u64 = 19;
+}
+
 #[derive(Clone, Debug)]
 pub struct Rng {
     s: [u64; 4],

@@ -2,7 +2,7 @@
 //! chunking, no SIMD, no threads) and held against the memories' own steps. The
 //! Python reference tests (tests/reference.py) check the same against numpy.
 
-use psdm_core::{Demo, PredictiveSDM, SdmConfig, SelfOrganizingSDM};
+use psdm_core::{Demo, Gamma, PredictiveSDM, SdmConfig, SelfOrganizingSDM};
 
 const M: usize = 37; // leaves remainders in every chunked and unrolled loop
 const N: usize = 5;
@@ -41,7 +41,7 @@ fn close(got: &[f64], want: &[f64], what: &str) {
 
 fn initialized(history: usize, gamma: Option<Vec<f64>>) -> (PredictiveSDM, Vec<f64>, Vec<f64>) {
     let (p, m) = walk(40, 1);
-    let mut mem = PredictiveSDM::new(cfg(), history, gamma, false).unwrap();
+    let mut mem = PredictiveSDM::new(cfg(), history, gamma.map_or(Gamma::Uniform, Gamma::Given)).unwrap();
     mem.initialize(&[Demo::new(&p, &m, N, K, 0).unwrap()]).unwrap();
     (mem, p, m)
 }

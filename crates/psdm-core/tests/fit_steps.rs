@@ -4,7 +4,7 @@
 //! Checked on the calling thread's loops and on the parallel pass (m n >= 2^17).
 
 use psdm_core::rng::Rng;
-use psdm_core::{Demo, PredictiveSDM, SdmConfig};
+use psdm_core::{Demo, Gamma, PredictiveSDM, SdmConfig};
 
 fn data(len: usize, n: usize, seed: u64) -> (Vec<f64>, Vec<f64>) {
     let mut rng = Rng::with_stream(seed, 0);
@@ -25,9 +25,9 @@ fn check(m: usize, n: usize, history: usize, temperature: f64) {
     let recs: Vec<(Vec<f64>, Vec<f64>)> =
         [23usize, 1, 17].iter().enumerate().map(|(i, &t)| data(t, n, i as u64)).collect();
     let demos: Vec<Demo> = recs.iter().map(|(p, a)| Demo::new(p, a, n, 2, 0).unwrap()).collect();
-    let mut fitted = PredictiveSDM::new(cfg.clone(), history, None, false).unwrap();
+    let mut fitted = PredictiveSDM::new(cfg.clone(), history, Gamma::Uniform).unwrap();
     fitted.fit(&demos, 2, false).unwrap();
-    let mut stepped = PredictiveSDM::new(cfg, history, None, false).unwrap();
+    let mut stepped = PredictiveSDM::new(cfg, history, Gamma::Uniform).unwrap();
     stepped.initialize(&demos).unwrap();
     for _ in 0..2 {
         for d in &demos {

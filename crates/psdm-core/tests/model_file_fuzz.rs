@@ -2,14 +2,14 @@
 //! byte flipped or cut short is always refused (the checksum), never loaded.
 
 use proptest::prelude::*;
-use psdm_core::{Demo, Model, PredictiveSDM, SdmConfig};
+use psdm_core::{Demo, Gamma, Model, PredictiveSDM, SdmConfig};
 use serde_json::json;
 
 fn valid() -> Vec<u8> {
     let p: Vec<f64> = (0..40 * 3).map(|i| (i as f64 * 0.3).sin()).collect();
     let m: Vec<f64> = (0..40 * 2).map(|i| (i as f64 * 0.7).cos()).collect();
     let cfg = SdmConfig { locations: 8, input_dim: 3, output_dim: 2, ..SdmConfig::default() };
-    let mut mem = PredictiveSDM::new(cfg, 2, None, false).unwrap();
+    let mut mem = PredictiveSDM::new(cfg, 2, Gamma::Uniform).unwrap();
     mem.fit(&[Demo::new(&p, &m, 3, 2, 0).unwrap()], 1, false).unwrap();
     Model::Predictive(mem).to_bytes(&json!({"note": "fuzz"})).unwrap()
 }

@@ -51,11 +51,9 @@ pub fn bits(obj: &Bound<'_, PyAny>, what: &str, ndim: usize, bits: usize) -> Res
 
 /// A read-only numpy array of the given shape holding `data`.
 pub fn readonly<'py, T: numpy::Element>(py: Python<'py>, data: Vec<T>, shape: &[usize]) -> Result<Bound<'py, PyAny>> {
-    let a: ArrayD<T> = Array::from_shape_vec(IxDyn(shape), data)
-        .map_err(|e| DimensionError::new_err(format!("internal shape error: {e}")))?;
-    let arr = a.into_pyarray(py);
+    let arr = owned(py, data, shape)?;
     arr.getattr("flags")?.setattr("writeable", false)?;
-    Ok(arr.into_any())
+    Ok(arr)
 }
 
 /// A writable numpy array of the given shape holding `data` (results the caller owns).

@@ -31,7 +31,7 @@ impl PyKanerva {
     /// Every kernel gives the same results.
     #[staticmethod]
     fn kernel() -> &'static str {
-        psdm_core::hamming::Kernel::detect().name()
+        psdm_core::HammingKernel::detect().name()
     }
 
     /// m random hard locations of `address_bits` bits; `data_bits` defaults to

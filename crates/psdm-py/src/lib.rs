@@ -26,7 +26,7 @@ use crate::shared::Shared;
 /// predictive memories' serial loops use on this CPU (`PSDM_SIMD` forces one).
 #[pyfunction]
 fn simd_level() -> &'static str {
-    psdm_core::simd::Level::detect().name()
+    psdm_core::SimdLevel::detect().name()
 }
 
 /// Loads a model file written by `save`: a KanervaSDM, SelfOrganizingSDM, PredictiveSDM
@@ -34,6 +34,12 @@ fn simd_level() -> &'static str {
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> errors::Result<Py<PyAny>> {
     let (model, user) = crate::threads::detach_read(py, move || Model::load(&path))??;
+    py_model(py, model, user)
+}
+
+/// The Python object of a memory as the model file holds it: the one place
+/// where the bindings choose a class by the memory's kind.
+pub(crate) fn py_model(py: Python<'_>, model: Model, user: serde_json::Value) -> errors::Result<Py<PyAny>> {
     Ok(match model {
         Model::Kanerva(k) => Py::new(py, PyKanerva(Shared::new(k, user)))?.into_any(),
         Model::SelfOrganizing(s) => Py::new(py, PySelfOrganizing(Shared::new(s, user)))?.into_any(),
@@ -46,7 +52,8 @@ fn load(py: Python<'_>, path: PathBuf) -> errors::Result<Py<PyAny>> {
 fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FORMAT_VERSION", psdm_core::FORMAT_VERSION)?;
-    m.add("MAX_ARENA_BYTES", psdm_sim::arena::MAX_ARENA_BYTES)?;
+    m.add("MAX_ARENA_BYTES", psdm_sim::MAX_ARENA_BYTES)?;
+    m.add("PERCEPTION_LAYOUT", psdm_sim::PERCEPTION_LAYOUT.to_vec())?;
     m.add("DEFAULTS", memories::defaults(m.py())?)?;
     m.add_class::<PyKanerva>()?;
     m.add_class::<PySelfOrganizing>()?;

@@ -2,9 +2,9 @@
 //! `SelfOrganizingSDM` or `PredictiveSDM` in a [`Shared`], with one set of shared
 //! methods (`shared_methods!`) for the surface both have.
 
-use psdm_core::{Demo, InitKind, Model, OwnedDemo, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM};
+use psdm_core::{Demo, Gamma, InitKind, Model, OwnedDemo, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString, PyTuple};
+use pyo3::types::{PyString, PyTuple};
 use serde_json::Value;
 
 use crate::convert::{self, floats, natural, natural_opt, owned, readonly};
@@ -44,21 +44,16 @@ impl ConfigArgs<'_> {
     }
 }
 
-/// The documented defaults, for `psdm.DEFAULTS`.
-pub fn defaults<'py>(py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-    let d = SdmConfig::default();
-    let out = PyDict::new(py);
-    out.set_item("locations", d.locations)?;
-    out.set_item("input_dim", d.input_dim)?;
-    out.set_item("output_dim", d.output_dim)?;
+/// Every parameter of a memory, as a Python dict (the config's serde form).
+fn params<'py>(py: Python<'py>, c: &SdmConfig) -> Result<Bound<'py, PyAny>> {
+    // Serialising a struct of numbers and unit enums cannot fail.
+    crate::json::from_json(py, &serde_json::to_value(c).expect("an SdmConfig serialises"))
+}
+
+/// The documented defaults, for `psdm.DEFAULTS`: the config's, the history and gamma.
+pub fn defaults<'py>(py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+    let out = params(py, &SdmConfig::default())?;
     out.set_item("history", psdm_core::DEFAULT_HISTORY)?;
-    out.set_item("seed", d.seed)?;
-    out.set_item("temperature_start", d.temperature_start)?;
-    out.set_item("temperature_end", d.temperature_end)?;
-    out.set_item("schedule", d.schedule.name())?;
-    out.set_item("beta", d.beta)?;
-    out.set_item("initial_count", d.initial_count)?;
-    out.set_item("init", d.init.name())?;
     out.set_item("gamma", psdm_core::DEFAULT_GAMMA.name())?;
     Ok(out)
 }
@@ -294,7 +289,7 @@ macro_rules! shared_methods {
             }
 
             /// Every constructor parameter, as a dict.
-            fn get_params<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+            fn get_params<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
                 params(py, self.0.lock().config())
             }
 
@@ -336,21 +331,6 @@ macro_rules! shared_methods {
             }
         }
     };
-}
-
-fn params<'py>(py: Python<'py>, c: &SdmConfig) -> Result<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("locations", c.locations)?;
-    d.set_item("input_dim", c.input_dim)?;
-    d.set_item("output_dim", c.output_dim)?;
-    d.set_item("seed", c.seed)?;
-    d.set_item("temperature_start", c.temperature_start)?;
-    d.set_item("temperature_end", c.temperature_end)?;
-    d.set_item("schedule", c.schedule.name())?;
-    d.set_item("beta", c.beta)?;
-    d.set_item("initial_count", c.initial_count)?;
-    d.set_item("init", c.init.name())?;
-    Ok(d)
 }
 
 /// Self-organizing SDM (seed section 3): soft competitive learning, output eq. 5.
@@ -420,14 +400,14 @@ impl PyPredictive {
     }
 }
 
-fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> Result<(Option<Vec<f64>>, bool)> {
+fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> Result<Gamma> {
     let Some(g) = gamma else {
-        return Ok((None, false));
+        return Ok(Gamma::Uniform);
     };
     if let Ok(s) = g.cast::<PyString>() {
         return match s.to_str()? {
-            "uniform" => Ok((None, false)),
-            "learned" => Ok((None, true)),
+            "uniform" => Ok(Gamma::Uniform),
+            "learned" => Ok(Gamma::Learned),
             other => Err(ParameterError::new_err(format!(
                 "gamma = '{other}': expected 'uniform', 'learned' or a sequence of history + 1 weights"
             ))
@@ -435,7 +415,7 @@ fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> Result<(Option<Vec<f64>>, bool
         };
     }
     let (v, _) = floats(g, "gamma", 1, &[g.len()?])?;
-    Ok((Some(v), false))
+    Ok(Gamma::Given(v))
 }
 
 #[pymethods]
@@ -472,9 +452,9 @@ impl PyPredictive {
             init,
         };
         let cfg = args.build()?;
-        let (given, learned) = gamma_arg(gamma)?;
+        let gamma = gamma_arg(gamma)?;
         let history = natural_opt(history, "history")?.unwrap_or(psdm_core::DEFAULT_HISTORY);
-        let mem = PredictiveSDM::new(cfg, history, given, learned)?;
+        let mem = PredictiveSDM::new(cfg, history, gamma)?;
         Ok(PyPredictive(Shared::new(mem, Value::Null)))
     }
 

@@ -3,9 +3,10 @@
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
-use psdm_sim::navigator_file;
+use psdm_core::{Memory, Model};
+use psdm_sim::navigator::file as navigator_file;
 use psdm_sim::{
-    Controller, DestinationConfig, DestinationMode, NavMemory, Navigator, PERCEPTION_DIM, Region, Scaler, TrainingDemo,
+    Controller, DestinationConfig, DestinationMode, Navigator, PERCEPTION_DIM, Region, Scaler, TrainingDemo,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -16,39 +17,35 @@ use crate::errors::{ParameterError, Result};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
 use crate::memories::{PyPredictive, PySelfOrganizing, demo_item};
-use crate::shared::Shared;
 
-pub fn memory_of(obj: &Bound<'_, PyAny>) -> Result<NavMemory> {
+/// The memory behind a Python memory object (a copy).
+pub fn memory_of(obj: &Bound<'_, PyAny>) -> Result<Box<dyn Memory>> {
     if let Ok(t) = obj.cast::<PyNearest>() {
-        return Ok(NavMemory::NearestNeighbour(t.get().lock().clone()));
+        return Ok(Box::new(t.get().lock().clone()));
     }
     if let Ok(p) = obj.cast::<PyPredictive>() {
-        return Ok(NavMemory::Predictive(p.get().0.lock().clone()));
+        return Ok(Box::new(p.get().0.lock().clone()));
     }
     if let Ok(s) = obj.cast::<PySelfOrganizing>() {
-        return Ok(NavMemory::SelfOrganizing(s.get().0.lock().clone()));
+        return Ok(Box::new(s.get().0.lock().clone()));
     }
     Err(ParameterError::new_err("memory: expected a SelfOrganizingSDM, a PredictiveSDM or a NearestNeighbour").into())
 }
 
 /// Puts a fitted memory back into the Python object it was copied from.
-fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
-    match mem {
-        NavMemory::NearestNeighbour(t) => {
-            if let Ok(o) = obj.cast::<PyNearest>() {
-                *o.get().lock() = t.clone();
-            }
-        }
-        NavMemory::Predictive(p) => {
-            if let Ok(o) = obj.cast::<PyPredictive>() {
-                *o.get().0.lock() = p.clone();
-            }
-        }
-        NavMemory::SelfOrganizing(s) => {
-            if let Ok(o) = obj.cast::<PySelfOrganizing>() {
-                *o.get().0.lock() = s.clone();
-            }
-        }
+fn write_back(obj: &Bound<'_, PyAny>, mem: &dyn Memory) {
+    if let Ok(o) = obj.cast::<PyNearest>()
+        && let Some(Model::NearestNeighbour(t)) = mem.to_model()
+    {
+        *o.get().lock() = t;
+    } else if let Ok(o) = obj.cast::<PyPredictive>()
+        && let Some(Model::Predictive(p)) = mem.to_model()
+    {
+        *o.get().0.lock() = p;
+    } else if let Ok(o) = obj.cast::<PySelfOrganizing>()
+        && let Some(Model::SelfOrganizing(s)) = mem.to_model()
+    {
+        *o.get().0.lock() = s;
     }
 }
 
@@ -57,30 +54,16 @@ fn write_back(obj: &Bound<'_, PyAny>, mem: &NavMemory) {
 /// row is where the demonstration ended) and `.route`.
 fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
     let (perception, motor) = demo_item(item, i, PERCEPTION_DIM, 2)?;
-    let t = perception.len() / PERCEPTION_DIM;
-    let mut xy = None;
-    let (end, route) = if item.hasattr("perception")? && item.hasattr("motor")? {
-        let end = match item.hasattr("pose")? {
-            false => None,
-            true => {
-                let what = format!("demonstration {i}: pose");
-                let (v, tp) = floats(&item.getattr("pose")?, &what, 2, &[3])?;
-                if tp == 0 || tp != t {
-                    return Err(crate::errors::DimensionError::new_err(format!(
-                        "{what} has {tp} rows and perceptions {t}; they must agree"
-                    ))
-                    .into());
-                }
-                xy = Some(v.chunks(3).flat_map(|r| [r[0], r[1]]).collect());
-                Some([v[3 * (tp - 1)], v[3 * (tp - 1) + 1]])
-            }
-        };
-        let route = if item.hasattr("route")? { item.getattr("route")?.extract().ok().flatten() } else { None };
-        (end, route)
-    } else {
-        (None, None)
-    };
-    Ok(TrainingDemo { perception, motor, end, route, xy })
+    if !(item.hasattr("perception")? && item.hasattr("motor")?) {
+        return Ok(TrainingDemo { perception, motor, ..TrainingDemo::default() });
+    }
+    let route = if item.hasattr("route")? { item.getattr("route")?.extract().ok().flatten() } else { None };
+    if !item.hasattr("pose")? {
+        return Ok(TrainingDemo { perception, motor, route, ..TrainingDemo::default() });
+    }
+    let what = format!("demonstration {i}: pose");
+    let (poses, _) = floats(&item.getattr("pose")?, &what, 2, &[3])?;
+    Ok(TrainingDemo::with_poses(perception, motor, &poses, route, &what)?)
 }
 
 /// One demonstration or an iterable of them, as `memories::demos` takes them.
@@ -204,8 +187,9 @@ impl PyNavigator {
                 Some((DestinationMode::parse(s)?, cfg))
             }
         };
-        let nav = crate::threads::detach_long(py, || Navigator::fit(&template, &data, epochs, context_lag, dest))?;
-        write_back(memory, &nav.memory);
+        let nav =
+            crate::threads::detach_long(py, || Navigator::fit(template.as_ref(), &data, epochs, context_lag, dest))?;
+        write_back(memory, nav.memory.as_ref());
         Ok(PyNavigator(Mutex::new(nav)))
     }
 
@@ -298,35 +282,14 @@ impl PyNavigator {
         let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
         let nav = self.lock().clone();
-        let steps = crate::threads::detach_steps(py, t, || nav.recall(&p, goal.as_ref(), k))?;
-        let h = steps.iter().map(|s| s.terms.len()).max().unwrap_or(1).max(1);
-        let xy = nav.location_xy();
-        let (mut top, mut sal, mut at) = (vec![-1i64; t * k], vec![0.0; t * k], vec![f64::NAN; t * k * 2]);
-        let (mut w, mut est, mut cmd) = (vec![f64::NAN; t * h], vec![f64::NAN; t * h * 2], vec![0.0; t * 2]);
-        for (i, s) in steps.iter().enumerate() {
-            for (r, &(j, v)) in s.top.iter().enumerate() {
-                top[i * k + r] = j as i64;
-                sal[i * k + r] = v;
-                if let Some(xy) = xy {
-                    at[(i * k + r) * 2] = xy[2 * j];
-                    at[(i * k + r) * 2 + 1] = xy[2 * j + 1];
-                }
-            }
-            for (r, &(wt, e)) in s.terms.iter().enumerate() {
-                w[i * h + r] = wt;
-                est[(i * h + r) * 2] = e[0];
-                est[(i * h + r) * 2 + 1] = e[1];
-            }
-            cmd[i * 2] = s.command[0];
-            cmd[i * 2 + 1] = s.command[1];
-        }
-        let d = pyo3::types::PyDict::new(py);
-        d.set_item("top", numpy::PyArrayMethods::reshape(&numpy::PyArray1::from_vec(py, top), [t, k])?)?;
-        d.set_item("saliency", owned(py, sal, &[t, k])?)?;
-        d.set_item("where", owned(py, at, &[t, k, 2])?)?;
-        d.set_item("weights", owned(py, w, &[t, h])?)?;
-        d.set_item("estimates", owned(py, est, &[t, h, 2])?)?;
-        d.set_item("commands", owned(py, cmd, &[t, 2])?)?;
+        let r = crate::threads::detach_steps(py, t, || nav.recall_table(&p, goal.as_ref(), k))?;
+        let (h, d) = (r.h, pyo3::types::PyDict::new(py));
+        d.set_item("top", numpy::PyArrayMethods::reshape(&numpy::PyArray1::from_vec(py, r.top), [t, k])?)?;
+        d.set_item("saliency", owned(py, r.saliency, &[t, k])?)?;
+        d.set_item("where", owned(py, r.at, &[t, k, 2])?)?;
+        d.set_item("weights", owned(py, r.weights, &[t, h])?)?;
+        d.set_item("estimates", owned(py, r.estimates, &[t, h, 2])?)?;
+        d.set_item("commands", owned(py, r.commands, &[t, 2])?)?;
         Ok(d)
     }
 
@@ -422,12 +385,9 @@ impl PyNavigator {
     /// A copy of the memory: a SelfOrganizingSDM, PredictiveSDM or NearestNeighbour.
     #[getter]
     fn memory(&self, py: Python<'_>) -> Result<Py<PyAny>> {
-        let mem = self.lock().memory.clone();
-        Ok(match mem {
-            NavMemory::Predictive(p) => Py::new(py, PyPredictive(Shared::new(p, Value::Null)))?.into_any(),
-            NavMemory::SelfOrganizing(s) => Py::new(py, PySelfOrganizing(Shared::new(s, Value::Null)))?.into_any(),
-            NavMemory::NearestNeighbour(t) => Py::new(py, PyNearest(Shared::new(t, Value::Null)))?.into_any(),
-        })
+        let model = self.lock().memory.to_model();
+        let model = model.ok_or_else(|| ParameterError::new_err("memory: this kind has no Python class"))?;
+        crate::py_model(py, model, Value::Null)
     }
 
     /// Saves the memory and the navigator's header in one model file (under the

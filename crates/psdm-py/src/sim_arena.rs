@@ -91,7 +91,7 @@ impl PyArena {
     /// every other route's when `goal` is a route, none toward home.
     #[pyo3(signature = (goal=None))]
     fn rival_goals(&self, goal: Option<&str>) -> Result<Vec<String>> {
-        Ok(self.0.rival_goals(goal.unwrap_or(psdm_sim::arena::DEFAULT_GOAL))?)
+        Ok(self.0.rival_goals(goal.unwrap_or(psdm_sim::DEFAULT_GOAL))?)
     }
     /// The waypoints (W, 2) of a route.
     fn waypoints<'py>(&self, py: Python<'py>, route: &str) -> Result<Bound<'py, PyAny>> {
@@ -136,7 +136,7 @@ impl PyArena {
     }
     /// Whether the robot's body at `pose` overlaps a wall or an obstacle.
     fn collides(&self, pose: &Bound<'_, PyAny>) -> Result<bool> {
-        Ok(psdm_sim::robot::collides(&self.0, &pose_arg(pose, "pose")?))
+        Ok(psdm_sim::world::robot::collides(&self.0, &pose_arg(pose, "pose")?))
     }
     /// Whether a point lies inside an obstacle.
     fn in_obstacle(&self, x: f64, y: f64) -> bool {
@@ -148,7 +148,7 @@ impl PyArena {
     fn sense(&self, pose: &Bound<'_, PyAny>, noise: bool, seed: i128) -> Result<PyReadings> {
         let seed = convert::seed(seed, "seed")?;
         let p = pose_arg(pose, "pose")?;
-        let mut rng = Rng::with_stream(seed, 17);
+        let mut rng = Rng::with_stream(seed, psdm_core::rng::stream::SENSE);
         let r = psdm_sim::sense(&self.0, &p, if noise { Some(&mut rng) } else { None });
         let perception = r.perception(&self.0.sensors);
         Ok(PyReadings { r, perception })
@@ -204,22 +204,22 @@ impl PyReadings {
     /// The five bump switches (5,), closed = True.
     #[getter]
     fn bump<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.bump.to_vec(), &[5])
+        readonly(py, self.r.bump.to_vec(), &[psdm_sim::BUMPS])
     }
     /// Light intensity at the six horizontal photoreceptors (6,), m^-2.
     #[getter]
     fn photo<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.photo.to_vec(), &[6])
+        readonly(py, self.r.photo.to_vec(), &[psdm_sim::PHOTOS])
     }
     /// Grey level seen by the six tilted receptors (6,), or the obstacle value.
     #[getter]
     fn tilted<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.tilted.to_vec(), &[6])
+        readonly(py, self.r.tilted.to_vec(), &[psdm_sim::TILTED])
     }
     /// Summed beacon intensity at the four infrared receivers (4,), m^-2.
     #[getter]
     fn ir<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.ir.to_vec(), &[4])
+        readonly(py, self.r.ir.to_vec(), &[psdm_sim::IRS])
     }
     /// The 16 values the memory sees (log-compressed photo and IR, tilted greys).
     #[getter]
@@ -292,7 +292,7 @@ impl PyDemonstration {
     /// The CSV column names.
     #[staticmethod]
     fn csv_columns() -> Vec<String> {
-        psdm_sim::demo::csv_columns()
+        psdm_sim::csv_columns()
     }
 
     /// Seconds since the start (T,).

@@ -94,11 +94,7 @@ impl PyEpisode {
     /// The goal the robot is in, once it reached one: the trial's goal or another's name.
     #[getter]
     fn reached(&self) -> Option<String> {
-        match self.ep.outcome()? {
-            Outcome::Success => Some(self.goal.clone()),
-            Outcome::WrongGoal(n) => Some(n.clone()),
-            _ => None,
-        }
+        self.ep.outcome()?.reached(&self.goal)
     }
     /// The trial so far as a TrialResult (a timeout if it has not ended otherwise).
     fn result(&self) -> PyTrialResult {

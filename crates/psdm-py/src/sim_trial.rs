@@ -2,10 +2,9 @@
 
 use std::sync::Arc;
 
-use psdm_sim::arena::DEFAULT_GOAL;
 use psdm_sim::{
-    Arena, Controller, Navigator, Observation, Outcome, PERCEPTION_DIM, PurePursuit, Region, Scaler, TrialResult,
-    TrialSpec,
+    Arena, Controller, Driver, Navigator, Observation, Outcome, PERCEPTION_DIM, PurePursuit, Region, Scaler,
+    TrialResult, TrialSeeds, TrialSpec, kidnap_of,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -27,40 +26,6 @@ impl PyTeacher {
     fn new(arena: &PyArena, route: &str) -> Result<Self> {
         let r = arena.0.route(route)?;
         Ok(PyTeacher(PurePursuit::for_arena(&arena.0, r)))
-    }
-}
-
-/// The controllers that run natively (in parallel, without the GIL).
-#[derive(Clone)]
-enum Native {
-    Teacher(PurePursuit),
-    Navigator(Box<Navigator>),
-}
-
-impl Controller for Native {
-    fn reset(&mut self) {
-        match self {
-            Native::Teacher(t) => Controller::reset(t),
-            Native::Navigator(n) => Controller::reset(n.as_mut()),
-        }
-    }
-    fn command(&mut self, obs: &Observation) -> psdm_sim::Result<[f64; 2]> {
-        match self {
-            Native::Teacher(t) => Controller::command(t, obs),
-            Native::Navigator(n) => n.command(obs),
-        }
-    }
-    fn set_goal(&mut self, goal: &Region) -> psdm_sim::Result<()> {
-        match self {
-            Native::Teacher(_) => Ok(()),
-            Native::Navigator(n) => n.set_goal(goal),
-        }
-    }
-    fn belief(&self) -> Option<Vec<f64>> {
-        match self {
-            Native::Teacher(_) => None,
-            Native::Navigator(n) => Controller::belief(n.as_ref()),
-        }
     }
 }
 
@@ -100,20 +65,20 @@ impl Controller for Callable<'_> {
 }
 
 enum Ctl<'py> {
-    Native(Native),
+    Native(Driver),
     Callable(Bound<'py, PyAny>),
 }
 
 fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> Result<Ctl<'py>> {
     if let Ok(t) = obj.cast::<PyTeacher>() {
-        return Ok(Ctl::Native(Native::Teacher(t.get().0.clone())));
+        return Ok(Ctl::Native(Driver::Teacher(t.get().0.clone())));
     }
     if let Ok(n) = obj.cast::<PyNavigator>() {
-        return Ok(Ctl::Native(Native::Navigator(Box::new(n.get().lock().clone()))));
+        return Ok(Ctl::Native(Driver::Navigator(Box::new(n.get().lock().clone()))));
     }
     if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() || obj.cast::<PyNearest>().is_ok() {
         let nav = Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2), 0)?;
-        return Ok(Ctl::Native(Native::Navigator(Box::new(nav))));
+        return Ok(Ctl::Native(Driver::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
         return Ok(Ctl::Callable(obj.clone()));
@@ -131,7 +96,7 @@ fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> Result<(Stri
         return Ok((name.into(), r));
     }
     let r = region_of(obj, what)?;
-    Ok((format!("({}, {})", r.center[0], r.center[1]), r))
+    Ok((r.label(), r))
 }
 
 pub(crate) fn goals(
@@ -141,22 +106,12 @@ pub(crate) fn goals(
 ) -> Result<Goals> {
     let (name, region) = match goal {
         Some(g) => region_arg(arena, g, "goal")?,
-        None => {
-            let h = arena.goal_region(DEFAULT_GOAL).map_err(|_| {
-                ParameterError::new_err(format!(
-                    "goal: not given, and arena '{}' has no [home]; pass a route name or (x, y, radius)",
-                    arena.name
-                ))
-            })?;
-            (DEFAULT_GOAL.into(), h)
-        }
+        None => arena.named_goal(None)?,
     };
-    let mut other = Vec::new();
-    if let Some(o) = others {
-        for item in o.try_iter()? {
-            other.push(region_arg(arena, &item?, "other_goals")?);
-        }
-    }
+    let other = match others {
+        Some(o) => o.try_iter()?.map(|item| region_arg(arena, &item?, "other_goals")).collect::<Result<_>>()?,
+        None => Vec::new(),
+    };
     Ok((name, region, other))
 }
 
@@ -181,11 +136,7 @@ impl PyTrialResult {
     /// The other goal reached first, for a wrong goal.
     #[getter]
     fn reached(&self) -> Option<String> {
-        match &self.r.outcome {
-            Outcome::WrongGoal(n) => Some(n.clone()),
-            Outcome::Success => Some(self.goal.clone()),
-            _ => None,
-        }
+        self.r.outcome.reached(&self.goal)
     }
     /// The goal the trial sought: "home", a route name or "(x, y)".
     #[getter]
@@ -337,51 +288,23 @@ pub fn run_trials(
         Some(k) => {
             let (rows, m) = floats(k, "kidnaps", 2, &[4])?;
             if m != n {
-                return Err(crate::errors::DimensionError::new_err(format!(
-                    "kidnaps: expected {n} rows (one per start), got {m}"
-                ))
-                .into());
+                let e = format!("kidnaps: expected {n} rows (one per start), got {m}");
+                return Err(crate::errors::DimensionError::new_err(e).into());
             }
-            rows.chunks(4)
-                .map(|r| {
-                    if r[0] >= 1.0 && r[0] <= u32::MAX as f64 && r[0].fract() == 0.0 {
-                        Ok(Some((r[0] as usize, psdm_sim::Pose::new(r[1], r[2], r[3]))))
-                    } else if r[0] < 1.0 {
-                        Ok(None)
-                    } else {
-                        Err(crate::errors::ParameterError::new_err(format!(
-                            "kidnaps: step {} is not a whole number of steps",
-                            r[0]
-                        ))
-                        .into())
-                    }
-                })
-                .collect::<Result<Vec<_>>>()?
+            rows.chunks(4).map(|r| kidnap_of([r[0], r[1], r[2], r[3]])).collect::<psdm_sim::Result<Vec<_>>>()?
         }
     };
     let poses: Vec<psdm_sim::Pose> = flat.chunks(3).map(|c| psdm_sim::Pose::new(c[0], c[1], c[2])).collect();
-    let seed_list: Vec<Option<u64>> = match seeds {
-        None => vec![None; n],
-        Some(s) => {
-            if let Ok(base) = s.extract::<i128>() {
-                // Trial i gets base + i: every one of them must be a seed.
-                let last = base.checked_add(n.saturating_sub(1) as i128).unwrap_or(i128::MAX);
-                convert::seed(last, "seeds (the last trial's, seeds + N - 1)")?;
-                (0..n as i128).map(|i| convert::seed(base + i, "seeds").map(Some)).collect::<Result<_>>()?
-            } else {
-                let v: Vec<i128> = s.extract()?;
-                let v = v.into_iter().map(|x| convert::seed(x, "seeds")).collect::<Result<Vec<u64>>>()?;
-                if v.len() != n {
-                    return Err(crate::errors::DimensionError::new_err(format!(
-                        "seeds: expected {n} seeds (one per start), got {}",
-                        v.len()
-                    ))
-                    .into());
-                }
-                v.into_iter().map(Some).collect()
-            }
-        }
+    let seeds = match seeds {
+        None => TrialSeeds::None,
+        Some(s) => match s.extract::<i128>() {
+            Ok(base) => TrialSeeds::From(convert::seed(base, "seeds")?),
+            Err(_) => TrialSeeds::Each(
+                s.extract::<Vec<i128>>()?.into_iter().map(|x| convert::seed(x, "seeds")).collect::<Result<_>>()?,
+            ),
+        },
     };
+    let seed_list = seeds.expand(n)?;
     trials(py, arena, controller, poses, seed_list, Ends { goal, other_goals, max_steps, kidnaps })
 }
 

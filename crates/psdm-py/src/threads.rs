@@ -123,9 +123,10 @@ pub fn detach_steps<T, E, F>(py: Python<'_>, steps: usize, f: F) -> Result<T>
 where
     F: FnOnce() -> std::result::Result<T, E> + Send,
     T: Send,
-    E: Into<Error> + Send,
+    E: Send,
+    Error: From<E>,
 {
-    if steps < SHORT_CALL_STEPS { detach(py, f).map_err(Into::into) } else { detach_long(py, f) }
+    if steps < SHORT_CALL_STEPS { Ok(detach(py, f)?) } else { detach_long(py, f) }
 }
 
 /// How often a long call's waiting thread runs Python's signal handlers.
@@ -140,7 +141,8 @@ pub fn detach_long<T, E, F>(py: Python<'_>, f: F) -> Result<T>
 where
     F: FnOnce() -> std::result::Result<T, E> + Send,
     T: Send,
-    E: Into<Error> + Send,
+    E: Send,
+    Error: From<E>,
 {
     let pool = current_pool();
     let (out, interrupt) = py.detach(|| {
@@ -176,7 +178,7 @@ where
         return Err(e.into());
     }
     match out {
-        Some(r) => r.map_err(Into::into),
+        Some(r) => Ok(r?),
         None => unreachable!("a panic in the helper thread propagates out of the scope"),
     }
 }

@@ -9,8 +9,8 @@
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use psdm_core::{PredictiveSDM, SdmConfig, SelfOrganizingSDM};
-use psdm_sim::{Arena, DestinationConfig, DestinationMode, NavMemory, Navigator, TrainingDemo, record};
+use psdm_core::{Gamma, Memory, PredictiveSDM, SdmConfig, SelfOrganizingSDM};
+use psdm_sim::{Arena, DestinationConfig, DestinationMode, Navigator, TrainingDemo, record};
 
 fn demos() -> Vec<TrainingDemo> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas/aliasing.toml");
@@ -38,10 +38,10 @@ fn bench(c: &mut Criterion) {
     let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();
     let cfg = SdmConfig { locations: pairs, ..SdmConfig::default() };
     let probe: Vec<f64> = demos.iter().flat_map(|d| d.perception.iter().copied()).take(2000 * 16).collect();
-    let so = NavMemory::SelfOrganizing(SelfOrganizingSDM::new(cfg.clone()).unwrap());
-    let h8 = NavMemory::Predictive(PredictiveSDM::new(cfg, 8, None, false).unwrap());
+    let so = SelfOrganizingSDM::new(cfg.clone()).unwrap();
+    let h8 = PredictiveSDM::new(cfg, 8, Gamma::Uniform).unwrap();
     let belief = Some((DestinationMode::Belief, DestinationConfig::default()));
-    let fit = |t: &NavMemory, d| pool.install(|| Navigator::fit(t, &demos, 1, 0, d).unwrap());
+    let fit = |t: &dyn Memory, d| pool.install(|| Navigator::fit(t, &demos, 1, 0, d).unwrap());
     let told = |m| Some((m, DestinationConfig::default()));
     let navs = [
         ("self-organizing", fit(&so, None)),
@@ -63,7 +63,7 @@ fn bench(c: &mut Criterion) {
     }
     // The reference: one dense saliency over all m addresses plus the H = 9 bank
     // sums, per step, on the trained predictive memory's addresses.
-    let NavMemory::Predictive(mem) = &navs[1].1.memory else { unreachable!() };
+    let Some(psdm_core::Model::Predictive(mem)) = navs[1].1.memory.to_model() else { unreachable!() };
     let (m, n, k) = (pairs, 16, 2);
     let scaled = navs[1].1.perception.forward_rows(&probe);
     g.bench_function("dense saliency + 9 bank sums, 2,000 steps", |b| {
@@ -72,7 +72,7 @@ fn bench(c: &mut Criterion) {
                 let mut s = vec![0.0; m];
                 let mut est = vec![0.0; 9 * k];
                 for p in scaled.chunks(n) {
-                    psdm_core::simd::saliency_into(mem.addresses(), n, p, mem.temperature(), &mut s);
+                    psdm_core::dense_saliency_into(mem.addresses(), n, p, mem.temperature(), &mut s);
                     for (i, e) in est.chunks_mut(k).enumerate() {
                         let bank = &mem.banks()[i * m * k..(i + 1) * m * k];
                         for c in 0..k {

@@ -2,40 +2,25 @@
 //! arena: geometry (parry2d), sensors, layered behaviours, the teacher, trials.
 //! It knows nothing of Python.
 
-pub mod arena;
-pub mod behaviour;
-pub mod body;
-pub mod config;
-pub mod controller;
-pub mod demo;
-pub mod destination;
-pub mod episode;
+pub mod control;
 pub mod error;
-pub mod landmarks;
-pub mod localiser;
 pub mod navigator;
-pub mod navigator_file;
-pub mod pose;
-pub mod robot;
-pub mod route_graph;
-pub mod scaler;
-pub mod sensors;
-pub mod teacher;
-pub mod trial;
-pub mod trial_record;
+pub mod trials;
 pub mod world;
 
-pub use arena::{Arena, Region, Route};
-pub use behaviour::Behaviour;
-pub use body::{Body, PERCEPTION_DIM};
-pub use controller::{Controller, Observation};
-pub use demo::{Demonstration, RecordReport, record};
-pub use destination::{Destination, DestinationConfig, RouteBelief};
-pub use episode::{Episode, StepReport};
+pub use control::behaviour::Behaviour;
+pub use control::controller::{Controller, Observation};
+pub use control::demo::{Demonstration, RecordReport, csv_columns, record};
+pub use control::teacher::PurePursuit;
 pub use error::{Result, SimError};
-pub use navigator::{DestinationMode, NavMemory, Navigator, TrainingDemo};
-pub use pose::Pose;
-pub use scaler::Scaler;
-pub use sensors::{Readings, sense};
-pub use teacher::PurePursuit;
-pub use trial::{Outcome, TrialResult, TrialSpec, run_trial, run_trials};
+pub use navigator::destination::{Destination, DestinationConfig, RouteBelief};
+pub use navigator::scaler::Scaler;
+pub use navigator::{DestinationMode, Navigator, TrainingDemo};
+pub use trials::driver::Driver;
+pub use trials::episode::{Episode, StepReport};
+pub use trials::trial::{Outcome, TrialResult, TrialSpec, run_trial, run_trials};
+pub use trials::trial_record::{TrialSeeds, kidnap_of};
+pub use world::arena::{Arena, DEFAULT_GOAL, MAX_ARENA_BYTES, Region, Route};
+pub use world::body::{BUMPS, Body, IRS, PERCEPTION_DIM, PERCEPTION_LAYOUT, PHOTOS, TILTED};
+pub use world::pose::Pose;
+pub use world::sensors::{Readings, sense};

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use psdm_core::{SdmConfig, SelfOrganizingSDM};
 use psdm_sim::navigator::address_dim;
-use psdm_sim::route_graph::{GraphConfig, Nodes, RouteGraph};
+use psdm_sim::navigator::route_graph::{GraphConfig, Nodes, RouteGraph};
 use psdm_sim::{
-    Arena, DestinationConfig, DestinationMode, Episode, NavMemory, Navigator, Outcome, Pose, Region, TrainingDemo,
-    TrialSpec, navigator_file, record, run_trial,
+    Arena, DestinationConfig, DestinationMode, Episode, Navigator, Outcome, Pose, Region, TrainingDemo, TrialSpec,
+    record, run_trial,
 };
 
 fn example(name: &str) -> Arena {
@@ -33,7 +33,7 @@ fn graph_navigator(arena: &Arena, per_route: u64) -> Navigator {
     }
     let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();
     let cfg = SdmConfig { locations: pairs, input_dim: address_dim(0), output_dim: 2, seed: 3, ..SdmConfig::default() };
-    let mem = NavMemory::SelfOrganizing(SelfOrganizingSDM::new(cfg).unwrap());
+    let mem = SelfOrganizingSDM::new(cfg).unwrap();
     let dest = Some((DestinationMode::Graph, DestinationConfig::default()));
     Navigator::fit(&mem, &demos, 1, 0, dest).unwrap()
 }
@@ -110,8 +110,8 @@ fn the_graph_navigator_survives_its_model_file() {
     let dir = std::env::temp_dir().join(format!("psdm-graph-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("g.psdm");
-    navigator_file::save(&nav, &path, &serde_json::Value::Null).unwrap();
-    let (back, _) = navigator_file::load(&path).unwrap();
+    psdm_sim::navigator::file::save(&nav, &path, &serde_json::Value::Null).unwrap();
+    let (back, _) = psdm_sim::navigator::file::load(&path).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
     let (a, b) = (nav.graph().unwrap(), back.graph().unwrap());
     assert_eq!(a.graph.nodes, b.graph.nodes);
@@ -178,7 +178,7 @@ fn odometry_measures_each_step_and_misses_a_kidnapping() {
             let (sn, cs) = before.heading_rad.sin_cos();
             let (dx, dy) = (a.x - before.x, a.y - before.y);
             assert!((f - (cs * dx + sn * dy)).abs() < 1e-12 && (l - (-sn * dx + cs * dy)).abs() < 1e-12);
-            assert!((t - psdm_sim::pose::wrap(a.heading_rad - before.heading_rad)).abs() < 1e-12);
+            assert!((t - psdm_sim::world::pose::wrap(a.heading_rad - before.heading_rad)).abs() < 1e-12);
         } else {
             // Step 10 ends at the kidnap pose; its odometry is the short step driven.
             assert_eq!(*ep.pose(), to);

@@ -3,10 +3,7 @@
 use psdm_core::rng::Rng;
 use psdm_core::{SdmConfig, SelfOrganizingSDM};
 use psdm_sim::navigator::address_dim;
-use psdm_sim::{
-    Controller, DestinationConfig, DestinationMode, NavMemory, Navigator, PERCEPTION_DIM, Region, TrainingDemo,
-    navigator_file,
-};
+use psdm_sim::{Controller, DestinationConfig, DestinationMode, Navigator, PERCEPTION_DIM, Region, TrainingDemo};
 
 /// Route `sign` (+1 or -1): `own` steps where dimension 0 is `sign`, `shared` steps
 /// whose perceptions are the same for both routes (dimension 1 ramps), then 20
@@ -46,9 +43,9 @@ fn stream(sign: f64, own: usize, shared: usize, noise: f64, rng: &mut Rng) -> Tr
 }
 
 /// A self-organizing memory with one location per training pair (the protocol's).
-fn template(locations: usize) -> NavMemory {
+fn template(locations: usize) -> SelfOrganizingSDM {
     let cfg = SdmConfig { locations, input_dim: address_dim(0), output_dim: 2, seed: 3, ..SdmConfig::default() };
-    NavMemory::SelfOrganizing(SelfOrganizingSDM::new(cfg).unwrap())
+    SelfOrganizingSDM::new(cfg).unwrap()
 }
 
 fn fit(own: usize, shared: usize, mode: DestinationMode) -> Navigator {
@@ -128,8 +125,8 @@ fn a_destination_navigator_survives_its_model_file() {
     let dir = std::env::temp_dir().join(format!("psdm-nav-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("nav.psdm");
-    navigator_file::save(&nav, &path, &serde_json::json!({"note": 1})).unwrap();
-    let (mut back, extra) = navigator_file::load(&path).unwrap();
+    psdm_sim::navigator::file::save(&nav, &path, &serde_json::json!({"note": 1})).unwrap();
+    let (mut back, extra) = psdm_sim::navigator::file::load(&path).unwrap();
     assert_eq!(extra["note"], 1);
     let d = back.destinations().unwrap();
     assert_eq!(d.mode, DestinationMode::Belief);
@@ -189,8 +186,7 @@ fn navigator_acts_on_the_context_it_trained_on() {
     }
     let replay = |lag: usize| {
         let table = psdm_core::NearestNeighbour::new(address_dim(lag), 2).unwrap();
-        let nav =
-            Navigator::fit(&NavMemory::NearestNeighbour(table), std::slice::from_ref(&demo), 1, lag, None).unwrap();
+        let nav = Navigator::fit(&table, std::slice::from_ref(&demo), 1, lag, None).unwrap();
         nav.predict(&demo.perception, None).unwrap()
     };
     let err = |got: Vec<f64>| got.iter().zip(&demo.motor).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -3,7 +3,7 @@
 //! huge, empty arrays, strings) where numbers go.
 
 use proptest::prelude::*;
-use psdm_sim::{Arena, navigator_file};
+use psdm_sim::Arena;
 
 const ARENA: &str = include_str!("../../../python/psdm/arenas/aliasing.toml");
 
@@ -53,7 +53,7 @@ proptest! {
 
     #[test]
     fn any_bytes_are_not_a_navigator(bytes in proptest::collection::vec(any::<u8>(), 0..2048)) {
-        let _ = navigator_file::from_bytes(&bytes, "fuzz");
+        let _ = psdm_sim::navigator::file::from_bytes(&bytes, "fuzz");
     }
 }
 

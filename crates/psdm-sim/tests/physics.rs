@@ -1,7 +1,7 @@
 //! Sensor physics and kinematics against the laws they model.
 
-use psdm_sim::pose::integrate;
-use psdm_sim::robot::{advance, bumps, collides};
+use psdm_sim::world::pose::integrate;
+use psdm_sim::world::robot::{advance, bumps, collides};
 use psdm_sim::{Arena, Pose, sense};
 
 /// An open arena: a light, one obstacle that can be placed, no noise.

@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use psdm_sim::controller::Controller;
+use psdm_sim::Controller;
 use psdm_sim::{Arena, Demonstration, PurePursuit, TrialSpec, record, run_trial, run_trials};
 
 fn example(name: &str) -> Arena {

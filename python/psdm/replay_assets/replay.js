@@ -20,6 +20,8 @@ const body = el("polygon", {id: "robot", fill: "#ff00c8", stroke: "black", "stro
 const nose = el("line", {id: "heading", stroke: "black", "stroke-width": 2.5});
 const bumpG = el("g", {id: "bumps"});
 const A = D.angles, R = D.robot;
+// A perception group's [start, stop) in the layout (psdm.PERCEPTION_LAYOUT).
+const group = name => D.layout.find(g => g[0] === name).slice(1);
 const photoRays = A.photo.map(() => el("line", {stroke: "#e0b000", "stroke-width": 2}, rays));
 const irRays = A.ir.map(() => el("line", {stroke: "#8a3fd0", "stroke-width": 2, "stroke-dasharray": "4 2"}, rays));
 const tiltSpots = A.tilted.map(() => el("circle", {r: 4, stroke: "#0a0", "stroke-width": 1.5}, spots));
@@ -47,7 +49,7 @@ function select(i){
   recallMarks.forEach(c => c.remove());
   K = C.recall ? C.recall.where[0].length : 0;
   recallMarks = [...Array(K)].map(() => el("circle", {fill: "#7a5fbf", "fill-opacity": 0.7, stroke: "white"}, recallG));
-  photoMax = maxOf(0, 6); irMax = maxOf(12, 16);
+  photoMax = maxOf(...group("photo")); irMax = maxOf(...group("ir"));
   $("readings").textContent = "Readings " + C.readings + ".";
   $("belief-h").style.display = C.beliefs ? "" : "none"; $("belief").style.display = C.beliefs ? "" : "none";
   document.querySelector("h1").textContent = C.title;
@@ -86,8 +88,7 @@ function draw(i){
   $("steerbar").setAttribute("class", m && m[1] < 0 ? "right" : "");
   const bar = (id, v, max) => { const w = Math.min(60, 60 * Math.abs(v) / max); $(id).setAttribute("x", v >= 0 ? 60 : 60 - w); $(id).setAttribute("width", w); };
   if (m) { bar("speedbar", m[0], 0.4); bar("steerbar", m[1], 0.6); }
-  const names = ["photo 0-5", "tilted 0-5", "IR 0-3"], groups = [[0, 6], [6, 12], [12, 16]];
-  $("sensors").innerHTML = "<table>" + groups.map(([a, b], g) => `<tr><td>${names[g]}</td><td>${p.slice(a, b).map(v => num(v, 3)).join(" ")}</td></tr>`).join("")
+  $("sensors").innerHTML = "<table>" + D.layout.map(([name, a, b]) => `<tr><td>${name === "ir" ? "IR" : name} 0-${b - a - 1}</td><td>${p.slice(a, b).map(v => num(v, 3)).join(" ")}</td></tr>`).join("")
     + `<tr><td>bumps</td><td>${[0, 1, 2, 3, 4].map(j => (bits >> j) & 1 ? "&#9679;" : "&#9675;").join(" ")}</td></tr></table>`;
   if (C.recall) {
     const r = C.recall, sal = r.saliency[k], wh = r.where[k];

@@ -1,0 +1,49 @@
+//! Controllers: what drives the navigation layer. The teacher here; the memory
+//! behind its scalers in `navigator`.
+
+use crate::control::teacher::PurePursuit;
+use crate::error::Result;
+use crate::world::arena::Region;
+use crate::world::body::PERCEPTION_DIM;
+use crate::world::pose::Pose;
+use crate::world::sensors::Readings;
+
+/// What a controller sees at a step.
+pub struct Observation<'a> {
+    pub step: usize,
+    pub pose: &'a Pose,
+    pub readings: &'a Readings,
+    pub perception: &'a [f64; PERCEPTION_DIM],
+    /// What the wheel odometry measured of the last step (forward m, leftward m,
+    /// turn rad): the robot's own motion, which a controller may integrate. The
+    /// pose is the truth, for the teacher; a learned controller never reads it.
+    pub odometry: [f64; 3],
+}
+
+/// A navigation controller. It is consulted at every step, also when a reflex layer
+/// inhibits it, so that a memory's perception history stays continuous in time.
+pub trait Controller {
+    /// A new trial.
+    fn reset(&mut self);
+    /// The trial's goal, told after `reset`. Controllers that are not told the goal
+    /// ignore it (the default).
+    fn set_goal(&mut self, _goal: &Region) -> Result<()> {
+        Ok(())
+    }
+    /// (speed m/s, steering rad).
+    fn command(&mut self, obs: &Observation) -> Result<[f64; 2]>;
+    /// What the controller believes about where it is heading after the last
+    /// command, one probability per destination; None for controllers without one.
+    fn belief(&self) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+impl Controller for PurePursuit {
+    fn reset(&mut self) {
+        PurePursuit::reset(self)
+    }
+    fn command(&mut self, obs: &Observation) -> Result<[f64; 2]> {
+        Ok(PurePursuit::command(self, obs.pose))
+    }
+}

@@ -1,0 +1,288 @@
+//! Where the light and the infrared beacons are, as the demonstrations show them:
+//! the graph navigator's map of landmarks, fitted on the demonstrations'
+//! readings and odometry with the sensors' own law (intensity cos(theta)/r^2,
+//! the receptors' facings and the IR field of view), so that it can weigh a pose
+//! anywhere, not only along the routes (docs/memories.md, "The graph navigator").
+//!
+//! - The light: the position and intensity that best explain the photoreceptor
+//!   readings (least squares in the perception's units; a grid over the box of
+//!   the demonstrations widened by 5 m, refined twice).
+//! - The beacons, one at a time: the position and intensity that best explain
+//!   what the IR receivers read beyond the beacons found so far, kept while each
+//!   explains at least 5% of what remains (at most MAX_BEACONS).
+//!
+//! Occlusion by obstacles is not modelled (the navigator has no map of them).
+
+use rayon::prelude::*;
+
+use crate::world::body::{IRS, Mounts, PHOTOS, TILTED};
+use crate::world::config::{RobotConfig, SensorConfig};
+use crate::world::sensors::lambert;
+
+const MAX_BEACONS: usize = 8;
+const WIDEN_M: f64 = 5.0;
+const GRID_M: f64 = 0.5;
+
+/// The sensors' geometry the landmarks are fitted and predicted with: the seed's
+/// body (the default sensors and robot), as every arena without its own
+/// `[sensors]` and `[robot]` tables has.
+#[derive(Clone, Debug)]
+pub struct SensorModel {
+    mounts: Mounts,
+    mount_radius_m: f64,
+    body_offset_m: f64,
+    reference_intensity: f64,
+}
+
+impl SensorModel {
+    pub fn seed() -> SensorModel {
+        let s = SensorConfig::default();
+        let mounts = Mounts::new(&s).expect("the default sensors are valid");
+        SensorModel {
+            mounts,
+            mount_radius_m: s.photo_mount_radius_m,
+            body_offset_m: RobotConfig::default().body_offset_m,
+            reference_intensity: s.reference_intensity,
+        }
+    }
+
+    fn compress(&self, i: f64) -> f64 {
+        (1.0 + i / self.reference_intensity).log10()
+    }
+
+    fn expand(&self, x: f64) -> f64 {
+        self.reference_intensity * (10f64.powf(x) - 1.0)
+    }
+
+    /// Where each receptor of `dirs` sits and faces at `pose` (x, y, heading).
+    fn receptors<const N: usize>(&self, pose: [f64; 3], dirs: &[(f64, f64); N]) -> [([f64; 2], (f64, f64)); N] {
+        let (s, c) = pose[2].sin_cos();
+        let centre = [pose[0] + self.body_offset_m * c, pose[1] + self.body_offset_m * s];
+        std::array::from_fn(|i| {
+            let d = dirs[i];
+            let w = (c * d.0 - s * d.1, s * d.0 + c * d.1);
+            ([centre[0] + self.mount_radius_m * w.0, centre[1] + self.mount_radius_m * w.1], w)
+        })
+    }
+
+    /// cos/r^2 of a unit source at `source` for every photoreceptor of `rx` (where
+    /// they sit and face at one pose: `receptors`, computed once per pose).
+    fn photo_gain(&self, rx: &[Receptor; PHOTOS], source: [f64; 2]) -> [f64; PHOTOS] {
+        rx.map(|(p, d)| lambert(p, d, source, 1.0).1)
+    }
+
+    /// cos/r^2 of a unit source for every IR receiver of `rx`, within its field of view.
+    fn ir_gain(&self, rx: &[Receptor; IRS], source: [f64; 2]) -> [f64; IRS] {
+        rx.map(|(p, d)| {
+            let (cos, v) = lambert(p, d, source, 1.0);
+            if cos >= self.mounts.ir_cos_half_fov { v } else { 0.0 }
+        })
+    }
+}
+
+/// Where a receptor sits and the unit vector it faces.
+type Receptor = ([f64; 2], (f64, f64));
+
+/// A source: position and intensity.
+pub type Source = ([f64; 2], f64);
+
+/// The fitted landmarks and how well they explain the readings.
+#[derive(Clone, Debug)]
+pub struct Landmarks {
+    pub model: SensorModel,
+    pub light: Source,
+    pub beacons: Vec<Source>,
+    /// The RMS of the fit's residuals (perception units), photoreceptors and IR.
+    pub rms_photo: f64,
+    pub rms_ir: f64,
+}
+
+impl Landmarks {
+    /// Fits the landmarks on poses (x, y, heading) and the raw perceptions there.
+    pub fn fit(model: SensorModel, poses: &[[f64; 3]], raw: &[&[f64]]) -> Landmarks {
+        let (mut x0, mut y0, mut x1, mut y1) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for p in poses {
+            (x0, y0, x1, y1) = (x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1]));
+        }
+        let region = [x0 - WIDEN_M, y0 - WIDEN_M, x1 + WIDEN_M, y1 + WIDEN_M];
+        let photo_obs: Vec<[f64; PHOTOS]> = raw.iter().map(|r| std::array::from_fn(|j| r[j])).collect();
+        let ir_obs: Vec<[f64; IRS]> = raw.iter().map(|r| std::array::from_fn(|j| r[PHOTOS + TILTED + j])).collect();
+        // The receptors at every pose, once: the candidate sources of the searches
+        // below change, the poses do not (the same values as computed per call).
+        let photo_rx: Vec<[Receptor; PHOTOS]> =
+            poses.iter().map(|&p| model.receptors(p, &model.mounts.photo)).collect();
+        let ir_rx: Vec<[Receptor; IRS]> = poses.iter().map(|&p| model.receptors(p, &model.mounts.ir)).collect();
+        let explained0 = vec![[0.0; PHOTOS]; poses.len()];
+        let light = fit_source(&model, &photo_rx, &photo_obs, &explained0, region, |p, c| model.photo_gain(p, c));
+        let (light, rms_photo) = match light {
+            Some((src, err)) => (src, (err / (poses.len() * PHOTOS) as f64).sqrt()),
+            None => (([0.0, 0.0], 0.0), f64::NAN),
+        };
+        let mut beacons: Vec<Source> = Vec::new();
+        let mut explained: Vec<[f64; IRS]> = vec![[0.0; IRS]; poses.len()];
+        let mut remaining = squared_error(&model, &ir_obs, &explained);
+        for _ in 0..MAX_BEACONS {
+            let Some(((c, k), e)) = fit_source(&model, &ir_rx, &ir_obs, &explained, region, |p, c| model.ir_gain(p, c))
+            else {
+                break;
+            };
+            if e > 0.95 * remaining {
+                break;
+            }
+            for (ex, p) in explained.iter_mut().zip(&ir_rx) {
+                let g = model.ir_gain(p, c);
+                for j in 0..IRS {
+                    ex[j] += k * g[j];
+                }
+            }
+            remaining = e;
+            beacons.push((c, k));
+        }
+        // Each beacon again given the others, twice (within 2 m of where it was).
+        for _ in 0..2 {
+            for b in 0..beacons.len() {
+                let (c, k) = beacons[b];
+                let others: Vec<[f64; IRS]> = explained
+                    .iter()
+                    .zip(&ir_rx)
+                    .map(|(ex, p)| {
+                        let g = model.ir_gain(p, c);
+                        std::array::from_fn(|j| ex[j] - k * g[j])
+                    })
+                    .collect();
+                let near = [c[0] - 2.0, c[1] - 2.0, c[0] + 2.0, c[1] + 2.0];
+                if let Some(((c2, k2), e)) =
+                    fit_source(&model, &ir_rx, &ir_obs, &others, near, |p, c| model.ir_gain(p, c))
+                    && e < remaining
+                {
+                    explained = others
+                        .iter()
+                        .zip(&ir_rx)
+                        .map(|(o, p)| {
+                            let g = model.ir_gain(p, c2);
+                            std::array::from_fn(|j| o[j] + k2 * g[j])
+                        })
+                        .collect();
+                    beacons[b] = (c2, k2);
+                    remaining = e;
+                }
+            }
+        }
+        let rms_ir = (remaining / (poses.len() * IRS) as f64).sqrt();
+        Landmarks { model, light, beacons, rms_photo, rms_ir }
+    }
+
+    /// The photoreceptor and IR readings (perception units) predicted at `pose`.
+    pub fn predict(&self, pose: [f64; 3]) -> ([f64; PHOTOS], [f64; IRS]) {
+        let m = &self.model;
+        let photo =
+            m.receptors(pose, &m.mounts.photo).map(|(p, d)| m.compress(lambert(p, d, self.light.0, self.light.1).1));
+        let irs = m.receptors(pose, &m.mounts.ir);
+        let ir = irs.map(|(p, d)| {
+            let mut sum = 0.0;
+            for &(c, k) in &self.beacons {
+                let (cos, v) = lambert(p, d, c, k);
+                if cos >= m.mounts.ir_cos_half_fov {
+                    sum += v;
+                }
+            }
+            m.compress(sum)
+        });
+        (photo, ir)
+    }
+}
+
+/// The squared error, in perception units, of `explained` (raw intensities) against `obs`.
+fn squared_error<const N: usize>(m: &SensorModel, obs: &[[f64; N]], explained: &[[f64; N]]) -> f64 {
+    obs.iter().zip(explained).map(|(o, e)| (0..N).map(|j| (m.compress(e[j]) - o[j]).powi(2)).sum::<f64>()).sum()
+}
+
+/// The source (position, intensity > 0) that best explains `obs` beyond
+/// `explained`, with `gain(pose, position)` the receptors' gains of a unit
+/// source, and the squared error (perception units) with it; None if no
+/// source of positive intensity helps. The search weighs the raw residual as the
+/// compression linearises it (a closed form per position); the intensity at the
+/// position found is then refined in perception units.
+fn fit_source<const N: usize>(
+    m: &SensorModel,
+    poses: &[[Receptor; N]],
+    obs: &[[f64; N]],
+    explained: &[[f64; N]],
+    region: [f64; 4],
+    gain: impl Fn(&[Receptor; N], [f64; 2]) -> [f64; N] + Sync,
+) -> Option<(Source, f64)> {
+    // Residual raw intensity and its weight, per reading.
+    let r: Vec<[f64; N]> =
+        obs.iter().zip(explained).map(|(o, e)| std::array::from_fn(|j| m.expand(o[j]) - e[j])).collect();
+    let w: Vec<[f64; N]> =
+        obs.iter().map(|o| std::array::from_fn(|j| 1.0 / (m.reference_intensity + m.expand(o[j])).powi(2))).collect();
+    let fast = |c: [f64; 2]| -> (f64, f64) {
+        let (mut num, mut den) = (0.0, 0.0);
+        for ((p, ri), wi) in poses.iter().zip(&r).zip(&w) {
+            let g = gain(p, c);
+            for j in 0..N {
+                num += wi[j] * g[j] * ri[j];
+                den += wi[j] * g[j] * g[j];
+            }
+        }
+        // The weighted error falls by num^2 / den at k = num / den (k > 0 only).
+        if den > 0.0 && num > 0.0 { (-num * num / den, num / den) } else { (0.0, 0.0) }
+    };
+    let c = search(region, |c| fast(c).0);
+    let (_, k0) = fast(c);
+    if k0.is_nan() || k0 <= 0.0 {
+        return None;
+    }
+    let gains: Vec<[f64; N]> = poses.iter().map(|p| gain(p, c)).collect();
+    let err = |k: f64| -> f64 {
+        gains
+            .iter()
+            .zip(obs)
+            .zip(explained)
+            .map(|((g, o), e)| (0..N).map(|j| (m.compress(e[j] + k * g[j]) - o[j]).powi(2)).sum::<f64>())
+            .sum()
+    };
+    // Golden-section search over log k within a decade of the closed form.
+    let (mut a, mut b) = ((k0 / 10.0).ln(), (k0 * 10.0).ln());
+    let phi = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut x, mut y) = (b - phi * (b - a), a + phi * (b - a));
+    let (mut fx, mut fy) = (err(x.exp()), err(y.exp()));
+    for _ in 0..40 {
+        if fx < fy {
+            (b, y, fy) = (y, x, fx);
+            x = b - phi * (b - a);
+            fx = err(x.exp());
+        } else {
+            (a, x, fx) = (x, y, fy);
+            y = a + phi * (b - a);
+            fy = err(y.exp());
+        }
+    }
+    let k = (0.5 * (a + b)).exp();
+    Some(((c, k), err(k)))
+}
+
+/// The point of `region` (x0, y0, x1, y1) with the least `err`: a grid of GRID_M,
+/// then two finer grids around the best point. Ties go to the first point.
+fn search(region: [f64; 4], err: impl Fn([f64; 2]) -> f64 + Sync) -> [f64; 2] {
+    let grid = |x0: f64, y0: f64, x1: f64, y1: f64, step: f64| -> [f64; 2] {
+        let nx = ((x1 - x0) / step).ceil() as usize + 1;
+        let ny = ((y1 - y0) / step).ceil() as usize + 1;
+        let pts: Vec<[f64; 2]> =
+            (0..nx).flat_map(|i| (0..ny).map(move |j| [x0 + i as f64 * step, y0 + j as f64 * step])).collect();
+        let errs: Vec<f64> = pts.par_iter().map(|&p| err(p)).collect();
+        let mut best = 0;
+        for (i, e) in errs.iter().enumerate() {
+            if e < &errs[best] {
+                best = i;
+            }
+        }
+        pts[best]
+    };
+    let mut p = grid(region[0], region[1], region[2], region[3], GRID_M);
+    for step in [GRID_M / 5.0, GRID_M / 25.0] {
+        let r = step * 5.0;
+        p = grid(p[0] - r, p[1] - r, p[0] + r, p[1] + r, step);
+    }
+    p
+}

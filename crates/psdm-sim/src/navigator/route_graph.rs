@@ -1,0 +1,515 @@
+//! The route graph: the demonstrations as a graph of places, on which the graph
+//! navigator localises itself and plans to the goal it is told, so that it can
+//! compose routes that were never demonstrated end to end (docs/memories.md,
+//! "The graph navigator").
+//!
+//! - A node is a step of a demonstration, one every `node_spacing_m` along it,
+//!   with where the demonstration's odometry put it (x, y, heading), what it
+//!   perceived (scaled) and the speed it was driven at.
+//! - An edge runs from each node to the next of its demonstration (cost: the
+//!   distance), and from each node to the nearest node of every other
+//!   demonstration within `join_radius_m` whose heading differs by at most
+//!   `join_heading_rad` (cost: the distance plus `turn_cost_m_per_rad` times
+//!   the turn). Those join routes where they cross, merge or share a stretch.
+//!   They are geometric, from the recorded positions, not perceptual: a
+//!   perceptual look-alike in another part of the arena never becomes an edge.
+//! - Told a goal, the cost-to-go of every node is the shortest path to the last
+//!   node of a demonstration of the goal's destinations (Dijkstra).
+
+use std::cmp::Reverse;
+use std::collections::{BinaryHeap, HashMap};
+
+use crate::error::{Result, SimError};
+use crate::world::body::PERCEPTION_DIM;
+use crate::world::pose::wrap;
+
+/// The graph navigator's settings; every arena uses the same.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraphConfig {
+    /// One node every this many metres along a demonstration.
+    pub node_spacing_m: f64,
+    /// Nodes of different demonstrations this close are joined.
+    pub join_radius_m: f64,
+    /// ... if their headings differ by at most this much.
+    pub join_heading_rad: f64,
+    /// The cost of a join per radian of turn, in metres.
+    pub turn_cost_m_per_rad: f64,
+    /// Nodes of different demonstrations this close are joined by a hop through
+    /// space no demonstration drove (any headings) ...
+    pub hop_radius_m: f64,
+    /// ... at this many times the cost of its length.
+    pub hop_cost_factor: f64,
+    /// No plan passes within this distance of where another destination's
+    /// demonstrations ended (its goal ends a trial as a wrong goal).
+    pub avoid_radius_m: f64,
+    /// How far along the plan the pursuit aims.
+    pub lookahead_m: f64,
+    /// The localiser's particles.
+    pub particles: usize,
+    /// A particle is compared with the nodes within this distance ...
+    pub match_radius_m: f64,
+    /// ... and this heading of it.
+    pub match_heading_rad: f64,
+    /// The plan is followed when this fraction of the particles' weight lies
+    /// within `cluster_radius_m` and `cluster_heading_rad` of the estimate.
+    pub confidence: f64,
+    pub cluster_radius_m: f64,
+    pub cluster_heading_rad: f64,
+}
+
+impl Default for GraphConfig {
+    fn default() -> Self {
+        GraphConfig {
+            node_spacing_m: 0.1,
+            join_radius_m: 0.3,
+            join_heading_rad: 100f64.to_radians(),
+            turn_cost_m_per_rad: 0.5,
+            hop_radius_m: 1.5,
+            hop_cost_factor: 3.0,
+            avoid_radius_m: 1.0,
+            lookahead_m: 0.5,
+            particles: 300,
+            match_radius_m: 0.25,
+            match_heading_rad: 20f64.to_radians(),
+            confidence: 0.5,
+            cluster_radius_m: 0.4,
+            cluster_heading_rad: 30f64.to_radians(),
+        }
+    }
+}
+
+impl GraphConfig {
+    pub fn validate(&self) -> Result<()> {
+        let positive = [
+            ("graph.node_spacing_m", self.node_spacing_m),
+            ("graph.join_radius_m", self.join_radius_m),
+            ("graph.join_heading_rad", self.join_heading_rad),
+            ("graph.lookahead_m", self.lookahead_m),
+            ("graph.hop_radius_m", self.hop_radius_m),
+            ("graph.avoid_radius_m", self.avoid_radius_m),
+            ("graph.match_radius_m", self.match_radius_m),
+            ("graph.match_heading_rad", self.match_heading_rad),
+            ("graph.cluster_radius_m", self.cluster_radius_m),
+            ("graph.cluster_heading_rad", self.cluster_heading_rad),
+        ];
+        for (name, v) in positive {
+            if !(v > 0.0 && v.is_finite()) {
+                return Err(SimError::argument(name, format!("{v}: expected a finite number > 0")));
+            }
+        }
+        if !(self.hop_cost_factor >= 1.0 && self.hop_cost_factor.is_finite()) {
+            return Err(SimError::argument(
+                "graph.hop_cost_factor",
+                format!("{}: expected a finite number >= 1", self.hop_cost_factor),
+            ));
+        }
+        if !(self.turn_cost_m_per_rad >= 0.0 && self.turn_cost_m_per_rad.is_finite()) {
+            return Err(SimError::argument(
+                "graph.turn_cost_m_per_rad",
+                format!("{}: expected a finite number >= 0", self.turn_cost_m_per_rad),
+            ));
+        }
+        if !(self.confidence > 0.0 && self.confidence <= 1.0) {
+            return Err(SimError::argument("graph.confidence", format!("{}: expected (0, 1]", self.confidence)));
+        }
+        if !(1..=100_000).contains(&self.particles) {
+            return Err(SimError::argument("graph.particles", format!("{}: expected 1 to 100000", self.particles)));
+        }
+        Ok(())
+    }
+}
+
+/// A demonstration as the graph samples it: scaled perceptions (T x 16), raw
+/// motors (T x 2), positions (T x 2) and its destination.
+pub type DemoRows<'a> = (&'a [f64], &'a [f64], &'a [f64], usize);
+
+/// The nodes of a route graph: what a model file stores (the edges are rebuilt).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Nodes {
+    /// Position (m) and heading (rad) of each node.
+    pub pose: Vec<[f64; 3]>,
+    /// Scaled perceptions, PERCEPTION_DIM per node.
+    pub perception: Vec<f64>,
+    /// The speed and steering the demonstration was driven with at the node.
+    pub motor: Vec<[f64; 2]>,
+    /// The demonstration and destination of each node.
+    pub demo: Vec<usize>,
+    pub destination: Vec<usize>,
+}
+
+impl Nodes {
+    pub fn len(&self) -> usize {
+        self.pose.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.pose.is_empty()
+    }
+
+    /// Nodes every `spacing` m along each demonstration. Per demonstration: scaled
+    /// perceptions (T x 16), raw motors (T x 2), positions (T x 2), destination.
+    pub fn sample(demos: &[DemoRows], spacing: f64) -> Nodes {
+        let n = PERCEPTION_DIM;
+        let mut out = Nodes::default();
+        for (i, &(p, m, xy, dest)) in demos.iter().enumerate() {
+            let steps = xy.len() / 2;
+            let at = |t: usize| [xy[2 * t], xy[2 * t + 1]];
+            let mut kept: Vec<usize> = Vec::new();
+            for t in 0..steps {
+                match kept.last() {
+                    Some(&l) if dist(at(l), at(t)) < spacing => {}
+                    _ => kept.push(t),
+                }
+            }
+            for (j, &t) in kept.iter().enumerate() {
+                let heading = if j + 1 < kept.len() {
+                    let (a, b) = (at(t), at(kept[j + 1]));
+                    (b[1] - a[1]).atan2(b[0] - a[0])
+                } else if j > 0 {
+                    let (a, b) = (at(kept[j - 1]), at(t));
+                    (b[1] - a[1]).atan2(b[0] - a[0])
+                } else {
+                    0.0
+                };
+                let xy = at(t);
+                out.pose.push([xy[0], xy[1], heading]);
+                out.perception.extend_from_slice(&p[t * n..(t + 1) * n]);
+                out.motor.push([m[2 * t], m[2 * t + 1]]);
+                out.demo.push(i);
+                out.destination.push(dest);
+            }
+        }
+        out
+    }
+}
+
+fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The route graph over its nodes, with a grid of them for lookups by position.
+#[derive(Clone, Debug)]
+pub struct RouteGraph {
+    pub nodes: Nodes,
+    pub config: GraphConfig,
+    /// Out-edges of every node: (node, cost).
+    edges: Vec<Vec<(usize, f64)>>,
+    cell: f64,
+    grid: HashMap<(i64, i64), Vec<usize>>,
+    /// The nodes by position (cells of `match_radius_m` over the nodes' box) and
+    /// heading (bins of `match_heading_rad`), as offsets into `match_nodes`: what
+    /// the localiser compares a particle with.
+    match_start: Vec<usize>,
+    match_nodes: Vec<usize>,
+    match_dims: [i64; 3],
+    /// Steering per unit of path curvature, fitted on the demonstrations.
+    steer_per_curvature: f64,
+    bounds: [f64; 4],
+}
+
+impl RouteGraph {
+    pub fn new(nodes: Nodes, config: GraphConfig) -> Result<RouteGraph> {
+        config.validate()?;
+        let k = nodes.len();
+        if k < 2
+            || nodes.perception.len() != k * PERCEPTION_DIM
+            || nodes.motor.len() != k
+            || nodes.demo.len() != k
+            || nodes.destination.len() != k
+        {
+            return Err(SimError::argument(
+                "graph",
+                format!("{k} nodes with inconsistent fields; expected at least 2 with one value of each per node"),
+            ));
+        }
+        if nodes.pose.iter().flatten().chain(&nodes.perception).any(|v| !v.is_finite()) {
+            return Err(SimError::argument("graph", "a node's pose or perception is not finite"));
+        }
+        let cell = config.join_radius_m.max(config.match_radius_m).max(config.cluster_radius_m);
+        let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
+        for (u, p) in nodes.pose.iter().enumerate() {
+            grid.entry(key(p[0], p[1], cell)).or_default().push(u);
+        }
+        let mut g = RouteGraph {
+            nodes,
+            config,
+            edges: vec![Vec::new(); k],
+            cell,
+            grid,
+            match_start: Vec::new(),
+            match_nodes: Vec::new(),
+            match_dims: [0; 3],
+            steer_per_curvature: 0.0,
+            bounds: [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
+        };
+        for p in &g.nodes.pose {
+            g.bounds = [g.bounds[0].min(p[0]), g.bounds[1].min(p[1]), g.bounds[2].max(p[0]), g.bounds[3].max(p[1])];
+        }
+        g.build_match_grid();
+        g.build_edges();
+        g.steer_per_curvature = g.fit_steering();
+        Ok(g)
+    }
+
+    fn build_match_grid(&mut self) {
+        let r = self.config.match_radius_m;
+        let bins = (std::f64::consts::TAU / self.config.match_heading_rad).floor().max(1.0) as i64;
+        let nx = ((self.bounds[2] - self.bounds[0]) / r).floor() as i64 + 1;
+        let ny = ((self.bounds[3] - self.bounds[1]) / r).floor() as i64 + 1;
+        self.match_dims = [nx, ny, bins];
+        let mut cells: Vec<Vec<usize>> = vec![Vec::new(); (nx * ny * bins) as usize];
+        for (u, p) in self.nodes.pose.iter().enumerate() {
+            if let Some(c) = self.match_cell(p[0], p[1], heading_bin(p[2], bins)) {
+                cells[c].push(u);
+            }
+        }
+        self.match_start = Vec::with_capacity(cells.len() + 1);
+        self.match_nodes = Vec::with_capacity(self.nodes.len());
+        for c in &cells {
+            self.match_start.push(self.match_nodes.len());
+            self.match_nodes.extend_from_slice(c);
+        }
+        self.match_start.push(self.match_nodes.len());
+    }
+
+    /// The match grid's cell of position (x, y) and heading bin h, if inside.
+    fn match_cell(&self, x: f64, y: f64, h: i64) -> Option<usize> {
+        let r = self.config.match_radius_m;
+        let [nx, ny, nh] = self.match_dims;
+        let i = ((x - self.bounds[0]) / r).floor();
+        let j = ((y - self.bounds[1]) / r).floor();
+        if !(i >= 0.0 && j >= 0.0 && i < nx as f64 && j < ny as f64) {
+            return None;
+        }
+        Some(((i as i64 * ny + j as i64) * nh + h.rem_euclid(nh)) as usize)
+    }
+
+    fn build_edges(&mut self) {
+        let c = &self.config;
+        let k = self.nodes.len();
+        let mut edges = vec![Vec::new(); k];
+        for u in 0..k {
+            let pu = self.nodes.pose[u];
+            if u + 1 < k && self.nodes.demo[u + 1] == self.nodes.demo[u] {
+                let pv = self.nodes.pose[u + 1];
+                edges[u].push((u + 1, dist([pu[0], pu[1]], [pv[0], pv[1]])));
+            }
+            // The cheapest join (or else hop) to every other demonstration.
+            let mut best: HashMap<usize, (f64, usize)> = HashMap::new();
+            for v in self.within(pu[0], pu[1], c.hop_radius_m.max(c.join_radius_m)) {
+                let dv = self.nodes.demo[v];
+                if dv == self.nodes.demo[u] {
+                    continue;
+                }
+                let pv = self.nodes.pose[v];
+                let d = dist([pu[0], pu[1]], [pv[0], pv[1]]);
+                let turn = wrap(pv[2] - pu[2]).abs();
+                let cost = if d <= c.join_radius_m && turn <= c.join_heading_rad {
+                    d + c.turn_cost_m_per_rad * turn
+                } else if d <= c.hop_radius_m {
+                    // Turn toward v, drive straight to it, turn to its heading.
+                    let dir = (pv[1] - pu[1]).atan2(pv[0] - pu[0]);
+                    let turns = wrap(dir - pu[2]).abs() + wrap(pv[2] - dir).abs();
+                    c.hop_cost_factor * d + c.turn_cost_m_per_rad * turns
+                } else {
+                    continue;
+                };
+                let e = best.entry(dv).or_insert((f64::INFINITY, v));
+                if (cost, v) < (e.0, e.1) {
+                    *e = (cost, v);
+                }
+            }
+            let mut joins: Vec<(usize, f64)> = best.into_values().map(|(cost, v)| (v, cost)).collect();
+            joins.sort_by_key(|&(v, _)| v);
+            edges[u].extend(joins);
+        }
+        self.edges = edges;
+    }
+
+    /// Least squares of the demonstrated steering on the path's curvature at each
+    /// node: the gain of the pursuit, learned from the demonstrations.
+    fn fit_steering(&self) -> f64 {
+        let (mut sxy, mut sxx) = (0.0, 0.0);
+        let p = &self.nodes.pose;
+        for u in 1..self.nodes.len() {
+            if self.nodes.demo[u - 1] != self.nodes.demo[u] {
+                continue;
+            }
+            let ds = dist([p[u][0], p[u][1]], [p[u - 1][0], p[u - 1][1]]);
+            if ds <= 0.0 {
+                continue;
+            }
+            let kappa = wrap(p[u][2] - p[u - 1][2]) / ds;
+            sxy += kappa * self.nodes.motor[u][1];
+            sxx += kappa * kappa;
+        }
+        if sxx > 0.0 { sxy / sxx } else { 0.0 }
+    }
+
+    /// Steering per unit of curvature that the demonstrations show.
+    pub fn steer_per_curvature(&self) -> f64 {
+        self.steer_per_curvature
+    }
+
+    /// The nodes in the grid cells around (x, y) (within one cell).
+    pub fn near(&self, x: f64, y: f64) -> impl Iterator<Item = usize> + '_ {
+        let (i, j) = key(x, y, self.cell);
+        (-1..=1).flat_map(move |di| {
+            (-1..=1).flat_map(move |dj| self.grid.get(&(i + di, j + dj)).into_iter().flatten().copied())
+        })
+    }
+
+    /// The nodes that may lie within `match_radius_m` and `match_heading_rad` of
+    /// `pose` (a superset: the neighbouring cells and heading bins).
+    pub fn matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
+        let r = self.config.match_radius_m;
+        let h = heading_bin(pose[2], self.match_dims[2]);
+        for dx in [-r, 0.0, r] {
+            for dy in [-r, 0.0, r] {
+                for dh in -1..=1 {
+                    if let Some(c) = self.match_cell(pose[0] + dx, pose[1] + dy, h + dh) {
+                        for &u in &self.match_nodes[self.match_start[c]..self.match_start[c + 1]] {
+                            each(u);
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The nodes in the grid cells that reach within `r` of (x, y).
+    pub fn within(&self, x: f64, y: f64, r: f64) -> impl Iterator<Item = usize> + '_ {
+        let (i, j) = key(x, y, self.cell);
+        let k = (r / self.cell).ceil() as i64;
+        (-k..=k).flat_map(move |di| {
+            (-k..=k).flat_map(move |dj| self.grid.get(&(i + di, j + dj)).into_iter().flatten().copied())
+        })
+    }
+
+    /// The box the nodes lie in (x0, y0, x1, y1).
+    pub fn bounds(&self) -> [f64; 4] {
+        self.bounds
+    }
+
+    pub fn edges(&self, u: usize) -> &[(usize, f64)] {
+        &self.edges[u]
+    }
+
+    pub fn perception(&self, u: usize) -> &[f64] {
+        &self.nodes.perception[u * PERCEPTION_DIM..(u + 1) * PERCEPTION_DIM]
+    }
+
+    /// The cost-to-go of every node to the last node of a demonstration of one of
+    /// `destinations` (infinite where none can be reached), over paths that keep
+    /// `avoid_radius_m` from `avoid` (where the other destinations' demonstrations
+    /// ended).
+    pub fn cost_to_go(&self, destinations: &[usize], avoid: &[[f64; 2]]) -> Vec<f64> {
+        let k = self.nodes.len();
+        let r = self.config.avoid_radius_m;
+        let blocked: Vec<bool> = (0..k)
+            .map(|u| {
+                let p = self.nodes.pose[u];
+                !destinations.contains(&self.nodes.destination[u]) && avoid.iter().any(|a| dist(*a, [p[0], p[1]]) < r)
+            })
+            .collect();
+        let mut reverse = vec![Vec::new(); k];
+        for u in 0..k {
+            for &(v, c) in &self.edges[u] {
+                reverse[v].push((u, c));
+            }
+        }
+        let mut ctg = vec![f64::INFINITY; k];
+        let mut heap = BinaryHeap::new();
+        for u in 0..k {
+            let last = u + 1 == k || self.nodes.demo[u + 1] != self.nodes.demo[u];
+            if last && destinations.contains(&self.nodes.destination[u]) {
+                ctg[u] = 0.0;
+                heap.push(Reverse((0u64, u)));
+            }
+        }
+        while let Some(Reverse((bits, u))) = heap.pop() {
+            let c = f64::from_bits(bits);
+            if c > ctg[u] {
+                continue;
+            }
+            for &(w, e) in &reverse[u] {
+                if blocked[w] {
+                    continue;
+                }
+                let nc = c + e;
+                if nc < ctg[w] {
+                    ctg[w] = nc;
+                    // Non-negative costs order as their bit patterns.
+                    heap.push(Reverse((nc.to_bits(), w)));
+                }
+            }
+        }
+        ctg
+    }
+
+    /// The node to start the plan from at `pose`: the one within the cluster
+    /// limits of it with the least cost-to-go plus twice the distance to it.
+    pub fn entry(&self, pose: [f64; 3], ctg: &[f64]) -> Option<usize> {
+        let c = &self.config;
+        let mut best: Option<(f64, usize)> = None;
+        for u in self.near(pose[0], pose[1]) {
+            let p = self.nodes.pose[u];
+            let d = dist([p[0], p[1]], [pose[0], pose[1]]);
+            if d > c.cluster_radius_m || wrap(p[2] - pose[2]).abs() > 2.0 * c.cluster_heading_rad || !ctg[u].is_finite()
+            {
+                continue;
+            }
+            let score = ctg[u] + 2.0 * d;
+            if best.is_none_or(|(s, b)| (score, u) < (s, b)) {
+                best = Some((score, u));
+            }
+        }
+        best.map(|(_, u)| u)
+    }
+
+    /// Off the routes at `pose`: the node that costs least to reach and go on
+    /// from, hop_cost_factor times the straight distance to it plus its cost-to-go.
+    pub fn approach(&self, pose: [f64; 3], ctg: &[f64]) -> Option<usize> {
+        let f = self.config.hop_cost_factor;
+        (0..self.nodes.len())
+            .filter(|&u| ctg[u].is_finite())
+            .map(|u| {
+                let p = self.nodes.pose[u];
+                (f * dist([p[0], p[1]], [pose[0], pose[1]]) + ctg[u], u)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+            .map(|(_, u)| u)
+    }
+
+    /// The plan from node `u`: the nodes the shortest path passes, up to
+    /// `lookahead_m` along it (at least one step, unless `u` is a goal node).
+    pub fn plan(&self, u: usize, ctg: &[f64], length_m: f64) -> Vec<usize> {
+        let mut path = vec![u];
+        let mut along = 0.0;
+        let mut v = u;
+        while along < length_m && path.len() < 10_000 {
+            let next = self.edges[v]
+                .iter()
+                .filter(|&&(w, _)| ctg[w].is_finite())
+                .min_by(|a, b| (a.1 + ctg[a.0]).total_cmp(&(b.1 + ctg[b.0])).then(a.0.cmp(&b.0)));
+            let Some(&(w, _)) = next else { break };
+            if ctg[w] >= ctg[v] {
+                break;
+            }
+            let (a, b) = (self.nodes.pose[v], self.nodes.pose[w]);
+            along += dist([a[0], a[1]], [b[0], b[1]]);
+            path.push(w);
+            v = w;
+        }
+        path
+    }
+}
+
+/// The bin (of `bins` over the circle) of a heading in (-pi, pi].
+fn heading_bin(h: f64, bins: i64) -> i64 {
+    let t = (h + std::f64::consts::PI) / std::f64::consts::TAU;
+    ((t * bins as f64).floor() as i64).rem_euclid(bins)
+}
+
+fn key(x: f64, y: f64, cell: f64) -> (i64, i64) {
+    ((x / cell).floor() as i64, (y / cell).floor() as i64)
+}

@@ -1,0 +1,48 @@
+//! The robot in its arena: motion blocked by contact, and the bump switches.
+
+use crate::world::arena::Arena;
+use crate::world::body::BUMPS;
+use crate::world::pose::{Pose, integrate};
+
+/// Whether the body at `pose` overlaps a wall or an obstacle.
+pub fn collides(arena: &Arena, pose: &Pose) -> bool {
+    arena.world.collides(&pose.world_from_body(&arena.robot), &arena.body.shape)
+}
+
+/// Moves for one time step; if the body would overlap a wall or an obstacle, it stops
+/// where it first touches (bisection on the fraction of the step) and the step is
+/// reported as blocked. The robot never passes through anything.
+pub fn advance(arena: &Arena, pose: &Pose, speed: f64, steering: f64) -> (Pose, bool) {
+    let r = &arena.robot;
+    let next = integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs);
+    if !collides(arena, &next) {
+        return (next, false);
+    }
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..12 {
+        let mid = 0.5 * (lo + hi);
+        if collides(arena, &integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs * mid)) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    (integrate(pose, speed, steering, r.wheelbase_m, r.dt_secs * lo), true)
+}
+
+/// The bump switches: a switch closes where a wall or an obstacle is within
+/// `bump_reach_m` of its piece of the body outline (see [`crate::world::body::bump_sectors`]).
+pub fn bumps(arena: &Arena, pose: &Pose) -> [bool; BUMPS] {
+    let r = &arena.robot;
+    let reach = arena.sensors.bump_reach_m;
+    let mut out = [false; BUMPS];
+    let iso = pose.world_from_body(r);
+    // One query on the whole body first: nearly every step ends here.
+    if arena.world.contact_point(&iso, &arena.body.shape, reach).is_none() {
+        return out;
+    }
+    for (j, sector) in arena.body.bump_sectors.iter().enumerate() {
+        out[j] = sector.iter().any(|seg| arena.world.within(&iso, seg, reach));
+    }
+    out
+}

@@ -1,0 +1,51 @@
+//! What a batch of trials is built from, checked once in psdm-sim: the seeds per
+//! trial, kidnapping rows, the default goal, and which goal a trial reached.
+
+use std::path::PathBuf;
+
+use psdm_sim::{Arena, Outcome, TrialSeeds, kidnap_of};
+
+#[test]
+fn a_base_seed_gives_trial_i_base_plus_i_and_never_wraps() {
+    assert_eq!(TrialSeeds::None.expand(2).unwrap(), vec![None, None]);
+    assert_eq!(TrialSeeds::From(7).expand(3).unwrap(), vec![Some(7), Some(8), Some(9)]);
+    assert_eq!(TrialSeeds::From(u64::MAX).expand(1).unwrap(), vec![Some(u64::MAX)]);
+    let e = TrialSeeds::From(u64::MAX - 1).expand(3).unwrap_err().to_string();
+    assert!(e.starts_with("seeds: ") && e.contains("passes 2^64 - 1"), "{e}");
+    assert_eq!(TrialSeeds::Each(vec![4, 2]).expand(2).unwrap(), vec![Some(4), Some(2)]);
+    let e = TrialSeeds::Each(vec![4]).expand(2).unwrap_err().to_string();
+    assert_eq!(e, "seeds: expected 2 seeds (one per start), got 1");
+}
+
+#[test]
+fn a_kidnapping_row_is_a_whole_step_and_a_pose_or_none() {
+    assert_eq!(kidnap_of([0.0, 1.0, 2.0, 0.5]).unwrap(), None);
+    let (step, pose) = kidnap_of([12.0, 1.0, 2.0, 0.5]).unwrap().unwrap();
+    assert_eq!((step, pose.x, pose.y, pose.heading_rad), (12, 1.0, 2.0, 0.5));
+    let e = kidnap_of([2.5, 1.0, 2.0, 0.5]).unwrap_err().to_string();
+    assert_eq!(e, "kidnaps: step 2.5 is not a whole number of steps");
+    assert!(kidnap_of([f64::NAN, 0.0, 0.0, 0.0]).is_err());
+    assert!(kidnap_of([1e300, 0.0, 0.0, 0.0]).is_err());
+}
+
+#[test]
+fn the_default_goal_is_home_and_its_absence_names_the_arena() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas");
+    let homing = Arena::load(&dir.join("homing.toml")).unwrap();
+    let (name, region) = homing.named_goal(None).unwrap();
+    assert_eq!((name.as_str(), region), ("home", homing.home.unwrap()));
+    let aliasing = Arena::load(&dir.join("aliasing.toml")).unwrap();
+    let e = aliasing.named_goal(None).unwrap_err().to_string();
+    assert!(e.contains("not given, and arena 'aliasing' has no [home]"), "{e}");
+    let (name, _) = aliasing.named_goal(Some("A")).unwrap();
+    assert_eq!(name, "A");
+    assert_eq!(region.label(), format!("({}, {})", region.center[0], region.center[1]));
+}
+
+#[test]
+fn the_goal_reached_is_the_trials_own_or_the_others_name() {
+    assert_eq!(Outcome::Success.reached("A").as_deref(), Some("A"));
+    assert_eq!(Outcome::WrongGoal("B".into()).reached("A").as_deref(), Some("B"));
+    assert_eq!(Outcome::Stuck.reached("A"), None);
+    assert_eq!(Outcome::Timeout.reached("A"), None);
+}
