@@ -22,7 +22,7 @@ from dataclasses import replace
 import psdm
 from psdm.experiments import PROTOCOL, run_suite
 from psdm.experiments.suites import builtin_arena
-from psdm.runs import eval_protocol
+from psdm_cli.flags import eval_protocol
 
 
 def successes(method_name: str, demos_per_route: int, locations: int | None, epochs: int, seed: int) -> int:

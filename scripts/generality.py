@@ -29,11 +29,10 @@ from pathlib import Path
 import numpy as np
 
 from psdm.experiments import evaluate
-from psdm.experiments.aggregate import parse_seeds
 from psdm.experiments.cache import NavigatorCache, default_dir
 from psdm.experiments.executor import RayExecutor
 from psdm.experiments.report import write_results
-from psdm.runs import eval_protocol
+from psdm_cli.flags import eval_protocol, parse_seeds
 
 KINDS = ("curved", "three-share", "obstacle-merge", "merge-cross", "vertical-4m")
 

@@ -214,6 +214,8 @@ def test_ctrl_c_while_psdm_starts_is_one_line(delay):
     err = p.communicate(timeout=30)[1]
     if p.returncode == 0:
         return  # `info` finished before the signal came
+    if "Traceback" in err and "psdm" not in err:
+        return  # the signal came inside the interpreter's own start-up (runpy), before any psdm code
     assert "Traceback" not in err, err
     assert p.returncode in (130, -signal.SIGINT) and (err.strip() in ("psdm: interrupted", "")), (p.returncode, err)
 

@@ -16,10 +16,11 @@ import jsonschema
 import pytest
 
 import psdm
-from psdm.experiments.aggregate import aggregates, parse_seeds
+from psdm.experiments.aggregate import aggregates
 from psdm.experiments.cache import NavigatorCache, using
 from psdm.experiments.stats import wilson
 from psdm.experiments.suites import builtin_arena, run_suite
+from psdm_cli.flags import parse_seeds
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = psdm.results_schema()

@@ -10,7 +10,7 @@ import pytest
 import psdm
 from psdm.experiments import PROTOCOL, build_navigator
 from psdm.experiments.methods import Method, locations_for, methods_for
-from psdm.runs import eval_protocol
+from psdm_cli.flags import eval_protocol
 
 SMALL = Path(__file__).resolve().parent / "data" / "small.toml"
 

@@ -23,6 +23,7 @@ import rerun as rr
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.documents import arena_of, trajectory
 
 _F64 = npt.NDArray[np.float64]
 
@@ -92,13 +93,11 @@ def _static_arena(rec: rr.RecordingStream, arena: psdm.Arena, goal: tuple[float,
 def write_run(document: dict[str, Any], path: str | os.PathLike[str]) -> None:
     """Writes a run document (`psdm navigate`'s) as a Rerun recording (.rrd),
     atomically. The document must carry its perceptions (psdm 0.1 run files do)."""
-    from psdm.runs import _arena_of, _trajectory
-
     out = Path(path)
     if document.get("kind") != "run":
         raise psdm.ParameterError(f"{out}: a Rerun recording is made from a run document (psdm navigate's run.json)")
-    arena = _arena_of(document, "run")
-    traj = _trajectory(document.get("trajectory"), "run.trajectory")
+    arena = arena_of(document, "run")
+    traj = trajectory(document.get("trajectory"), "run.trajectory")
     poses = traj["poses"]
     steps = len(poses) - 1
     P = np.asarray(traj.get("perceptions", []), dtype=float)

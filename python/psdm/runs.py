@@ -14,9 +14,10 @@ import drawsvg as dw
 import numpy as np
 
 import psdm
+from psdm import documents
 from psdm.experiments.charts import success_chart
-from psdm.experiments.methods import OPT_IN, locations_for, methods_for, new_memory
-from psdm.experiments.protocol import PROTOCOL, Protocol
+from psdm.experiments.methods import locations_for, new_memory
+from psdm.experiments.protocol import PROTOCOL
 from psdm.experiments.report import sweep_plot
 from psdm.experiments.training import arena_info, arena_text, record_demos, training_error
 from psdm.extras import door
@@ -72,34 +73,6 @@ def check_options(memory: str, options: dict[str, Any]) -> None:
         if memory == "nearest-neighbour" or (memory == "self-organizing" and name in PREDICTIVE_ONLY):
             flag = "--" + name.replace("_", "-")
             raise psdm.ParameterError(f"{flag} = {value}: not used by the {memory} memory")
-
-
-def eval_protocol(
-    *, methods: str | None, demos_per_route: int | None, locations: int | None, epochs: int | None = None
-) -> tuple[Protocol, str]:
-    """The suites' protocol with `psdm eval`'s overrides (None: the protocol's value),
-    and the overrides as command-line text for the results' `command`."""
-    changes: dict[str, Any] = {}
-    text = ""
-    for field, value in (("demos_per_route", demos_per_route), ("locations", locations), ("epochs", epochs)):
-        if value is None:
-            continue
-        flag = "--" + field.replace("_", "-")
-        if value < 1:
-            raise psdm.ParameterError(f"{flag} {value}: expected an integer >= 1")
-        changes[field] = value
-        text += f" {flag} {value}"
-    if methods is not None:
-        names = tuple(v.strip() for v in methods.split(",") if v.strip())
-        known = [m.name for m in methods_for(PROTOCOL) + OPT_IN]
-        for name in names:
-            if name not in known:
-                raise psdm.ParameterError(f"--methods: {name!r} is not a method (expected some of {', '.join(known)})")
-        if not names:
-            raise psdm.ParameterError("--methods: expected at least one method name")
-        changes["methods"] = names
-        text += f" --methods {','.join(names)}"
-    return replace(PROTOCOL, **changes), text
 
 
 def demonstrations(
@@ -298,34 +271,6 @@ def navigate_run(
     } | ({} if nav.graph_nodes is None else {"graph_nodes": np.round(nav.graph_nodes[:, :2], 3).tolist()})
 
 
-def _trajectory(t: Any, where: str) -> dict[str, Any]:
-    """A trajectory of a run or results document, checked: poses (T + 1, 3) of
-    finite numbers (the start, then one per step) and behaviours (T,) of the three
-    layers' codes."""
-    if not isinstance(t, dict):
-        raise psdm.ParameterError(f"{where}: expected an object with poses and behaviours")
-    for k in ("poses", "behaviours"):
-        if k not in t:
-            raise psdm.ParameterError(f"{where}.{k} is missing")
-    try:
-        poses = np.asarray(t["poses"], dtype=float)
-        beh = np.asarray(t["behaviours"], dtype=float)
-    except (TypeError, ValueError):
-        raise psdm.ParameterError(f"{where}: poses and behaviours must be arrays of numbers") from None
-    if poses.ndim != 2 or poses.shape[1] != 3 or not np.isfinite(poses).all():
-        raise psdm.ParameterError(f"{where}.poses: expected rows of 3 finite numbers (x, y, heading)")
-    if beh.ndim != 1 or len(beh) not in (len(poses) - 1, len(poses)) or not np.isin(beh, (0, 1, 2)).all():
-        raise psdm.ParameterError(f"{where}.behaviours: expected one of 0, 1, 2 per step")
-    return t | {"poses": poses, "behaviours": beh.astype(int)}
-
-
-def _arena_of(part: Any, where: str) -> psdm.Arena:
-    try:
-        return psdm.Arena.from_toml(part["arena"]["toml"], str(part["arena"]["source"]))
-    except (KeyError, TypeError):
-        raise psdm.ParameterError(f"{where}.arena: expected the arena's toml and source") from None
-
-
 def render_document(
     doc: dict[str, Any], *, suite: str | None = None, method: str | None = None, chart: bool = False
 ) -> dw.Drawing:
@@ -335,8 +280,8 @@ def render_document(
     if doc.get("kind") == "run":
         if chart:
             raise psdm.ParameterError("--chart: a run.json has no success chart; give a results.json")
-        a = _arena_of(doc, "run.json")
-        t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
+        a = documents.arena_of(doc, "run.json")
+        t = documents.trajectory(doc.get("trajectory"), "run.json: trajectory")
         try:
             metrics = doc["metrics"]
             title = f"{a.name}: {metrics['outcome']} ({Path(str(doc['model'])).name})"
@@ -344,58 +289,18 @@ def render_document(
         except (KeyError, TypeError):
             raise psdm.ParameterError("not a complete run.json: metrics.outcome or model is missing") from None
         return render_arena(a, trajectories=[t], title=title, graph=doc.get("graph_nodes"))
-    chosen, where = _chosen_suite(doc, suite)
-    if chosen["suite"] == "sweep":
+    chosen, where = documents.chosen_suite(doc, suite)
+    if documents.generates_arenas(chosen):
         return sweep_plot(chosen)
     if chart:
         try:
             return success_chart(chosen)
         except (KeyError, TypeError, ValueError):
             raise psdm.ParameterError(f"{where}: results and methods must be complete rows to chart") from None
-    method = _chosen_method(chosen, where, method)
-    a = _arena_of(chosen, where)
-    traj = [_trajectory(t, f"{where}: trajectories[{i}]") for i, t in _kept(chosen, where, method)]
+    method = documents.chosen_method(chosen, where, method)
+    a = documents.arena_of(chosen, where)
+    traj = [documents.trajectory(t, f"{where}: trajectories[{i}]") for i, t in documents.kept(chosen, where, method)]
     return render_arena(a, trajectories=traj, title=f"{chosen['suite']}: {method}")
-
-
-def _chosen_suite(doc: dict[str, Any], suite: str | None) -> tuple[dict[str, Any], str]:
-    """The suite record a results document's figure or replay shows (the first by
-    default), and how errors name it."""
-    suites = doc.get("suites")
-    if not isinstance(suites, list) or not all(isinstance(s, dict) and "suite" in s for s in suites):
-        raise psdm.ParameterError("not a psdm run.json or results.json (no 'kind' = 'run' and no list of 'suites')")
-    if not suites:
-        raise psdm.ParameterError("results.json holds no suites")
-    chosen = next((s for s in suites if suite is None or s["suite"] == suite), None)
-    if chosen is None:
-        raise psdm.ParameterError(f"--suite {suite!r}: not in this document ({[s['suite'] for s in suites]})")
-    return chosen, f"results.json: suite {chosen['suite']!r}"
-
-
-def _chosen_method(chosen: dict[str, Any], where: str, method: str | None) -> str:
-    """`method`, checked against the suite's results; by default the method with the
-    best mean success."""
-    rates: dict[str, list[float]] = {}
-    try:
-        for r in chosen["results"]:
-            rates.setdefault(str(r["method"]), []).append(float(r["success_rate"]))
-    except (KeyError, TypeError, ValueError):
-        raise psdm.ParameterError(f"{where}: results must be rows with a method and a success_rate") from None
-    if not rates:
-        raise psdm.ParameterError(f"{where}: no results")
-    if method is None:
-        return max(rates, key=lambda m: float(np.mean(rates[m])))
-    if method not in rates:
-        raise psdm.ParameterError(f"--method {method!r}: expected one of {sorted(rates)}")
-    return method
-
-
-def _kept(chosen: dict[str, Any], where: str, method: str) -> list[tuple[int, Any]]:
-    """The suite's kept trajectories of `method`, with their index in the record."""
-    kept = chosen.get("trajectories", [])
-    if not isinstance(kept, list):
-        raise psdm.ParameterError(f"{where}: trajectories must be a list")
-    return [(i, t) for i, t in enumerate(kept) if isinstance(t, dict) and t.get("method") == method]
 
 
 def replay_document(
@@ -409,16 +314,16 @@ def replay_document(
     """Writes the animated replay (psdm.replay) of a run document, or of one kept
     trajectory of a results document; returns its size in bytes."""
     if doc.get("kind") == "run":
-        a = _arena_of(doc, "run.json")
-        t = _trajectory(doc.get("trajectory"), "run.json: trajectory")
+        a = documents.arena_of(doc, "run.json")
+        t = documents.trajectory(doc.get("trajectory"), "run.json: trajectory")
         m = doc.get("metrics", {})
         outcome = str(m.get("outcome")) + (f" at {m['reached']}" if m.get("reached") else "")
         title = f"{a.name}: run to {doc.get('goal')} (seed {doc.get('seed')}), {outcome}"
         return write_replay(a, t, path, title=title, outcome=outcome)
-    chosen, where = _chosen_suite(doc, suite)
-    method = _chosen_method(chosen, where, method)
-    a = _arena_of(chosen, where)
-    mine = [i for i, _ in _kept(chosen, where, method)]
+    chosen, where = documents.chosen_suite(doc, suite)
+    method = documents.chosen_method(chosen, where, method)
+    a = documents.arena_of(chosen, where)
+    mine = [i for i, _ in documents.kept(chosen, where, method)]
     if not mine:
         raise psdm.ParameterError(f"{where}: no trajectories of {method} kept")
     if not 0 <= trajectory < len(mine):
@@ -436,7 +341,7 @@ def replay_document(
         m = raw["method"]
         n = counts.get(m, 0)
         counts[m] = n + 1
-        t = _trajectory(raw, f"{where}: {m} trajectory {n}")
+        t = documents.trajectory(raw, f"{where}: {m} trajectory {n}")
         ended = str(t.get("outcome")) if t.get("outcome") else None
         # The trial's goal: its route's (aliasing, branching, one-one), else home.
         goal = t.get("route") or "home"
@@ -467,8 +372,8 @@ def phase_lines(run: dict[str, Any], *, limit: int = 12) -> list[str]:
     """`navigate --verbose`: the time in each behaviour, the phases (runs of one
     behaviour) in order, and where the run first left the demonstrated region (more
     than the protocol's near-route distance from every training route)."""
-    a = _arena_of(run, "run.json")
-    t = _trajectory(run.get("trajectory"), "run.json: trajectory")
+    a = documents.arena_of(run, "run.json")
+    t = documents.trajectory(run.get("trajectory"), "run.json: trajectory")
     beh, poses = t["behaviours"], t["poses"]
     dt = float(a.config["robot"]["dt_secs"])
     names = ("navigation", "avoidance", "recovery")

@@ -16,7 +16,7 @@ from rich.table import Table
 
 import psdm
 from psdm.experiments import PROTOCOL
-from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, parse_seeds
+from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows
 from psdm.experiments.cache import NavigatorCache, default_dir
 from psdm.experiments.evaluate import evaluate as run_evaluation
 from psdm.experiments.executor import RayExecutor
@@ -26,8 +26,9 @@ from psdm.experiments.suites import SUITES, check_suite
 from psdm.extras import door
 from psdm.jsonout import dumps
 from psdm.parallel import max_threads
-from psdm.runs import eval_protocol, navigate_run, phase_lines, render_document, replay_document, train_navigator
+from psdm.runs import navigate_run, phase_lines, render_document, replay_document, train_navigator
 from psdm_cli.errors import check_seed, fail, one_line_errors
+from psdm_cli.flags import eval_protocol, parse_seeds
 from psdm_cli.inputs import MAX_DOCUMENT_BYTES, malformed, read_bounded
 from psdm_cli.limits import NO_LIMITS_HELP, check_limits
 from psdm_cli.outputs import all_or_none, check_outputs
@@ -478,7 +479,7 @@ def _eval_checks(
     arenas: list[Path | None] = list(dict.fromkeys(arena)) or [None]
     for n in names:  # validate everything before any work
         for a in arenas:
-            check_suite(n, a if n != "sweep" else None)
+            check_suite(n, a)  # the sweep takes no arena and ignores it
     if trials is not None and trials < 1:
         raise fail(f"--trials {trials}: expected an integer >= 1")
     return names

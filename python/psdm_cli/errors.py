@@ -10,7 +10,7 @@ from typing import Any, TypeVar
 import typer
 
 import psdm
-from psdm.experiments.aggregate import SEED_MAX as _SEED_MAX
+from psdm.experiments.seeds import SEED_MAX as _SEED_MAX
 
 F = TypeVar("F", bound=Callable[..., Any])
 

@@ -9,7 +9,6 @@ from typing import Any
 
 import numpy as np
 
-import psdm
 from psdm.experiments.stats import wilson
 
 #: Resamples of the between-seed bootstrap, and the seed of its generator (the
@@ -30,42 +29,6 @@ def seed_bootstrap(successes: Sequence[int], trials: Sequence[int]) -> list[floa
     rates = k[pick].sum(axis=1) / n[pick].sum(axis=1)
     lo, hi = np.percentile(rates, [2.5, 97.5])
     return [float(lo), float(hi)]
-
-
-#: The largest seed (as `psdm eval --seed` takes): the suites derive many seeds
-#: from one by multiplication, and those must stay below 2^64.
-SEED_MAX = 2**32 - 1
-#: The most seeds one range of --seeds may name (the command line bounds runs further).
-MAX_SEED_RANGE = 1_000_000
-
-
-def parse_seeds(text: str) -> list[int]:
-    """ "0-4" (a range, both ends), "0,2,7", or a mix ("0-2,9"): the seeds, in order, once each."""
-    seeds: list[int] = []
-    try:
-        for part in text.split(","):
-            part = part.strip()
-            if "-" in part[1:]:
-                lo, hi = part.split("-", 1)
-                a, b = int(lo), int(hi)
-                if b < a:
-                    raise ValueError
-                if b - a >= MAX_SEED_RANGE:  # never build a list of billions of seeds
-                    raise psdm.ParameterError(
-                        f"--seeds {text!r}: the range {a}-{b} holds {b - a + 1} seeds; at most {MAX_SEED_RANGE:,}"
-                    )
-                seeds.extend(range(a, b + 1))
-            else:
-                seeds.append(int(part))
-    except psdm.ParameterError:
-        raise
-    except ValueError:
-        raise psdm.ParameterError(f"--seeds {text!r}: expected a range A-B, a list A,B,C or both (0-4,9)") from None
-    bad = [s for s in seeds if not 0 <= s <= SEED_MAX]
-    if not seeds or bad:
-        what = f"seed {bad[0]} is out of range; " if bad else ""
-        raise psdm.ParameterError(f"--seeds {text!r}: {what}seeds are integers from 0 to {SEED_MAX}, as for --seed")
-    return list(dict.fromkeys(seeds))
 
 
 def arena_labels(records: Sequence[dict[str, Any]]) -> dict[str | None, str]:

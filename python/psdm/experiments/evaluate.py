@@ -21,12 +21,12 @@ from typing import Any
 from typing import Protocol as Interface
 
 import psdm
-from psdm.experiments.aggregate import SEED_MAX
 from psdm.experiments.cache import NavigatorCache, using
 from psdm.experiments.executor import RayExecutor
 from psdm.experiments.executor import using as using_executor
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.report import results_document
+from psdm.experiments.seeds import SEED_MAX
 from psdm.experiments.suites import SUITES, check_suite, run_suite, suite_size
 
 
@@ -80,7 +80,7 @@ def evaluate(
         raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
     for n in names:
         for a in places:
-            check_suite(n, a if n != "sweep" else None)
+            check_suite(n, a)  # the sweep takes no arena and ignores it
     if command is None:
         command = (
             f"psdm.experiments.evaluate({names!r}, arenas={[str(a) for a in places if a]!r}, "
@@ -90,7 +90,7 @@ def evaluate(
     records = []
     with psdm.threads(jobs), using(cache), using_executor(executor):
         for n in names:
-            here = places if n != "sweep" else [None]
+            here = places if SUITES[n].takes_arena else [None]
             advance = None
             if progress is not None:
                 total = sum(suite_size(n, a, trials, protocol) for a in here) * len(seed_list)

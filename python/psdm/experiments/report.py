@@ -11,6 +11,7 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.documents import generates_arenas
 from psdm.experiments.aggregate import AGG_HEADER, aggregate_rows, aggregates, arena_labels, record_label
 from psdm.experiments.charts import success_chart
 from psdm.filenames import file_stem
@@ -129,7 +130,7 @@ def figures(doc: dict[str, Any], out_dir: Path, names: list[str] | None = None) 
         # name, and its hash where names are shared) as a safe file-name component.
         arena_stem = file_stem(record_label(s, labels)) if s.get("arena") else "forks"
         tag = f"{s['suite']}-{arena_stem}-s{s['seed']}" if many else s["suite"]
-        if s["suite"] == "sweep":
+        if generates_arenas(s):
             name = f"{tag}.svg" if many else "sweep.svg"
             save_svg(sweep_plot(s), out_dir / name)
             names.append(name)
@@ -165,9 +166,9 @@ def over_seeds_charts(doc: dict[str, Any], out_dir: Path, names: list[str]) -> l
     rates over the seeds: SUITE-ARENA-over-seeds.svg, appended to `names`."""
     methods = {m["name"]: m for s in doc["suites"] for m in s.get("methods", [])}
     for suite, arena in dict.fromkeys((a["suite"], a["arena"]) for a in doc["aggregates"]):
-        if suite == "sweep":
-            continue
         rows = [a for a in doc["aggregates"] if a["suite"] == suite and a["arena"] == arena]
+        if any("shared_length_m" in a for a in rows):  # the sweep's rows, one per shared length
+            continue
         seeds = sorted({x for a in rows for x in a["seeds"]})
         record = {
             "suite": f"{suite} on {arena}, pooled over seeds {seeds}",

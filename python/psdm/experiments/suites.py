@@ -20,20 +20,12 @@ from psdm.experiments.executor import ACTIVE as EXECUTOR
 from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
+from psdm.experiments.seeds import derive_seed
 from psdm.experiments.stats import Geodesic, check_grid, summarise
 from psdm.experiments.training import arena_info, arena_text, record_demos, training_error
 from psdm.parallel import map_threads, threads
 
 EXAMPLES = ARENAS
-SUITES = ("homing", "aliasing", "sweep", "branching", "one-one")
-#: The seed's figure 3(a) case each suite covers.
-CASES = {
-    "homing": "many-one",
-    "aliasing": "many-many",
-    "sweep": "many-many",
-    "branching": "one-many",
-    "one-one": "one-one",
-}
 Progress = Callable[[str, int], None]
 
 
@@ -54,10 +46,12 @@ class StartSet(NamedTuple):
 
 
 def builtin_arena(suite: str) -> Path:
-    """The example arena a suite runs on by default: the one-one suite follows the
-    first route of the homing arena."""
-    name = {"homing": "homing", "one-one": "homing", "branching": "branching"}.get(suite, "aliasing")
-    return EXAMPLES / f"{name}.toml"
+    """The example arena a suite runs on by default (the one-one suite follows the
+    first route of the homing arena); the sweep generates its own."""
+    example = get_suite(suite).example
+    if example is None:
+        raise psdm.ParameterError(f"suite '{suite}' generates its own arenas; it takes none")
+    return EXAMPLES / f"{example}.toml"
 
 
 @dataclass(frozen=True)
@@ -119,7 +113,9 @@ def _train_one(
 ) -> tuple[psdm.Navigator, dict[str, Any]]:
     """One method trained on the demonstrations, and its training info."""
     t0 = time.perf_counter()
-    nav = build_navigator(m, demos, seed=seed, dt_secs=arena.config["robot"]["dt_secs"], protocol=p)
+    nav = build_navigator(
+        m, demos, seed=derive_seed(seed, "memory"), dt_secs=arena.config["robot"]["dt_secs"], protocol=p
+    )
     return nav, m.describe() | {"train_secs": time.perf_counter() - t0, "training_error": training_error(nav, demos)}
 
 
@@ -233,7 +229,7 @@ def _batches(
     rows: list[dict[str, Any]] = []
     kept: list[dict[str, Any]] = []
     per_route: list[dict[str, Any]] = []
-    batch_seed = [seed * 1_000_003 + 10_000 * idx for idx in range(len(sets))]
+    batch_seed = [derive_seed(seed, "trials", idx) for idx in range(len(sets))]
     ex = EXECUTOR.get()
     ran: dict[tuple[int, int], list[Trial]] = {}
 
@@ -343,7 +339,7 @@ def _homing(
     assert arena.home is not None  # run_suite checked the arena (check_suite)
     n = p.homing_trials
     home = arena.home[:2]
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(derive_seed(seed, "starts"))
     sets: list[StartSet] = [
         StartSet("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
         StartSet("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
@@ -390,7 +386,7 @@ def _aliasing_on(
     `told_trials_per_route` from anywhere and kidnapped, for the methods told the
     goal (drawn after the route starts, so that those stay as they were)."""
     names = arena.route_names
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(derive_seed(seed, "starts"))
     sets = [
         StartSet("route-starts", r, starts.route_start(arena, r, n, rng, p), r, arena.rival_goals(r)) for r in names
     ]
@@ -420,7 +416,7 @@ def _one_one(
     text, arena = _load(arena_path)
     route = arena.route_names[0]
     n = p.one_one_trials
-    rng = np.random.default_rng(seed)
+    rng = np.random.default_rng(derive_seed(seed, "starts"))
     poses = starts.perturbed_start(arena, route, n, rng, p)
     sets: list[StartSet] = [StartSet("perturbed-starts", route, poses, route, [])]
     out = _suite_record("one-one", arena, arena_info(text, str(arena_path)), seed, p)
@@ -443,7 +439,6 @@ def _sweep(*, seed: int, p: Protocol, progress: Progress | None = None) -> dict[
             rows.append({"shared_length_m": L} | row)
     return {
         "suite": "sweep",
-        "case": CASES["sweep"],
         "seed": seed,
         "protocol": p.to_dict(),
         "arenas": arenas,
@@ -452,37 +447,137 @@ def _sweep(*, seed: int, p: Protocol, progress: Progress | None = None) -> dict[
     }
 
 
-def check_suite(name: str, arena_path: Path | None) -> None:
-    """Raises the error a suite would raise on its arena, before any work is done."""
+def _needs_routes(least: int) -> Callable[[str, Path, psdm.Arena], None]:
+    def check(name: str, path: Path, arena: psdm.Arena) -> None:
+        if len(arena.route_names) < least:
+            what = "a route to follow" if least == 1 else "at least two routes"
+            raise psdm.ParameterError(f"{path}: the {name} suite needs {what}")
+
+    return check
+
+
+def _needs_home(name: str, path: Path, arena: psdm.Arena) -> None:
+    if arena.home is None:
+        raise psdm.ParameterError(f"{path}: the homing suite needs a [home]")
+    if not arena.route_names:
+        raise psdm.ParameterError(f"{path}: the homing suite needs routes to train on")
+
+
+def _homing_size(arena: psdm.Arena | None, p: Protocol) -> int:
+    return len(methods_for(p)) * 2 * p.homing_trials
+
+
+def _aliasing_size(arena: psdm.Arena | None, p: Protocol) -> int:
+    assert arena is not None
+    told = sum(x.told_goal for x in methods_for(p)) * 2 * p.told_trials_per_route
+    return len(arena.route_names) * (len(methods_for(p)) * p.aliasing_trials_per_route + told)
+
+
+def _one_one_size(arena: psdm.Arena | None, p: Protocol) -> int:
+    return len(methods_for(p)) * p.one_one_trials
+
+
+def _sweep_size(arena: psdm.Arena | None, p: Protocol) -> int:
+    return len(methods_for(p)) * 2 * p.sweep_trials_per_route * len(p.sweep_lengths_m)
+
+
+@dataclass(frozen=True)
+class Suite:
+    """One suite: its name, the seed's figure 3(a) case it covers, the example arena
+    it runs on by default (None: it generates its own arenas, one per shared
+    length, and takes none), what it requires of an arena (`check` raises the
+    error it would raise, before any work), how many trials it runs under a
+    protocol (`size`, for progress), and `run`, which returns its record
+    (docs/results-format.md)."""
+
+    name: str
+    case: str
+    example: str | None
+    check: Callable[[str, Path, psdm.Arena], None]
+    size: Callable[[psdm.Arena | None, Protocol], int]
+    run: Callable[..., dict[str, Any]]
+
+    @property
+    def takes_arena(self) -> bool:
+        return self.example is not None
+
+
+def _run_homing(path: Path | None, name: str, seed: int, p: Protocol, progress: Progress | None) -> dict[str, Any]:
+    assert path is not None
+    return _homing(path, seed=seed, p=p, progress=progress)
+
+
+def _run_aliasing(path: Path | None, name: str, seed: int, p: Protocol, progress: Progress | None) -> dict[str, Any]:
+    assert path is not None
+    return _aliasing(path, seed=seed, p=p, progress=progress, name=name)
+
+
+def _run_one_one(path: Path | None, name: str, seed: int, p: Protocol, progress: Progress | None) -> dict[str, Any]:
+    assert path is not None
+    return _one_one(path, seed=seed, p=p, progress=progress)
+
+
+def _run_sweep(path: Path | None, name: str, seed: int, p: Protocol, progress: Progress | None) -> dict[str, Any]:
+    return _sweep(seed=seed, p=p, progress=progress)
+
+
+def _no_check(name: str, path: Path, arena: psdm.Arena) -> None:
+    return None
+
+
+#: Every suite, by name, in the order `all` runs them: the one registry that
+#: dispatches on a suite's name.
+SUITES: dict[str, Suite] = {
+    s.name: s
+    for s in (
+        Suite("homing", "many-one", "homing", _needs_home, _homing_size, _run_homing),
+        Suite("aliasing", "many-many", "aliasing", _needs_routes(2), _aliasing_size, _run_aliasing),
+        Suite("sweep", "many-many", None, _no_check, _sweep_size, _run_sweep),
+        Suite("branching", "one-many", "branching", _needs_routes(2), _aliasing_size, _run_aliasing),
+        Suite("one-one", "one-one", "homing", _needs_routes(1), _one_one_size, _run_one_one),
+    )
+}
+
+
+def get_suite(name: str) -> Suite:
+    """The suite of that name; one ParameterError naming the choices otherwise."""
     if name not in SUITES:
         raise psdm.ParameterError(f"suite '{name}': expected one of {', '.join(SUITES)}")
-    if name == "sweep":
+    return SUITES[name]
+
+
+def check_suite(name: str, arena_path: Path | None) -> None:
+    """Raises the error a suite would raise on its arena, before any work is done."""
+    suite = get_suite(name)
+    if not suite.takes_arena:
         return
     path = arena_path or builtin_arena(name)
     arena = psdm.Arena.load(path)
     check_grid(arena)
-    if name == "homing" and arena.home is None:
-        raise psdm.ParameterError(f"{path}: the homing suite needs a [home]")
-    if name == "homing" and not arena.route_names:
-        raise psdm.ParameterError(f"{path}: the homing suite needs routes to train on")
-    if name in ("aliasing", "branching") and len(arena.route_names) < 2:
-        raise psdm.ParameterError(f"{path}: the {name} suite needs at least two routes")
-    if name == "one-one" and not arena.route_names:
-        raise psdm.ParameterError(f"{path}: the one-one suite needs a route to follow")
+    suite.check(name, path, arena)
+
+
+def _with_trials(protocol: Protocol, trials: int | None) -> Protocol:
+    """`trials` in place of every trial count of the protocol (None: as it is)."""
+    if trials is None:
+        return protocol
+    if trials < 1:
+        raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
+    return replace(
+        protocol,
+        homing_trials=trials,
+        aliasing_trials_per_route=trials,
+        told_trials_per_route=trials,
+        sweep_trials_per_route=trials,
+        one_one_trials=trials,
+    )
 
 
 def suite_size(name: str, arena_path: Path | None, trials: int | None, p: Protocol = PROTOCOL) -> int:
     """How many trials a suite runs (for progress bars)."""
-    m = len(methods_for(p))
-    if name == "homing":
-        return m * 2 * (trials or p.homing_trials)
-    if name in ("aliasing", "branching"):
-        arena = psdm.Arena.load(arena_path or builtin_arena(name))
-        told = sum(x.told_goal for x in methods_for(p)) * 2 * (trials or p.told_trials_per_route)
-        return len(arena.route_names) * (m * (trials or p.aliasing_trials_per_route) + told)
-    if name == "one-one":
-        return m * (trials or p.one_one_trials)
-    return m * 2 * (trials or p.sweep_trials_per_route) * len(p.sweep_lengths_m)
+    suite = get_suite(name)
+    arena = psdm.Arena.load(arena_path or builtin_arena(name)) if suite.takes_arena else None
+    return suite.size(arena, _with_trials(p, trials))
 
 
 def run_suite(
@@ -494,26 +589,10 @@ def run_suite(
     protocol: Protocol = PROTOCOL,
     progress: Progress | None = None,
 ) -> dict[str, Any]:
-    """Runs one suite (one of `SUITES`) and returns its record. `trials` replaces
+    """Runs one suite (a key of `SUITES`) and returns its record. `trials` replaces
     every trial count of the protocol, so that the record's protocol says what ran."""
-    if trials is not None and trials < 1:
-        raise psdm.ParameterError(f"trials = {trials}: expected an integer >= 1")
-    if trials is not None:
-        protocol = replace(
-            protocol,
-            homing_trials=trials,
-            aliasing_trials_per_route=trials,
-            told_trials_per_route=trials,
-            sweep_trials_per_route=trials,
-            one_one_trials=trials,
-        )
-    path = Path(arena) if arena is not None else builtin_arena(name)
+    protocol = _with_trials(protocol, trials)
+    suite = get_suite(name)
+    path = (Path(arena) if arena is not None else builtin_arena(name)) if suite.takes_arena else None
     check_suite(name, path)  # the suite name, the arena file, its home and routes
-    if name == "sweep":
-        return _sweep(seed=seed, p=protocol, progress=progress)
-    if name in ("aliasing", "branching"):
-        out = _aliasing(path, seed=seed, p=protocol, progress=progress, name=name)
-    else:
-        run = _homing if name == "homing" else _one_one
-        out = run(path, seed=seed, p=protocol, progress=progress)
-    return out | {"case": CASES[name]}
+    return suite.run(path, name, seed, protocol, progress) | {"case": suite.case}

@@ -15,6 +15,7 @@ import numpy as np
 import psdm
 from psdm.atomic import read_regular_file
 from psdm.experiments.protocol import Protocol
+from psdm.experiments.seeds import derive_seed
 
 
 def arena_text(path: str | os.PathLike[str]) -> str:
@@ -47,7 +48,7 @@ def record_demos(
             continue
         for k in range(p.demos_per_route):
             for attempt in range(MAX_RECORDING_TRIES):
-                d = arena.record(route, noise=True, seed=seed * 10007 + 101 * i + k + 1_000_003 * attempt)
+                d = arena.record(route, noise=True, seed=derive_seed(seed, "recording", i, k, attempt))
                 if d.reached_goal:
                     demos.append(d)
                     break
