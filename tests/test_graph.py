@@ -136,3 +136,56 @@ def test_the_run_figure_draws_the_graph(tmp_path, arena, nav):
     assert len(group.findall("s:circle", ns)) == len(nav.graph_nodes)
     with pytest.raises(psdm.ParameterError, match="graph"):
         psdm.render_arena(arena, graph=np.array([[np.nan, 1.0]]))
+
+
+def test_the_replay_shows_where_the_graph_navigator_believes_it_is(tmp_path, arena, nav):
+    """A graph navigator's trial records its estimate and its plan at every step
+    (TrialResult.estimates, .plans); run.json and the replay page carry them, and
+    confident estimates lie near the pose the robot sensed from."""
+    res = psdm.run_trial(arena, nav, arena.start_pose("C"), goal="A", other_goals=["B", "D"], seed=3)
+    est, plans = res.estimates, res.plans
+    assert est.shape == (res.steps, 3) and len(plans) == res.steps
+    sure = np.isfinite(est).all(axis=1)
+    assert sure.mean() > 0.5
+    err = np.hypot(*(est[sure, :2] - res.poses[:-1][sure, :2]).T)
+    assert np.median(err) < 0.3, np.median(err)
+    assert any(len(p) for p in plans) and all(p.ndim == 2 and p.shape[1] == 2 for p in plans)
+    # A navigator that does not localise itself records none.
+    plain = psdm.run_trial(arena, psdm.Teacher(arena, "C"), arena.start_pose("C"), goal="C", seed=3)
+    assert plain.estimates is None and plain.plans is None
+    # run.json and the replay's data.
+    model, out, page = tmp_path / "g.psdm", tmp_path / "run.json", tmp_path / "replay.html"
+    nav.save(model)
+    start = ",".join(str(v) for v in arena.start_pose("C"))
+    r = run("navigate", model, ALIASING, "--start", start, "--goal", "A", "--seed", "3", "-o", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    traj = json.loads(out.read_text())["trajectory"]
+    assert len(traj["estimates"]) == len(traj["plans"]) == len(traj["behaviours"])
+    assert any(e is not None for e in traj["estimates"]) and any(traj["plans"])
+    r = run("show", out, "--html", page, "--quiet")
+    assert r.returncode == 0, r.stderr
+    data = page.read_text()
+    assert '"estimates": [' in data.replace('"estimates":[', '"estimates": [') and 'id="localised"' in data
+    # In a real browser the estimate ring sits at the estimate and the plan is drawn.
+    from test_replay import _browser
+
+    k = next(i for i, e in enumerate(traj["estimates"]) if e is not None and traj["plans"][i])
+    browser = _browser()
+    try:
+        browser.get(page.as_uri())
+        browser.execute_script("window.psdmReplay.setStep(arguments[0])", k)
+        cx, cy, shown = browser.execute_script(
+            "const e = document.getElementById('estimate');"
+            "return [+e.getAttribute('cx'), +e.getAttribute('cy'), e.getAttribute('visibility')]"
+        )
+        want = browser.execute_script(
+            "return window.psdmReplay.pixel(arguments[0], arguments[1])", *traj["estimates"][k][:2]
+        )
+        assert shown == "visible" and abs(cx - want[0]) < 0.5 and abs(cy - want[1]) < 0.5
+        points = browser.execute_script("return document.getElementById('plan').getAttribute('points')")
+        assert len(points.split()) == 1 + len(traj["plans"][k])
+        text = browser.execute_script("return document.getElementById('localised').textContent")
+        assert text.startswith("believes it is at")
+        assert not [m for m in browser.get_log("browser") if m["level"] == "SEVERE"]
+    finally:
+        browser.quit()

@@ -693,6 +693,16 @@ class TrialResult:
         None for controllers without one (docs/memories.md).
         """
     @property
+    def estimates(self) -> _F64 | None:
+        """Where the graph navigator believed it was at each step, (steps, 3) (x, y,
+        heading; NaN where it was not confident); None for the other controllers.
+        """
+    @property
+    def plans(self) -> list[_F64] | None:
+        """The graph navigator's plan at each step: one (K, 2) array of the points it
+        aims along (K = 0: lost); None for the other controllers.
+        """
+    @property
     def behaviours(self) -> _U8:
         """The behaviour in control per step: 0 navigation, 1 avoidance, 2 recovery."""
     @property

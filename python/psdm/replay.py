@@ -58,6 +58,17 @@ def recall_summary(recall: dict[str, Any]) -> dict[str, Any]:
     }
 
 
+def localised(result: Any) -> dict[str, Any]:
+    """A graph navigator's trial's "estimates" (per step [x, y, heading], or None
+    where it was not confident) and "plans" (per step the [x, y] points it aimed
+    along, [] where lost), to the millimetre; {} for the other controllers. Takes a
+    TrialResult or anything with its `estimates` and `plans`."""
+    if getattr(result, "estimates", None) is None:
+        return {}
+    est = [None if not np.isfinite(e).all() else [round(float(v), 3) for v in e] for e in result.estimates]
+    return {"estimates": est, "plans": [np.round(np.asarray(p), 3).tolist() for p in result.plans]}
+
+
 def trial_trajectory(
     arena: psdm.Arena, result: psdm.TrialResult, navigator: psdm.Navigator | None = None
 ) -> dict[str, Any]:
@@ -73,6 +84,7 @@ def trial_trajectory(
     }
     if result.beliefs is not None and navigator is not None:
         out |= {"beliefs": rounded(result.beliefs, 4), "destinations": [n for n, _ in navigator.destinations]}
+    out |= localised(result)
     if navigator is not None and result.steps:
         recall = navigator.recall(result.perceptions, goal=arena.goal_region(result.goal), k=RECALL_TOP)
         out["recall"] = recall_summary(recall)
@@ -140,6 +152,8 @@ def trial_data(
         "recall": trajectory.get("recall"),
         "beliefs": trajectory.get("beliefs"),
         "destinations": trajectory.get("destinations"),
+        "estimates": trajectory.get("estimates"),
+        "plans": trajectory.get("plans"),
     }
 
 

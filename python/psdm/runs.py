@@ -267,7 +267,7 @@ def navigate_run(
             "motors": np.round(res.motors, 5).tolist(),
             "perceptions": np.round(res.perceptions, 6).tolist(),
         }
-        | {k: drawn[k] for k in ("recall", "destinations", "beliefs") if k in drawn},
+        | {k: drawn[k] for k in ("recall", "destinations", "beliefs", "estimates", "plans") if k in drawn},
     } | ({} if nav.graph_nodes is None else {"graph_nodes": np.round(nav.graph_nodes[:, :2], 3).tolist()})
 
 

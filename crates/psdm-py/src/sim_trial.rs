@@ -178,6 +178,27 @@ impl PyTrialResult {
         let g = self.r.beliefs[0].len();
         readonly(py, self.r.beliefs.iter().flatten().copied().collect(), &[self.r.beliefs.len(), g]).map(Some)
     }
+    /// Where the graph navigator believed it was at each step, (steps, 3) (x, y,
+    /// heading; NaN where it was not confident); None for the other controllers.
+    #[getter]
+    fn estimates<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
+        if self.r.localised.is_empty() {
+            return Ok(None);
+        }
+        let v = self.r.localised.iter().flat_map(|l| l.estimate.unwrap_or([f64::NAN; 3])).collect();
+        readonly(py, v, &[self.r.localised.len(), 3]).map(Some)
+    }
+    /// The graph navigator's plan at each step: one (K, 2) array of the points it
+    /// aims along (K = 0: lost); None for the other controllers.
+    #[getter]
+    fn plans<'py>(&self, py: Python<'py>) -> Result<Option<Vec<Bound<'py, PyAny>>>> {
+        if self.r.localised.is_empty() {
+            return Ok(None);
+        }
+        let plan =
+            |l: &psdm_sim::Localised| readonly(py, l.plan.iter().flatten().copied().collect(), &[l.plan.len(), 2]);
+        self.r.localised.iter().map(plan).collect::<Result<_>>().map(Some)
+    }
     /// The behaviour in control per step: 0 navigation, 1 avoidance, 2 recovery.
     #[getter]
     fn behaviours<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {

@@ -9,7 +9,7 @@ pub mod trials;
 pub mod world;
 
 pub use control::behaviour::Behaviour;
-pub use control::controller::{Controller, Observation};
+pub use control::controller::{Controller, Localised, Observation};
 pub use control::demo::{Demonstration, RecordReport, csv_columns, record};
 pub use control::teacher::PurePursuit;
 pub use error::{Result, SimError};

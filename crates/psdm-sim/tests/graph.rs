@@ -188,3 +188,34 @@ fn odometry_measures_each_step_and_misses_a_kidnapping() {
     let bad = TrialSpec { kidnap: Some((5, Pose::new(-1.0, 5.0, 0.0))), ..s };
     assert!(Episode::start(&arena, &bad).is_err());
 }
+
+/// The record of a graph navigator's trial holds, after every step, where it
+/// believed it was and the path it planned: what the replay draws. Where it was
+/// confident, its estimate lies near the true pose, and its plan starts near it.
+#[test]
+fn a_graph_trial_records_the_estimate_and_the_plan_at_every_step() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 6);
+    let mut c = nav.clone();
+    let r = run_trial(&arena, &mut c, &spec(&arena, route_start(&arena, "C"), "A", 0, None)).unwrap();
+    assert_eq!(r.localised.len(), r.steps);
+    let confident: Vec<(usize, [f64; 3])> =
+        r.localised.iter().enumerate().filter_map(|(t, l)| l.estimate.map(|e| (t, e))).collect();
+    assert!(confident.len() > r.steps / 2, "confident at {} of {} steps", confident.len(), r.steps);
+    // The estimate of step t against the pose it sensed from (before the step).
+    let near = confident.iter().filter(|(t, e)| (e[0] - r.poses[*t][0]).hypot(e[1] - r.poses[*t][1]) < 0.5);
+    assert!(near.count() * 10 >= confident.len() * 9, "confident estimates within 0.5 m of the truth");
+    let planned: Vec<usize> = (0..r.steps).filter(|&t| !r.localised[t].plan.is_empty()).collect();
+    assert!(!planned.is_empty());
+    for &t in &planned {
+        let (first, e) = (r.localised[t].plan[0], r.localised[t].estimate);
+        if let Some(e) = e {
+            assert!((first[0] - e[0]).hypot(first[1] - e[1]) < 2.0, "step {t}: the plan starts near the estimate");
+        }
+    }
+    // A navigator without a graph records none.
+    let teacher = psdm_sim::PurePursuit::for_arena(&arena, arena.route("C").unwrap());
+    let mut t = psdm_sim::Driver::Teacher(teacher);
+    let r = run_trial(&arena, &mut t, &spec(&arena, route_start(&arena, "C"), "C", 0, None)).unwrap();
+    assert!(r.localised.is_empty());
+}

@@ -24,6 +24,7 @@ from psdm.experiments.seeds import derive_seed
 from psdm.experiments.stats import Geodesic, check_grid, summarise
 from psdm.experiments.training import arena_info, arena_text, record_demos, training_error
 from psdm.parallel import map_threads, threads
+from psdm.replay import localised
 
 EXAMPLES = ARENAS
 Progress = Callable[[str, int], None]
@@ -69,6 +70,9 @@ class Trial:
     poses: np.ndarray
     behaviours: np.ndarray
     beliefs: np.ndarray | None
+    #: A graph navigator's estimate and plan per step (None for the others).
+    estimates: np.ndarray | None = None
+    plans: list[np.ndarray] | None = None
 
     @staticmethod
     def of(r: psdm.TrialResult) -> Trial:
@@ -83,6 +87,8 @@ class Trial:
             np.array(r.poses),
             np.array(r.behaviours),
             None if r.beliefs is None else np.array(r.beliefs),
+            None if r.estimates is None else np.array(r.estimates),
+            None if r.plans is None else [np.array(p) for p in r.plans],
         )
 
 
@@ -141,7 +147,7 @@ def _keep(result: Trial, method: str, start_set: str, route: str | None, nav: ps
         # The belief over the navigator's destinations after every step.
         out["destinations"] = [name for name, _ in nav.destinations]
         out["beliefs"] = np.round(result.beliefs, 4).tolist()
-    return out
+    return out | localised(result)
 
 
 def _train_all(

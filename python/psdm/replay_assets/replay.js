@@ -19,6 +19,10 @@ const spots = el("g", {id: "spots"});
 const body = el("polygon", {id: "robot", fill: "#ff00c8", stroke: "black", "stroke-width": 1.5});
 const nose = el("line", {id: "heading", stroke: "black", "stroke-width": 2.5});
 const bumpG = el("g", {id: "bumps"});
+// The graph navigator's plan (the points it aims along) and where it believes it is.
+const planLine = el("polyline", {id: "plan", fill: "none", stroke: "#1f77b4", "stroke-width": 2.5, "stroke-dasharray": "6 3", visibility: "hidden"});
+const estDot = el("circle", {id: "estimate", r: 7, fill: "none", stroke: "#1f77b4", "stroke-width": 2.5, visibility: "hidden"});
+const estNose = el("line", {id: "estimate-heading", stroke: "#1f77b4", "stroke-width": 2.5, visibility: "hidden"});
 const A = D.angles, R = D.robot;
 // A perception group's [start, stop) in the layout (psdm.PERCEPTION_LAYOUT).
 const group = name => D.layout.find(g => g[0] === name).slice(1);
@@ -105,6 +109,15 @@ function draw(i){
     rows += `<tr><th>fused (eq. 6)</th><td></td><td>${num(fz[0], 3)}</td><td>${num(fz[1], 3)}</td></tr>`;
     $("recall").innerHTML = rows + "</table>";
   } else { $("recall").innerHTML = '<p class="note">No recall summary: the document is not a run of a saved navigator.</p>'; }
+  const e = C.estimates ? C.estimates[k] : null, plan = C.plans ? C.plans[k] || [] : [];
+  if (e && e.length === 3) { const [ex, ey] = P(e[0], e[1]), [hx, hy] = P(e[0] + 0.25 * Math.cos(e[2]), e[1] + 0.25 * Math.sin(e[2]));
+    estDot.setAttribute("cx", ex); estDot.setAttribute("cy", ey); estNose.setAttribute("x1", ex); estNose.setAttribute("y1", ey);
+    estNose.setAttribute("x2", hx); estNose.setAttribute("y2", hy); }
+  estDot.setAttribute("visibility", e ? "visible" : "hidden"); estNose.setAttribute("visibility", e ? "visible" : "hidden");
+  planLine.setAttribute("points", (e ? [e] : []).concat(plan).map(q => P(q[0], q[1]).join(",")).join(" "));
+  planLine.setAttribute("visibility", plan.length ? "visible" : "hidden");
+  if (C.estimates) $("localised").textContent = e ? `believes it is at (${num(e[0], 2)}, ${num(e[1], 2)}), heading ${num(e[2] * 180 / Math.PI, 0)} deg; plans ${plan.length} points ahead` : "lost: no confident estimate, no plan";
+  $("localised-h").style.display = C.estimates ? "" : "none"; $("localised").style.display = C.estimates ? "" : "none";
   if (C.beliefs) { const b = C.beliefs[Math.min(k, C.beliefs.length - 1)];
     $("belief").innerHTML = "<table>" + C.destinations.map((n, j) => `<tr><td>${esc(n)}</td><td><span class="bar" style="width:${px(120 * b[j])}px"></span> ${num(b[j], 3)}</td></tr>`).join("") + "</table>"; }
 }

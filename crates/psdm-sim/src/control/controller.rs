@@ -20,6 +20,16 @@ pub struct Observation<'a> {
     pub odometry: [f64; 3],
 }
 
+/// Where a controller that localises itself believes the robot is after a step,
+/// and the path it plans from there (the graph navigator's, docs/memories.md).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Localised {
+    /// The estimated pose (x, y, heading); None while the estimate is not confident.
+    pub estimate: Option<[f64; 3]>,
+    /// The points the plan aims along (x, y), nearest first; empty: no plan (lost).
+    pub plan: Vec<[f64; 2]>,
+}
+
 /// A navigation controller. It is consulted at every step, also when a reflex layer
 /// inhibits it, so that a memory's perception history stays continuous in time.
 pub trait Controller {
@@ -35,6 +45,11 @@ pub trait Controller {
     /// What the controller believes about where it is heading after the last
     /// command, one probability per destination; None for controllers without one.
     fn belief(&self) -> Option<Vec<f64>> {
+        None
+    }
+    /// Where it believes it is and what it plans after the last command; None for
+    /// controllers that do not localise themselves.
+    fn localised(&self) -> Option<Localised> {
         None
     }
 }

@@ -20,7 +20,7 @@ pub mod scaler;
 use psdm_core::{Demo, Memory, OwnedDemo};
 use rayon::prelude::*;
 
-use crate::control::controller::{Controller, Observation};
+use crate::control::controller::{Controller, Localised, Observation};
 use crate::error::{Result, SimError};
 use crate::navigator::address::Address;
 pub use crate::navigator::address::address_dim;
@@ -889,5 +889,12 @@ impl Controller for Navigator {
     }
     fn belief(&self) -> Option<Vec<f64>> {
         self.destinations.as_ref().map(|d| d.probabilities())
+    }
+    /// The graph navigator's confident estimate and its plan's nodes.
+    fn localised(&self) -> Option<Localised> {
+        let g = self.graph.as_deref()?;
+        let estimate = g.estimate().filter(|(_, w)| *w >= g.graph.config.confidence).map(|(p, _)| p);
+        let plan = g.plan().iter().map(|&u| [g.graph.nodes.pose[u][0], g.graph.nodes.pose[u][1]]).collect();
+        Some(Localised { estimate, plan })
     }
 }

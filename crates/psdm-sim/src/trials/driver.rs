@@ -1,7 +1,7 @@
 //! The controllers a batch of trials runs natively, in parallel and without
 //! Python: the teacher and the navigator, as one `Clone` type.
 
-use crate::control::controller::{Controller, Observation};
+use crate::control::controller::{Controller, Localised, Observation};
 use crate::control::teacher::PurePursuit;
 use crate::error::Result;
 use crate::navigator::Navigator;
@@ -37,6 +37,12 @@ impl Controller for Driver {
         match self {
             Driver::Teacher(_) => None,
             Driver::Navigator(n) => Controller::belief(n.as_ref()),
+        }
+    }
+    fn localised(&self) -> Option<Localised> {
+        match self {
+            Driver::Teacher(_) => None,
+            Driver::Navigator(n) => Controller::localised(n.as_ref()),
         }
     }
 }

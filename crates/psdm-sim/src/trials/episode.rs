@@ -108,6 +108,7 @@ impl Episode {
                 motors: Vec::with_capacity(cap),
                 behaviours: Vec::with_capacity(cap),
                 beliefs: Vec::new(),
+                localised: Vec::new(),
                 outcome: Outcome::Timeout,
                 steps: 0,
                 time_secs: 0.0,
@@ -254,6 +255,11 @@ impl Episode {
     /// Adds a belief over destinations to the record (a controller's, after a step).
     pub fn push_belief(&mut self, belief: Vec<f64>) {
         self.res.beliefs.push(belief);
+    }
+
+    /// Adds where the controller believed it was, and its plan, to the record.
+    pub fn push_localised(&mut self, l: crate::control::controller::Localised) {
+        self.res.localised.push(l);
     }
 
     /// The whole trial, with its outcome (a timeout if none came) and metrics.

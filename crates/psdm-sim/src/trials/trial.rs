@@ -24,6 +24,9 @@ pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpe
         if let Some(b) = controller.belief() {
             ep.push_belief(b);
         }
+        if let Some(l) = controller.localised() {
+            ep.push_localised(l);
+        }
         ep.act(arena, nav, true)?;
     }
     Ok(ep.finish(arena))

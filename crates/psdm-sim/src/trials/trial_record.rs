@@ -114,6 +114,9 @@ pub struct TrialResult {
     /// The controller's belief over destinations after each step (empty for
     /// controllers without one).
     pub beliefs: Vec<Vec<f64>>,
+    /// Where the controller believed it was and what it planned after each step
+    /// (empty for controllers that do not localise themselves).
+    pub localised: Vec<crate::control::controller::Localised>,
     pub outcome: Outcome,
     pub steps: usize,
     pub time_secs: f64,
