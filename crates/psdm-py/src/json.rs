@@ -13,6 +13,13 @@ pub fn to_json(obj: Option<&Bound<'_, PyAny>>) -> Result<Value> {
     Ok(serde_json::from_str(&text).map_err(|e| ParameterError::new_err(format!("metadata: not JSON ({e})")))?)
 }
 
+/// A Rust value of plain fields (a configuration) as Python objects, through its
+/// serde form. Such a value always serialises: structs of numbers, strings, lists
+/// and unit enums, no map with non-string keys.
+pub fn serialised<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> Result<Bound<'py, PyAny>> {
+    from_json(py, &serde_json::to_value(v).expect("a configuration of plain fields serialises"))
+}
+
 pub fn from_json<'py>(py: Python<'py>, v: &Value) -> Result<Bound<'py, PyAny>> {
     let text = v.to_string();
     Ok(py.import("json")?.call_method1("loads", (text,))?)

@@ -46,8 +46,7 @@ impl ConfigArgs<'_> {
 
 /// Every parameter of a memory, as a Python dict (the config's serde form).
 fn params<'py>(py: Python<'py>, c: &SdmConfig) -> Result<Bound<'py, PyAny>> {
-    // Serialising a struct of numbers and unit enums cannot fail.
-    crate::json::from_json(py, &serde_json::to_value(c).expect("an SdmConfig serialises"))
+    crate::json::serialised(py, c)
 }
 
 /// The documented defaults, for `psdm.DEFAULTS`: the config's, the history and gamma.

@@ -10,7 +10,7 @@ use pyo3::types::PyDict;
 
 use crate::convert::{self, floats, natural_opt, readonly};
 use crate::errors::Result;
-use crate::json::from_json;
+use crate::json::serialised;
 
 /// A pose from any sequence of three floats (x m, y m, heading rad).
 pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<Pose> {
@@ -24,10 +24,6 @@ pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<Pose> {
 /// An arena (docs/arena-format.md): walls, floor, light, beacons, obstacles, routes, home.
 #[pyclass(name = "Arena", module = "psdm._psdm", frozen)]
 pub struct PyArena(pub Arc<Arena>);
-
-fn config_dict<'py, T: serde::Serialize>(py: Python<'py>, c: &T) -> Result<Bound<'py, PyAny>> {
-    from_json(py, &serde_json::to_value(c).unwrap_or_default())
-}
 
 #[pymethods]
 impl PyArena {
@@ -124,10 +120,10 @@ impl PyArena {
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("robot", config_dict(py, &self.0.robot)?)?;
-        d.set_item("sensors", config_dict(py, &self.0.sensors)?)?;
-        d.set_item("behaviours", config_dict(py, &self.0.behaviours)?)?;
-        d.set_item("trial", config_dict(py, &self.0.trial)?)?;
+        d.set_item("robot", serialised(py, &self.0.robot)?)?;
+        d.set_item("sensors", serialised(py, &self.0.sensors)?)?;
+        d.set_item("behaviours", serialised(py, &self.0.behaviours)?)?;
+        d.set_item("trial", serialised(py, &self.0.trial)?)?;
         Ok(d)
     }
     /// The floor's grey level at a point.
