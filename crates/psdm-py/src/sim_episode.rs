@@ -19,7 +19,6 @@ use crate::sim_trial::{PyTrialResult, goals};
 pub struct PyEpisode {
     arena: Arc<Arena>,
     ep: Episode,
-    goal: String,
     seed: Option<u64>,
 }
 
@@ -40,10 +39,10 @@ impl PyEpisode {
         let max_steps = natural_opt(max_steps, "max_steps")?;
         let start = pose_arg(start, "start")?;
         let a = arena.0.clone();
-        let (goal, region, others) = goals(&a, goal, other_goals)?;
-        let spec = TrialSpec { start, goal: region, other_goals: others, seed, max_steps, kidnap: None };
+        let (goal_name, region, others) = goals(&a, goal, other_goals)?;
+        let spec = TrialSpec { start, goal: region, goal_name, other_goals: others, seed, max_steps, kidnap: None };
         let ep = Episode::start(&a, &spec)?;
-        Ok(PyEpisode { arena: a, ep, goal, seed })
+        Ok(PyEpisode { arena: a, ep, seed })
     }
 
     /// Reads the sensors at the current pose; the readings the next `act` decides on.
@@ -94,10 +93,10 @@ impl PyEpisode {
     /// The goal the robot is in, once it reached one: the trial's goal or another's name.
     #[getter]
     fn reached(&self) -> Option<String> {
-        self.ep.outcome()?.reached(&self.goal)
+        self.ep.outcome()?.reached(self.ep.goal_name())
     }
     /// The trial so far as a TrialResult (a timeout if it has not ended otherwise).
     fn result(&self) -> PyTrialResult {
-        PyTrialResult { r: self.ep.clone().finish(&self.arena), goal: self.goal.clone(), seed: self.seed }
+        PyTrialResult { r: self.ep.clone().finish(&self.arena), seed: self.seed }
     }
 }

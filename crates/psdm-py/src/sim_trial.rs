@@ -122,7 +122,6 @@ pub(crate) type Goals = (String, Region, Vec<(String, Region)>);
 #[pyclass(name = "TrialResult", module = "psdm._psdm", frozen)]
 pub struct PyTrialResult {
     pub(crate) r: TrialResult,
-    pub(crate) goal: String,
     pub(crate) seed: Option<u64>,
 }
 
@@ -136,12 +135,12 @@ impl PyTrialResult {
     /// The other goal reached first, for a wrong goal.
     #[getter]
     fn reached(&self) -> Option<String> {
-        self.r.outcome.reached(&self.goal)
+        self.r.reached()
     }
     /// The goal the trial sought: "home", a route name or "(x, y)".
     #[getter]
     fn goal(&self) -> &str {
-        &self.goal
+        &self.r.goal
     }
     /// The noise seed of the trial (None: noise-free).
     #[getter]
@@ -244,7 +243,7 @@ impl PyTrialResult {
         let d = PyDict::new(py);
         d.set_item("outcome", self.outcome())?;
         d.set_item("reached", self.reached())?;
-        d.set_item("goal", &self.goal)?;
+        d.set_item("goal", &self.r.goal)?;
         d.set_item("seed", self.seed)?;
         d.set_item("steps", self.r.steps)?;
         d.set_item("time_secs", self.r.time_secs)?;
@@ -356,6 +355,7 @@ fn trials(
         .map(|((s, seed), kidnap)| TrialSpec {
             start: *s,
             goal: region,
+            goal_name: goal_name.clone(),
             other_goals: others.clone(),
             seed: *seed,
             max_steps,
@@ -379,5 +379,5 @@ fn trials(
             out
         }
     };
-    Ok(results.into_iter().zip(seeds).map(|(r, seed)| PyTrialResult { r, goal: goal_name.clone(), seed }).collect())
+    Ok(results.into_iter().zip(seeds).map(|(r, seed)| PyTrialResult { r, seed }).collect())
 }

@@ -24,6 +24,7 @@ fn bench(c: &mut Criterion) {
         let spec = |seed| TrialSpec {
             start: teacher.start_pose(),
             goal: psdm_sim::Region { center: [-100.0, -100.0], radius: 0.1 },
+            goal_name: "nowhere".into(),
             other_goals: vec![],
             seed: Some(seed),
             max_steps: Some(steps),

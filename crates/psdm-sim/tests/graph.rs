@@ -48,6 +48,7 @@ fn spec(arena: &Arena, start: Pose, goal: &str, seed: u64, kidnap: Option<(usize
     TrialSpec {
         start,
         goal: arena.goal_region(goal).unwrap(),
+        goal_name: goal.to_string(),
         other_goals: others,
         seed: Some(seed),
         max_steps: None,
@@ -166,7 +167,16 @@ fn odometry_measures_each_step_and_misses_a_kidnapping() {
     let start = Pose::new(2.0, 2.0, 0.3);
     let to = Pose::new(7.0, 7.0, -1.0);
     let goal = Region { center: [9.0, 9.5], radius: 0.3 };
-    let s = TrialSpec { start, goal, other_goals: vec![], seed: None, max_steps: Some(30), kidnap: Some((10, to)) };
+    let goal_name = goal.label();
+    let s = TrialSpec {
+        start,
+        goal,
+        goal_name,
+        other_goals: vec![],
+        seed: None,
+        max_steps: Some(30),
+        kidnap: Some((10, to)),
+    };
     let mut ep = Episode::start(&arena, &s).unwrap();
     assert_eq!(ep.odometry(), [0.0; 3]);
     for step in 0..20 {

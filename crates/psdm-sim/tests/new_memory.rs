@@ -112,8 +112,15 @@ fn a_new_memory_kind_drives_the_robot_home() {
     for (i, r) in arena.routes.iter().enumerate() {
         let w = &r.waypoints;
         let start = Pose::new(w[0][0], w[0][1], (w[1][1] - w[0][1]).atan2(w[1][0] - w[0][0]));
-        let spec =
-            TrialSpec { start, goal: home, other_goals: vec![], seed: Some(i as u64), max_steps: None, kidnap: None };
+        let spec = TrialSpec {
+            start,
+            goal: home,
+            goal_name: "home".into(),
+            other_goals: vec![],
+            seed: Some(i as u64),
+            max_steps: None,
+            kidnap: None,
+        };
         let r = run_trial(&arena, &mut nav.clone(), &spec).unwrap();
         assert_eq!(r.outcome, Outcome::Success, "from route {i}'s start");
     }

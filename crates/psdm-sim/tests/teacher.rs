@@ -39,6 +39,7 @@ fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
             let spec = TrialSpec {
                 start: t.start_pose(),
                 goal: a.route_goal(route),
+                goal_name: route.name.clone(),
                 other_goals: vec![],
                 seed: Some(3),
                 max_steps: None,
@@ -96,6 +97,7 @@ fn trial_batches_do_not_depend_on_the_thread_count() {
         .map(|i| TrialSpec {
             start: t.start_pose(),
             goal: home,
+            goal_name: "home".into(),
             other_goals: vec![],
             seed: Some(100 + i),
             max_steps: None,

@@ -49,3 +49,26 @@ fn the_goal_reached_is_the_trials_own_or_the_others_name() {
     assert_eq!(Outcome::Stuck.reached("A"), None);
     assert_eq!(Outcome::Timeout.reached("A"), None);
 }
+
+#[test]
+fn a_trial_result_carries_its_goals_name_and_what_it_reached() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas");
+    let arena = Arena::load(&dir.join("homing.toml")).unwrap();
+    let route = &arena.routes[0];
+    let mut teacher = psdm_sim::PurePursuit::for_arena(&arena, route);
+    let (goal_name, goal) = arena.named_goal(None).unwrap();
+    let start = teacher.start_pose();
+    let spec = psdm_sim::TrialSpec {
+        start,
+        goal,
+        goal_name,
+        other_goals: vec![],
+        seed: Some(1),
+        max_steps: None,
+        kidnap: None,
+    };
+    let r = psdm_sim::run_trial(&arena, &mut teacher, &spec).unwrap();
+    assert_eq!(r.goal, "home");
+    assert_eq!(r.outcome, Outcome::Success);
+    assert_eq!(r.reached().as_deref(), Some("home"));
+}

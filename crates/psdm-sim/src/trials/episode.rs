@@ -108,6 +108,7 @@ impl Episode {
                 motors: Vec::with_capacity(cap),
                 behaviours: Vec::with_capacity(cap),
                 beliefs: Vec::new(),
+                goal: spec.goal_name.clone(),
                 localised: Vec::new(),
                 outcome: Outcome::Timeout,
                 steps: 0,
@@ -147,6 +148,11 @@ impl Episode {
     pub fn steps(&self) -> usize {
         self.res.steps
     }
+    /// The trial's goal's name (the spec's).
+    pub fn goal_name(&self) -> &str {
+        &self.spec.goal_name
+    }
+
     /// How the trial ended, once it has: a goal, too many collisions, stuck, or the
     /// time limit.
     pub fn outcome(&self) -> Option<&Outcome> {

@@ -41,6 +41,14 @@ impl Outcome {
     }
 }
 
+impl TrialResult {
+    /// The goal the robot ended in: the trial's goal's name on a success, the
+    /// other goal's on a wrong goal, None otherwise.
+    pub fn reached(&self) -> Option<String> {
+        self.outcome.reached(&self.goal)
+    }
+}
+
 /// The noise seeds of a batch of trials: none (noise-free), one base seed
 /// (trial i gets base + i), or one per trial.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -92,6 +100,9 @@ pub fn kidnap_of(row: [f64; 4]) -> crate::error::Result<Option<(usize, Pose)>> {
 pub struct TrialSpec {
     pub start: Pose,
     pub goal: Region,
+    /// The goal's name, as results report it: "home", a route's name, or a
+    /// region's label "(x, y)".
+    pub goal_name: String,
     /// Other goal regions, by name: entering one ends the trial as a wrong goal.
     pub other_goals: Vec<(String, Region)>,
     /// Noise seed; `None` runs noise-free.
@@ -114,6 +125,8 @@ pub struct TrialResult {
     /// The controller's belief over destinations after each step (empty for
     /// controllers without one).
     pub beliefs: Vec<Vec<f64>>,
+    /// The goal's name (the spec's).
+    pub goal: String,
     /// Where the controller believed it was and what it planned after each step
     /// (empty for controllers that do not localise themselves).
     pub localised: Vec<crate::control::controller::Localised>,
