@@ -14,7 +14,6 @@ use crate::config::GammaMode;
 use crate::config::SdmConfig;
 use crate::error::{CoreError, Result, check_finite};
 use crate::memories::kanerva::KanervaSDM;
-use crate::memories::memory::Memory;
 use crate::memories::nearest::NearestNeighbour;
 use crate::memories::predictive::{Parts, PredictiveSDM};
 use crate::memories::self_organizing::SelfOrganizingSDM;
@@ -138,22 +137,6 @@ fn f64_bytes(v: &[f64]) -> Vec<u8> {
 }
 
 impl Model {
-    /// The memory a navigator drives; Kanerva's SDM, binary and addressed by
-    /// bits, drives none (an error naming `origin`, the file).
-    pub fn into_memory(self, origin: &str) -> Result<Box<dyn Memory>> {
-        Ok(match self {
-            Model::Kanerva(_) => {
-                return Err(CoreError::ModelFile {
-                    origin: origin.into(),
-                    reason: "a KanervaSDM cannot drive the robot".into(),
-                });
-            }
-            Model::SelfOrganizing(s) => Box::new(s),
-            Model::Predictive(p) => Box::new(p),
-            Model::NearestNeighbour(t) => Box::new(t),
-        })
-    }
-
     pub fn kind(&self) -> &'static str {
         match self {
             Model::Kanerva(_) => "kanerva",

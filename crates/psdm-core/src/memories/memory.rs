@@ -2,8 +2,9 @@
 //! parry's `Shape` beside `TypedShape`: [`Memory`] holds what a navigator calls
 //! (the dimensions, fit, act, recall), and [`Memory::to_model`] is the typed view,
 //! the memory as the model file knows it. A navigator holds a `Box<dyn Memory>`
-//! and never asks which kind it holds; only the model file's reader, which must
-//! build a kind from its name, matches over kinds (`Model::into_memory`).
+//! and never asks which kind it holds; only `Model::into_memory` (here, so that
+//! the file format does not depend on this trait), which builds a memory from
+//! what a file holds, matches over kinds.
 //!
 //! A new kind implements this trait (docs/architecture.md, "How to add a memory
 //! kind"); it runs in a navigator at once, and can be saved once the model file
@@ -12,7 +13,7 @@
 use std::fmt::Debug;
 
 use crate::demo::Demo;
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::file::Model;
 use crate::memories::nearest::NearestNeighbour;
 use crate::memories::predictive::PredictiveSDM;
@@ -62,6 +63,24 @@ pub trait Memory: Debug + Send + Sync {
     fn to_model(&self) -> Option<Model>;
     /// A boxed copy (`Box<dyn Memory>` is `Clone` through it).
     fn clone_box(&self) -> Box<dyn Memory>;
+}
+
+impl Model {
+    /// The memory a navigator drives; Kanerva's SDM, binary and addressed by
+    /// bits, drives none (an error naming `origin`, the file).
+    pub fn into_memory(self, origin: &str) -> Result<Box<dyn Memory>> {
+        Ok(match self {
+            Model::Kanerva(_) => {
+                return Err(CoreError::ModelFile {
+                    origin: origin.into(),
+                    reason: "a KanervaSDM cannot drive the robot".into(),
+                });
+            }
+            Model::SelfOrganizing(s) => Box::new(s),
+            Model::Predictive(p) => Box::new(p),
+            Model::NearestNeighbour(t) => Box::new(t),
+        })
+    }
 }
 
 impl Clone for Box<dyn Memory> {
