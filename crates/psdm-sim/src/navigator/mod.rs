@@ -588,9 +588,6 @@ impl Navigator {
             ));
         }
         let (ps, ms, scaled) = scale_demonstrations(demos)?;
-        // The memory's addresses: the scaled perceptions, with the context if asked.
-        let addressed: Vec<OwnedDemo> =
-            scaled.iter().map(|(p, m)| (Address::new(context_lag, 0).rows(p, None), m.clone())).collect();
         // The positions of every training step, when every demonstration has them.
         let xy: Option<Vec<f64>> = demos
             .iter()
@@ -598,6 +595,9 @@ impl Navigator {
             .collect::<Option<Vec<_>>>()
             .map(|v| v.into_iter().flatten().copied().collect());
         let Some((mode, config)) = destinations else {
+            // The memory's addresses: the scaled perceptions, with the context if asked.
+            let mut builder = Address::new(context_lag, 0);
+            let addressed: Vec<OwnedDemo> = scaled.iter().map(|(p, m)| (builder.rows(p, None), m.clone())).collect();
             let mut mem = memory.clone_box();
             mem.fit(&borrowed(&addressed, want)?, epochs)?;
             let mut nav = Navigator::new(mem, ps, ms, context_lag)?;
