@@ -137,30 +137,32 @@ impl Memory for PredictiveSDM {
     }
 }
 
+/// The history-0 predictive memory it wraps, but for its name, its recall (equation
+/// 5's one estimate, no fused terms) and what it builds and saves as.
 impl Memory for SelfOrganizingSDM {
     fn kind(&self) -> &'static str {
         "self-organizing"
     }
     fn dims(&self) -> (usize, usize) {
-        (self.config().input_dim, self.config().output_dim)
+        Memory::dims(&self.inner)
     }
     fn fit(&mut self, demos: &[Demo<'_>], epochs: usize) -> Result<()> {
-        SelfOrganizingSDM::fit(self, demos, epochs, false)
+        Memory::fit(&mut self.inner, demos, epochs)
     }
     fn act_into(&mut self, address: &[f64], out: &mut [f64]) -> Result<()> {
-        SelfOrganizingSDM::act_into(self, address, None, out)
+        Memory::act_into(&mut self.inner, address, out)
     }
     fn reset(&mut self) {
-        SelfOrganizingSDM::reset(self)
+        Memory::reset(&mut self.inner)
     }
     fn recall_temperature(&self) -> Option<f64> {
-        Some(self.temperature())
+        Memory::recall_temperature(&self.inner)
     }
     fn locations(&self) -> usize {
-        self.config().locations
+        Memory::locations(&self.inner)
     }
     fn addresses(&self) -> &[f64] {
-        SelfOrganizingSDM::addresses(self)
+        Memory::addresses(&self.inner)
     }
     /// Equation 5's one estimate: no terms.
     fn recall(&self, address: &[f64], k: usize) -> Result<Recall> {
