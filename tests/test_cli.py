@@ -156,11 +156,16 @@ def test_navigate_errors(tmp_path, model):
     assert_fails(run("navigate", model, SMALL, "--start", "1,2", "-o", out), "--start", "x,y,heading")
     assert_fails(run("navigate", tmp_path / "none.psdm", SMALL, "--start", "1,1,0", "-o", out), "none.psdm")
     assert_fails(run("navigate", model, SMALL, "--start", "1,1,0", "--goal", "zz", "-o", out), "'zz' is not a route")
-    # A model of the wrong dimension for the robot.
+    # A model of the wrong dimension for the robot: the error names both layouts.
     mem = psdm.PredictiveSDM(locations=8, input_dim=5, output_dim=2, history=1)
     mem.fit(np.random.default_rng(0).normal(size=(20, 5)), np.zeros((20, 2)))
     scal = {"center": [0.0] * 5, "scale": [1.0] * 5}
     wrong = tmp_path / "wrong.psdm"
+    mem.save(wrong, metadata={"navigator": {"perception": scal, "motor": {"center": [0, 0], "scale": [1, 1]}}})
+    r = run("navigate", wrong, SMALL, "--start", "1,1,0", "-o", out)
+    assert_fails(r, "trained on perceptions perception[5]", "perceives photo[6] tilted[6] ir[4]")
+    # A memory whose input_dim disagrees with its scalers is refused when it loads.
+    scal = {"center": [0.0] * 16, "scale": [1.0] * 16}
     mem.save(wrong, metadata={"navigator": {"perception": scal, "motor": {"center": [0, 0], "scale": [1, 1]}}})
     assert_fails(run("navigate", wrong, SMALL, "--start", "1,1,0", "-o", out), "input_dim is 5", "16 values")
     plain = tmp_path / "plain.psdm"

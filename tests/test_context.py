@@ -99,7 +99,7 @@ def test_files_without_a_lag_load_with_0_and_a_bad_lag_is_refused(demos, tmp_pat
 
 
 def test_wrong_input_dim_is_one_clear_error(demos):
-    with pytest.raises(psdm.ParameterError, match="context_lag 6 needs 32"):
+    with pytest.raises(psdm.ParameterError, match="context_lag 6 of perceptions of 16 values .* needs 32"):
         psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=16, seed=0), demos, context_lag=6)
     with pytest.raises(psdm.PsdmError, match="input_dim is 32"):
         psdm.Navigator(psdm.SelfOrganizingSDM(locations=16, input_dim=32, seed=0))

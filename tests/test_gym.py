@@ -43,6 +43,23 @@ def test_the_environment_passes_gymnasiums_checker():
             check_env(env, skip_render_check=False)
 
 
+# The action is the robot's own (v m/s, omega rad/s), not a normalised box.
+@pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")
+def test_a_laser_body_passes_gymnasiums_checker_with_its_own_spaces():
+    arena = psdm.example_arena_path("lidar-aliasing")
+    for observation in ("vector", "dict"):
+        env = gym.make(
+            "psdm/Navigate-v0", arena=arena, goal="B", observation=observation, max_steps=50, render_mode="rgb_array"
+        ).unwrapped
+        check_env(env, skip_render_check=False)
+    env = gym.make("psdm/Navigate-v0", arena=arena, goal="A")
+    # A differential drive: (v m/s, omega rad/s); 24 range bins in [0.12, 3.5] m.
+    np.testing.assert_array_equal(env.action_space.high, [0.22, 2.84])
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (24,) and env.observation_space.contains(obs)
+    assert np.all(env.observation_space.low == 0.12) and np.all(env.observation_space.high == 3.5)
+
+
 def test_spaces_are_the_robots():
     env = gym.make("psdm/Navigate-v0", arena=ARENA)
     robot = psdm.Arena.load(ARENA).config["robot"]

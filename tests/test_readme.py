@@ -34,9 +34,9 @@ def test_the_bundled_arenas_are_listed_and_printed():
     import psdm
 
     names = psdm.example_arena_names()
-    assert names == ["aliasing", "branching", "homing"]
+    assert names == ["aliasing", "branching", "homing", "lidar-aliasing", "lidar-homing"]
     assert psdm.example_arena("aliasing").name == "aliasing"
-    with pytest.raises(psdm.ParameterError, match="expected one of aliasing, branching, homing"):
+    with pytest.raises(psdm.ParameterError, match="expected one of aliasing, branching, homing, lidar-aliasing"):
         psdm.example_arena("nope")
     cli = [sys.executable, "-m", "psdm_cli", "arenas"]
     listed = json.loads(subprocess.run([*cli, "--json"], capture_output=True, text=True, check=True).stdout)

@@ -13,6 +13,7 @@ from psdm import (
 from psdm._psdm import (
     DEFAULTS,
     FORMAT_VERSION,
+    PERCEPTION_DIM,
     PERCEPTION_LAYOUT,
     Arena,
     ArenaError,
@@ -63,6 +64,7 @@ __all__ = [
     "ModelVersionError",
     "Navigator",
     "NearestNeighbour",
+    "PERCEPTION_DIM",
     "PERCEPTION_LAYOUT",
     "NonFiniteError",
     "ParameterError",

@@ -16,6 +16,7 @@ __all__ = [
     "EmptyInputError",
     "FORMAT_VERSION",
     "MAX_ARENA_BYTES",
+    "PERCEPTION_DIM",
     "PERCEPTION_LAYOUT",
     "KanervaSDM",
     "LogError",
@@ -50,8 +51,11 @@ __version__: str
 FORMAT_VERSION: int
 #: The largest arena file psdm reads (bytes).
 MAX_ARENA_BYTES: int
-#: The perception vector's groups, in order: (name, start, stop, what a value is).
+#: The seed's perception: how many values it holds.
+PERCEPTION_DIM: int
+#: The seed's perception vector's groups, in order: (name, start, stop, what a value is).
 PERCEPTION_LAYOUT: list[tuple[str, int, int, str]]
+_Layout: TypeAlias = list[tuple[str, int, int, str]]
 DEFAULTS: dict[str, Any]
 
 _Floats: TypeAlias = npt.ArrayLike
@@ -349,7 +353,9 @@ _GoalArg: TypeAlias = str | tuple[float, float, float] | Sequence[float]
 
 @final
 class Readings:
-    """The readings of one pose: bump (5,), photo (6,), tilted (6,), ir (4,), perception (16,)."""
+    """The readings of one pose: bump (5,), photo (6,), tilted (6,), ir (4,), ranges
+    (beams,), contact, and the perception in the body's layout.
+    """
     @property
     def bump(self) -> npt.NDArray[np.bool_]:
         """The five bump switches (5,), closed = True."""
@@ -363,13 +369,24 @@ class Readings:
     def ir(self) -> _F64:
         """Summed beacon intensity at the four infrared receivers (4,), m^-2."""
     @property
+    def ranges(self) -> _F64:
+        """The range finder's beams (beams,), m; empty without one."""
+    @property
+    def contact(self) -> float | None:
+        """For a body without bump switches: the direction (rad from the heading) where
+        the body touches a wall or an obstacle, or None.
+        """
+    @property
     def perception(self) -> _F64:
-        """The 16 values the memory sees (log-compressed photo and IR, tilted greys)."""
+        """The values the memory sees, in the body's layout (the seed's 16:
+        log-compressed photo and IR, tilted greys).
+        """
 
 @final
 class Demonstration:
-    """A demonstration (teleoperation log): time (T,), pose (T, 3), perception (T, 16),
-    motor (T, 2) as (speed m/s, steering rad).
+    """A demonstration (teleoperation log): time (T,), pose (T, 3), perception (T, n)
+    in its layout, motor (T, 2) as its drive says: (speed m/s, steering rad) or
+    (v m/s, omega rad/s).
     """
     def __new__(
         cls,
@@ -379,6 +396,8 @@ class Demonstration:
         pose: _Floats | None = None,
         time: _Floats | None = None,
         route: str | None = None,
+        layout: _Layout | None = None,
+        drive: Literal["ackermann", "differential"] = "ackermann",
     ) -> Demonstration: ...
     @staticmethod
     def from_csv(text: str, origin: str = "<string>") -> Demonstration:
@@ -386,8 +405,16 @@ class Demonstration:
     def to_csv(self) -> str:
         """The CSV text of the log (columns in docs/simulator.md; floats round-trip exactly)."""
     @staticmethod
-    def csv_columns() -> list[str]:
-        """The CSV column names."""
+    def csv_columns(
+        layout: _Layout | None = None, drive: Literal["ackermann", "differential"] = "ackermann"
+    ) -> list[str]:
+        """The CSV column names of a body (default: the seed's car)."""
+    @property
+    def layout(self) -> _Layout:
+        """The perception's layout: (name, start, stop, unit) per group."""
+    @property
+    def drive(self) -> Literal["ackermann", "differential"]:
+        """ "ackermann" (speed, steering) or "differential" (v, omega)."""
     @property
     def time(self) -> _F64:
         """Seconds since the start (T,)."""
@@ -396,10 +423,10 @@ class Demonstration:
         """Poses (T, 3): x, y (m) and heading (rad) of the rear axle."""
     @property
     def perception(self) -> _F64:
-        """Perceptions (T, 16), as the memory sees them."""
+        """Perceptions (T, n), as the memory sees them."""
     @property
     def motor(self) -> _F64:
-        """Motor commands (T, 2): speed (m/s) and steering (rad)."""
+        """Motor commands (T, 2): speed (m/s) and steering (rad), or v (m/s) and omega (rad/s)."""
     @property
     def route(self) -> str | None:
         """The route the teacher drove, if recorded in an arena."""
@@ -434,8 +461,8 @@ class Arena:
     def patches(self) -> list[tuple[tuple[float, float, float, float], float]]:
         """Floor patches as ((x_min, y_min, x_max, y_max), grey)."""
     @property
-    def light(self) -> tuple[float, float, float]:
-        """(x, y, intensity) of the light."""
+    def light(self) -> tuple[float, float, float] | None:
+        """(x, y, intensity) of the light; None in an arena without one."""
     @property
     def beacons(self) -> list[tuple[float, float, float]]:
         """(x, y, intensity) of each beacon."""
@@ -460,6 +487,28 @@ class Arena:
     @property
     def home(self) -> tuple[float, float, float] | None:
         """(x, y, radius) of the home, or None."""
+    @property
+    def perception_layout(self) -> _Layout:
+        """The robot's perception layout: (name, start, stop, unit) per group, in order."""
+    @property
+    def perception_dim(self) -> int:
+        """The values of the robot's perception."""
+    @property
+    def drive(self) -> Literal["ackermann", "differential"]:
+        """The robot's drive: "ackermann" (speed m/s, steering rad) or
+        "differential" (v m/s, omega rad/s).
+        """
+    @property
+    def motor_limits(self) -> tuple[float, float]:
+        """The motor commands' limits: (max |speed| m/s, max |steering| rad or |omega| rad/s)."""
+    @property
+    def scan_angles(self) -> _F64 | None:
+        """The range finder's beam angles (rad from the heading), or None."""
+    @property
+    def scan_bin_angles(self) -> _F64 | None:
+        """The angle at the middle of each of the range finder's bins (rad from the
+        heading), in perception order, or None.
+        """
     @property
     def config(self) -> dict[str, dict[str, Any]]:
         """The [robot], [sensors], [behaviours] and [trial] parameters in force, as dicts."""
@@ -501,6 +550,7 @@ class Navigator:
         motor_center: _Floats | None = None,
         motor_scale: _Floats | None = None,
         context_lag: int = 0,
+        layout: _Layout | None = None,
     ) -> Navigator: ...
     @staticmethod
     def fit(
@@ -511,6 +561,7 @@ class Navigator:
         context_lag: int = 0,
         destination: str | None = None,
         destination_radius_m: float | None = None,
+        layout: _Layout | None = None,
     ) -> Navigator:
         """Fits scalers on the demonstrations (per-dimension mean and standard deviation
         of perceptions and motors), then fits `memory` in place on the scaled data
@@ -527,7 +578,15 @@ class Navigator:
         are the groups of demonstrations that end within `destination_radius_m` of
         each other, so each demonstration needs `.pose`; the fitted memory then has
         one more input dimension per destination. docs/memories.md has the equations.
+
+        `layout`: what the perception's values are, (name, start, stop, unit) per
+        group as `Arena.perception_layout` gives it; default: the demonstrations'
+        own (Demonstration objects), else the seed's for a memory of 16 (32 with a
+        context) inputs, else one group. The model file records it.
         """
+    @property
+    def layout(self) -> _Layout:
+        """What the perception's values are: (name, start, stop, unit) per group."""
     @property
     def context_lag(self) -> int:
         """Steps back of the perception that joins the current one in the memory's
@@ -552,14 +611,14 @@ class Navigator:
         destination="goal" uses it, the others ignore it.
         """
     def act(self, perception: _Floats) -> _F64:
-        """The motor command (speed, steering) for a raw perception (16,); extends the history."""
+        """The motor command (speed, steering) for a raw perception (n,); extends the history."""
     def predict(self, perceptions: _Floats, *, goal: _Floats | None = None) -> _F64:
-        """The commands (T, 2) for a sequence of raw perceptions (T, 16), from an empty
+        """The commands (T, 2) for a sequence of raw perceptions (T, n), from an empty
         history (and, with `goal`, told that goal); the navigator's own state is left
         untouched.
         """
     def recall(self, perceptions: _Floats, *, goal: _Floats | None = None, k: int = 5) -> dict[str, npt.NDArray[Any]]:
-        """What the navigator recalls along a sequence of raw perceptions (T, 16), from an
+        """What the navigator recalls along a sequence of raw perceptions (T, n), from an
         empty history (told `goal` if given), as `predict` runs it: a dict of "top"
         (T, k) location indices (-1: fewer than k with saliency > 0), "saliency" (T, k),
         "where" (T, k, 2) where each was learned (NaN if not known), "weights" (T, H)
@@ -580,20 +639,21 @@ class Navigator:
     @property
     def landmarks(self) -> dict[str, Any] | None:
         """The graph navigator's landmarks, fitted on the demonstrations: {"light": (x,
-        y, intensity), "beacons": [(x, y, intensity), ...]}; None for the others.
+        y, intensity), "beacons": [(x, y, intensity), ...]}; None for the others
+        and for a perception without the seed's photoreceptors and IR receivers.
         """
     def predict_many(self, sequences: Sequence[_Floats], *, goals: Sequence[_Floats] | None = None) -> list[_F64]:
-        """`predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one
+        """`predict` for a list of sequences (each (T_i, n)), in parallel; `goals`: one
         (x, y, radius) per sequence for a navigator told the goal.
         """
     def reset(self) -> None:
         """Clears the perception history and the belief (a told goal stays)."""
     @property
     def perception_center(self) -> _F64:
-        """The perception scaler's centre (16,): the memory sees (p - center) / scale."""
+        """The perception scaler's centre (n,): the memory sees (p - center) / scale."""
     @property
     def perception_scale(self) -> _F64:
-        """The perception scaler's scale (16,)."""
+        """The perception scaler's scale (n,)."""
     @property
     def motor_center(self) -> _F64:
         """The motor scaler's centre (2,): the command is o * scale + center."""
@@ -748,10 +808,11 @@ def run_trial(
     `seed`: sensor and actuator noise (None: noise-free).
     """
 
-def address_dim(context_lag: int) -> int:
-    """The input_dim of the memory a navigator with this `context_lag` drives: 16 for
-    the perception alone (0), 32 for the perception and the one `context_lag` back.
-    A navigator with destinations adds one dimension per destination when it fits.
+def address_dim(context_lag: int, perception_dim: int = 16) -> int:
+    """The input_dim of the memory a navigator with this `context_lag` drives, for
+    perceptions of `perception_dim` values (the seed's 16): n for the perception
+    alone (0), 2 n for the perception and the one `context_lag` back. A navigator
+    with destinations adds one dimension per destination when it fits.
     """
 
 def simd_level() -> Literal["avx512", "avx2", "portable"]:

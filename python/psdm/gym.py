@@ -40,18 +40,23 @@ def _arena(arena: str | Path | psdm.Arena | None) -> psdm.Arena:
 
 
 def perception_bounds(arena: psdm.Arena) -> tuple[_F64, _F64]:
-    """The true bounds of the 16 perception values: log10(1 + I / reference) >= 0 for
-    the six photoreceptors and the four IR receivers, with no finite upper bound
-    (the intensity grows as 1/r^2 near a source and the noise is a multiplicative
-    Gaussian; Gymnasium's checker warns about an infinite bound, and a finite one
-    would be false), and the tilted receptors' greys in [0, 1] (noise is clamped
-    there) or the configured obstacle value."""
+    """The true bounds of the robot's perception values, group by group of its
+    layout: log10(1 + I / reference) >= 0 for the photoreceptors and the IR
+    receivers, with no finite upper bound (the intensity grows as 1/r^2 near a
+    source and the noise is a multiplicative Gaussian; Gymnasium's checker warns
+    about an infinite bound, and a finite one would be false); the tilted
+    receptors' greys in [0, 1] (noise is clamped there) or the configured obstacle
+    value; a range finder's bins in [min_range_m, max_range_m]."""
     tilted_high = max(1.0, float(arena.config["sensors"]["obstacle_value"]))
-    low = np.zeros(psdm.PERCEPTION_LAYOUT[-1][2])
+    low = np.zeros(arena.perception_dim)
     high = np.full_like(low, np.inf)
-    for name, start, stop, _ in psdm.PERCEPTION_LAYOUT:
+    scanner = next((s for s in arena.config["robot"]["sensors"] if s["kind"] == "range"), None)
+    for name, start, stop, _ in arena.perception_layout:
         if name == "tilted":
             high[start:stop] = tilted_high
+        elif name == "range" and scanner is not None:
+            low[start:stop] = scanner["min_range_m"]
+            high[start:stop] = scanner["max_range_m"]
     return low, high
 
 
@@ -110,8 +115,7 @@ class NavigateEnv(gym.Env[Any, _F64]):
         self.observation = observation
         self.collision_cost = float(collision_cost)
         self.render_mode = render_mode
-        robot = self.arena.config["robot"]
-        vmax, smax = float(robot["max_speed_m_per_s"]), float(robot["max_steering_rad"])
+        vmax, smax = self.arena.motor_limits
         self.action_space = spaces.Box(np.array([-vmax, -smax]), np.array([vmax, smax]), dtype=np.float64)
         low, high = perception_bounds(self.arena)
         perception = spaces.Box(low, high, dtype=np.float64)
@@ -236,8 +240,9 @@ class NavigateEnv(gym.Env[Any, _F64]):
         for i, (gx, gy, gr) in enumerate(goals):
             ring = np.abs(np.hypot(X - gx, Y - gy) - gr) < 1.5 / self.PIXELS_PER_M
             image[ring] = (40, 160, 40) if i == 0 else (200, 60, 60)
-        lx, ly, _ = self.arena.light
-        image[np.hypot(X - lx, Y - ly) < 0.12] = (250, 210, 40)
+        if self.arena.light:
+            lx, ly, _ = self.arena.light
+            image[np.hypot(X - lx, Y - ly) < 0.12] = (250, 210, 40)
         for bx, by, _ in self.arena.beacons:
             image[np.hypot(X - bx, Y - by) < 0.08] = (140, 60, 200)
         self._background = image.astype(np.uint8)

@@ -1,17 +1,19 @@
 """Teleoperation logs on disk: CSV (columns in docs/simulator.md) and NPZ (arrays
-``perception``, ``motor``, ``pose`` and optionally ``time``)."""
+``perception``, ``motor``, ``pose`` and optionally ``time``, with the body's
+``layout`` (JSON text) and ``drive``; without them, the seed's car)."""
 
 from __future__ import annotations
 
 import io
+import json
 import os
 import zipfile
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal, cast
 
 import numpy as np
 
-from psdm._psdm import Demonstration, LogError, PsdmError
+from psdm._psdm import PERCEPTION_LAYOUT, Demonstration, LogError, PsdmError
 from psdm.atomic import read_regular_file, write_atomic
 
 #: The largest log psdm reads (4 GiB: hours of teleoperation at 100 Hz are a few MB).
@@ -53,7 +55,8 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
                     missing = [k for k in ("perception", "motor", "pose") if k not in z.files]
                     if missing:
                         raise LogError(f"{p}: missing array(s) {missing}; expected perception, motor, pose")
-                    arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files}
+                    body = {k: str(z[k]) for k in ("layout", "drive") if k in z.files}
+                    arrays = {k: np.asarray(z[k], dtype=np.float64) for k in z.files if k not in body}
         except (OSError, ValueError, TypeError, EOFError, zipfile.BadZipFile, MemoryError) as e:
             if isinstance(e, LogError):
                 raise
@@ -61,7 +64,19 @@ def load_log(path: str | os.PathLike[str]) -> Demonstration:
                 raise
             raise LogError(f"{p}: not a readable NPZ file ({e})") from e
         try:
-            return Demonstration(arrays["perception"], arrays["motor"], pose=arrays["pose"], time=arrays.get("time"))
+            layout = [tuple(g) for g in json.loads(body["layout"])] if "layout" in body else PERCEPTION_LAYOUT
+        except (ValueError, TypeError):
+            raise LogError(f"{p}: array 'layout' is not the JSON of [[name, start, stop, unit], ...]") from None
+        try:
+            return Demonstration(
+                arrays["perception"],
+                arrays["motor"],
+                pose=arrays["pose"],
+                time=arrays.get("time"),
+                layout=layout,
+                # Checked by Demonstration: an unknown drive is an error naming it.
+                drive=cast(Literal["ackermann", "differential"], body.get("drive", "ackermann")),
+            )
         except PsdmError as e:  # a shape, a length or a non-finite value: name the file
             raise LogError(f"{p}: {e}") from None
     if p.suffix.lower() == ".csv":
@@ -83,7 +98,15 @@ def save_log(demo: Demonstration, path: str | os.PathLike[str]) -> None:
     elif suffix == ".npz":
 
         def write(f):  # type: ignore[no-untyped-def]
-            np.savez(f, perception=demo.perception, motor=demo.motor, pose=demo.pose, time=demo.time)
+            np.savez(
+                f,
+                perception=demo.perception,
+                motor=demo.motor,
+                pose=demo.pose,
+                time=demo.time,
+                layout=np.array(json.dumps(demo.layout)),
+                drive=np.array(demo.drive),
+            )
 
         write_atomic(p, write)
     else:

@@ -54,8 +54,9 @@ class _Frame:
 
     def __init__(self, arena: Arena, px_per_m: float, *, caption: bool = False):
         w, h = arena.size
-        xs = [0.0, w, arena.light[0], *(b[0] for b in arena.beacons)]
-        ys = [0.0, h, arena.light[1], *(b[1] for b in arena.beacons)]
+        sources = [*([arena.light] if arena.light else []), *arena.beacons]
+        xs = [0.0, w, *(s[0] for s in sources)]
+        ys = [0.0, h, *(s[1] for s in sources)]
         self.x0, self.x1 = min(xs) - MARGIN_M, max(xs) + MARGIN_M
         self.y0, self.y1 = min(ys) - MARGIN_M, max(ys) + MARGIN_M
         self.s = px_per_m
@@ -214,13 +215,22 @@ def render_arena(
         home.append(_house(cx, cy, r))
         d.append(home)
         d.append(f.label("home", 13, cx + r + 4, cy - r, font_weight="bold", font_family="sans-serif"))
-    lx, ly, _ = arena.light
-    d.append(dw.Circle(*f.p(lx, ly), 9, fill=LIGHT_COLOUR, stroke="black", id="light"))
+    if arena.light:
+        lx, ly, _ = arena.light
+        d.append(dw.Circle(*f.p(lx, ly), 9, fill=LIGHT_COLOUR, stroke="black", id="light"))
     beacons = dw.Group(id="beacons")
     for bx, by, _ in arena.beacons:
         beacons.append(_triangle(*f.p(bx, by)))
     d.append(beacons)
-    _legend(d, f, title or arena.name, home=arena.home is not None, start_sets=start_sets, caption=caption)
+    _legend(
+        d,
+        f,
+        title or arena.name,
+        home=arena.home is not None,
+        sources=(arena.light is not None, bool(arena.beacons)),
+        start_sets=start_sets,
+        caption=caption,
+    )
     return d
 
 
@@ -288,11 +298,18 @@ def _end_mark(f: _Frame, xy: Any, outcome: str, reached: Any, *, label: bool) ->
 
 
 def _legend(
-    d: dw.Drawing, f: _Frame, title: str, *, home: bool, start_sets: set[str], caption: str | None = None
+    d: dw.Drawing,
+    f: _Frame,
+    title: str,
+    *,
+    home: bool,
+    sources: tuple[bool, bool] = (True, True),
+    start_sets: set[str],
+    caption: str | None = None,
 ) -> None:
     """Everything the figure draws, in three rows under the title: the paths by
-    behaviour and the routes; the light, beacons, goal regions and start markers;
-    the outcome marks at the paths' ends."""
+    behaviour and the routes; the light and beacons (those the arena has), goal
+    regions and start markers; the outcome marks at the paths' ends."""
     g = dw.Group(id="legend", font_family="sans-serif")
     top = f.height - f.legend_h
     g.append(dw.Text(title, 16, 10, top + 22, font_weight="bold"))
@@ -321,8 +338,8 @@ def _legend(
         first.append((lambda x, y: _house(x, y, 7), "home"))
     row(top + 46, first)
     second: list[tuple[Any, str]] = [
-        (lambda x, y: dw.Circle(x, y, 7, fill=LIGHT_COLOUR, stroke="black"), "light"),
-        (lambda x, y: _triangle(x, y + 1), "IR beacon"),
+        *([(lambda x, y: dw.Circle(x, y, 7, fill=LIGHT_COLOUR, stroke="black"), "light")] if sources[0] else []),
+        *([(lambda x, y: _triangle(x, y + 1), "IR beacon")] if sources[1] else []),
         (lambda x, y: dw.Circle(x, y, 7, fill="none", stroke=ROUTE_COLOUR, stroke_dasharray="3,3"), "goal region"),
         (lambda x, y: dw.Circle(x, y, 3.5, fill=BEHAVIOUR_COLOURS[0]), "start"),
     ]

@@ -96,22 +96,28 @@ def _rad(degrees: list[float]) -> list[float]:
 
 
 def _common(arena: psdm.Arena, px_per_m: float) -> dict[str, Any]:
-    """What every trial of a page shares: the frame, the time step, the body and its sensors."""
+    """What every trial of a page shares: the frame, the time step, the body, its
+    sensors (the mounts of those it has; none of the others) and the limits of
+    its motor values."""
     cfg = arena.config
     x0, y1, s = frame_of(arena, px_per_m)
+    kinds = {k["kind"] for k in cfg["robot"]["sensors"]}
+    # Each seed sensor's mounts (its kind's name in robot.sensors), [] where the body has none.
+    mounts = {"photo": "photo", "ir": "ir", "tilted": "tilted", "bump": "bumps"}
+    angles = {n: _rad(cfg["sensors"][f"{n}_angles_deg"]) if kind in kinds else [] for n, kind in mounts.items()}
+    bins = arena.scan_bin_angles
+    angles["range"] = [] if bins is None else [float(a) for a in bins]
     return {
         "frame": {"x0": x0, "y1": y1, "s": s},
         "dt": cfg["robot"]["dt_secs"],
         "robot": {k: cfg["robot"][k] for k in ("length_m", "width_m", "body_offset_m")}
         | {k: cfg["sensors"][k] for k in ("photo_mount_radius_m", "tilted_reach_m")},
-        "angles": {
-            "photo": _rad(cfg["sensors"]["photo_angles_deg"]),
-            "ir": _rad(cfg["sensors"]["ir_angles_deg"]),
-            "tilted": _rad(cfg["sensors"]["tilted_angles_deg"]),
-            "bump": _rad(cfg["sensors"]["bump_angles_deg"]),
-        },
-        # The perception's groups (psdm.PERCEPTION_LAYOUT): name, start, stop.
-        "layout": [[name, start, stop] for name, start, stop, _ in psdm.PERCEPTION_LAYOUT],
+        "angles": angles,
+        "limits": list(arena.motor_limits),
+        # The two motor values' names and the second one's unit.
+        "motor_names": ["v", "omega", "rad/s"] if arena.drive == "differential" else ["speed", "steering", "rad"],
+        # The perception's groups (the arena's perception_layout): name, start, stop.
+        "layout": [[name, start, stop] for name, start, stop, _ in arena.perception_layout],
     }
 
 

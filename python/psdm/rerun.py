@@ -66,12 +66,13 @@ def _static_arena(rec: rr.RecordingStream, arena: psdm.Arena, goal: tuple[float,
     if arena.obstacles:
         strips = [np.vstack([p, p[:1]]) for p in arena.obstacles]
         rec.log("world/arena/obstacles", rr.LineStrips2D(strips, colors=[_GREY]), static=True)
-    lx, ly, li = arena.light
-    rec.log(
-        "world/arena/light",
-        rr.Points2D([[lx, ly]], radii=[0.1], colors=[_YELLOW], labels=[f"light {li:g}"]),
-        static=True,
-    )
+    if arena.light:
+        lx, ly, li = arena.light
+        rec.log(
+            "world/arena/light",
+            rr.Points2D([[lx, ly]], radii=[0.1], colors=[_YELLOW], labels=[f"light {li:g}"]),
+            static=True,
+        )
     if arena.beacons:
         pts = [[x, y] for x, y, _ in arena.beacons]
         rec.log("world/arena/beacons", rr.Points2D(pts, radii=[0.06], colors=[_PURPLE]), static=True)

@@ -39,16 +39,32 @@ def parse_gamma(text: str) -> str | list[float]:
 
 
 def cli_memory(
-    memory: str, *, locations: int, history: int, gamma: str, seed: int, context_lag: int = 0, **params: Any
+    memory: str,
+    *,
+    locations: int,
+    history: int,
+    gamma: str,
+    seed: int,
+    context_lag: int = 0,
+    perception_dim: int = psdm.PERCEPTION_DIM,
+    **params: Any,
 ) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
-    """The memory a navigator with this `context_lag` drives (its input_dim is
-    `psdm.address_dim(context_lag)`)."""
+    """The memory a navigator with this `context_lag` drives, of perceptions of
+    `perception_dim` values (its input_dim is `psdm.address_dim(context_lag,
+    perception_dim)`)."""
     if context_lag < 0:
         raise psdm.ParameterError(f"context_lag = {context_lag}: expected an integer >= 0")
     if memory in MEMORIES:
         g = parse_gamma(gamma) if memory == "predictive" else "uniform"
         return new_memory(
-            memory, locations=locations, seed=seed, history=history, gamma=g, context_lag=context_lag, **params
+            memory,
+            locations=locations,
+            seed=seed,
+            history=history,
+            gamma=g,
+            context_lag=context_lag,
+            perception_dim=perception_dim,
+            **params,
         )
     if memory == "kanerva":
         raise psdm.ParameterError(
@@ -147,7 +163,9 @@ def train_navigator(
     if destination not in (None, "belief", "goal", "graph", "recognise"):
         raise psdm.ParameterError(f"--destination {destination!r}: expected belief, goal, graph or recognise")
 
-    def memory_with(count: int) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
+    def memory_with(
+        count: int, dim: int = psdm.PERCEPTION_DIM
+    ) -> psdm.SelfOrganizingSDM | psdm.PredictiveSDM | psdm.NearestNeighbour:
         return cli_memory(
             memory,
             locations=count,
@@ -155,6 +173,7 @@ def train_navigator(
             gamma="uniform" if gamma is None else gamma,
             seed=seed,
             context_lag=context_lag,
+            perception_dim=dim,
             **{k: v for k, v in params.items() if v is not None},
         )
 
@@ -178,7 +197,7 @@ def train_navigator(
         bag_options=bag_options,
         notes=notes,
     )
-    mem = memory_with(locations_for(demos, locations))
+    mem = memory_with(locations_for(demos, locations), demos[0].perception.shape[1])
     steps = sum(len(d) for d in demos)
     phase(f"training the {memory} memory on {len(demos)} demonstrations, {steps * epochs} steps")
     nav = psdm.Navigator.fit(mem, demos, epochs=epochs, context_lag=context_lag, destination=destination)
@@ -256,6 +275,7 @@ def navigate_run(
         "psdm_version": psdm.__version__,
         "model": str(model),
         "arena": {"name": a.name} | arena_info(arena_text(arena), str(arena)),
+        "body": {"drive": a.drive, "layout": [list(g) for g in a.perception_layout]},
         "start": list(start),
         "goal": res.goal,
         "goal_chosen": goal_chosen,

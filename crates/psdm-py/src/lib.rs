@@ -53,7 +53,8 @@ fn _psdm(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("FORMAT_VERSION", psdm_core::FORMAT_VERSION)?;
     m.add("MAX_ARENA_BYTES", psdm_sim::MAX_ARENA_BYTES)?;
-    m.add("PERCEPTION_LAYOUT", psdm_sim::PERCEPTION_LAYOUT.to_vec())?;
+    m.add("PERCEPTION_DIM", psdm_sim::PERCEPTION_DIM)?;
+    m.add("PERCEPTION_LAYOUT", sim_arena::layout_py(&psdm_sim::Layout::seed()))?;
     m.add("DEFAULTS", memories::defaults(m.py())?)?;
     m.add_class::<PyKanerva>()?;
     m.add_class::<PySelfOrganizing>()?;

@@ -5,9 +5,7 @@ use std::sync::{Mutex, MutexGuard};
 
 use psdm_core::{Memory, Model};
 use psdm_sim::navigator::file as navigator_file;
-use psdm_sim::{
-    Controller, DestinationConfig, DestinationMode, Navigator, PERCEPTION_DIM, Region, Scaler, TrainingDemo,
-};
+use psdm_sim::{Controller, DestinationConfig, DestinationMode, Layout, Navigator, Region, Scaler, TrainingDemo};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
@@ -17,6 +15,7 @@ use crate::errors::{ParameterError, Result};
 use crate::json::{from_json, to_json};
 use crate::lookup::PyNearest;
 use crate::memories::{PyPredictive, PySelfOrganizing, demo_item};
+use crate::sim_arena::{PyDemonstration, PyLayout, layout_arg, layout_py};
 
 /// The memory behind a Python memory object (a copy).
 pub fn memory_of(obj: &Bound<'_, PyAny>) -> Result<Box<dyn Memory>> {
@@ -52,8 +51,18 @@ fn write_back(obj: &Bound<'_, PyAny>, mem: &dyn Memory) {
 /// A demonstration as `fit` takes it: what `demo_item` takes (a (P, M) pair or an
 /// object with `.perception` and `.motor`) and, from an object, `.pose` (its last
 /// row is where the demonstration ended) and `.route`.
-fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
-    let (perception, motor) = demo_item(item, i, PERCEPTION_DIM, 2)?;
+fn training_demo(item: &Bound<'_, PyAny>, i: usize, layout: &Layout) -> Result<TrainingDemo> {
+    if let Ok(d) = item.cast::<PyDemonstration>()
+        && d.get().d.layout != *layout
+    {
+        return Err(ParameterError::new_err(format!(
+            "demonstrations[{i}]: its perception is {}; the navigator's is {}",
+            d.get().d.layout.describe(),
+            layout.describe()
+        ))
+        .into());
+    }
+    let (perception, motor) = demo_item(item, i, layout.dim(), 2)?;
     if !(item.hasattr("perception")? && item.hasattr("motor")?) {
         return Ok(TrainingDemo { perception, motor, ..TrainingDemo::default() });
     }
@@ -67,9 +76,9 @@ fn training_demo(item: &Bound<'_, PyAny>, i: usize) -> Result<TrainingDemo> {
 }
 
 /// One demonstration or an iterable of them, as `memories::demos` takes them.
-fn demos_arg(data: &Bound<'_, PyAny>) -> Result<Vec<TrainingDemo>> {
+fn demos_arg(data: &Bound<'_, PyAny>, layout: &Layout) -> Result<Vec<TrainingDemo>> {
     if data.hasattr("perception")? && data.hasattr("motor")? {
-        return Ok(vec![training_demo(data, 0)?]);
+        return Ok(vec![training_demo(data, 0, layout)?]);
     }
     if data.hasattr("ndim")? {
         return Err(ParameterError::new_err(
@@ -77,7 +86,33 @@ fn demos_arg(data: &Bound<'_, PyAny>) -> Result<Vec<TrainingDemo>> {
         )
         .into());
     }
-    data.try_iter()?.enumerate().map(|(i, it)| training_demo(&it?, i)).collect()
+    data.try_iter()?.enumerate().map(|(i, it)| training_demo(&it?, i, layout)).collect()
+}
+
+/// The layout a navigator of `memory` (with `context_lag`) fits on: `given`, else
+/// the first demonstration's if it is a Demonstration, else the one of the
+/// memory's perception dimension.
+fn fit_layout(
+    given: Option<&Bound<'_, PyAny>>,
+    demonstrations: &Bound<'_, PyAny>,
+    memory: &dyn Memory,
+    context_lag: usize,
+) -> Result<Layout> {
+    if let Some(l) = given {
+        return layout_arg(l, "layout");
+    }
+    let first = if demonstrations.cast::<PyDemonstration>().is_ok() {
+        Some(demonstrations.clone())
+    } else if demonstrations.hasattr("ndim")? {
+        None
+    } else {
+        demonstrations.try_iter().ok().and_then(|mut it| it.next()).and_then(|r| r.ok())
+    };
+    if let Some(d) = first.as_ref().and_then(|f| f.cast::<PyDemonstration>().ok()) {
+        return Ok(d.get().d.layout.clone());
+    }
+    let n = memory.dims().0;
+    Ok(Layout::for_dim(if context_lag == 0 { n } else { n / 2 }))
 }
 
 fn scaler_arg(
@@ -121,10 +156,11 @@ impl PyNavigator {
     /// Wraps a copy of `memory` with scalers: the memory sees (perception - center) /
     /// scale, and its output o is turned into the motor command o * motor_scale +
     /// motor_center. Defaults: identity. With `context_lag` L > 0 the memory is
-    /// addressed with the scaled perception and the one L steps back (input_dim 32);
-    /// with 0 (the default, the seed's navigator) with the perception alone (16).
+    /// addressed with the scaled perception and the one L steps back (input_dim 2 n);
+    /// with 0 (the default, the seed's navigator) with the perception alone (n). The
+    /// perception has `layout`'s values (default: the seed's 16).
     #[new]
-    #[pyo3(signature = (memory, *, perception_center=None, perception_scale=None, motor_center=None, motor_scale=None, context_lag=0))]
+    #[pyo3(signature = (memory, *, perception_center=None, perception_scale=None, motor_center=None, motor_scale=None, context_lag=0, layout=None))]
     fn new(
         memory: &Bound<'_, PyAny>,
         perception_center: Option<&Bound<'_, PyAny>>,
@@ -132,12 +168,16 @@ impl PyNavigator {
         motor_center: Option<&Bound<'_, PyAny>>,
         motor_scale: Option<&Bound<'_, PyAny>>,
         context_lag: i128,
+        layout: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         let context_lag = natural(context_lag, "context_lag")?;
         let mem = memory_of(memory)?;
-        let ps = scaler_arg(perception_center, perception_scale, PERCEPTION_DIM, "perception")?;
+        let layout = layout.map(|l| layout_arg(l, "layout")).transpose()?.unwrap_or_else(Layout::seed);
+        let ps = scaler_arg(perception_center, perception_scale, layout.dim(), "perception")?;
         let ms = scaler_arg(motor_center, motor_scale, 2, "motor")?;
-        Ok(PyNavigator(Mutex::new(Navigator::new(mem, ps, ms, context_lag)?)))
+        let mut nav = Navigator::new(mem, ps, ms, context_lag)?;
+        nav.set_layout(layout)?;
+        Ok(PyNavigator(Mutex::new(nav)))
     }
 
     /// Fits scalers on the demonstrations (per-dimension mean and standard deviation
@@ -155,8 +195,14 @@ impl PyNavigator {
     /// are the groups of demonstrations that end within `destination_radius_m` of
     /// each other, so each demonstration needs `.pose`; the fitted memory then has
     /// one more input dimension per destination. docs/memories.md has the equations.
+    ///
+    /// `layout`: what the perception's values are, (name, start, stop, unit) per
+    /// group as `Arena.perception_layout` gives it; default: the demonstrations'
+    /// own (Demonstration objects), else the seed's for a memory of 16 (32 with a
+    /// context) inputs, else one group. The model file records it.
     #[staticmethod]
-    #[pyo3(signature = (memory, demonstrations, *, epochs=1, context_lag=0, destination=None, destination_radius_m=None))]
+    #[pyo3(signature = (memory, demonstrations, *, epochs=1, context_lag=0, destination=None, destination_radius_m=None, layout=None))]
+    #[allow(clippy::too_many_arguments)]
     fn fit(
         py: Python<'_>,
         memory: &Bound<'_, PyAny>,
@@ -165,10 +211,12 @@ impl PyNavigator {
         context_lag: i128,
         destination: Option<&str>,
         destination_radius_m: Option<f64>,
+        layout: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         let (epochs, context_lag) = (natural(epochs, "epochs")?, natural(context_lag, "context_lag")?);
-        let data = demos_arg(demonstrations)?;
         let template = memory_of(memory)?;
+        let layout = fit_layout(layout, demonstrations, template.as_ref(), context_lag)?;
+        let data = demos_arg(demonstrations, &layout)?;
         let dest = match destination {
             None => {
                 if destination_radius_m.is_some() {
@@ -187,10 +235,17 @@ impl PyNavigator {
                 Some((DestinationMode::parse(s)?, cfg))
             }
         };
-        let nav =
-            crate::threads::detach_long(py, || Navigator::fit(template.as_ref(), &data, epochs, context_lag, dest))?;
+        let nav = crate::threads::detach_long(py, || {
+            Navigator::fit(template.as_ref(), &data, epochs, context_lag, dest, &layout)
+        })?;
         write_back(memory, nav.memory.as_ref());
         Ok(PyNavigator(Mutex::new(nav)))
+    }
+
+    /// What the perception's values are: (name, start, stop, unit) per group.
+    #[getter]
+    fn layout(&self) -> PyLayout {
+        layout_py(self.lock().layout())
     }
 
     /// Steps back of the perception that joins the current one in the memory's
@@ -240,14 +295,15 @@ impl PyNavigator {
         Ok(self.lock().set_goal(&g)?)
     }
 
-    /// The motor command (speed, steering) for a raw perception (16,); extends the history.
+    /// The motor command (speed, steering) for a raw perception (n,); extends the history.
     fn act<'py>(&self, py: Python<'py>, perception: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
-        let (p, _) = floats(perception, "perception", 1, &[PERCEPTION_DIM])?;
+        let n = self.lock().layout().dim();
+        let (p, _) = floats(perception, "perception", 1, &[n])?;
         let out = crate::threads::detach(py, || self.lock().act(&p))?;
         owned(py, out.to_vec(), &[2])
     }
 
-    /// The commands (T, 2) for a sequence of raw perceptions (T, 16), from an empty
+    /// The commands (T, 2) for a sequence of raw perceptions (T, n), from an empty
     /// history (and, with `goal`, told that goal); the navigator's own state is left
     /// untouched.
     #[pyo3(signature = (perceptions, *, goal=None))]
@@ -257,14 +313,15 @@ impl PyNavigator {
         perceptions: &Bound<'py, PyAny>,
         goal: Option<&Bound<'py, PyAny>>,
     ) -> Result<Bound<'py, PyAny>> {
-        let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
+        let n = self.lock().layout().dim();
+        let (p, t) = floats(perceptions, "perceptions", 2, &[n])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
         // Navigator::predict runs on its own copy: the navigator's state is untouched.
         let out = crate::threads::detach_steps(py, t, || self.lock().predict(&p, goal.as_ref()))?;
         owned(py, out, &[t, 2])
     }
 
-    /// What the navigator recalls along a sequence of raw perceptions (T, 16), from an
+    /// What the navigator recalls along a sequence of raw perceptions (T, n), from an
     /// empty history (told `goal` if given), as `predict` runs it: a dict of "top"
     /// (T, k) location indices (-1: fewer than k with saliency > 0), "saliency" (T, k),
     /// "where" (T, k, 2) where each was learned (NaN if not known), "weights" (T, H)
@@ -279,7 +336,8 @@ impl PyNavigator {
         k: i128,
     ) -> Result<Bound<'py, pyo3::types::PyDict>> {
         let k = natural(k, "k")?.max(1);
-        let (p, t) = floats(perceptions, "perceptions", 2, &[PERCEPTION_DIM])?;
+        let n = self.lock().layout().dim();
+        let (p, t) = floats(perceptions, "perceptions", 2, &[n])?;
         let goal = goal.map(|g| region_of(g, "goal")).transpose()?;
         let nav = self.lock().clone();
         let r = crate::threads::detach_steps(py, t, || nav.recall_table(&p, goal.as_ref(), k))?;
@@ -316,19 +374,19 @@ impl PyNavigator {
     }
 
     /// The graph navigator's landmarks, fitted on the demonstrations: {"light": (x,
-    /// y, intensity), "beacons": [(x, y, intensity), ...]}; None for the others.
+    /// y, intensity), "beacons": [(x, y, intensity), ...]}; None for the others
+    /// and for a perception without the seed's photoreceptors and IR receivers.
     #[getter]
     fn landmarks<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyDict>>> {
         let nav = self.lock();
-        let Some(g) = nav.graph() else { return Ok(None) };
-        let l = &g.landmarks;
+        let Some(l) = nav.graph().and_then(|g| g.landmarks.as_ref()) else { return Ok(None) };
         let d = PyDict::new(py);
         d.set_item("light", (l.light.0[0], l.light.0[1], l.light.1))?;
         d.set_item("beacons", l.beacons.iter().map(|b| (b.0[0], b.0[1], b.1)).collect::<Vec<_>>())?;
         Ok(Some(d))
     }
 
-    /// `predict` for a list of sequences (each (T_i, 16)), in parallel; `goals`: one
+    /// `predict` for a list of sequences (each (T_i, n)), in parallel; `goals`: one
     /// (x, y, radius) per sequence for a navigator told the goal.
     #[pyo3(signature = (sequences, *, goals=None))]
     fn predict_many<'py>(
@@ -338,8 +396,9 @@ impl PyNavigator {
         goals: Option<&Bound<'py, PyAny>>,
     ) -> Result<Vec<Bound<'py, PyAny>>> {
         let mut seqs = Vec::new();
+        let n = self.lock().layout().dim();
         for (i, s) in sequences.try_iter()?.enumerate() {
-            seqs.push(floats(&s?, &format!("sequences[{i}]"), 2, &[PERCEPTION_DIM])?);
+            seqs.push(floats(&s?, &format!("sequences[{i}]"), 2, &[n])?);
         }
         let goals: Option<Vec<Region>> = match goals {
             None => None,
@@ -360,16 +419,19 @@ impl PyNavigator {
         Controller::reset(&mut *self.lock())
     }
 
-    /// The perception scaler's centre (16,): the memory sees (p - center) / scale.
-
+    /// The perception scaler's centre (n,): the memory sees (p - center) / scale.
     #[getter]
     fn perception_center<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.lock().perception.center.clone(), &[PERCEPTION_DIM])
+        let c = self.lock().perception.center.clone();
+        let n = c.len();
+        readonly(py, c, &[n])
     }
-    /// The perception scaler's scale (16,).
+    /// The perception scaler's scale (n,).
     #[getter]
     fn perception_scale<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.lock().perception.scale.clone(), &[PERCEPTION_DIM])
+        let s = self.lock().perception.scale.clone();
+        let n = s.len();
+        readonly(py, s, &[n])
     }
     /// The motor scaler's centre (2,): the command is o * scale + center.
     #[getter]
@@ -414,10 +476,16 @@ impl PyNavigator {
     }
 }
 
-/// The input_dim of the memory a navigator with this `context_lag` drives: 16 for
-/// the perception alone (0), 32 for the perception and the one `context_lag` back.
-/// A navigator with destinations adds one dimension per destination when it fits.
+/// The input_dim of the memory a navigator with this `context_lag` drives, for
+/// perceptions of `perception_dim` values (the seed's 16): n for the perception
+/// alone (0), 2 n for the perception and the one `context_lag` back. A navigator
+/// with destinations adds one dimension per destination when it fits.
 #[pyfunction]
-pub fn address_dim(context_lag: i128) -> Result<usize> {
-    Ok(psdm_sim::navigator::address_dim(natural(context_lag, "context_lag")?))
+#[pyo3(signature = (context_lag, perception_dim=16))]
+pub fn address_dim(context_lag: i128, perception_dim: i128) -> Result<usize> {
+    let n = natural(perception_dim, "perception_dim")?;
+    if n == 0 {
+        return Err(ParameterError::new_err("perception_dim: expected at least 1").into());
+    }
+    Ok(psdm_sim::navigator::address_dim(n, natural(context_lag, "context_lag")?))
 }

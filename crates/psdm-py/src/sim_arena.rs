@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 use psdm_core::rng::Rng;
-use psdm_sim::{Arena, Demonstration, PERCEPTION_DIM, Pose, Readings};
+use psdm_sim::{Arena, Demonstration, Drive, Group, Layout, Pose, Readings};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -19,6 +19,57 @@ pub fn pose_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<Pose> {
         return Err(crate::errors::NonFiniteError::new_err(format!("{what}: {v:?} must be finite")).into());
     }
     Ok(Pose::new(v[0], v[1], v[2]))
+}
+
+/// A perception layout as Python sees it: (name, start, stop, unit) per group.
+pub type PyLayout = Vec<(String, usize, usize, String)>;
+
+/// A layout for Python.
+pub fn layout_py(l: &Layout) -> PyLayout {
+    l.0.iter().map(|g| (g.name.clone(), g.start, g.stop, g.unit.clone())).collect()
+}
+
+/// A layout from Python's (name, start, stop, unit) tuples: contiguous from 0.
+pub fn layout_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<Layout> {
+    let groups: PyLayout = obj.extract().map_err(|_| {
+        crate::errors::DimensionError::new_err(format!(
+            "{what}: expected a list of (name, start, stop, unit) tuples, as Arena.perception_layout gives"
+        ))
+    })?;
+    let mut at = 0;
+    for (i, (name, start, stop, _)) in groups.iter().enumerate() {
+        if *start != at || stop <= start {
+            return Err(crate::errors::DimensionError::new_err(format!(
+                "{what}[{i}] ({name:?}, {start}, {stop}): groups must be contiguous from 0, each with at least one value"
+            ))
+            .into());
+        }
+        at = *stop;
+    }
+    if groups.is_empty() {
+        return Err(crate::errors::DimensionError::new_err(format!("{what}: no groups")).into());
+    }
+    Ok(Layout(groups.into_iter().map(|(name, start, stop, unit)| Group { name, start, stop, unit }).collect()))
+}
+
+/// A drive by name: "ackermann" or "differential".
+pub fn drive_arg(name: &str) -> Result<Drive> {
+    match name {
+        "ackermann" => Ok(Drive::Ackermann),
+        "differential" => Ok(Drive::Differential),
+        _ => {
+            Err(psdm_sim::SimError::argument("drive", format!("{name:?}: expected 'ackermann' or 'differential'"))
+                .into())
+        }
+    }
+}
+
+/// A drive's name.
+pub fn drive_name(d: Drive) -> &'static str {
+    match d {
+        Drive::Ackermann => "ackermann",
+        Drive::Differential => "differential",
+    }
 }
 
 /// An arena (docs/arena-format.md): walls, floor, light, beacons, obstacles, routes, home.
@@ -62,11 +113,10 @@ impl PyArena {
     fn patches(&self) -> Vec<((f64, f64, f64, f64), f64)> {
         self.0.patches.iter().map(|p| ((p.rect[0], p.rect[1], p.rect[2], p.rect[3]), p.grey)).collect()
     }
-    /// (x, y, intensity) of the light.
+    /// (x, y, intensity) of the light; None in an arena without one.
     #[getter]
-    fn light(&self) -> (f64, f64, f64) {
-        let l = &self.0.light;
-        (l.position[0], l.position[1], l.intensity)
+    fn light(&self) -> Option<(f64, f64, f64)> {
+        self.0.light.as_ref().map(|l| (l.position[0], l.position[1], l.intensity))
     }
     /// (x, y, intensity) of each beacon.
     #[getter]
@@ -116,6 +166,43 @@ impl PyArena {
     fn home(&self) -> Option<(f64, f64, f64)> {
         self.0.home.map(|h| (h.center[0], h.center[1], h.radius))
     }
+    /// The robot's perception layout: (name, start, stop, unit) per group, in order.
+    #[getter]
+    fn perception_layout(&self) -> PyLayout {
+        layout_py(&self.0.body.layout)
+    }
+    /// The values of the robot's perception.
+    #[getter]
+    fn perception_dim(&self) -> usize {
+        self.0.body.layout.dim()
+    }
+    /// The robot's drive: "ackermann" (speed m/s, steering rad) or
+    /// "differential" (v m/s, omega rad/s).
+    #[getter]
+    fn drive(&self) -> &'static str {
+        drive_name(self.0.robot.drive)
+    }
+    /// The motor commands' limits: (max |speed| m/s, max |steering| rad or |omega| rad/s).
+    #[getter]
+    fn motor_limits(&self) -> (f64, f64) {
+        (self.0.robot.max_speed_m_per_s, self.0.robot.turn_limit())
+    }
+    /// The range finder's beam angles (rad from the heading), or None.
+    #[getter]
+    fn scan_angles<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
+        self.0.body.scanner.as_ref().map(|s| readonly(py, s.angles_rad.clone(), &[s.angles_rad.len()])).transpose()
+    }
+    /// The angle at the middle of each of the range finder's bins (rad from the
+    /// heading), in perception order, or None.
+    #[getter]
+    fn scan_bin_angles<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
+        self.0
+            .body
+            .scanner
+            .as_ref()
+            .map(|s| readonly(py, s.bin_angles_rad.clone(), &[s.bin_angles_rad.len()]))
+            .transpose()
+    }
     /// The [robot], [sensors], [behaviours] and [trial] parameters in force, as dicts.
     #[getter]
     fn config<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
@@ -146,7 +233,7 @@ impl PyArena {
         let p = pose_arg(pose, "pose")?;
         let mut rng = Rng::with_stream(seed, psdm_core::rng::stream::SENSE);
         let r = psdm_sim::sense(&self.0, &p, if noise { Some(&mut rng) } else { None });
-        let perception = r.perception(&self.0.sensors);
+        let perception = r.perception(&self.0.body, &self.0.sensors);
         Ok(PyReadings { r, perception })
     }
 
@@ -188,11 +275,12 @@ impl PyArena {
     }
 }
 
-/// The readings of one pose: bump (5,), photo (6,), tilted (6,), ir (4,), perception (16,).
+/// The readings of one pose: bump (5,), photo (6,), tilted (6,), ir (4,), ranges
+/// (beams,), contact, and the perception in the body's layout.
 #[pyclass(name = "Readings", module = "psdm._psdm", frozen)]
 pub struct PyReadings {
     pub(crate) r: Readings,
-    pub(crate) perception: [f64; PERCEPTION_DIM],
+    pub(crate) perception: Vec<f64>,
 }
 
 #[pymethods]
@@ -217,15 +305,28 @@ impl PyReadings {
     fn ir<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.ir.to_vec(), &[psdm_sim::IRS])
     }
-    /// The 16 values the memory sees (log-compressed photo and IR, tilted greys).
+    /// The range finder's beams (beams,), m; empty without one.
+    #[getter]
+    fn ranges<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+        readonly(py, self.r.ranges.clone(), &[self.r.ranges.len()])
+    }
+    /// For a body without bump switches: the direction (rad from the heading) where
+    /// the body touches a wall or an obstacle, or None.
+    #[getter]
+    fn contact(&self) -> Option<f64> {
+        self.r.contact
+    }
+    /// The values the memory sees, in the body's layout (the seed's 16:
+    /// log-compressed photo and IR, tilted greys).
     #[getter]
     fn perception<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.perception.to_vec(), &[PERCEPTION_DIM])
+        readonly(py, self.perception.clone(), &[self.perception.len()])
     }
 }
 
-/// A demonstration (teleoperation log): time (T,), pose (T, 3), perception (T, 16),
-/// motor (T, 2) as (speed m/s, steering rad).
+/// A demonstration (teleoperation log): time (T,), pose (T, 3), perception (T, n)
+/// in its layout, motor (T, 2) as its drive says: (speed m/s, steering rad) or
+/// (v m/s, omega rad/s).
 #[pyclass(name = "Demonstration", module = "psdm._psdm", frozen)]
 pub struct PyDemonstration {
     pub d: Demonstration,
@@ -241,17 +342,28 @@ fn rows<const N: usize>(flat: Vec<f64>, t: usize) -> Vec<[f64; N]> {
 #[pymethods]
 impl PyDemonstration {
     /// A demonstration from arrays (a log recorded elsewhere, on a real robot say).
-    /// `pose` and `time` default to zeros and 0, dt, 2 dt, ... with dt = 1.
+    /// `pose` and `time` default to zeros and 0, dt, 2 dt, ... with dt = 1;
+    /// `layout` (default: the seed's for 16 values, else one group) names the
+    /// perception's values, `drive` what the motor's are.
     #[new]
-    #[pyo3(signature = (perception, motor, *, pose=None, time=None, route=None))]
+    #[pyo3(signature = (perception, motor, *, pose=None, time=None, route=None, layout=None, drive="ackermann"))]
     fn new(
         perception: &Bound<'_, PyAny>,
         motor: &Bound<'_, PyAny>,
         pose: Option<&Bound<'_, PyAny>>,
         time: Option<&Bound<'_, PyAny>>,
         route: Option<String>,
+        layout: Option<&Bound<'_, PyAny>>,
+        drive: &str,
     ) -> Result<Self> {
-        let (p, t) = floats(perception, "perception", 2, &[PERCEPTION_DIM])?;
+        let drive = drive_arg(drive)?;
+        let layout = layout.map(|l| layout_arg(l, "layout")).transpose()?;
+        let want: Vec<usize> = layout.iter().map(Layout::dim).collect();
+        let (p, t) = floats(perception, "perception", 2, &want)?;
+        let layout = match layout {
+            Some(l) => l,
+            None => Layout::for_dim(p.len().checked_div(t).unwrap_or(psdm_sim::PERCEPTION_DIM)),
+        };
         let (m, tm) = floats(motor, "motor", 2, &[2])?;
         let (pose_v, tp) = match pose {
             Some(o) => floats(o, "pose", 2, &[3])?,
@@ -268,7 +380,7 @@ impl PyDemonstration {
             ))
             .into());
         }
-        let d = Demonstration::from_parts(time_v, rows(pose_v, t), rows(p, t), rows(m, t), "demonstration")?;
+        let d = Demonstration::from_parts(time_v, rows(pose_v, t), p, rows(m, t), layout, drive, "demonstration")?;
         Ok(PyDemonstration { d, route, reached_goal: None, collisions: None })
     }
 
@@ -285,10 +397,23 @@ impl PyDemonstration {
         self.d.to_csv()
     }
 
-    /// The CSV column names.
+    /// The CSV column names of a body (default: the seed's car).
     #[staticmethod]
-    fn csv_columns() -> Vec<String> {
-        psdm_sim::csv_columns()
+    #[pyo3(signature = (layout=None, drive="ackermann"))]
+    fn csv_columns(layout: Option<&Bound<'_, PyAny>>, drive: &str) -> Result<Vec<String>> {
+        let layout = layout.map(|l| layout_arg(l, "layout")).transpose()?.unwrap_or_else(Layout::seed);
+        Ok(psdm_sim::csv_columns(&layout, drive_arg(drive)?))
+    }
+
+    /// The perception's layout: (name, start, stop, unit) per group.
+    #[getter]
+    fn layout(&self) -> PyLayout {
+        layout_py(&self.d.layout)
+    }
+    /// "ackermann" (speed, steering) or "differential" (v, omega).
+    #[getter]
+    fn drive(&self) -> &'static str {
+        drive_name(self.d.drive)
     }
 
     /// Seconds since the start (T,).
@@ -302,12 +427,12 @@ impl PyDemonstration {
     fn pose<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.pose.iter().flatten().copied().collect(), &[self.d.len(), 3])
     }
-    /// Perceptions (T, 16), as the memory sees them.
+    /// Perceptions (T, n), as the memory sees them.
     #[getter]
     fn perception<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.d.perception_flat(), &[self.d.len(), PERCEPTION_DIM])
+        readonly(py, self.d.perception_flat(), &[self.d.len(), self.d.dim()])
     }
-    /// Motor commands (T, 2): speed (m/s) and steering (rad).
+    /// Motor commands (T, 2): speed (m/s) and steering (rad), or v (m/s) and omega (rad/s).
     #[getter]
     fn motor<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.motor_flat(), &[self.d.len(), 2])

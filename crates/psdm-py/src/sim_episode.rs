@@ -48,7 +48,7 @@ impl PyEpisode {
     /// Reads the sensors at the current pose; the readings the next `act` decides on.
     fn sense(&mut self) -> PyReadings {
         let (r, p) = self.ep.sense(&self.arena);
-        PyReadings { r: r.clone(), perception: *p }
+        PyReadings { r: r.clone(), perception: p.to_vec() }
     }
 
     /// One step with the navigation command (speed m/s, steering rad), clamped to the

@@ -3,8 +3,8 @@
 use std::sync::Arc;
 
 use psdm_sim::{
-    Arena, Controller, Driver, Navigator, Observation, Outcome, PERCEPTION_DIM, PurePursuit, Region, Scaler,
-    TrialResult, TrialSeeds, TrialSpec, kidnap_of,
+    Arena, Controller, Driver, Navigator, Observation, Outcome, PurePursuit, Region, Scaler, TrialResult, TrialSeeds,
+    TrialSpec, kidnap_of,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
@@ -47,7 +47,7 @@ impl Controller for Callable<'_> {
     fn command(&mut self, obs: &Observation) -> psdm_sim::Result<[f64; 2]> {
         let py = self.f.py();
         let run = || -> PyResult<[f64; 2]> {
-            let p = owned(py, obs.perception.to_vec(), &[PERCEPTION_DIM])?;
+            let p = owned(py, obs.perception.to_vec(), &[obs.perception.len()])?;
             let pose = owned(py, vec![obs.pose.x, obs.pose.y, obs.pose.heading_rad], &[3])?;
             let out = self.f.call1((p, pose))?;
             let (v, _) = floats(&out, "controller output", 1, &[2])?;
@@ -69,7 +69,7 @@ enum Ctl<'py> {
     Callable(Bound<'py, PyAny>),
 }
 
-fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> Result<Ctl<'py>> {
+fn controller_arg<'py>(obj: &Bound<'py, PyAny>, arena: &Arena) -> Result<Ctl<'py>> {
     if let Ok(t) = obj.cast::<PyTeacher>() {
         return Ok(Ctl::Native(Driver::Teacher(t.get().0.clone())));
     }
@@ -77,7 +77,13 @@ fn controller_arg<'py>(obj: &Bound<'py, PyAny>) -> Result<Ctl<'py>> {
         return Ok(Ctl::Native(Driver::Navigator(Box::new(n.get().lock().clone()))));
     }
     if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() || obj.cast::<PyNearest>().is_ok() {
-        let nav = Navigator::new(memory_of(obj)?, Scaler::identity(PERCEPTION_DIM), Scaler::identity(2), 0)?;
+        // A bare memory reads the arena's perception as it is (identity scalers).
+        let mem = memory_of(obj)?;
+        let n = mem.dims().0;
+        let mut nav = Navigator::new(mem, Scaler::identity(n), Scaler::identity(2), 0)?;
+        if n == arena.body.layout.dim() {
+            nav.set_layout(arena.body.layout.clone())?;
+        }
         return Ok(Ctl::Native(Driver::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
@@ -160,7 +166,7 @@ impl PyTrialResult {
     /// Perceptions (T, 16) along the trial, as the memory saw them.
     #[getter]
     fn perceptions<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.perceptions.iter().flatten().copied().collect(), &[self.r.steps, PERCEPTION_DIM])
+        readonly(py, self.r.perceptions.clone(), &[self.r.steps, self.r.perception_dim])
     }
     /// Executed commands (steps, 2).
     #[getter]
@@ -362,7 +368,7 @@ fn trials(
             kidnap: *kidnap,
         })
         .collect();
-    let results = match controller_arg(controller)? {
+    let results = match controller_arg(controller, &a)? {
         Ctl::Native(c) => crate::threads::detach_long(py, || psdm_sim::run_trials(&a, &c, &specs))?,
         Ctl::Callable(f) => {
             let mut c = Callable { f, error: None };

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use psdm_core::{Gamma, Memory, PredictiveSDM, SdmConfig, SelfOrganizingSDM};
-use psdm_sim::{Arena, DestinationConfig, DestinationMode, Navigator, TrainingDemo, record};
+use psdm_sim::{Arena, DestinationConfig, DestinationMode, Layout, Navigator, TrainingDemo, record};
 
 fn demos() -> Vec<TrainingDemo> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas/aliasing.toml");
@@ -20,7 +20,7 @@ fn demos() -> Vec<TrainingDemo> {
         for i in 0..12u64 {
             let d = record(&a, route, None, Some(1000 * r as u64 + i), None).unwrap().demonstration;
             out.push(TrainingDemo {
-                perception: d.perception.iter().flatten().copied().collect(),
+                perception: d.perception.clone(),
                 motor: d.motor.iter().flatten().copied().collect(),
                 end: d.pose.last().map(|p| [p[0], p[1]]),
                 route: Some(route.name.clone()),
@@ -41,7 +41,7 @@ fn bench(c: &mut Criterion) {
     let so = SelfOrganizingSDM::new(cfg.clone()).unwrap();
     let h8 = PredictiveSDM::new(cfg, 8, Gamma::Uniform).unwrap();
     let belief = Some((DestinationMode::Belief, DestinationConfig::default()));
-    let fit = |t: &dyn Memory, d| pool.install(|| Navigator::fit(t, &demos, 1, 0, d).unwrap());
+    let fit = |t: &dyn Memory, d| pool.install(|| Navigator::fit(t, &demos, 1, 0, d, &Layout::seed()).unwrap());
     let told = |m| Some((m, DestinationConfig::default()));
     let navs = [
         ("self-organizing", fit(&so, None)),

@@ -10,6 +10,7 @@ use psdm_sim::{
     Arena, DestinationConfig, DestinationMode, Episode, Navigator, Outcome, Pose, Region, TrainingDemo, TrialSpec,
     record, run_trial,
 };
+use psdm_sim::{Layout, PERCEPTION_DIM};
 
 fn example(name: &str) -> Arena {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas").join(name);
@@ -23,7 +24,7 @@ fn graph_navigator(arena: &Arena, per_route: u64) -> Navigator {
         for k in 0..per_route {
             let d = record(arena, r, None, Some(1000 * i as u64 + k), None).unwrap().demonstration;
             demos.push(TrainingDemo {
-                perception: d.perception.iter().flatten().copied().collect(),
+                perception: d.perception.clone(),
                 motor: d.motor.iter().flatten().copied().collect(),
                 end: d.pose.last().map(|p| [p[0], p[1]]),
                 route: Some(r.name.clone()),
@@ -32,10 +33,16 @@ fn graph_navigator(arena: &Arena, per_route: u64) -> Navigator {
         }
     }
     let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();
-    let cfg = SdmConfig { locations: pairs, input_dim: address_dim(0), output_dim: 2, seed: 3, ..SdmConfig::default() };
+    let cfg = SdmConfig {
+        locations: pairs,
+        input_dim: address_dim(PERCEPTION_DIM, 0),
+        output_dim: 2,
+        seed: 3,
+        ..SdmConfig::default()
+    };
     let mem = SelfOrganizingSDM::new(cfg).unwrap();
     let dest = Some((DestinationMode::Graph, DestinationConfig::default()));
-    Navigator::fit(&mem, &demos, 1, 0, dest).unwrap()
+    Navigator::fit(&mem, &demos, 1, 0, dest, &Layout::seed()).unwrap()
 }
 
 fn spec(arena: &Arena, start: Pose, goal: &str, seed: u64, kidnap: Option<(usize, Pose)>) -> TrialSpec {
@@ -118,7 +125,7 @@ fn the_graph_navigator_survives_its_model_file() {
     assert_eq!(a.graph.nodes, b.graph.nodes);
     assert_eq!(a.graph.config, b.graph.config);
     // The landmarks are read back, not fitted again: the same to the bit.
-    let (la, lb) = (&a.landmarks, &b.landmarks);
+    let (la, lb) = (a.landmarks.as_ref().unwrap(), b.landmarks.as_ref().unwrap());
     assert_eq!((la.light, &la.beacons), (lb.light, &lb.beacons));
     assert_eq!((la.rms_photo.to_bits(), la.rms_ir.to_bits()), (lb.rms_photo.to_bits(), lb.rms_ir.to_bits()));
     let start = route_start(&arena, "B");

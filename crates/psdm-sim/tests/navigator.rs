@@ -3,7 +3,9 @@
 use psdm_core::rng::Rng;
 use psdm_core::{SdmConfig, SelfOrganizingSDM};
 use psdm_sim::navigator::address_dim;
-use psdm_sim::{Controller, DestinationConfig, DestinationMode, Navigator, PERCEPTION_DIM, Region, TrainingDemo};
+use psdm_sim::{
+    Controller, DestinationConfig, DestinationMode, Layout, Navigator, PERCEPTION_DIM, Region, TrainingDemo,
+};
 
 /// Route `sign` (+1 or -1): `own` steps where dimension 0 is `sign`, `shared` steps
 /// whose perceptions are the same for both routes (dimension 1 ramps), then 20
@@ -44,7 +46,13 @@ fn stream(sign: f64, own: usize, shared: usize, noise: f64, rng: &mut Rng) -> Tr
 
 /// A self-organizing memory with one location per training pair (the protocol's).
 fn template(locations: usize) -> SelfOrganizingSDM {
-    let cfg = SdmConfig { locations, input_dim: address_dim(0), output_dim: 2, seed: 3, ..SdmConfig::default() };
+    let cfg = SdmConfig {
+        locations,
+        input_dim: address_dim(PERCEPTION_DIM, 0),
+        output_dim: 2,
+        seed: 3,
+        ..SdmConfig::default()
+    };
     SelfOrganizingSDM::new(cfg).unwrap()
 }
 
@@ -53,7 +61,7 @@ fn fit(own: usize, shared: usize, mode: DestinationMode) -> Navigator {
     let demos: Vec<TrainingDemo> =
         (0..6).map(|i| stream(if i % 2 == 0 { 1.0 } else { -1.0 }, own, shared, 0.02, &mut rng)).collect();
     let pairs = demos.iter().map(|d| d.motor.len() / 2).sum();
-    Navigator::fit(&template(pairs), &demos, 1, 0, Some((mode, DestinationConfig::default()))).unwrap()
+    Navigator::fit(&template(pairs), &demos, 1, 0, Some((mode, DestinationConfig::default())), &Layout::seed()).unwrap()
 }
 
 /// The mean steering over the last TURN shared steps, driven open loop on a fresh
@@ -147,9 +155,16 @@ fn demonstrations_without_an_end_are_refused() {
     let mut rng = Rng::with_stream(1, 0);
     let mut d = stream(1.0, 5, 5, 0.02, &mut rng);
     d.end = None;
-    let e = Navigator::fit(&template(16), &[d], 1, 0, Some((DestinationMode::Belief, DestinationConfig::default())))
-        .unwrap_err()
-        .to_string();
+    let e = Navigator::fit(
+        &template(16),
+        &[d],
+        1,
+        0,
+        Some((DestinationMode::Belief, DestinationConfig::default())),
+        &Layout::seed(),
+    )
+    .unwrap_err()
+    .to_string();
     assert!(e.contains("demonstration 0 has no final position"), "{e}");
 }
 
@@ -158,14 +173,14 @@ fn demonstrations_without_an_end_are_refused() {
 fn context_rows_are_now_and_lag_back() {
     let lag = 3;
     let seq: Vec<f64> = (0..7 * PERCEPTION_DIM).map(|i| i as f64).collect();
-    let rows = psdm_sim::navigator::context_rows(&seq, lag);
+    let rows = psdm_sim::navigator::context_rows(&seq, PERCEPTION_DIM, lag);
     assert_eq!(rows.len(), 2 * seq.len());
     let step = |t: usize| &seq[t * PERCEPTION_DIM..(t + 1) * PERCEPTION_DIM];
     for (t, row) in rows.chunks(2 * PERCEPTION_DIM).enumerate() {
         assert_eq!(&row[..PERCEPTION_DIM], step(t), "now, t = {t}");
         assert_eq!(&row[PERCEPTION_DIM..], step(t.saturating_sub(lag)), "back, t = {t}");
     }
-    assert_eq!(psdm_sim::navigator::context_rows(&seq, 0), seq);
+    assert_eq!(psdm_sim::navigator::context_rows(&seq, PERCEPTION_DIM, 0), seq);
 }
 
 /// The navigator builds the same context address step by step in `act` as it
@@ -185,8 +200,8 @@ fn navigator_acts_on_the_context_it_trained_on() {
         demo.motor.extend_from_slice(&[0.1 + 0.01 * t as f64, -0.02 * t as f64]);
     }
     let replay = |lag: usize| {
-        let table = psdm_core::NearestNeighbour::new(address_dim(lag), 2).unwrap();
-        let nav = Navigator::fit(&table, std::slice::from_ref(&demo), 1, lag, None).unwrap();
+        let table = psdm_core::NearestNeighbour::new(address_dim(PERCEPTION_DIM, lag), 2).unwrap();
+        let nav = Navigator::fit(&table, std::slice::from_ref(&demo), 1, lag, None, &Layout::seed()).unwrap();
         nav.predict(&demo.perception, None).unwrap()
     };
     let err = |got: Vec<f64>| got.iter().zip(&demo.motor).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

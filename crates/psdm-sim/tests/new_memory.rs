@@ -8,7 +8,10 @@ use std::path::PathBuf;
 
 use psdm_core::{Demo, Memory, Model, Recall};
 use psdm_sim::navigator::address_dim;
-use psdm_sim::{Arena, DestinationConfig, DestinationMode, Navigator, Outcome, Pose, TrialSpec, record, run_trial};
+use psdm_sim::{
+    Arena, DestinationConfig, DestinationMode, Layout, Navigator, Outcome, PERCEPTION_DIM, Pose, TrialSpec, record,
+    run_trial,
+};
 
 /// Step 1: the type and its trait implementation.
 #[derive(Clone, Debug)]
@@ -90,7 +93,7 @@ fn demos(arena: &Arena) -> Vec<psdm_sim::TrainingDemo> {
         for k in 0..3 {
             let d = record(arena, r, None, Some(100 * i as u64 + k), None).unwrap().demonstration;
             out.push(psdm_sim::TrainingDemo {
-                perception: d.perception.iter().flatten().copied().collect(),
+                perception: d.perception.clone(),
                 motor: d.motor.iter().flatten().copied().collect(),
                 end: d.pose.last().map(|p| [p[0], p[1]]),
                 route: Some(r.name.clone()),
@@ -105,7 +108,15 @@ fn demos(arena: &Arena) -> Vec<psdm_sim::TrainingDemo> {
 #[test]
 fn a_new_memory_kind_drives_the_robot_home() {
     let arena = homing();
-    let nav = Navigator::fit(&MeanOfNearest::new(5, address_dim(0)), &demos(&arena), 1, 0, None).unwrap();
+    let nav = Navigator::fit(
+        &MeanOfNearest::new(5, address_dim(PERCEPTION_DIM, 0)),
+        &demos(&arena),
+        1,
+        0,
+        None,
+        &Layout::seed(),
+    )
+    .unwrap();
     assert_eq!(nav.memory.kind(), "mean-of-nearest");
     assert!(nav.locations() > 1000, "one location per training pair: {}", nav.locations());
     let home = arena.home.unwrap();
@@ -136,9 +147,17 @@ fn a_new_memory_kind_drives_the_robot_home() {
 fn a_new_memory_kind_takes_a_destination_code_and_is_refused_by_the_file() {
     let arena = homing();
     let dest = Some((DestinationMode::Belief, DestinationConfig::default()));
-    let nav = Navigator::fit(&MeanOfNearest::new(5, address_dim(0)), &demos(&arena), 1, 0, dest).unwrap();
+    let nav = Navigator::fit(
+        &MeanOfNearest::new(5, address_dim(PERCEPTION_DIM, 0)),
+        &demos(&arena),
+        1,
+        0,
+        dest,
+        &Layout::seed(),
+    )
+    .unwrap();
     let codes = nav.destinations().unwrap().list.len();
-    assert_eq!(nav.memory.dims(), (address_dim(0) + codes, 2));
+    assert_eq!(nav.memory.dims(), (address_dim(PERCEPTION_DIM, 0) + codes, 2));
     let path = std::env::temp_dir().join(format!("psdm-new-memory-{}.psdm", std::process::id()));
     let e = psdm_sim::navigator::file::save(&nav, &path, &serde_json::Value::Null).unwrap_err().to_string();
     assert!(e.contains("'mean-of-nearest'") && e.contains("cannot be saved"), "{e}");

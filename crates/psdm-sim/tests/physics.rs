@@ -171,7 +171,7 @@ fn the_robot_never_passes_through_walls_or_obstacles() {
         let mut p = Pose::new(start[0], start[1], heading);
         let mut blocked = 0;
         for _ in 0..400 {
-            let (next, b) = advance(&a, &p, 0.4, 0.0);
+            let (next, b) = advance(&a, &p, [0.4, 0.0]);
             assert!(!collides(&a, &next));
             blocked += usize::from(b);
             p = next;

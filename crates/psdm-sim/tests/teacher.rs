@@ -12,7 +12,7 @@ fn example(name: &str) -> Arena {
 
 #[test]
 fn teacher_drives_every_route_of_both_examples_without_collision() {
-    for name in ["homing.toml", "aliasing.toml"] {
+    for name in ["homing.toml", "aliasing.toml", "lidar-homing.toml", "lidar-aliasing.toml"] {
         let a = example(name);
         for route in &a.routes {
             for seed in [None, Some(1), Some(2)] {
@@ -32,7 +32,7 @@ fn teacher_drives_every_route_of_both_examples_without_collision() {
 
 #[test]
 fn teacher_as_a_trial_controller_succeeds_under_the_layers() {
-    for name in ["homing.toml", "aliasing.toml"] {
+    for name in ["homing.toml", "aliasing.toml", "lidar-homing.toml", "lidar-aliasing.toml"] {
         let a = example(name);
         for route in &a.routes {
             let mut t = PurePursuit::for_arena(&a, route);

@@ -133,12 +133,14 @@ def new_memory(
     history: int = 0,
     gamma: str | list[float] = "uniform",
     context_lag: int = 0,
+    perception_dim: int = psdm.PERCEPTION_DIM,
     **params: Any,
 ) -> psdm.NearestNeighbour | psdm.SelfOrganizingSDM | psdm.PredictiveSDM:
     """A fresh memory of `kind` ("nearest-neighbour" | "self-organizing" |
-    "predictive") for a navigator with this `context_lag` (its input_dim is
-    `psdm.address_dim(context_lag)`); `params` go to the SDM constructors."""
-    n = psdm.address_dim(context_lag)
+    "predictive") for a navigator with this `context_lag` of perceptions of
+    `perception_dim` values (its input_dim is `psdm.address_dim(context_lag,
+    perception_dim)`); `params` go to the SDM constructors."""
+    n = psdm.address_dim(context_lag, perception_dim)
     if kind == "nearest-neighbour":
         return psdm.NearestNeighbour(input_dim=n)
     if kind == "self-organizing":
@@ -172,6 +174,7 @@ def build_navigator(
         history=method.history,
         gamma=method.gamma,
         context_lag=lag,
+        perception_dim=demos[0].perception.shape[1],
         **({} if beta is None or method.kind == "nearest-neighbour" else {"beta": beta}),
         **({} if method.init is None else {"init": method.init}),
     )

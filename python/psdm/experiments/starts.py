@@ -99,15 +99,19 @@ def kidnapped(
 
 
 def route_start(arena: psdm.Arena, route: str, n: int, rng: np.random.Generator, p: Protocol = PROTOCOL) -> np.ndarray:
-    """The route's start pose, jittered by up to `start_jitter_m` and `start_jitter_deg`."""
+    """The route's start pose, jittered by up to `start_jitter_m` and `start_jitter_deg`
+    (the heading kept in (-pi, pi])."""
     x, y, h = arena.start_pose(route)
 
     def draw() -> Pose | None:
-        pose = (
+        at = (
             x + float(rng.uniform(-p.start_jitter_m, p.start_jitter_m)),
             y + float(rng.uniform(-p.start_jitter_m, p.start_jitter_m)),
-            h + math.radians(float(rng.uniform(-p.start_jitter_deg, p.start_jitter_deg))),
         )
+        heading = h + math.radians(float(rng.uniform(-p.start_jitter_deg, p.start_jitter_deg)))
+        # A turn's worth off only when past pi: a heading already in range stays as drawn.
+        heading += 2 * math.pi if heading <= -math.pi else -2 * math.pi if heading > math.pi else 0.0
+        pose = (*at, heading)
         return pose if _free(arena, pose) else None
 
     return _sample(n, draw, f"route '{route}': its start is not free for the robot")

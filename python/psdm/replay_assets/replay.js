@@ -24,13 +24,19 @@ const planLine = el("polyline", {id: "plan", fill: "none", stroke: "#1f77b4", "s
 const estDot = el("circle", {id: "estimate", r: 7, fill: "none", stroke: "#1f77b4", "stroke-width": 2.5, visibility: "hidden"});
 const estNose = el("line", {id: "estimate-heading", stroke: "#1f77b4", "stroke-width": 2.5, visibility: "hidden"});
 const A = D.angles, R = D.robot;
-// A perception group's [start, stop) in the layout (psdm.PERCEPTION_LAYOUT).
-const group = name => D.layout.find(g => g[0] === name).slice(1);
+// A perception group's [start, stop) in the layout (the arena's perception_layout); [0, 0] if the body has none.
+const group = name => (D.layout.find(g => g[0] === name) || [name, 0, 0]).slice(1);
+const photoAt = group("photo")[0], tiltedAt = group("tilted")[0], irAt = group("ir")[0], rangeAt = group("range")[0];
+// A laser scanner's bins: a ray from the body centre as long as the bin's least range.
+const rangeRays = A.range.map(() => el("line", {stroke: "#d62728", "stroke-width": 1.5, "stroke-opacity": 0.7}, rays));
 const photoRays = A.photo.map(() => el("line", {stroke: "#e0b000", "stroke-width": 2}, rays));
 const irRays = A.ir.map(() => el("line", {stroke: "#8a3fd0", "stroke-width": 2, "stroke-dasharray": "4 2"}, rays));
 const tiltSpots = A.tilted.map(() => el("circle", {r: 4, stroke: "#0a0", "stroke-width": 1.5}, spots));
 const bumpMarks = A.bump.map(() => el("circle", {r: 5, fill: "red", stroke: "black", visibility: "hidden"}, bumpG));
 const slider = document.getElementById("slider");
+document.getElementById("m0name").textContent = D.motor_names[0];
+document.getElementById("m1name").textContent = D.motor_names[1];
+document.getElementById("m1unit").textContent = D.motor_names[2];
 const $ = id => document.getElementById(id);
 // The current trial (C), its last step (T), its recall marks and sensor scales.
 let C = null, T = 0, current = -1, K = 0, recallMarks = [], photoMax = 1, irMax = 1;
@@ -73,10 +79,12 @@ function draw(i){
   const ray = (line, ang, v, max) => { const a = h + ang, mx = cx + R.photo_mount_radius_m * Math.cos(a), my = cy + R.photo_mount_radius_m * Math.sin(a);
     const len = 0.05 + 0.6 * (v || 0) / max, [x1, y1] = P(mx, my), [x2, y2] = P(mx + len * Math.cos(a), my + len * Math.sin(a));
     line.setAttribute("x1", x1); line.setAttribute("y1", y1); line.setAttribute("x2", x2); line.setAttribute("y2", y2); };
-  A.photo.forEach((ang, j) => ray(photoRays[j], ang, p[j], photoMax));
-  A.ir.forEach((ang, j) => ray(irRays[j], ang, p[12 + j], irMax));
+  A.photo.forEach((ang, j) => ray(photoRays[j], ang, p[photoAt + j], photoMax));
+  A.ir.forEach((ang, j) => ray(irRays[j], ang, p[irAt + j], irMax));
+  A.range.forEach((ang, j) => { const a = h + ang, v = p[rangeAt + j] || 0, [x1, y1] = P(cx, cy), [x2, y2] = P(cx + v * Math.cos(a), cy + v * Math.sin(a));
+    const l = rangeRays[j]; l.setAttribute("x1", x1); l.setAttribute("y1", y1); l.setAttribute("x2", x2); l.setAttribute("y2", y2); });
   A.tilted.forEach((ang, j) => { const a = h + ang, [sx, sy] = P(cx + R.tilted_reach_m * Math.cos(a), cy + R.tilted_reach_m * Math.sin(a));
-    const g = Math.round(255 * Math.max(0, Math.min(1, p[6 + j] || 0)));
+    const g = Math.round(255 * Math.max(0, Math.min(1, p[tiltedAt + j] || 0)));
     tiltSpots[j].setAttribute("cx", sx); tiltSpots[j].setAttribute("cy", sy); tiltSpots[j].setAttribute("fill", `rgb(${g},${g},${g})`); });
   const bits = step < T ? C.bumps[step] : 0;
   A.bump.forEach((ang, j) => { const a = h + ang, [bx, by] = P(cx + (L + 0.02) * Math.cos(a), cy + (L + 0.02) * Math.sin(a));
@@ -91,9 +99,9 @@ function draw(i){
   $("steerside").textContent = m && Math.abs(m[1]) >= 5e-4 ? (m[1] > 0 ? "left" : "right") : "";
   $("steerbar").setAttribute("class", m && m[1] < 0 ? "right" : "");
   const bar = (id, v, max) => { const w = Math.min(60, 60 * Math.abs(v) / max); $(id).setAttribute("x", v >= 0 ? 60 : 60 - w); $(id).setAttribute("width", w); };
-  if (m) { bar("speedbar", m[0], 0.4); bar("steerbar", m[1], 0.6); }
+  if (m) { bar("speedbar", m[0], D.limits[0]); bar("steerbar", m[1], D.limits[1]); }
   $("sensors").innerHTML = "<table>" + D.layout.map(([name, a, b]) => `<tr><td>${name === "ir" ? "IR" : name} 0-${b - a - 1}</td><td>${p.slice(a, b).map(v => num(v, 3)).join(" ")}</td></tr>`).join("")
-    + `<tr><td>bumps</td><td>${[0, 1, 2, 3, 4].map(j => (bits >> j) & 1 ? "&#9679;" : "&#9675;").join(" ")}</td></tr></table>`;
+    + (A.bump.length ? `<tr><td>bumps</td><td>${A.bump.map((_, j) => (bits >> j) & 1 ? "&#9679;" : "&#9675;").join(" ")}</td></tr>` : "") + "</table>";
   if (C.recall) {
     const r = C.recall, sal = r.saliency[k], wh = r.where[k];
     recallMarks.forEach((c, j) => { const w = wh[j];

@@ -49,21 +49,19 @@ impl Layers {
     /// Decides the command of one step from the readings and the navigation command.
     pub fn decide(&mut self, arena: &Arena, r: &Readings, navigation: [f64; 2]) -> Decision {
         let b = &arena.behaviours;
-        let max_steer = arena.robot.max_steering_rad;
-        let angles = &arena.body.mounts.bump_angles_rad;
-        if let Some(i) = (0..BUMPS).find(|&i| r.bump[i]) {
-            let a = angles[i];
+        let robot = &arena.robot;
+        if let Some(a) = bumped_at(arena, r) {
             let front = a.cos() > 0.0;
             // A bump ahead: back off, steering toward the bumped side, which turns the
             // heading away from it. Behind: drive forward, steering away from it.
-            // A bump dead ahead turns away from the side where the floor spots see more obstacle.
+            // A bump dead ahead turns away from the side where the obstacle sensors see more.
             let side = if a.abs() < 1e-9 { self.obstacle_side(arena, r) } else { a.signum() };
             let moving_into = self.recovery_left > 0 && (self.recovery_cmd[0] > 0.0) == front;
             if self.recovery_left == 0 || moving_into {
                 self.recovery_cmd = if front {
-                    [-b.recovery_speed_m_per_s, side * max_steer]
+                    robot.turning(-b.recovery_speed_m_per_s, side)
                 } else {
-                    [b.recovery_speed_m_per_s, -side * max_steer]
+                    robot.turning(b.recovery_speed_m_per_s, -side)
                 };
                 self.recovery_left = b.recovery_steps;
                 self.recovery_left -= 1;
@@ -74,37 +72,32 @@ impl Layers {
             self.recovery_left -= 1;
             return Decision { behaviour: Behaviour::Recovery, command: self.recovery_cmd, collision: false };
         }
-        let seen: Vec<usize> = (0..TILTED).filter(|&i| r.tilted[i] >= b.obstacle_threshold).collect();
-        if !seen.is_empty() {
+        if obstacle_seen(arena, r) {
             let side = self.obstacle_side(arena, r);
             if side != 0.0 {
                 self.avoid_turn = -side;
             }
             return Decision {
                 behaviour: Behaviour::Avoidance,
-                command: [b.avoid_speed_m_per_s, self.avoid_turn * max_steer],
+                command: robot.turning(b.avoid_speed_m_per_s, self.avoid_turn),
                 collision: false,
             };
         }
         Decision { behaviour: Behaviour::Navigation, command: navigation, collision: false }
     }
 
-    /// +1 when the tilted receptors see more obstacle on the left, -1 on the right, else
-    /// the side opposite to the last avoidance turn.
+    /// +1 when the obstacle sensors see more obstacle on the left, -1 on the
+    /// right, else the side opposite to the last avoidance turn.
     fn obstacle_side(&self, arena: &Arena, r: &Readings) -> f64 {
-        let th = arena.behaviours.obstacle_threshold;
         let mut left = 0.0;
         let mut right = 0.0;
-        for i in 0..TILTED {
-            if r.tilted[i] >= th {
-                let a = arena.body.mounts.tilted_angles_rad[i];
-                // Nearer the heading weighs more: it is the more urgent spot.
-                let w = a.cos();
-                if a > 0.0 {
-                    left += w;
-                } else if a < 0.0 {
-                    right += w;
-                }
+        // Nearer the heading weighs more: it is the more urgent spot.
+        for a in obstacles(arena, r) {
+            let w = a.cos();
+            if a > 0.0 {
+                left += w;
+            } else if a < 0.0 {
+                right += w;
             }
         }
         if left > right {
@@ -115,4 +108,41 @@ impl Layers {
             -self.avoid_turn
         }
     }
+}
+
+/// The direction (rad from the heading) of a contact: the first closed bump
+/// switch's mount, or, for a body without switches, where the body touches.
+fn bumped_at(arena: &Arena, r: &Readings) -> Option<f64> {
+    let angles = &arena.body.mounts.bump_angles_rad;
+    if arena.body.has_bumps() {
+        return (0..BUMPS).find(|&i| r.bump[i]).map(|i| angles[i]);
+    }
+    r.contact
+}
+
+/// Range-finder bins within this angle of the heading watch for obstacles.
+const RANGE_WATCH_RAD: f64 = std::f64::consts::FRAC_PI_3;
+
+/// The directions (rad from the heading) where the body's obstacle sensors see
+/// an obstacle: each tilted floor spot reading `obstacle_threshold` or more, and
+/// each range-finder bin within 60 degrees of the heading reading less than
+/// `obstacle_range_m`.
+fn obstacles<'a>(arena: &'a Arena, r: &'a Readings) -> impl Iterator<Item = f64> + 'a {
+    let b = &arena.behaviours;
+    let body = &arena.body;
+    let tilted = (0..TILTED)
+        .filter(move |&i| body.has("tilted") && r.tilted[i] >= b.obstacle_threshold)
+        .map(move |i| body.mounts.tilted_angles_rad[i]);
+    let range = body.scanner.iter().flat_map(move |sc| {
+        sc.bin(&r.ranges)
+            .zip(&sc.bin_angles_rad)
+            .filter(move |(v, a)| a.abs() <= RANGE_WATCH_RAD && *v < b.obstacle_range_m)
+            .map(|(_, &a)| a)
+    });
+    tilted.chain(range)
+}
+
+/// Whether the avoidance layer sees an obstacle.
+pub fn obstacle_seen(arena: &Arena, r: &Readings) -> bool {
+    obstacles(arena, r).next().is_some()
 }

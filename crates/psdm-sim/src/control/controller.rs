@@ -2,9 +2,9 @@
 //! behind its scalers in `navigator`.
 
 use crate::control::teacher::PurePursuit;
-use crate::error::Result;
-use crate::world::arena::Region;
-use crate::world::body::PERCEPTION_DIM;
+use crate::error::{Result, SimError};
+use crate::world::arena::{Arena, Region};
+use crate::world::body::Layout;
 use crate::world::pose::Pose;
 use crate::world::sensors::Readings;
 
@@ -13,7 +13,7 @@ pub struct Observation<'a> {
     pub step: usize,
     pub pose: &'a Pose,
     pub readings: &'a Readings,
-    pub perception: &'a [f64; PERCEPTION_DIM],
+    pub perception: &'a [f64],
     /// What the wheel odometry measured of the last step (forward m, leftward m,
     /// turn rad): the robot's own motion, which a controller may integrate. The
     /// pose is the truth, for the teacher; a learned controller never reads it.
@@ -51,6 +51,27 @@ pub trait Controller {
     /// controllers that do not localise themselves.
     fn localised(&self) -> Option<Localised> {
         None
+    }
+    /// The perception layout the controller was trained on; None for controllers
+    /// that read any body's perception (the teacher, a callable).
+    fn layout(&self) -> Option<&Layout> {
+        None
+    }
+}
+
+/// An error unless `controller` reads the perception of `arena`'s body.
+pub fn check_body(arena: &Arena, controller: &dyn Controller) -> Result<()> {
+    match controller.layout() {
+        Some(l) if *l != arena.body.layout => Err(SimError::argument(
+            "controller",
+            format!(
+                "it was trained on perceptions {} but the arena's robot ({}) perceives {}",
+                l.describe(),
+                arena.name,
+                arena.body.layout.describe()
+            ),
+        )),
+        _ => Ok(()),
     }
 }
 

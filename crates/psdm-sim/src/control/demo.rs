@@ -8,28 +8,47 @@ use psdm_core::rng::Rng;
 use crate::control::teacher::PurePursuit;
 use crate::error::{Result, SimError};
 use crate::world::arena::{Arena, Route};
-use crate::world::body::PERCEPTION_DIM;
+use crate::world::body::{IRS, Layout, PHOTOS, TILTED};
+use crate::world::config::{Drive, RangeConfig, SensorSpec};
 use crate::world::pose::Pose;
 use crate::world::robot::advance;
 use crate::world::sensors::sense;
 
-/// One demonstration: per step the pose, the perception and the motor command.
-#[derive(Clone, Debug, Default, PartialEq)]
+/// One demonstration: per step the pose, the perception and the motor command,
+/// with the body's perception layout and drive that say what the values are.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Demonstration {
     pub time: Vec<f64>,
     pub pose: Vec<[f64; 3]>,
-    pub perception: Vec<[f64; PERCEPTION_DIM]>,
+    /// Row-major: `layout.dim()` values per step.
+    pub perception: Vec<f64>,
     pub motor: Vec<[f64; 2]>,
+    pub layout: Layout,
+    pub drive: Drive,
 }
 
-/// The CSV columns, in order.
-pub fn csv_columns() -> Vec<String> {
+impl Default for Demonstration {
+    fn default() -> Self {
+        Demonstration::empty(Layout::seed(), Drive::Ackermann)
+    }
+}
+
+/// The CSV names of a drive's two motor columns.
+pub fn motor_columns(drive: Drive) -> [&'static str; 2] {
+    match drive {
+        Drive::Ackermann => ["speed", "steering"],
+        Drive::Differential => ["v", "omega"],
+    }
+}
+
+/// The CSV columns of a body, in order: time, the pose, `{group}_{i}` for every
+/// value of the perception layout, the two motor columns.
+pub fn csv_columns(layout: &Layout, drive: Drive) -> Vec<String> {
     let mut c: Vec<String> = ["time", "x", "y", "heading"].iter().map(|s| s.to_string()).collect();
-    c.extend((0..6).map(|i| format!("photo_{i}")));
-    c.extend((0..6).map(|i| format!("tilted_{i}")));
-    c.extend((0..4).map(|i| format!("ir_{i}")));
-    c.push("speed".into());
-    c.push("steering".into());
+    for g in &layout.0 {
+        c.extend((0..g.stop - g.start).map(|i| format!("{}_{i}", g.name)));
+    }
+    c.extend(motor_columns(drive).map(String::from));
     c
 }
 
@@ -37,55 +56,69 @@ pub fn csv_columns() -> Vec<String> {
 pub const MAX_LOG_BYTES: u64 = 4 << 30;
 
 impl Demonstration {
+    /// No steps yet, of a body with this layout and drive.
+    pub fn empty(layout: Layout, drive: Drive) -> Demonstration {
+        Demonstration { time: vec![], pose: vec![], perception: vec![], motor: vec![], layout, drive }
+    }
+
     pub fn len(&self) -> usize {
         self.time.len()
     }
     pub fn is_empty(&self) -> bool {
         self.time.is_empty()
     }
+    /// Values per perception.
+    pub fn dim(&self) -> usize {
+        self.layout.dim()
+    }
+    /// The perception of step `s`.
+    pub fn perception_at(&self, s: usize) -> &[f64] {
+        let n = self.dim();
+        &self.perception[s * n..(s + 1) * n]
+    }
 
     pub fn perception_flat(&self) -> Vec<f64> {
-        self.perception.iter().flatten().copied().collect()
+        self.perception.clone()
     }
     pub fn motor_flat(&self) -> Vec<f64> {
         self.motor.iter().flatten().copied().collect()
     }
 
-    /// Builds a demonstration from columns, checking lengths and finiteness.
+    /// Builds a demonstration from columns (`perception` row-major, the layout's
+    /// dim per step), checking lengths and finiteness.
     pub fn from_parts(
         time: Vec<f64>,
         pose: Vec<[f64; 3]>,
-        perception: Vec<[f64; PERCEPTION_DIM]>,
+        perception: Vec<f64>,
         motor: Vec<[f64; 2]>,
+        layout: Layout,
+        drive: Drive,
         origin: &str,
     ) -> Result<Demonstration> {
         let t = time.len();
+        let log = |message: String| SimError::Log { origin: origin.into(), message };
         if t == 0 {
-            return Err(SimError::Log {
-                origin: origin.into(),
-                message: "no steps; a demonstration needs at least one".into(),
-            });
+            return Err(log("no steps; a demonstration needs at least one".into()));
         }
-        if pose.len() != t || perception.len() != t || motor.len() != t {
-            return Err(SimError::Log {
-                origin: origin.into(),
-                message: format!(
-                    "{t} times but {} poses, {} perceptions, {} motors",
-                    pose.len(),
-                    perception.len(),
-                    motor.len()
-                ),
-            });
+        let n = layout.dim();
+        if n == 0 {
+            return Err(log("a perception of no values; a demonstration needs at least one".into()));
         }
-        let d = Demonstration { time, pose, perception, motor };
-        let cols = csv_columns();
+        if pose.len() != t || perception.len() != t * n || motor.len() != t {
+            return Err(log(format!(
+                "{t} times but {} poses, {} perceptions of {n} values ({}), {} motors",
+                pose.len(),
+                perception.len() as f64 / n.max(1) as f64,
+                layout.describe(),
+                motor.len()
+            )));
+        }
+        let d = Demonstration { time, pose, perception, motor, layout, drive };
+        let cols = csv_columns(&d.layout, d.drive);
         for s in 0..t {
             for (c, v) in d.row(s).iter().enumerate() {
                 if !v.is_finite() {
-                    return Err(SimError::Log {
-                        origin: origin.into(),
-                        message: format!("step {s}, column '{}': {v} is not finite", cols[c]),
-                    });
+                    return Err(log(format!("step {s}, column '{}': {v} is not finite", cols[c])));
                 }
             }
         }
@@ -95,14 +128,14 @@ impl Demonstration {
     fn row(&self, s: usize) -> Vec<f64> {
         let mut r = vec![self.time[s]];
         r.extend_from_slice(&self.pose[s]);
-        r.extend_from_slice(&self.perception[s]);
+        r.extend_from_slice(self.perception_at(s));
         r.extend_from_slice(&self.motor[s]);
         r
     }
 
     /// CSV text; floats in shortest round-trip form, so reading it back is exact.
     pub fn to_csv(&self) -> String {
-        let mut out = csv_columns().join(",");
+        let mut out = csv_columns(&self.layout, self.drive).join(",");
         out.push('\n');
         for s in 0..self.len() {
             let row = self.row(s);
@@ -117,12 +150,17 @@ impl Demonstration {
         out
     }
 
+    /// Reads a CSV log; its header says the body: the perception groups
+    /// (`photo_i`, `tilted_i`, `ir_i`, `range_i`, in the order they first
+    /// appear) and the drive (`speed,steering` a car, `v,omega` a differential
+    /// drive). Columns may come in any order; others are ignored.
     pub fn from_csv(text: &str, origin: &str) -> Result<Demonstration> {
         let err = |message: String| SimError::Log { origin: origin.into(), message };
         let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
         let (_, header) = lines.next().ok_or_else(|| err("empty file; expected a header line".into()))?;
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        let cols = csv_columns();
+        let (layout, drive) = body_of_header(&names).map_err(err)?;
+        let cols = csv_columns(&layout, drive);
         let index: Vec<usize> = cols
             .iter()
             .map(|c| {
@@ -132,13 +170,14 @@ impl Demonstration {
                     .ok_or_else(|| err(format!("missing column '{c}' (expected columns: {})", cols.join(","))))
             })
             .collect::<Result<_>>()?;
+        let n = layout.dim();
         let (mut time, mut pose, mut perception, mut motor) = (vec![], vec![], vec![], vec![]);
+        let mut v = vec![0.0f64; cols.len()];
         for (ln, line) in lines {
             let fields: Vec<&str> = line.split(',').map(str::trim).collect();
             if fields.len() != names.len() {
                 return Err(err(format!("line {}: {} fields, the header has {}", ln + 1, fields.len(), names.len())));
             }
-            let mut v = [0.0f64; 23];
             for (k, &j) in index.iter().enumerate() {
                 v[k] = fields[j].parse::<f64>().map_err(|_| {
                     err(format!("line {}, column '{}': '{}' is not a number", ln + 1, cols[k], fields[j]))
@@ -149,12 +188,10 @@ impl Demonstration {
             }
             time.push(v[0]);
             pose.push([v[1], v[2], v[3]]);
-            let mut p = [0.0; PERCEPTION_DIM];
-            p.copy_from_slice(&v[4..20]);
-            perception.push(p);
-            motor.push([v[20], v[21]]);
+            perception.extend_from_slice(&v[4..4 + n]);
+            motor.push([v[4 + n], v[5 + n]]);
         }
-        Demonstration::from_parts(time, pose, perception, motor, origin)
+        Demonstration::from_parts(time, pose, perception, motor, layout, drive, origin)
     }
 
     pub fn load_csv(path: &Path) -> Result<Demonstration> {
@@ -204,7 +241,7 @@ pub fn record(
     let goal = arena.route_goal(route);
     let deep = goal.radius * b.teacher_goal_fraction;
     let mut rng = seed.map(|s| Rng::with_stream(s, psdm_core::rng::stream::RECORDING));
-    let mut d = Demonstration::default();
+    let mut d = Demonstration::empty(arena.body.layout.clone(), r.drive);
     let mut collisions = 0;
     let limit = max_steps.unwrap_or(arena.trial.max_steps);
     let mut reached = false;
@@ -224,21 +261,28 @@ pub fn record(
         let cmd = teacher.command(&pose);
         d.time.push(step as f64 * r.dt_secs);
         d.pose.push([pose.x, pose.y, pose.heading_rad]);
-        d.perception.push(readings.perception(&arena.sensors));
+        d.perception.extend(readings.perception(&arena.body, &arena.sensors));
         d.motor.push(cmd);
-        let (speed, steer) = match rng.as_mut() {
+        let executed = match rng.as_mut() {
             Some(g) => {
                 wander = wander * decay + wander_kick * g.normal();
                 // Near an obstacle or a wall an operator stops drifting and lets the
-                // teacher steer: the wander is held at 0 while a tilted receptor sees one.
-                if readings.tilted.iter().any(|&v| v >= b.obstacle_threshold) {
+                // teacher steer: the wander is held at 0 while the avoidance layer
+                // would see one.
+                if crate::control::behaviour::obstacle_seen(arena, &readings) {
                     wander = 0.0;
                 }
-                (cmd[0] * (1.0 + r.speed_noise * g.normal()), cmd[1] + r.steering_noise_rad * g.normal() + wander)
+                // The wander is a steering angle; a differential drive turns by
+                // the rate that angle would give the car at this speed.
+                let wander = match r.drive {
+                    Drive::Ackermann => wander,
+                    Drive::Differential => cmd[0] * wander.tan() / r.wheelbase_m,
+                };
+                [cmd[0] * (1.0 + r.speed_noise * g.normal()), cmd[1] + r.steering_noise_rad * g.normal() + wander]
             }
-            None => (cmd[0], cmd[1]),
+            None => cmd,
         };
-        let (next, blocked) = advance(arena, &pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
+        let (next, blocked) = advance(arena, &pose, r.clamp(executed));
         collisions += usize::from(blocked);
         pose = next;
     }
@@ -246,4 +290,45 @@ pub fn record(
         return Err(SimError::argument("route", format!("'{}' starts inside its own goal region", route.name)));
     }
     Ok(RecordReport { demonstration: d, reached_goal: reached, collisions })
+}
+
+/// The layout and drive a CSV header names (see [`Demonstration::from_csv`]).
+fn body_of_header(names: &[&str]) -> std::result::Result<(Layout, Drive), String> {
+    let drive = if names.contains(&"speed") || names.contains(&"steering") {
+        Drive::Ackermann
+    } else if names.contains(&"v") || names.contains(&"omega") {
+        Drive::Differential
+    } else {
+        return Err("no motor columns: expected 'speed,steering' (a car) or 'v,omega' (a differential drive)".into());
+    };
+    let mut sensors: Vec<SensorSpec> = Vec::new();
+    for n in names {
+        let Some((kind, i)) = n.rsplit_once('_') else { continue };
+        if i.parse::<usize>().is_err() {
+            continue;
+        }
+        let spec = match kind {
+            "photo" => SensorSpec::Photo,
+            "tilted" => SensorSpec::Tilted,
+            "ir" => SensorSpec::Ir,
+            "range" => {
+                let bins = (0..).take_while(|k| names.contains(&format!("range_{k}").as_str())).count();
+                SensorSpec::Range(RangeConfig { beams: bins.max(1), bins: bins.max(1), ..RangeConfig::default() })
+            }
+            _ => continue,
+        };
+        if !sensors.iter().any(|s| std::mem::discriminant(s) == std::mem::discriminant(&spec)) {
+            sensors.push(spec);
+        }
+    }
+    let layout = Layout::of(&sensors);
+    if layout.dim() == 0 {
+        return Err(format!(
+            "no perception columns: expected photo_0..{}, tilted_0..{}, ir_0..{} or range_0, range_1, ...",
+            PHOTOS - 1,
+            TILTED - 1,
+            IRS - 1
+        ));
+    }
+    Ok((layout, drive))
 }

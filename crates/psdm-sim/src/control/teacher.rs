@@ -1,6 +1,7 @@
 //! The teacher that stands in for teleoperation: pure pursuit along a route.
 
 use crate::world::arena::{Arena, Route, dist};
+use crate::world::config::{Drive, RobotConfig};
 use crate::world::pose::{Pose, wrap};
 
 #[derive(Clone, Debug)]
@@ -12,12 +13,12 @@ pub struct PurePursuit {
     progress: f64,
     lookahead: f64,
     speed: f64,
-    wheelbase: f64,
-    max_steering: f64,
+    robot: RobotConfig,
 }
 
 impl PurePursuit {
-    pub fn new(route: &Route, lookahead: f64, speed: f64, wheelbase: f64, max_steering: f64) -> Self {
+    /// The teacher of `route` for the robot `robot` (its drive and limits).
+    pub fn new(route: &Route, lookahead: f64, speed: f64, robot: &RobotConfig) -> Self {
         let mut cumulative = vec![0.0];
         for w in route.waypoints.windows(2) {
             let last = cumulative[cumulative.len() - 1];
@@ -29,21 +30,14 @@ impl PurePursuit {
             progress: 0.0,
             lookahead,
             speed,
-            wheelbase,
-            max_steering,
+            robot: robot.clone(),
         }
     }
 
     /// The teacher of an arena: its lookahead and cruising speed, its robot's limits.
     pub fn for_arena(arena: &Arena, route: &Route) -> Self {
         let b = &arena.behaviours;
-        PurePursuit::new(
-            route,
-            b.lookahead_m,
-            b.cruise_speed_m_per_s,
-            arena.robot.wheelbase_m,
-            arena.robot.max_steering_rad,
-        )
+        PurePursuit::new(route, b.lookahead_m, b.cruise_speed_m_per_s, &arena.robot)
     }
 
     pub fn reset(&mut self) {
@@ -94,18 +88,27 @@ impl PurePursuit {
         best.1
     }
 
-    /// The (speed, steering) command for the robot at `pose`.
+    /// The command for the robot at `pose`: the arc through the lookahead point,
+    /// curvature 2 sin(alpha) / ld, or the sharpest turn toward it when it lies
+    /// behind.
     pub fn command(&mut self, pose: &Pose) -> [f64; 2] {
         self.progress = self.project(pose.xy());
         let target = self.point_at(self.progress + self.lookahead);
         let (dx, dy) = (target[0] - pose.x, target[1] - pose.y);
         let ld = (dx * dx + dy * dy).sqrt().max(1e-6);
         let alpha = wrap(dy.atan2(dx) - pose.heading_rad);
-        let steering = if alpha.abs() > std::f64::consts::FRAC_PI_2 {
-            self.max_steering * alpha.signum()
+        if alpha.abs() > std::f64::consts::FRAC_PI_2 {
+            self.robot.turning(self.speed, alpha.signum())
         } else {
-            (2.0 * self.wheelbase * alpha.sin() / ld).atan().clamp(-self.max_steering, self.max_steering)
-        };
-        [self.speed, steering]
+            let r = &self.robot;
+            match r.drive {
+                // atan(wheelbase * curvature), in the order the seed's results were computed in.
+                Drive::Ackermann => [
+                    self.speed,
+                    (2.0 * r.wheelbase_m * alpha.sin() / ld).atan().clamp(-r.max_steering_rad, r.max_steering_rad),
+                ],
+                Drive::Differential => r.along_curvature(self.speed, 2.0 * alpha.sin() / ld),
+            }
+        }
     }
 }

@@ -28,7 +28,6 @@ use rayon::prelude::*;
 
 use crate::error::{Result, SimError};
 use crate::world::arena::{Region, dist};
-use crate::world::body::PERCEPTION_DIM;
 
 /// The defaults of the destination navigator; every arena uses the same.
 #[derive(Clone, Debug, PartialEq)]
@@ -179,10 +178,9 @@ pub fn destinations_for(dests: &[Destination], goal: &Region, radius_m: f64) -> 
 
 /// The noise floor tau: the `quantile` of the distances from every perception of a
 /// demonstration to the nearest perception of the other demonstrations of its own
-/// destination. `perceptions[i]` holds demonstration i's scaled rows; a destination
+/// destination. `perceptions[i]` holds demonstration i's scaled rows of `n`; a destination
 /// with one demonstration contributes nothing. Deterministic whatever the threads.
-pub fn noise_floor(perceptions: &[&[f64]], of: &[usize], quantile: f64) -> Result<f64> {
-    let n = PERCEPTION_DIM;
+pub fn noise_floor(perceptions: &[&[f64]], n: usize, of: &[usize], quantile: f64) -> Result<f64> {
     let mut d: Vec<f64> = (0..perceptions.len())
         .into_par_iter()
         .flat_map_iter(|i| {
@@ -225,28 +223,29 @@ fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
 pub struct RouteBelief {
     tau: f64,
     cap: f64,
-    /// Per destination, the scaled training perceptions (rows of 16).
+    /// Per destination, the scaled training perceptions (rows of `dim`).
     index: Vec<Vec<f64>>,
+    dim: usize,
     /// The destinations that may be believed (all, unless a goal restricts them).
     allowed: Vec<bool>,
     scores: Vec<f64>,
 }
 
 impl RouteBelief {
-    /// `index[g]`: rows of PERCEPTION_DIM scaled perceptions that stand for
-    /// destination g. A destination without rows is never believed.
-    pub fn new(index: Vec<Vec<f64>>, tau: f64, cap: f64) -> Result<RouteBelief> {
+    /// `index[g]`: rows of `dim` scaled perceptions that stand for destination
+    /// g. A destination without rows is never believed.
+    pub fn new(index: Vec<Vec<f64>>, dim: usize, tau: f64, cap: f64) -> Result<RouteBelief> {
         if index.is_empty() {
             return Err(SimError::argument("destinations", "the belief needs at least one destination"));
         }
         if !(tau > 0.0 && tau.is_finite()) {
             return Err(SimError::argument("noise_floor", format!("{tau}: expected a finite number > 0")));
         }
-        if index.iter().any(|r| r.len() % PERCEPTION_DIM != 0) {
-            return Err(SimError::argument("destinations", "index rows must hold 16 values"));
+        if dim == 0 || index.iter().any(|r| r.len() % dim != 0) {
+            return Err(SimError::argument("destinations", format!("index rows must hold {dim} values")));
         }
         let g = index.len();
-        let mut b = RouteBelief { tau, cap, index, allowed: vec![true; g], scores: vec![0.0; g] };
+        let mut b = RouteBelief { tau, cap, index, dim, allowed: vec![true; g], scores: vec![0.0; g] };
         b.reset();
         Ok(b)
     }
@@ -281,7 +280,7 @@ impl RouteBelief {
     /// score, the first on a tie).
     pub fn update(&mut self, p: &[f64]) -> usize {
         for (g, rows) in self.index.iter().enumerate() {
-            let r = rows.chunks_exact(PERCEPTION_DIM).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min).sqrt();
+            let r = rows.chunks_exact(self.dim).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min).sqrt();
             if r.is_finite() && self.scores[g].is_finite() {
                 self.scores[g] -= ((r - self.tau).max(0.0) / self.tau).min(1.0);
             }
@@ -303,7 +302,7 @@ impl RouteBelief {
             if !self.allowed[g] {
                 continue;
             }
-            let r = rows.chunks_exact(PERCEPTION_DIM).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min);
+            let r = rows.chunks_exact(self.dim).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min);
             if r.is_finite() && best.is_none_or(|(_, b)| r < b) {
                 best = Some((g, r));
             }
@@ -337,6 +336,7 @@ impl RouteBelief {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::body::PERCEPTION_DIM;
 
     fn row(v: f64, w: f64) -> Vec<f64> {
         let mut r = vec![0.0; PERCEPTION_DIM];
@@ -376,11 +376,11 @@ mod tests {
         let b: Vec<f64> = [row(0.1, 0.0), row(1.3, 0.0)].concat();
         let lone = row(9.0, 0.0);
         let of = [0, 0, 1];
-        let t = noise_floor(&[&a, &b, &lone], &of, 1.0).unwrap();
+        let t = noise_floor(&[&a, &b, &lone], PERCEPTION_DIM, &of, 1.0).unwrap();
         assert!((t - 0.3).abs() < 1e-12, "{t}");
-        let t = noise_floor(&[&a, &b, &lone], &of, 0.5).unwrap();
+        let t = noise_floor(&[&a, &b, &lone], PERCEPTION_DIM, &of, 0.5).unwrap();
         assert!((t - 0.1).abs() < 1e-12, "{t}");
-        assert!(noise_floor(&[&lone], &[0], 0.99).is_err());
+        assert!(noise_floor(&[&lone], PERCEPTION_DIM, &[0], 0.99).is_err());
     }
 
     /// Two routes look different for 5 steps, then the same for `n` steps: the
@@ -393,7 +393,7 @@ mod tests {
         let own = |w: f64| -> Vec<f64> { (0..5).flat_map(|i| row(-1.0 + i as f64 * 0.2, w)).collect() };
         let idx = vec![[own(1.0), shared.clone()].concat(), [own(-1.0), shared].concat()];
         for n in [10usize, 100, 1000, 5000] {
-            let mut b = RouteBelief::new(idx.clone(), 0.05, 10.0).unwrap();
+            let mut b = RouteBelief::new(idx.clone(), PERCEPTION_DIM, 0.05, 10.0).unwrap();
             for i in 0..5 {
                 assert_eq!(b.update(&row(-1.0 + i as f64 * 0.2, 1.0)), 0);
             }
@@ -412,7 +412,7 @@ mod tests {
     #[test]
     fn a_belief_recovers_from_counter_evidence() {
         let idx = vec![row(0.0, 1.0), row(0.0, -1.0)];
-        let mut b = RouteBelief::new(idx, 0.05, 10.0).unwrap();
+        let mut b = RouteBelief::new(idx, PERCEPTION_DIM, 0.05, 10.0).unwrap();
         for _ in 0..1000 {
             b.update(&row(0.0, 1.0));
         }

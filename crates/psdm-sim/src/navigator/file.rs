@@ -8,8 +8,9 @@ use std::path::Path;
 
 use psdm_core::{CoreError, Extra, Model};
 
-use crate::world::body::PERCEPTION_DIM;
 use serde_json::{Value, json};
+
+use crate::world::body::Layout;
 
 use crate::error::Result;
 use crate::navigator::destination::{Destination, DestinationConfig};
@@ -28,6 +29,7 @@ pub fn header(nav: &Navigator) -> Value {
         "perception": scaler_json(&nav.perception),
         "motor": scaler_json(&nav.motor),
         "context_lag": nav.context_lag(),
+        "layout": nav.layout(),
     });
     if let Some(d) = nav.destinations() {
         let list: Vec<Value> =
@@ -61,7 +63,7 @@ pub fn header(nav: &Navigator) -> Value {
             "confidence": c.confidence,
             "cluster_radius_m": c.cluster_radius_m,
             "cluster_heading_rad": c.cluster_heading_rad,
-            "landmarks": landmarks_json(&g.landmarks),
+            "landmarks": g.landmarks.as_ref().map_or(Value::Null, landmarks_json),
         });
     }
     h
@@ -81,7 +83,11 @@ fn landmarks_json(l: &Landmarks) -> Value {
 }
 
 /// [`landmarks_json`] read back; `bad` names what is wrong.
-fn landmarks_of(v: &Value, bad: impl Fn(String) -> CoreError) -> std::result::Result<Landmarks, CoreError> {
+fn landmarks_of(
+    v: &Value,
+    model: SensorModel,
+    bad: impl Fn(String) -> CoreError,
+) -> std::result::Result<Landmarks, CoreError> {
     let source = |s: &Value| -> Option<Source> {
         let a: [f64; 3] = serde_json::from_value(s.clone()).ok()?;
         (a.iter().all(|x| x.is_finite()) && a[2] >= 0.0).then_some(([a[0], a[1]], a[2]))
@@ -105,17 +111,12 @@ fn landmarks_of(v: &Value, bad: impl Fn(String) -> CoreError) -> std::result::Re
             None => Err(bad(format!("navigator.graph.landmarks.{k} is missing"))),
         }
     };
-    Ok(Landmarks { model: SensorModel::seed(), light, beacons, rms_photo: rms("rms_photo")?, rms_ir: rms("rms_ir")? })
+    Ok(Landmarks { model, light, beacons, rms_photo: rms("rms_photo")?, rms_ir: rms("rms_ir")? })
 }
 
-/// The arrays of the route graph's nodes: name, columns.
-const GRAPH_ARRAYS: [(&str, usize); 5] = [
-    ("graph.pose", 3),
-    ("graph.perception", PERCEPTION_DIM),
-    ("graph.motor", 2),
-    ("graph.demo", 1),
-    ("graph.destination", 1),
-];
+/// The arrays of the route graph's nodes: name, columns (0: the perception's).
+const GRAPH_ARRAYS: [(&str, usize); 5] =
+    [("graph.pose", 3), ("graph.perception", 0), ("graph.motor", 2), ("graph.demo", 1), ("graph.destination", 1)];
 
 fn graph_arrays(n: &Nodes) -> Vec<Extra> {
     let k = n.len();
@@ -129,7 +130,11 @@ fn graph_arrays(n: &Nodes) -> Vec<Extra> {
     GRAPH_ARRAYS
         .iter()
         .zip(data)
-        .map(|(&(name, cols), data)| Extra { name: name.into(), shape: vec![k, cols], data })
+        .map(|(&(name, cols), data)| Extra {
+            name: name.into(),
+            shape: vec![k, if cols == 0 { n.dim } else { cols }],
+            data,
+        })
         .collect()
 }
 
@@ -144,6 +149,7 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
             format!("a memory of kind '{}' has no model-file form and cannot be saved", nav.memory.kind()),
         )
     })?;
+    let dim = nav.layout().dim();
     let mut arrays: Vec<Extra> = nav
         .destinations()
         .map(|d| {
@@ -152,7 +158,7 @@ pub fn save(nav: &Navigator, path: &Path, extra: &Value) -> Result<()> {
                 .enumerate()
                 .map(|(g, rows)| Extra {
                     name: format!("destination.{g}"),
-                    shape: vec![rows.len() / PERCEPTION_DIM, PERCEPTION_DIM],
+                    shape: vec![rows.len() / dim, dim],
                     data: rows.clone(),
                 })
                 .collect()
@@ -187,6 +193,15 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
         Scaler::new(get("center")?, get("scale")?).map_err(|e| bad(e.to_string()).into())
     };
     let (ps, ms) = (scaler("perception")?, scaler("motor")?);
+    let dim = ps.center.len();
+    // Files written before bodies were data have no layout: the one of their dim.
+    let layout = match nav.get("layout") {
+        None => Layout::for_dim(dim),
+        Some(v) => serde_json::from_value::<Layout>(v.clone())
+            .ok()
+            .filter(|l| l.dim() == dim && l.0.windows(2).all(|w| w[0].stop == w[1].start) && l.0.first().is_some_and(|g| g.start == 0))
+            .ok_or_else(|| bad(format!("navigator.layout is not a list of contiguous groups (name, start, stop, unit) of {dim} values in all")))?,
+    };
     // Files written before the context address have no "context_lag": 0.
     let lag = match nav.get("context_lag") {
         None => 0,
@@ -249,8 +264,8 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
                     .iter()
                     .find(|a| a.name == name)
                     .ok_or_else(|| bad(format!("array 'x.{name}' (destination {g}'s perceptions) is missing")))?;
-                if a.shape.len() != 2 || a.shape[1] != PERCEPTION_DIM {
-                    return Err(bad(format!("array 'x.{name}' has shape {:?}; expected (N, 16)", a.shape)).into());
+                if a.shape.len() != 2 || a.shape[1] != dim {
+                    return Err(bad(format!("array 'x.{name}' has shape {:?}; expected (N, {dim})", a.shape)).into());
                 }
                 index.push(a.data.clone());
             }
@@ -259,6 +274,7 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
         }
     };
     let mut nav = built.map_err(|e| bad(e.to_string()))?;
+    nav.set_layout(layout.clone()).map_err(|e| bad(e.to_string()))?;
     // Files written before the replay have no positions of the locations.
     if let Some(a) = arrays.iter().find(|a| a.name == LOCATION_XY) {
         if a.shape != [nav.locations(), 2] {
@@ -298,6 +314,7 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
         let mut cols: Vec<&[f64]> = Vec::new();
         let mut k = None;
         for (name, c) in GRAPH_ARRAYS {
+            let c = if c == 0 { dim } else { c };
             let a = arrays
                 .iter()
                 .find(|a| a.name == name)
@@ -323,15 +340,17 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
         let nodes = Nodes {
             pose: cols[0].chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
             perception: cols[1].to_vec(),
+            dim,
             motor: cols[2].chunks(2).map(|c| [c[0], c[1]]).collect(),
             demo: cols[3].iter().map(|&v| index(v, "demo")).collect::<std::result::Result<_, _>>()?,
             destination: cols[4].iter().map(|&v| index(v, "destination")).collect::<std::result::Result<_, _>>()?,
         };
-        let landmarks = g
-            .get("landmarks")
-            .ok_or_else(|| bad("navigator.graph.landmarks is missing".into()))
-            .and_then(|l| landmarks_of(l, bad))?;
-        nav.set_graph(nodes, config, Some(landmarks)).map_err(|e| bad(e.to_string()))?;
+        let landmarks = match (g.get("landmarks"), SensorModel::seed(&layout)) {
+            (None, _) => return Err(bad("navigator.graph.landmarks is missing".into()).into()),
+            (Some(Value::Null), _) | (Some(_), None) => None,
+            (Some(l), Some(model)) => Some(landmarks_of(l, model, bad)?),
+        };
+        nav.set_graph(nodes, config, landmarks).map_err(|e| bad(e.to_string()))?;
     } else if nav.destinations().is_some_and(|d| d.mode == DestinationMode::Graph) {
         return Err(bad("a graph navigator without navigator.graph".into()).into());
     }

@@ -15,7 +15,7 @@
 
 use rayon::prelude::*;
 
-use crate::world::body::{IRS, Mounts, PHOTOS, TILTED};
+use crate::world::body::{IRS, Layout, Mounts, PHOTOS};
 use crate::world::config::{RobotConfig, SensorConfig};
 use crate::world::sensors::lambert;
 
@@ -24,26 +24,40 @@ const WIDEN_M: f64 = 5.0;
 const GRID_M: f64 = 0.5;
 
 /// The sensors' geometry the landmarks are fitted and predicted with: the seed's
-/// body (the default sensors and robot), as every arena without its own
-/// `[sensors]` and `[robot]` tables has.
+/// photoreceptors and IR receivers (the default sensors and robot, as every arena
+/// without its own `[sensors]` and `[robot]` tables has), and where their values
+/// sit in the perception.
 #[derive(Clone, Debug)]
 pub struct SensorModel {
     mounts: Mounts,
     mount_radius_m: f64,
     body_offset_m: f64,
     reference_intensity: f64,
+    /// Where the photoreceptors' and the IR receivers' values start in a perception.
+    photo_at: usize,
+    ir_at: usize,
 }
 
 impl SensorModel {
-    pub fn seed() -> SensorModel {
+    /// The seed's receptors where `layout` holds them; None for a perception
+    /// without both the photoreceptor ring and the IR receivers (no landmarks).
+    pub fn seed(layout: &Layout) -> Option<SensorModel> {
+        let (photo, ir) = (layout.slice("photo")?, layout.slice("ir")?);
         let s = SensorConfig::default();
         let mounts = Mounts::new(&s).expect("the default sensors are valid");
-        SensorModel {
+        Some(SensorModel {
             mounts,
             mount_radius_m: s.photo_mount_radius_m,
             body_offset_m: RobotConfig::default().body_offset_m,
             reference_intensity: s.reference_intensity,
-        }
+            photo_at: photo.start,
+            ir_at: ir.start,
+        })
+    }
+
+    /// The photoreceptors' and the IR receivers' values of a perception.
+    pub fn split(&self, raw: &[f64]) -> ([f64; PHOTOS], [f64; IRS]) {
+        (std::array::from_fn(|j| raw[self.photo_at + j]), std::array::from_fn(|j| raw[self.ir_at + j]))
     }
 
     fn compress(&self, i: f64) -> f64 {
@@ -105,8 +119,7 @@ impl Landmarks {
             (x0, y0, x1, y1) = (x0.min(p[0]), y0.min(p[1]), x1.max(p[0]), y1.max(p[1]));
         }
         let region = [x0 - WIDEN_M, y0 - WIDEN_M, x1 + WIDEN_M, y1 + WIDEN_M];
-        let photo_obs: Vec<[f64; PHOTOS]> = raw.iter().map(|r| std::array::from_fn(|j| r[j])).collect();
-        let ir_obs: Vec<[f64; IRS]> = raw.iter().map(|r| std::array::from_fn(|j| r[PHOTOS + TILTED + j])).collect();
+        let (photo_obs, ir_obs): (Vec<[f64; PHOTOS]>, Vec<[f64; IRS]>) = raw.iter().map(|r| model.split(r)).unzip();
         // The receptors at every pose, once: the candidate sources of the searches
         // below change, the poses do not (the same values as computed per call).
         let photo_rx: Vec<[Receptor; PHOTOS]> =

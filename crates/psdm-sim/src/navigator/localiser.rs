@@ -19,7 +19,7 @@ use psdm_core::rng::Rng;
 
 use crate::navigator::landmarks::Landmarks;
 use crate::navigator::route_graph::RouteGraph;
-use crate::world::body::{IRS, PERCEPTION_DIM, PHOTOS, TILTED};
+use crate::world::body::{IRS, PHOTOS};
 use crate::world::pose::wrap;
 
 /// The particles' own random stream: a fixed seed, so that a trial's result
@@ -104,7 +104,7 @@ impl Localiser {
     pub fn step(
         &mut self,
         graph: &RouteGraph,
-        landmarks: &Landmarks,
+        landmarks: Option<&Landmarks>,
         raw: &[f64],
         perception: &[f64],
         odometry: Option<[f64; 3]>,
@@ -127,7 +127,7 @@ impl Localiser {
         let unknown = -0.5 * UNKNOWN_SIGMAS * UNKNOWN_SIGMAS;
         let c = &graph.config;
         self.loglik.resize(self.particles.len(), 0.0);
-        let weigh = Weigh::new(landmarks, raw);
+        let weigh = landmarks.map(|l| Weigh::new(l, raw));
         // The perception's squared distance to every node's, once per step.
         let d2: Vec<f64> = (0..graph.nodes.len()).map(|u| sq_dist(perception, graph.perception(u))).collect();
         for (p, ll) in self.particles.iter().zip(self.loglik.iter_mut()) {
@@ -147,7 +147,7 @@ impl Localiser {
             } else {
                 0.0
             };
-            *ll = appearance + weigh.loglik(*p);
+            *ll = appearance + weigh.as_ref().map_or(0.0, |w| w.loglik(*p));
         }
         // The mean likelihood of this step under the weights so far (augmented MCL).
         self.logw.resize(self.particles.len(), 0.0);
@@ -183,19 +183,20 @@ impl Localiser {
         let m = ((fresh * n as f64).round() as usize).min(n);
         let mut next = systematic(&self.particles, &w, n - m, self.rng.uniform());
         next.extend(self.fresh(graph, &d2, m / 2));
-        next.extend(self.fresh_anywhere(graph, &weigh, m - m / 2));
+        next.extend(self.fresh_anywhere(graph, weigh.as_ref(), m - m / 2));
         self.particles = next;
         self.logw = vec![0.0; self.particles.len()];
     }
 
     /// `m` particles: of 10 m poses drawn uniformly (at most as many as the
-    /// configured particles), those the landmarks explain best.
-    fn fresh_anywhere(&mut self, graph: &RouteGraph, weigh: &Weigh, m: usize) -> Vec<[f64; 3]> {
+    /// configured particles), those the landmarks explain best (without
+    /// landmarks, the first m).
+    fn fresh_anywhere(&mut self, graph: &RouteGraph, weigh: Option<&Weigh>, m: usize) -> Vec<[f64; 3]> {
         let draws = (10 * m).min(graph.config.particles).max(m);
         let mut cands: Vec<(f64, [f64; 3])> = (0..draws)
             .map(|_| {
                 let p = uniform_pose(&mut self.rng, graph.bounds());
-                (weigh.loglik(p), p)
+                (weigh.map_or(0.0, |w| w.loglik(p)), p)
             })
             .collect();
         cands.sort_by(|a, b| b.0.total_cmp(&a.0));
@@ -229,7 +230,7 @@ impl Localiser {
 }
 
 fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    debug_assert_eq!(a.len(), PERCEPTION_DIM);
+    debug_assert_eq!(a.len(), b.len());
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 
@@ -287,12 +288,8 @@ struct Weigh<'a> {
 impl<'a> Weigh<'a> {
     fn new(landmarks: &'a Landmarks, raw: &[f64]) -> Weigh<'a> {
         let floor = |s: f64| if s.is_finite() { s.max(MIN_SIGMA) } else { f64::INFINITY };
-        Weigh {
-            landmarks,
-            photo: std::array::from_fn(|j| raw[j]),
-            ir: std::array::from_fn(|j| raw[PHOTOS + TILTED + j]),
-            sigma: (floor(landmarks.rms_photo), floor(landmarks.rms_ir)),
-        }
+        let (photo, ir) = landmarks.model.split(raw);
+        Weigh { landmarks, photo, ir, sigma: (floor(landmarks.rms_photo), floor(landmarks.rms_ir)) }
     }
 
     fn loglik(&self, p: [f64; 3]) -> f64 {

@@ -32,15 +32,15 @@ use crate::navigator::localiser::Localiser;
 use crate::navigator::route_graph::{GraphConfig, Nodes, RouteGraph};
 use crate::navigator::scaler::Scaler;
 use crate::world::arena::Region;
-use crate::world::body::PERCEPTION_DIM;
+use crate::world::body::Layout;
 use crate::world::pose::wrap;
 
 /// The lowest log-belief a code carries (a destination a goal rules out: weight
 /// e^(-1000 kappa), nothing).
 const LOG_FLOOR: f64 = 1000.0;
 
-/// A demonstration as the navigator trains on it: raw perceptions (T x 16) and
-/// motors (T x 2), row-major, where it ended (needed by the destinations) and the
+/// A demonstration as the navigator trains on it: raw perceptions (T x n, n the
+/// perception's values) and motors (T x 2), row-major, where it ended (needed by the destinations) and the
 /// route it followed, if known (names the destination).
 #[derive(Clone, Debug, Default)]
 pub struct TrainingDemo {
@@ -63,9 +63,9 @@ impl TrainingDemo {
         route: Option<String>,
         what: &str,
     ) -> Result<TrainingDemo> {
-        let (t, tp) = (perception.len() / PERCEPTION_DIM, poses.len() / 3);
+        let (t, tp) = (motor.len() / 2, poses.len() / 3);
         if tp == 0 || tp != t || poses.len() % 3 != 0 {
-            let want = format!("{t} rows of 3 (one per perception)");
+            let want = format!("{t} rows of 3 (one per motor command)");
             return Err(psdm_core::CoreError::dimension(what, want, format!("{} values", poses.len())).into());
         }
         let xy: Vec<f64> = poses.chunks(3).flat_map(|r| [r[0], r[1]]).collect();
@@ -141,12 +141,25 @@ impl RecallTable {
 }
 
 /// The navigator's scalers fitted on demonstrations (row-major perceptions with
-/// PERCEPTION_DIM columns and motors with 2), and every demonstration scaled by
-/// them: (scaled perceptions, scaled motors).
-pub fn scale_demonstrations(demos: &[TrainingDemo]) -> Result<(Scaler, Scaler, Vec<OwnedDemo>)> {
+/// `dim` columns and motors with 2), and every demonstration scaled by them:
+/// (scaled perceptions, scaled motors). An error names a demonstration whose
+/// perceptions are not `dim` per motor command.
+pub fn scale_demonstrations(demos: &[TrainingDemo], dim: usize) -> Result<(Scaler, Scaler, Vec<OwnedDemo>)> {
+    for (i, d) in demos.iter().enumerate() {
+        if d.perception.len() != dim * (d.motor.len() / 2) {
+            return Err(SimError::argument(
+                "demonstrations",
+                format!(
+                    "demonstration {i} has {} perception values for {} motor commands; the memory's address takes perceptions of {dim} values",
+                    d.perception.len(),
+                    d.motor.len() / 2
+                ),
+            ));
+        }
+    }
     let all_p: Vec<f64> = demos.iter().flat_map(|d| d.perception.iter().copied()).collect();
     let all_m: Vec<f64> = demos.iter().flat_map(|d| d.motor.iter().copied()).collect();
-    let ps = Scaler::fit(&all_p, PERCEPTION_DIM, "demonstrations: perceptions")?;
+    let ps = Scaler::fit(&all_p, dim, "demonstrations: perceptions")?;
     let ms = Scaler::fit(&all_m, 2, "demonstrations: motors")?;
     let scaled = demos.iter().map(|d| (ps.forward_rows(&d.perception), ms.forward_rows(&d.motor))).collect();
     Ok((ps, ms, scaled))
@@ -167,11 +180,11 @@ fn check_lag(context_lag: usize) -> Result<()> {
     Ok(())
 }
 
-/// Rows [p_t, p_{t-L}] of a scaled sequence (PERCEPTION_DIM columns), with p_0 in
-/// place of p_{t-L} while t < L: the addresses the navigator builds step by step
-/// in `act` (the same builder). With L = 0 the rows are returned as they are.
-pub fn context_rows(scaled: &[f64], lag: usize) -> Vec<f64> {
-    Address::new(lag, 0).rows(scaled, None)
+/// Rows [p_t, p_{t-L}] of a scaled sequence (`dim` columns), with p_0 in place
+/// of p_{t-L} while t < L: the addresses the navigator builds step by step in
+/// `act` (the same builder). With L = 0 the rows are returned as they are.
+pub fn context_rows(scaled: &[f64], dim: usize, lag: usize) -> Vec<f64> {
+    Address::new(dim, lag, 0).rows(scaled, None)
 }
 
 /// Where the destination code in the address comes from.
@@ -269,6 +282,8 @@ pub struct Navigator {
     location_xy: Option<Vec<f64>>,
     /// The graph navigator's route graph and where it believes it is.
     graph: Option<Box<GraphState>>,
+    /// What the perception's values are (model files record it).
+    layout: Layout,
 }
 
 /// The route graph, the localiser on it, and the plan to the told goal.
@@ -276,7 +291,8 @@ pub struct Navigator {
 pub struct GraphState {
     pub graph: RouteGraph,
     /// The light and beacons as the demonstrations show them.
-    pub landmarks: Landmarks,
+    /// None: the perception has no photoreceptor ring and IR receivers.
+    pub landmarks: Option<Landmarks>,
     localiser: Localiser,
     /// The cost-to-go of every node to the told goal (empty before one is told).
     ctg: Vec<f64>,
@@ -350,9 +366,15 @@ impl GraphState {
         Some([self.cruise, self.graph.steer_per_curvature() * 2.0 * side.sin() / KEEP_CLEAR_M])
     }
 
-    /// The state around `graph`, whose nodes' perceptions `perception` scaled,
-    /// with `landmarks` (None: fitted on the nodes).
-    fn new(graph: RouteGraph, perception: &Scaler, landmarks: Option<Landmarks>) -> Result<GraphState> {
+    /// The state around `graph`, whose nodes' perceptions (of `layout`)
+    /// `perception` scaled, with `landmarks` (None: fitted on the nodes where the
+    /// layout has the seed's photoreceptors and IR receivers).
+    fn new(
+        graph: RouteGraph,
+        perception: &Scaler,
+        layout: &Layout,
+        landmarks: Option<Landmarks>,
+    ) -> Result<GraphState> {
         if graph.steer_per_curvature() <= 0.0 {
             return Err(SimError::argument(
                 "demonstrations",
@@ -360,16 +382,17 @@ impl GraphState {
             ));
         }
         let localiser = Localiser::new(&graph);
-        let landmarks = landmarks.unwrap_or_else(|| {
+        let landmarks = landmarks.or_else(|| {
+            let model = SensorModel::seed(layout)?;
             let raw: Vec<Vec<f64>> = (0..graph.nodes.len())
                 .map(|u| {
-                    let mut o = vec![0.0; PERCEPTION_DIM];
+                    let mut o = vec![0.0; graph.nodes.dim];
                     perception.inverse(graph.perception(u), &mut o);
                     o
                 })
                 .collect();
             let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
-            Landmarks::fit(SensorModel::seed(), &graph.nodes.pose, &views)
+            Some(Landmarks::fit(model, &graph.nodes.pose, &views))
         });
         let cruise = graph.nodes.motor.iter().map(|m| m[0]).sum::<f64>() / graph.nodes.len() as f64;
         Ok(GraphState {
@@ -391,7 +414,7 @@ impl GraphState {
     /// steering per curvature times 2 sin(alpha) / distance, alpha its bearing),
     /// at the speed the demonstration was driven at there. None: lost.
     fn follow(&mut self, raw: &[f64], scaled: &[f64], odometry: Option<[f64; 3]>, tau: f64) -> Option<[f64; 2]> {
-        self.localiser.step(&self.graph, &self.landmarks, raw, scaled, odometry, tau);
+        self.localiser.step(&self.graph, self.landmarks.as_ref(), raw, scaled, odometry, tau);
         self.plan.clear();
         let (pose, weight) = self.localiser.estimate()?;
         // Confident, and where it was a step ago (moved as the odometry says).
@@ -438,7 +461,7 @@ impl GraphState {
 
 /// What a navigator with destinations is built from: the destinations (`list`),
 /// how it picks one (`mode`) and the belief's settings (`config`), `index[g]` the
-/// scaled training perceptions of destination g (rows of 16) and `noise_floor`
+/// scaled training perceptions of destination g (rows of the perception's values) and `noise_floor`
 /// tau of the route belief (docs/memories.md).
 pub struct DestinationSetup {
     pub mode: DestinationMode,
@@ -450,7 +473,9 @@ pub struct DestinationSetup {
 
 impl Navigator {
     /// `context_lag` = 0 addresses the memory with the perception alone (the seed);
-    /// L > 0 with [p_t, p_{t-L}], and then the memory's input_dim must be 2 x 16.
+    /// L > 0 with [p_t, p_{t-L}], and then the memory's input_dim must be 2 x n (n
+    /// the perception scaler's dimension). The layout is the seed's for n = 16,
+    /// else one group of n values (see [`Self::set_layout`]).
     pub fn new(memory: Box<dyn Memory>, perception: Scaler, motor: Scaler, context_lag: usize) -> Result<Navigator> {
         Navigator::build(memory, perception, motor, context_lag, None)
     }
@@ -472,7 +497,7 @@ impl Navigator {
                 format!("{g} destinations and an index of {}; expected as many, at least one", index.len()),
             ));
         }
-        let belief = RouteBelief::new(index, noise_floor, config.cap)?;
+        let belief = RouteBelief::new(index, scalers.0.center.len(), noise_floor, config.cap)?;
         let votes = vec![0; list.len()];
         let dest = Destinations { mode, list, config, belief, told: None, votes, voted: 0 };
         Navigator::build(memory, scalers.0, scalers.1, context_lag, Some(dest))
@@ -487,11 +512,12 @@ impl Navigator {
     ) -> Result<Navigator> {
         check_lag(context_lag)?;
         let (n, k) = memory.dims();
+        let dim = perception.center.len();
         let codes = destinations.as_ref().map_or(0, |d| d.list.len());
-        let want = address_dim(context_lag) + codes;
+        let want = address_dim(dim, context_lag) + codes;
         if n != want {
             let why = if context_lag == 0 && codes == 0 {
-                format!("the robot's perception has {PERCEPTION_DIM} values")
+                format!("the robot's perception has {dim} values")
             } else if codes == 0 {
                 format!(
                     "a navigator with context_lag {context_lag} addresses it with {want} values (the perception and the one {context_lag} steps back)"
@@ -509,10 +535,10 @@ impl Navigator {
                 format!("output_dim is {k}; the robot takes 2 (speed, steering)"),
             ));
         }
-        if perception.center.len() != PERCEPTION_DIM || motor.center.len() != k {
+        if dim == 0 || motor.center.len() != k {
             return Err(SimError::argument(
                 "scaler",
-                format!("expected {PERCEPTION_DIM} perception and {k} motor dimensions"),
+                format!("{dim} perception and {} motor dimensions; expected at least 1 and {k}", motor.center.len()),
             ));
         }
         Ok(Navigator {
@@ -521,7 +547,8 @@ impl Navigator {
             motor,
             context_lag,
             destinations,
-            address: Address::new(context_lag, codes),
+            address: Address::new(dim, context_lag, codes),
+            layout: Layout::for_dim(dim),
             action: vec![0.0; k],
             location_xy: None,
             graph: None,
@@ -568,39 +595,47 @@ impl Navigator {
 
     /// Fits scalers on the demonstrations, then a fresh copy of `memory` on the
     /// scaled data (with context and destination codes as asked), and returns the
-    /// navigator around it. `memory`'s input_dim must be `address_dim(context_lag)`;
-    /// with destinations the fitted memory has one more dimension per destination.
+    /// navigator around it. `memory`'s input_dim must be
+    /// `address_dim(n, context_lag)`, n the values of a perception (of
+    /// `layout`); with destinations the fitted memory has one more dimension per
+    /// destination.
     pub fn fit(
         memory: &dyn Memory,
         demos: &[TrainingDemo],
         epochs: usize,
         context_lag: usize,
         destinations: Option<(DestinationMode, DestinationConfig)>,
+        layout: &Layout,
     ) -> Result<Navigator> {
         check_lag(context_lag)?;
         let (n, k) = memory.dims();
-        let want = address_dim(context_lag);
+        let dim = layout.dim();
+        let want = address_dim(dim, context_lag);
         if n != want || k != 2 {
             let ctx = if context_lag > 0 { format!(" with context_lag {context_lag}") } else { String::new() };
             return Err(SimError::argument(
                 "memory",
-                format!("input_dim {n} and output_dim {k}; a navigator{ctx} needs {want} and 2"),
+                format!(
+                    "input_dim {n} and output_dim {k}; a navigator{ctx} of perceptions of {dim} values ({}) needs {want} and 2",
+                    layout.describe()
+                ),
             ));
         }
-        let (ps, ms, scaled) = scale_demonstrations(demos)?;
+        let (ps, ms, scaled) = scale_demonstrations(demos, dim)?;
         // The positions of every training step, when every demonstration has them.
         let xy: Option<Vec<f64>> = demos
             .iter()
-            .map(|d| d.xy.as_ref().filter(|v| v.len() == 2 * (d.perception.len() / PERCEPTION_DIM)))
+            .map(|d| d.xy.as_ref().filter(|v| v.len() == d.motor.len()))
             .collect::<Option<Vec<_>>>()
             .map(|v| v.into_iter().flatten().copied().collect());
         let Some((mode, config)) = destinations else {
             // The memory's addresses: the scaled perceptions, with the context if asked.
-            let mut builder = Address::new(context_lag, 0);
+            let mut builder = Address::new(dim, context_lag, 0);
             let addressed: Vec<OwnedDemo> = scaled.iter().map(|(p, m)| (builder.rows(p, None), m.clone())).collect();
             let mut mem = memory.clone_box();
             mem.fit(&borrowed(&addressed, want)?, epochs)?;
             let mut nav = Navigator::new(mem, ps, ms, context_lag)?;
+            nav.set_layout(layout.clone())?;
             if let Some(xy) = xy {
                 let rows: Vec<f64> = addressed.iter().flat_map(|(p, _)| p.iter().copied()).collect();
                 nav.location_xy = Some(nav.learned_where(&rows, &xy, want));
@@ -621,8 +656,8 @@ impl Navigator {
         let (list, of) = group_ends(&ends, &routes, config.radius_m);
         let g = list.len();
         let views: Vec<&[f64]> = scaled.iter().map(|(p, _)| p.as_slice()).collect();
-        let tau = noise_floor(&views, &of, config.noise_quantile)?;
-        let mut builder = Address::new(context_lag, g);
+        let tau = noise_floor(&views, dim, &of, config.noise_quantile)?;
+        let mut builder = Address::new(dim, context_lag, g);
         let coded: Vec<OwnedDemo> = scaled
             .iter()
             .zip(&of)
@@ -636,10 +671,11 @@ impl Navigator {
         }
         let setup = DestinationSetup { mode, list, config, index, noise_floor: tau };
         let mut nav = Navigator::with_destinations(mem, (ps, ms), context_lag, setup)?;
+        nav.set_layout(layout.clone())?;
         if mode == DestinationMode::Graph {
             let mut rows = Vec::with_capacity(demos.len());
             for (i, (d, (p, _))) in demos.iter().zip(&scaled).enumerate() {
-                let xy = d.xy.as_deref().filter(|v| v.len() == 2 * (d.perception.len() / PERCEPTION_DIM));
+                let xy = d.xy.as_deref().filter(|v| v.len() == d.motor.len());
                 let xy = xy.ok_or_else(|| {
                     SimError::argument(
                         "demonstrations",
@@ -657,6 +693,25 @@ impl Navigator {
             nav.location_xy = Some(nav.learned_where(&rows, &xy, want + g));
         }
         Ok(nav)
+    }
+
+    /// What the perception's values are.
+    pub fn layout(&self) -> &Layout {
+        &self.layout
+    }
+
+    /// Names the perception's values (a model file records them); an error if
+    /// the layout's dimension is not the navigator's.
+    pub fn set_layout(&mut self, layout: Layout) -> Result<()> {
+        let n = self.perception.center.len();
+        if layout.dim() != n {
+            return Err(SimError::argument(
+                "layout",
+                format!("{} ({} values); the navigator's perceptions have {n}", layout.describe(), layout.dim()),
+            ));
+        }
+        self.layout = layout;
+        Ok(())
     }
 
     pub fn context_lag(&self) -> usize {
@@ -681,7 +736,7 @@ impl Navigator {
             return Err(SimError::argument("graph", format!("a node of destination {bad}; there are {g}")));
         }
         let graph = RouteGraph::new(nodes, config)?;
-        self.graph = Some(Box::new(GraphState::new(graph, &self.perception, landmarks)?));
+        self.graph = Some(Box::new(GraphState::new(graph, &self.perception, &self.layout, landmarks)?));
         Ok(())
     }
 
@@ -720,10 +775,11 @@ impl Navigator {
     /// (forward m, leftward m, turn rad), which the graph navigator integrates;
     /// None: not known (the graph navigator's particles then diffuse).
     pub fn act_moved(&mut self, perception: &[f64], odometry: Option<[f64; 3]>) -> Result<[f64; 2]> {
-        if perception.len() != PERCEPTION_DIM {
+        let dim = self.layout.dim();
+        if perception.len() != dim {
             return Err(SimError::argument(
                 "perception",
-                format!("expected {PERCEPTION_DIM} values, got {}", perception.len()),
+                format!("expected {dim} values ({}), got {}", self.layout.describe(), perception.len()),
             ));
         }
         if let Some(d) = &self.destinations
@@ -735,7 +791,7 @@ impl Navigator {
                 "this navigator is told the goal: call set_goal((x, y, radius)) or run it with run_trial(goal=...)",
             ));
         }
-        let mut now = [0.0; PERCEPTION_DIM];
+        let mut now = vec![0.0; dim];
         self.perception.forward(perception, &mut now);
         self.address.push(&now);
         if let Some(d) = self.destinations.as_mut() {
@@ -786,7 +842,7 @@ impl Navigator {
 }
 
 impl Navigator {
-    /// The commands (T x 2, row-major) for raw perceptions (T x 16, row-major) from
+    /// The commands (T x 2, row-major) for raw perceptions (T x n, row-major) from
     /// an empty history, told `goal` if given; `self` is left untouched.
     pub fn predict(&self, perceptions: &[f64], goal: Option<&Region>) -> Result<Vec<f64>> {
         let steps = self.run_from_empty(perceptions, goal, |_, command| Ok(command))?;
@@ -805,7 +861,7 @@ impl Navigator {
         Ok(RecallTable::pack(&self.recall(perceptions, goal, k)?, k, self.location_xy()))
     }
 
-    /// Runs a copy of the navigator over raw perceptions (rows of 16) from an empty
+    /// Runs a copy of the navigator over raw perceptions (rows of n) from an empty
     /// history, told `goal` if given, and keeps `each(copy, command)` of every step.
     fn run_from_empty<T>(
         &self,
@@ -818,8 +874,9 @@ impl Navigator {
         if let Some(g) = goal {
             nav.set_goal(g)?;
         }
-        let mut out = Vec::with_capacity(perceptions.len() / PERCEPTION_DIM);
-        for row in perceptions.chunks(PERCEPTION_DIM) {
+        let dim = self.layout.dim();
+        let mut out = Vec::with_capacity(perceptions.len() / dim);
+        for row in perceptions.chunks(dim) {
             psdm_core::cancel::check()?;
             let command = nav.act(row)?;
             out.push(each(&nav, command)?);
@@ -889,6 +946,9 @@ impl Controller for Navigator {
     }
     fn belief(&self) -> Option<Vec<f64>> {
         self.destinations.as_ref().map(|d| d.probabilities())
+    }
+    fn layout(&self) -> Option<&Layout> {
+        Some(&self.layout)
     }
     /// The graph navigator's confident estimate and its plan's nodes.
     fn localised(&self) -> Option<Localised> {

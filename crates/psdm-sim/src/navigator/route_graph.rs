@@ -20,7 +20,6 @@ use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
 use crate::error::{Result, SimError};
-use crate::world::body::PERCEPTION_DIM;
 use crate::world::pose::wrap;
 
 /// The graph navigator's settings; every arena uses the same.
@@ -128,8 +127,10 @@ pub type DemoRows<'a> = (&'a [f64], &'a [f64], &'a [f64], usize);
 pub struct Nodes {
     /// Position (m) and heading (rad) of each node.
     pub pose: Vec<[f64; 3]>,
-    /// Scaled perceptions, PERCEPTION_DIM per node.
+    /// Scaled perceptions, `dim` per node.
     pub perception: Vec<f64>,
+    /// Values per perception.
+    pub dim: usize,
     /// The speed and steering the demonstration was driven with at the node.
     pub motor: Vec<[f64; 2]>,
     /// The demonstration and destination of each node.
@@ -148,10 +149,11 @@ impl Nodes {
     /// Nodes every `spacing` m along each demonstration. Per demonstration: scaled
     /// perceptions (T x 16), raw motors (T x 2), positions (T x 2), destination.
     pub fn sample(demos: &[DemoRows], spacing: f64) -> Nodes {
-        let n = PERCEPTION_DIM;
         let mut out = Nodes::default();
         for (i, &(p, m, xy, dest)) in demos.iter().enumerate() {
             let steps = xy.len() / 2;
+            let n = p.len() / steps.max(1);
+            out.dim = n;
             let at = |t: usize| [xy[2 * t], xy[2 * t + 1]];
             let mut kept: Vec<usize> = Vec::new();
             for t in 0..steps {
@@ -211,7 +213,8 @@ impl RouteGraph {
         config.validate()?;
         let k = nodes.len();
         if k < 2
-            || nodes.perception.len() != k * PERCEPTION_DIM
+            || nodes.dim == 0
+            || nodes.perception.len() != k * nodes.dim
             || nodes.motor.len() != k
             || nodes.demo.len() != k
             || nodes.destination.len() != k
@@ -395,7 +398,8 @@ impl RouteGraph {
     }
 
     pub fn perception(&self, u: usize) -> &[f64] {
-        &self.nodes.perception[u * PERCEPTION_DIM..(u + 1) * PERCEPTION_DIM]
+        let n = self.nodes.dim;
+        &self.nodes.perception[u * n..(u + 1) * n]
     }
 
     /// The cost-to-go of every node to the last node of a demonstration of one of

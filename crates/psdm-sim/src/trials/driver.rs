@@ -45,4 +45,10 @@ impl Controller for Driver {
             Driver::Navigator(n) => Controller::localised(n.as_ref()),
         }
     }
+    fn layout(&self) -> Option<&crate::world::body::Layout> {
+        match self {
+            Driver::Teacher(_) => None,
+            Driver::Navigator(n) => Controller::layout(n.as_ref()),
+        }
+    }
 }

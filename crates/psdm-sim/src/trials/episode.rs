@@ -10,7 +10,6 @@ use crate::control::behaviour::{Behaviour, Layers};
 use crate::error::{Result, SimError};
 use crate::trials::trial_record::{Outcome, TrialResult, TrialSpec};
 use crate::world::arena::{Arena, dist};
-use crate::world::body::PERCEPTION_DIM;
 use crate::world::pose::Pose;
 use crate::world::robot::{advance, collides};
 use crate::world::sensors::{Readings, sense};
@@ -61,7 +60,7 @@ pub struct Episode {
     odometry: [f64; 3],
     layers: Layers,
     pose: Pose,
-    readings: Option<(Readings, [f64; PERCEPTION_DIM])>,
+    readings: Option<(Readings, Vec<f64>)>,
     bumped: bool,
     outcome: Option<Outcome>,
     res: TrialResult,
@@ -104,7 +103,8 @@ impl Episode {
             outcome: None,
             res: TrialResult {
                 poses: vec![[start.x, start.y, start.heading_rad]],
-                perceptions: Vec::with_capacity(cap),
+                perceptions: Vec::with_capacity(cap * arena.body.layout.dim()),
+                perception_dim: arena.body.layout.dim(),
                 motors: Vec::with_capacity(cap),
                 behaviours: Vec::with_capacity(cap),
                 beliefs: Vec::new(),
@@ -174,9 +174,9 @@ impl Episode {
 
     /// Reads the sensors at the current pose (drawing their noise); the readings the
     /// next [`Self::act`] decides on. Reading twice without acting draws twice.
-    pub fn sense(&mut self, arena: &Arena) -> (&Readings, &[f64; PERCEPTION_DIM]) {
+    pub fn sense(&mut self, arena: &Arena) -> (&Readings, &[f64]) {
         let r = sense(arena, &self.pose, self.rng.as_mut());
-        let p = r.perception(&arena.sensors);
+        let p = r.perception(&arena.body, &arena.sensors);
         let (r, p) = self.readings.insert((r, p));
         (r, p)
     }
@@ -199,11 +199,8 @@ impl Episode {
         let (readings, perception) = self.readings.take().expect("sensed above");
         let r = &arena.robot;
         let tc = &arena.trial;
-        let nav = [
-            nav[0].clamp(-r.max_speed_m_per_s, r.max_speed_m_per_s),
-            nav[1].clamp(-r.max_steering_rad, r.max_steering_rad),
-        ];
-        let contact = readings.bump.iter().any(|&b| b);
+        let nav = r.clamp(nav);
+        let contact = readings.touching();
         let report = if reflexes {
             let d = self.layers.decide(arena, &readings, nav);
             StepReport { behaviour: d.behaviour, command: d.command, collision: d.collision }
@@ -218,15 +215,16 @@ impl Episode {
             Behaviour::Recovery => res.recovery_steps += 1,
             Behaviour::Navigation => {}
         }
-        let [speed, steer] = report.command;
-        let (speed, steer) = match self.rng.as_mut() {
-            Some(g) => (speed * (1.0 + r.speed_noise * g.normal()), steer + r.steering_noise_rad * g.normal()),
-            None => (speed, steer),
+        let [speed, turn] = report.command;
+        let (speed, turn) = match self.rng.as_mut() {
+            Some(g) => (speed * (1.0 + r.speed_noise * g.normal()), turn + r.steering_noise_rad * g.normal()),
+            None => (speed, turn),
         };
-        let (mut next, _) = advance(arena, &self.pose, speed, steer.clamp(-r.max_steering_rad, r.max_steering_rad));
+        let t = r.turn_limit();
+        let (mut next, _) = advance(arena, &self.pose, [speed, turn.clamp(-t, t)]);
         self.odometry = measure_motion(&self.pose, &next, self.odometry_rng.as_mut());
         res.path_length_m += dist(self.pose.xy(), next.xy());
-        res.perceptions.push(perception);
+        res.perceptions.extend_from_slice(&perception);
         res.motors.push(report.command);
         res.behaviours.push(report.behaviour);
         self.pose = next;

@@ -11,6 +11,7 @@ use crate::world::arena::Arena;
 
 /// Runs one trial. The controller is reset first.
 pub fn run_trial(arena: &Arena, controller: &mut dyn Controller, spec: &TrialSpec) -> Result<TrialResult> {
+    crate::control::controller::check_body(arena, controller)?;
     let mut ep = Episode::start(arena, spec)?;
     controller.reset();
     controller.set_goal(&spec.goal)?;

@@ -4,7 +4,6 @@
 
 use crate::control::behaviour::Behaviour;
 use crate::world::arena::Region;
-use crate::world::body::PERCEPTION_DIM;
 use crate::world::pose::Pose;
 
 /// How a trial ended.
@@ -118,7 +117,10 @@ pub struct TrialSpec {
 pub struct TrialResult {
     /// Poses before each step and the final pose: steps + 1 rows.
     pub poses: Vec<[f64; 3]>,
-    pub perceptions: Vec<[f64; PERCEPTION_DIM]>,
+    /// The perception read before each step, row-major: `perception_dim` values
+    /// per step.
+    pub perceptions: Vec<f64>,
+    pub perception_dim: usize,
     /// The executed commands (after the layers, before actuator noise).
     pub motors: Vec<[f64; 2]>,
     pub behaviours: Vec<Behaviour>,

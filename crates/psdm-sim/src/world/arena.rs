@@ -4,7 +4,7 @@ use serde::Deserialize;
 
 use crate::error::{Result, SimError};
 use crate::world::body::Body;
-use crate::world::config::{BehaviourConfig, RobotConfig, SensorConfig, TrialConfig};
+use crate::world::config::{BehaviourConfig, RobotConfig, SensorConfig, SensorSpec, TrialConfig};
 use crate::world::geometry::{World, is_convex};
 
 /// Exactly N numbers: serde's fixed-size arrays would take a longer TOML array and
@@ -44,7 +44,7 @@ struct ArenaFile {
     arena: SizeFile,
     #[serde(default)]
     floor: FloorFile,
-    light: SourceFile,
+    light: Option<SourceFile>,
     #[serde(default)]
     beacons: Vec<SourceFile>,
     #[serde(default)]
@@ -203,7 +203,8 @@ pub struct Arena {
     pub height: f64,
     pub floor_grey: f64,
     pub patches: Vec<Patch>,
-    pub light: Source,
+    /// None: a robot without photoreceptors needs no light.
+    pub light: Option<Source>,
     pub beacons: Vec<Source>,
     /// Every obstacle as a convex polygon (a square's four corners).
     pub obstacles: Vec<Vec<[f64; 2]>>,
@@ -325,14 +326,21 @@ impl Arena {
         let finite = |field: String, p: [f64; 2]| {
             if p.iter().all(|v| v.is_finite()) { Ok(()) } else { Err(err(field, format!("{p:?} must be finite"))) }
         };
-        finite("light.position".into(), f.light.position)?;
+        if let Some(light) = &f.light {
+            finite("light.position".into(), light.position)?;
+            if let Some(j) = inside_obstacle(light.position) {
+                return Err(err("light.position".into(), format!("{:?} lies inside obstacle {j}", light.position)));
+            }
+            check_intensity(light.intensity).map_err(|m| err("light.intensity".into(), m))?;
+        } else if f.robot.sensors.contains(&SensorSpec::Photo) {
+            return Err(err(
+                "light".into(),
+                "missing: the robot's photoreceptors need a light (or leave \"photo\" out of robot.sensors)".into(),
+            ));
+        }
         for (i, b) in f.beacons.iter().enumerate() {
             finite(format!("beacons[{i}].position"), b.position)?;
         }
-        if let Some(j) = inside_obstacle(f.light.position) {
-            return Err(err("light.position".into(), format!("{:?} lies inside obstacle {j}", f.light.position)));
-        }
-        check_intensity(f.light.intensity).map_err(|m| err("light.intensity".into(), m))?;
         for (i, b) in f.beacons.iter().enumerate() {
             if let Some(j) = inside_obstacle(b.position) {
                 return Err(err(
@@ -375,7 +383,7 @@ impl Arena {
                 Some(Region { center: hf.position, radius: hf.radius })
             }
         };
-        let body = Body::new(&f.robot, &f.sensors).map_err(|(field, m)| err(format!("sensors.{field}"), m))?;
+        let body = Body::new(&f.robot, &f.sensors).map_err(|(field, m)| err(field, m))?;
         check_robot(&f.robot).map_err(|(field, m)| err(format!("robot.{field}"), m))?;
         check_behaviours(&f.behaviours).map_err(|(field, m)| err(format!("behaviours.{field}"), m))?;
         check_trial(&f.trial).map_err(|(field, m)| err(format!("trial.{field}"), m))?;
@@ -385,7 +393,7 @@ impl Arena {
             height: h,
             floor_grey: f.floor.grey,
             patches: f.floor.patches.into_iter().map(|p| Patch { rect: p.rect, grey: p.grey }).collect(),
-            light: Source { position: f.light.position, intensity: f.light.intensity },
+            light: f.light.map(|l| Source { position: l.position, intensity: l.intensity }),
             beacons: f.beacons.into_iter().map(|b| Source { position: b.position, intensity: b.intensity }).collect(),
             obstacles,
             routes: f.routes.into_iter().map(|r| Route { name: r.name, waypoints: r.waypoints }).collect(),
@@ -472,6 +480,7 @@ fn check_robot(r: &RobotConfig) -> std::result::Result<(), (String, String)> {
         ("width_m", r.width_m),
         ("max_speed_m_per_s", r.max_speed_m_per_s),
         ("max_steering_rad", r.max_steering_rad),
+        ("max_turn_rate_rad_per_s", r.max_turn_rate_rad_per_s),
         ("dt_secs", r.dt_secs),
     ];
     for (name, v) in positive {
@@ -518,6 +527,7 @@ fn check_behaviours(b: &BehaviourConfig) -> std::result::Result<(), (String, Str
             ("cruise_speed_m_per_s", b.cruise_speed_m_per_s),
             ("avoid_speed_m_per_s", b.avoid_speed_m_per_s),
             ("obstacle_threshold", b.obstacle_threshold),
+            ("obstacle_range_m", b.obstacle_range_m),
             ("recovery_speed_m_per_s", b.recovery_speed_m_per_s),
             ("lookahead_m", b.lookahead_m),
             ("teacher_wander_secs", b.teacher_wander_secs),

@@ -7,24 +7,169 @@
 use nalgebra::{Point2, Vector2};
 use parry2d::shape::{Cuboid, Segment};
 
-use crate::world::config::{RobotConfig, SensorConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::world::config::{RangeConfig, RobotConfig, SensorConfig, SensorSpec, seed_sensors};
 use crate::world::pose::wrap;
 
 pub const BUMPS: usize = 5;
 pub const PHOTOS: usize = 6;
 pub const TILTED: usize = 6;
 pub const IRS: usize = 4;
-/// The perception vector: 6 photo, 6 tilted, 4 IR.
+/// The seed's perception vector: 6 photo, 6 tilted, 4 IR.
 pub const PERCEPTION_DIM: usize = PHOTOS + TILTED + IRS;
 
-/// The perception vector's layout, in order: each group's name, its values'
-/// slice (start, stop) and what a value is. Everything that reads a perception
-/// by its parts (the Gymnasium bounds, the replay's bars) takes it from here.
-pub const PERCEPTION_LAYOUT: [(&str, usize, usize, &str); 3] = [
-    ("photo", 0, PHOTOS, "log10(1 + I / reference_intensity), I the light's cos(theta)/r^2"),
-    ("tilted", PHOTOS, PHOTOS + TILTED, "the floor's grey in [0, 1] (obstacle_value on an obstacle)"),
-    ("ir", PHOTOS + TILTED, PERCEPTION_DIM, "log10(1 + I / reference_intensity), I the beacons' cos(theta)/r^2"),
-];
+/// One group of the perception vector: the sensor kind it comes from, the
+/// slice of its values (start, stop) and what a value is.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Group {
+    pub name: String,
+    pub start: usize,
+    pub stop: usize,
+    pub unit: String,
+}
+
+/// The perception vector's layout, in order. Everything that reads a perception
+/// by its parts (the Gymnasium bounds, the replay's bars, the graph navigator's
+/// landmarks) takes it from here; model files record it.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct Layout(pub Vec<Group>);
+
+const PHOTO_UNIT: &str = "log10(1 + I / reference_intensity), I the light's cos(theta)/r^2";
+const TILTED_UNIT: &str = "the floor's grey in [0, 1] (obstacle_value on an obstacle)";
+const IR_UNIT: &str = "log10(1 + I / reference_intensity), I the beacons' cos(theta)/r^2";
+const RANGE_UNIT: &str = "m, the least range of the bin's beams (max_range_m: no return)";
+
+impl Layout {
+    /// The layout of a body with these sensors, in order.
+    pub fn of(sensors: &[SensorSpec]) -> Layout {
+        let mut groups = Vec::new();
+        let mut at = 0;
+        for s in sensors {
+            let (name, n, unit) = match s {
+                SensorSpec::Photo => ("photo", PHOTOS, PHOTO_UNIT),
+                SensorSpec::Tilted => ("tilted", TILTED, TILTED_UNIT),
+                SensorSpec::Ir => ("ir", IRS, IR_UNIT),
+                SensorSpec::Range(r) => ("range", r.bins, RANGE_UNIT),
+                SensorSpec::Bumps => continue,
+            };
+            groups.push(Group { name: name.into(), start: at, stop: at + n, unit: unit.into() });
+            at += n;
+        }
+        Layout(groups)
+    }
+
+    /// The seed's layout: photo, tilted, ir.
+    pub fn seed() -> Layout {
+        Layout::of(&seed_sensors())
+    }
+
+    /// The layout a perception of `n` values is taken to have when none is
+    /// named: the seed's for 16, else one group "perception".
+    pub fn for_dim(n: usize) -> Layout {
+        if n == PERCEPTION_DIM {
+            return Layout::seed();
+        }
+        Layout(vec![Group { name: "perception".into(), start: 0, stop: n, unit: "as given".into() }])
+    }
+
+    /// How many values a perception holds.
+    pub fn dim(&self) -> usize {
+        self.0.last().map_or(0, |g| g.stop)
+    }
+
+    /// The slice of the group `name`, if the layout has one.
+    pub fn slice(&self, name: &str) -> Option<std::ops::Range<usize>> {
+        self.0.iter().find(|g| g.name == name).map(|g| g.start..g.stop)
+    }
+
+    /// The layout in one line, e.g. "photo[6] tilted[6] ir[4]".
+    pub fn describe(&self) -> String {
+        let parts: Vec<String> = self.0.iter().map(|g| format!("{}[{}]", g.name, g.stop - g.start)).collect();
+        if parts.is_empty() { "no values".into() } else { parts.join(" ") }
+    }
+}
+
+/// A range finder's beams: each one's direction in the robot frame, with its
+/// configuration.
+#[derive(Clone, Debug)]
+pub struct Scanner {
+    pub config: RangeConfig,
+    pub dirs: Vec<(f64, f64)>,
+    /// The angle of each beam (rad, counter-clockwise from the heading).
+    pub angles_rad: Vec<f64>,
+    /// The angle at the middle of each bin.
+    pub bin_angles_rad: Vec<f64>,
+}
+
+impl Scanner {
+    pub fn new(r: &RangeConfig) -> Result<Scanner, (String, String)> {
+        if r.beams == 0 || r.bins == 0 || r.beams % r.bins != 0 {
+            return Err((
+                "beams".into(),
+                format!("{} beams in {} bins: bins must be > 0 and divide beams", r.beams, r.bins),
+            ));
+        }
+        if !(r.fov_deg > 0.0 && r.fov_deg <= 360.0) {
+            return Err(("fov_deg".into(), format!("{}: must lie in (0, 360]", r.fov_deg)));
+        }
+        if !(r.min_range_m >= 0.0 && r.max_range_m > r.min_range_m && r.max_range_m.is_finite()) {
+            return Err((
+                "max_range_m".into(),
+                format!("[{}, {}]: need 0 <= min_range_m < max_range_m, finite", r.min_range_m, r.max_range_m),
+            ));
+        }
+        if !(r.noise_m >= 0.0 && r.noise_m.is_finite()) {
+            return Err(("noise_m".into(), format!("{}: must be >= 0", r.noise_m)));
+        }
+        let fov = r.fov_deg.to_radians();
+        let full = (r.fov_deg - 360.0).abs() < 1e-9;
+        let angles_rad: Vec<f64> = (0..r.beams)
+            .map(|i| {
+                if full {
+                    wrap(fov * i as f64 / r.beams as f64)
+                } else if r.beams == 1 {
+                    0.0
+                } else {
+                    -fov / 2.0 + fov * i as f64 / (r.beams - 1) as f64
+                }
+            })
+            .collect();
+        let dirs = angles_rad.iter().map(|a| (a.cos(), a.sin())).collect();
+        let mut sc = Scanner { config: r.clone(), dirs, angles_rad, bin_angles_rad: Vec::new() };
+        sc.bin_angles_rad = sc.bin_angles_rad();
+        Ok(sc)
+    }
+
+    /// The beams of bin `b`, in order: runs of `beams / bins` consecutive beams;
+    /// on a full circle bin 0 is centred on the heading (beam 0), so the bins
+    /// lie symmetric about it.
+    pub fn bin_beams(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
+        let (n, per) = (self.config.beams, self.config.beams / self.config.bins);
+        let full = (self.config.fov_deg - 360.0).abs() < 1e-9;
+        let shift = if full { per / 2 } else { 0 };
+        (0..per).map(move |k| (b * per + k + n - shift) % n)
+    }
+
+    /// The perception of the beams `ranges`: the least range of each bin.
+    pub fn bin<'a>(&'a self, ranges: &'a [f64]) -> impl Iterator<Item = f64> + 'a {
+        (0..self.config.bins).map(move |b| self.bin_beams(b).map(|i| ranges[i]).fold(f64::INFINITY, f64::min))
+    }
+
+    /// The angle at the middle of each bin (rad, from the heading).
+    pub fn bin_angles_rad(&self) -> Vec<f64> {
+        (0..self.config.bins)
+            .map(|b| {
+                let (s, c) = self
+                    .bin_beams(b)
+                    .map(|i| self.angles_rad[i])
+                    .fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
+                s.atan2(c)
+            })
+            .collect()
+    }
+}
 
 /// Mounting directions as unit vectors in the robot frame, computed once per arena.
 #[derive(Clone, Debug)]
@@ -98,25 +243,66 @@ impl Mounts {
     }
 }
 
-/// The body of one arena's robot: its outline, its sensor mounts and the bump
-/// sectors, computed once.
+/// The body of one arena's robot: its outline, its sensors in perception order,
+/// their mounts and the bump sectors, computed once.
 #[derive(Clone, Debug)]
 pub struct Body {
     /// The outline as a parry shape, centred on the body centre.
     pub shape: Cuboid,
     pub mounts: Mounts,
-    /// The outline piece of each bump switch, body frame.
+    /// The outline piece of each bump switch, body frame (none without switches).
     pub bump_sectors: Vec<Vec<Segment>>,
+    pub sensors: Vec<SensorSpec>,
+    pub layout: Layout,
+    /// The range finder, if the body has one.
+    pub scanner: Option<Scanner>,
 }
 
 impl Body {
-    /// The body of `robot` with the sensors of `sensors`; an invalid sensor value
-    /// is (field, reason), the field named as in the arena file's `[sensors]`.
+    /// The body of `robot` with the sensors of `sensors`; an invalid value is
+    /// (field, reason), the field named as in the arena file (`sensors.x` or
+    /// `robot.sensors[i].x`).
     pub fn new(robot: &RobotConfig, sensors: &SensorConfig) -> Result<Body, (String, String)> {
-        let mounts = Mounts::new(sensors)?;
-        let bump_sectors = bump_sectors(robot, &mounts.bump_angles_rad);
+        let mounts = Mounts::new(sensors).map_err(|(f, m)| (format!("sensors.{f}"), m))?;
+        let mut scanner = None;
+        let mut seen: Vec<&str> = Vec::new();
+        for (i, s) in robot.sensors.iter().enumerate() {
+            let kind = match s {
+                SensorSpec::Photo => "photo",
+                SensorSpec::Tilted => "tilted",
+                SensorSpec::Ir => "ir",
+                SensorSpec::Bumps => "bumps",
+                SensorSpec::Range(r) => {
+                    scanner = Some(Scanner::new(r).map_err(|(f, m)| (format!("robot.sensors[{i}].{f}"), m))?);
+                    "range"
+                }
+            };
+            if seen.contains(&kind) {
+                return Err((
+                    format!("robot.sensors[{i}]"),
+                    format!("a second {kind:?} sensor; a body has one of each kind"),
+                ));
+            }
+            seen.push(kind);
+        }
+        let layout = Layout::of(&robot.sensors);
+        if layout.dim() == 0 {
+            return Err(("robot.sensors".into(), "no sensor gives the perception a value".into()));
+        }
+        let bump_sectors =
+            if seen.contains(&"bumps") { bump_sectors(robot, &mounts.bump_angles_rad) } else { Vec::new() };
         let shape = Cuboid::new(Vector2::new((robot.length_m / 2.0) as f32, (robot.width_m / 2.0) as f32));
-        Ok(Body { shape, mounts, bump_sectors })
+        Ok(Body { shape, mounts, bump_sectors, sensors: robot.sensors.clone(), layout, scanner })
+    }
+
+    /// Whether the body has bump switches (else collision recovery reads contacts).
+    pub fn has_bumps(&self) -> bool {
+        !self.bump_sectors.is_empty()
+    }
+
+    /// Whether the body has the sensor kind `name` (as the layout names it).
+    pub fn has(&self, name: &str) -> bool {
+        self.layout.slice(name).is_some()
     }
 }
 

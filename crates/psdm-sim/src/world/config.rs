@@ -4,11 +4,79 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The car-like robot: rear drive motor, front steering servo, bicycle kinematics.
-/// The pose is the midpoint of the rear axle; the body is a rectangle.
+/// How the robot moves, and what its two motor values mean.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Drive {
+    /// The seed's car: rear drive motor and front steering servo, bicycle
+    /// kinematics; the motor is (speed m/s, steering rad), the pose the midpoint
+    /// of the rear axle.
+    #[default]
+    Ackermann,
+    /// Two driven wheels on one axle: the motor is (v m/s, omega rad/s), the pose
+    /// the midpoint of the axle.
+    Differential,
+}
+
+/// A 2-D laser scanner at the body centre: `beams` rays over `fov_deg`
+/// (counter-clockwise from the heading; a full circle starts at the heading,
+/// a narrower field is centred on it), each reading the distance to the nearest
+/// wall or obstacle. A ray with no return within `max_range_m` reads
+/// `max_range_m`; readings are clamped to [min, max] after the noise. The
+/// perception holds `bins` values: the minimum over each run of
+/// `beams / bins` consecutive beams.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RangeConfig {
+    pub beams: usize,
+    pub fov_deg: f64,
+    pub min_range_m: f64,
+    pub max_range_m: f64,
+    /// Range noise: plus N(0, s) metres.
+    pub noise_m: f64,
+    pub bins: usize,
+}
+
+impl Default for RangeConfig {
+    fn default() -> Self {
+        RangeConfig { beams: 360, fov_deg: 360.0, min_range_m: 0.12, max_range_m: 3.5, noise_m: 0.01, bins: 24 }
+    }
+}
+
+/// One sensor of the body, in the order its values enter the perception. The
+/// seed's kinds take their mounts and noise from the `[sensors]` table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum SensorSpec {
+    /// The horizontal photoreceptor ring (`photo_*` of `[sensors]`).
+    Photo,
+    /// The tilted floor receptors (`tilted_*`).
+    Tilted,
+    /// The infrared receivers (`ir_*`).
+    Ir,
+    /// The bump switches (`bump_*`): they drive collision recovery and add
+    /// nothing to the perception.
+    Bumps,
+    /// A range-finder ring.
+    Range(RangeConfig),
+}
+
+/// The seed's sensors, in the seed's order.
+pub fn seed_sensors() -> Vec<SensorSpec> {
+    vec![SensorSpec::Bumps, SensorSpec::Photo, SensorSpec::Tilted, SensorSpec::Ir]
+}
+
+/// The robot: its drive, limits, outline and sensors. The default is the
+/// seed's car: rear drive motor, front steering servo, bicycle kinematics, the
+/// pose the midpoint of the rear axle; the body is a rectangle.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RobotConfig {
+    pub drive: Drive,
+    /// The sensors, in perception order (the seed's: bumps, photo, tilted, ir).
+    pub sensors: Vec<SensorSpec>,
+    /// The largest |omega| of a differential drive (unused by ackermann).
+    pub max_turn_rate_rad_per_s: f64,
     pub wheelbase_m: f64,
     pub length_m: f64,
     pub width_m: f64,
@@ -17,7 +85,8 @@ pub struct RobotConfig {
     pub max_speed_m_per_s: f64,
     pub max_steering_rad: f64,
     pub dt_secs: f64,
-    /// Actuator noise: speed multiplied by (1 + N(0, s)), steering plus N(0, s) rad.
+    /// Actuator noise: speed multiplied by (1 + N(0, s)), steering (or omega)
+    /// plus N(0, s) rad (rad/s).
     pub speed_noise: f64,
     pub steering_noise_rad: f64,
 }
@@ -25,6 +94,9 @@ pub struct RobotConfig {
 impl Default for RobotConfig {
     fn default() -> Self {
         RobotConfig {
+            drive: Drive::Ackermann,
+            sensors: seed_sensors(),
+            max_turn_rate_rad_per_s: 2.0,
             wheelbase_m: 0.2,
             length_m: 0.3,
             width_m: 0.2,
@@ -98,6 +170,9 @@ pub struct BehaviourConfig {
     pub avoid_speed_m_per_s: f64,
     /// A tilted reading at or above this means "obstacle" to the avoidance layer.
     pub obstacle_threshold: f64,
+    /// A range-finder bin within 60 degrees of the heading reading less than
+    /// this (m, from the body centre) means "obstacle" to the avoidance layer.
+    pub obstacle_range_m: f64,
     /// Collision recovery: steps of backing off (or driving forward after a rear bump).
     pub recovery_steps: usize,
     pub recovery_speed_m_per_s: f64,
@@ -122,6 +197,7 @@ impl Default for BehaviourConfig {
             cruise_speed_m_per_s: 0.3,
             avoid_speed_m_per_s: 0.15,
             obstacle_threshold: 0.95,
+            obstacle_range_m: 0.3,
             recovery_steps: 8,
             recovery_speed_m_per_s: 0.2,
             lookahead_m: 0.5,

@@ -111,6 +111,13 @@ impl World {
         o.intersects_local_ray(&ray, len)
     }
 
+    /// The distance from `from` along the unit direction `dir` to the nearest wall
+    /// or obstacle, or `max` where none is nearer.
+    pub fn ray_distance(&self, from: [f64; 2], dir: (f64, f64), max: f64) -> f64 {
+        let ray = Ray::new(p32(from[0], from[1]), Vector2::new(dir.0 as f32, dir.1 as f32));
+        self.solid.cast_local_ray(&ray, max as f32, true).map_or(max, |t| (t as f64).min(max))
+    }
+
     /// Whether a shape at `pos` overlaps a wall or an obstacle.
     pub fn collides(&self, pos: &Isometry2<f32>, shape: &Cuboid) -> bool {
         parry2d::query::intersection_test(pos, shape, &Isometry2::identity(), &self.solid).unwrap_or(true)

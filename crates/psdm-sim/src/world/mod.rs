@@ -4,6 +4,7 @@
 pub mod arena;
 pub mod body;
 pub mod config;
+pub mod drive;
 pub mod geometry;
 pub mod pose;
 pub mod robot;

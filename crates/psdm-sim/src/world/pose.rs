@@ -64,3 +64,20 @@ pub fn integrate(p: &Pose, speed: f64, steering: f64, wheelbase: f64, dt: f64) -
         wrap(h1),
     )
 }
+
+/// Differential-drive (unicycle) kinematics integrated exactly over `dt` for
+/// constant v and omega: the axle midpoint moves on a circle of radius v / omega.
+pub fn integrate_unicycle(p: &Pose, v: f64, omega: f64, dt: f64) -> Pose {
+    let (ds, dth) = (v * dt, omega * dt);
+    if dth.abs() < 1e-9 {
+        let (s, c) = (p.heading_rad + dth / 2.0).sin_cos();
+        return Pose::new(p.x + ds * c, p.y + ds * s, wrap(p.heading_rad + dth));
+    }
+    let radius = v / omega;
+    let h1 = p.heading_rad + dth;
+    Pose::new(
+        p.x + radius * (h1.sin() - p.heading_rad.sin()),
+        p.y + radius * (p.heading_rad.cos() - h1.cos()),
+        wrap(h1),
+    )
+}

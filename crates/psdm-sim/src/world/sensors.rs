@@ -1,16 +1,20 @@
-//! The 21 sensors of the seed's section 5 and the 16-value perception vector.
+//! The sensors of a body and its perception vector: the seed's 21 (section 5:
+//! bumps, photoreceptors, tilted floor receptors, infrared receivers; a
+//! 16-value perception) and a range-finder ring.
 //!
 //! Light and infrared follow the seed's cos(theta)/r^2: the intensity at a receptor
 //! facing at angle theta from the source, r metres away, assuming unit receptor area.
+//! A range finder's beam reads the distance to the nearest wall or obstacle.
 
 use psdm_core::rng::Rng;
 
 use crate::world::arena::Arena;
-use crate::world::body::{BUMPS, IRS, PERCEPTION_DIM, PHOTOS, TILTED};
-use crate::world::config::SensorConfig;
+use crate::world::body::{BUMPS, Body, IRS, PHOTOS, TILTED};
+use crate::world::config::{SensorConfig, SensorSpec};
 use crate::world::pose::Pose;
 
-/// The raw readings of one pose.
+/// The raw readings of one pose; a sensor the body lacks reads zeros (and no
+/// beams).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Readings {
     pub bump: [bool; BUMPS],
@@ -20,23 +24,41 @@ pub struct Readings {
     pub tilted: [f64; TILTED],
     /// Summed beacon intensity, m^-2.
     pub ir: [f64; IRS],
+    /// The range finder's beams, m.
+    pub ranges: Vec<f64>,
+    /// Without bump switches: the direction (rad from the heading, from the body
+    /// centre) of the point where the body is within `bump_reach_m` of a wall or
+    /// an obstacle, if it is.
+    pub contact: Option<f64>,
 }
 
 impl Readings {
-    /// The vector the memory sees: log10(1 + I / reference) for light and IR (raw
-    /// 1/r^2 spans decades, the logarithm keeps distances between perceptions
-    /// meaningful), tilted greys as read.
-    pub fn perception(&self, cfg: &SensorConfig) -> [f64; PERCEPTION_DIM] {
+    /// The vector the memory sees, in the body's layout: log10(1 + I / reference)
+    /// for light and IR (raw 1/r^2 spans decades, the logarithm keeps distances
+    /// between perceptions meaningful), tilted greys as read, and the range
+    /// finder's least range per bin.
+    pub fn perception(&self, body: &Body, cfg: &SensorConfig) -> Vec<f64> {
         let c = |i: f64| (1.0 + i / cfg.reference_intensity).log10();
-        let mut out = [0.0; PERCEPTION_DIM];
-        for i in 0..PHOTOS {
-            out[i] = c(self.photo[i]);
-        }
-        out[PHOTOS..PHOTOS + TILTED].copy_from_slice(&self.tilted);
-        for i in 0..IRS {
-            out[PHOTOS + TILTED + i] = c(self.ir[i]);
+        let mut out = Vec::with_capacity(body.layout.dim());
+        for s in &body.sensors {
+            match s {
+                SensorSpec::Photo => out.extend(self.photo.iter().map(|&v| c(v))),
+                SensorSpec::Tilted => out.extend_from_slice(&self.tilted),
+                SensorSpec::Ir => out.extend(self.ir.iter().map(|&v| c(v))),
+                SensorSpec::Range(_) => {
+                    if let Some(sc) = &body.scanner {
+                        out.extend(sc.bin(&self.ranges));
+                    }
+                }
+                SensorSpec::Bumps => {}
+            }
         }
         out
+    }
+
+    /// Whether a bump switch is closed, or (without switches) the body touches.
+    pub fn touching(&self) -> bool {
+        self.bump.iter().any(|&b| b) || self.contact.is_some()
     }
 }
 
@@ -58,24 +80,49 @@ pub fn lambert(at: [f64; 2], dir: (f64, f64), source: [f64; 2], intensity: f64) 
     (cos, if cos > 0.0 { intensity * cos / r2 } else { 0.0 })
 }
 
-/// Senses the arena from `pose`. With `noise`, readings get the configured noise.
+/// Senses the arena from `pose`, sensor by sensor in the body's order. With
+/// `noise`, readings get the configured noise.
 pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Readings {
+    let body = &arena.body;
+    let mut r = Readings::default();
+    for s in &body.sensors {
+        match s {
+            SensorSpec::Bumps => r.bump = crate::world::robot::bumps(arena, pose),
+            SensorSpec::Photo => photo(arena, pose, noise.as_deref_mut(), &mut r.photo),
+            SensorSpec::Tilted => tilted(arena, pose, noise.as_deref_mut(), &mut r.tilted),
+            SensorSpec::Ir => ir(arena, pose, noise.as_deref_mut(), &mut r.ir),
+            SensorSpec::Range(_) => r.ranges = ranges(arena, pose, noise.as_deref_mut()),
+        }
+    }
+    if !body.has_bumps() {
+        r.contact = crate::world::robot::contact(arena, pose);
+    }
+    r
+}
+
+fn photo(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>, out: &mut [f64; PHOTOS]) {
     let cfg = &arena.sensors;
     let m = &arena.body.mounts;
     let centre = pose.body_centre(&arena.robot);
-    let mut r = Readings { bump: crate::world::robot::bumps(arena, pose), ..Readings::default() };
+    let Some(light) = &arena.light else { return };
     for i in 0..PHOTOS {
         let d = world_dir(pose, m.photo[i]);
         let at = [centre[0] + cfg.photo_mount_radius_m * d.0, centre[1] + cfg.photo_mount_radius_m * d.1];
-        let (_, mut v) = lambert(at, d, arena.light.position, arena.light.intensity);
-        if v > 0.0 && arena.world.occluded(at, arena.light.position) {
+        let (_, mut v) = lambert(at, d, light.position, light.intensity);
+        if v > 0.0 && arena.world.occluded(at, light.position) {
             v = 0.0;
         }
         if let Some(rng) = noise.as_deref_mut() {
             v *= (1.0 + cfg.photo_noise * rng.normal()).max(0.0);
         }
-        r.photo[i] = v;
+        out[i] = v;
     }
+}
+
+fn tilted(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>, out: &mut [f64; TILTED]) {
+    let cfg = &arena.sensors;
+    let m = &arena.body.mounts;
+    let centre = pose.body_centre(&arena.robot);
     for i in 0..TILTED {
         let d = world_dir(pose, m.tilted[i]);
         let (x, y) = (centre[0] + cfg.tilted_reach_m * d.0, centre[1] + cfg.tilted_reach_m * d.1);
@@ -87,8 +134,14 @@ pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Reading
         if let Some(rng) = noise.as_deref_mut() {
             v = (v + cfg.tilted_noise * rng.normal()).clamp(0.0, 1.0);
         }
-        r.tilted[i] = v;
+        out[i] = v;
     }
+}
+
+fn ir(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>, out: &mut [f64; IRS]) {
+    let cfg = &arena.sensors;
+    let m = &arena.body.mounts;
+    let centre = pose.body_centre(&arena.robot);
     for i in 0..IRS {
         let d = world_dir(pose, m.ir[i]);
         let at = [centre[0] + cfg.photo_mount_radius_m * d.0, centre[1] + cfg.photo_mount_radius_m * d.1];
@@ -102,7 +155,27 @@ pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Reading
         if let Some(rng) = noise.as_deref_mut() {
             sum *= (1.0 + cfg.ir_noise * rng.normal()).max(0.0);
         }
-        r.ir[i] = sum;
+        out[i] = sum;
     }
-    r
+}
+
+/// The range finder's beams from the body centre: the distance along each beam
+/// to the nearest wall or obstacle (max_range_m where none is within it), plus
+/// the noise, clamped to [min_range_m, max_range_m].
+fn ranges(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Vec<f64> {
+    let Some(sc) = &arena.body.scanner else {
+        return Vec::new();
+    };
+    let c = &sc.config;
+    let centre = pose.body_centre(&arena.robot);
+    sc.dirs
+        .iter()
+        .map(|&d| {
+            let mut v = arena.world.ray_distance(centre, world_dir(pose, d), c.max_range_m);
+            if let Some(rng) = noise.as_deref_mut() {
+                v += c.noise_m * rng.normal();
+            }
+            v.clamp(c.min_range_m, c.max_range_m)
+        })
+        .collect()
 }
