@@ -290,3 +290,146 @@ def test_without_the_extra_a_bag_is_an_error_naming_it(monkeypatch, tmp_path):
         psdm.logs.load_bag(tmp_path, perception_topic="/p", motor_topic="/m")
     r = CliRunner().invoke(app, ["record", str(ARENA), "--route", "A", "--bag", str(tmp_path / "b")])
     assert r.exit_code == 2 and "[ros] extra" in r.output
+
+
+# A laser robot: TurtleBot3's topics and frames, LaserScan binned as the body says.
+LIDAR = psdm.example_arena_path("lidar-homing")
+
+
+def test_a_laser_robots_bag_trains_the_model_its_demonstrations_train(tmp_path):
+    """`psdm record --bag` on a laser arena, then `psdm train --bag ... --robot`,
+    gives the same model, to the bit, as training on the same drive's log."""
+    runner = CliRunner()
+    bag, log = tmp_path / "drive", tmp_path / "drive.csv"
+    r = runner.invoke(app, ["record", str(LIDAR), "--route", "east", "--seed", "2", "-o", str(log), "--bag", str(bag)])
+    assert r.exit_code == 0, r.output
+    common = ["--locations", "300", "--history", "4", "--quiet"]
+    args = ["--perception-topic", "/scan", "--motor-topic", "/cmd_vel", "--pose-topic", "/odom", "--robot", str(LIDAR)]
+    r = runner.invoke(app, ["train", "--bag", str(bag), *args, "-o", str(tmp_path / "bag.psdm"), *common])
+    assert r.exit_code == 0, r.output
+    r = runner.invoke(app, ["train", "--log", str(log), "-o", str(tmp_path / "log.psdm"), *common])
+    assert r.exit_code == 0, r.output
+    a, b = _arrays(tmp_path / "bag.psdm"), _arrays(tmp_path / "log.psdm")
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    assert psdm.Navigator.load(tmp_path / "bag.psdm").layout == psdm.Arena.load(LIDAR).perception_layout
+    # The bag is TurtleBot3's: its topics, types and frames.
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([bag], default_typestore=typestore()) as reader:
+        topics = {c.topic: c.msgtype for c in reader.connections}
+        first = {}
+        for c, _, raw in reader.messages():
+            first.setdefault(c.topic, reader.deserialize(raw, c.msgtype))
+    assert topics == {
+        "/scan": "sensor_msgs/msg/LaserScan",
+        "/cmd_vel": "geometry_msgs/msg/Twist",
+        "/odom": "nav_msgs/msg/Odometry",
+        "/tf": "tf2_msgs/msg/TFMessage",
+        "/tf_static": "tf2_msgs/msg/TFMessage",
+    }
+    assert first["/scan"].header.frame_id == "base_scan" and len(first["/scan"].ranges) == 360
+    assert (first["/odom"].header.frame_id, first["/odom"].child_frame_id) == ("odom", "base_footprint")
+    static = first["/tf_static"].transforms[0]
+    assert (static.header.frame_id, static.child_frame_id) == ("base_footprint", "base_scan")
+    # With the robot and no topics, TurtleBot3's are read.
+    (d,) = read_bag(bag, robot=psdm.Arena.load(LIDAR)).demonstrations
+    assert d.drive == "differential" and d.perception.shape == (d.scans.shape[0], 24)
+
+
+def _turtlebot_bag(path: Path, *, beams: int = 360, nan: bool = False, odom: bool = True, stamped: bool = False):
+    """A bag as a TurtleBot3 writes it, with rosbags directly: a square room 6 m
+    wide seen from its centre (+inf where a beam is past the 3.5 m range), 5 Hz;
+    TwistStamped on /cmd_vel when `stamped`."""
+    store = typestore()
+    T = store.types
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        cs = w.add_connection("/scan", "sensor_msgs/msg/LaserScan", typestore=store)
+        twist = "geometry_msgs/msg/TwistStamped" if stamped else "geometry_msgs/msg/Twist"
+        cc = w.add_connection("/cmd_vel", twist, typestore=store)
+        co = w.add_connection("/odom", "nav_msgs/msg/Odometry", typestore=store) if odom else None
+        angles = 2 * math.pi * np.arange(beams) / beams
+        # The wall at 3 m in x or y: 3 / max(|cos|, |sin|); past 3.5 m, no return.
+        ranges = (3.0 / np.maximum(np.abs(np.cos(angles)), np.abs(np.sin(angles)))).astype(np.float32)
+        ranges[ranges > 3.5] = np.inf
+        if nan:
+            ranges[7] = np.nan
+        vec = T["geometry_msgs/msg/Vector3"]
+        for k in range(10):
+            ns = 200_000_000 * k
+            header = T["std_msgs/msg/Header"](
+                stamp=T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9), frame_id="base_scan"
+            )
+            scan = T["sensor_msgs/msg/LaserScan"](
+                header=header,
+                angle_min=0.0,
+                angle_max=float(angles[-1]),
+                angle_increment=2 * math.pi / beams,
+                time_increment=0.0,
+                scan_time=0.2,
+                range_min=0.12,
+                range_max=3.5,
+                ranges=ranges,
+                intensities=np.zeros(0, dtype=np.float32),
+            )
+            tw = T["geometry_msgs/msg/Twist"](linear=vec(x=0.1, y=0.0, z=0.0), angular=vec(x=0.0, y=0.0, z=0.3))
+            cmd = T[twist](header=header, twist=tw) if stamped else tw
+            w.write(cs, ns, store.serialize_cdr(scan, cs.msgtype))
+            w.write(cc, ns, store.serialize_cdr(cmd, cc.msgtype))
+            if co is not None:
+                q = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(0.03 * k), w=math.cos(0.03 * k))
+                pose = T["geometry_msgs/msg/Pose"](
+                    position=T["geometry_msgs/msg/Point"](x=0.02 * k, y=0.0, z=0.0), orientation=q
+                )
+                odom = T["nav_msgs/msg/Odometry"](
+                    header=header,
+                    child_frame_id="base_footprint",
+                    pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=np.zeros(36)),
+                    twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=tw, covariance=np.zeros(36)),
+                )
+                w.write(co, ns, store.serialize_cdr(odom, co.msgtype))
+
+
+def test_a_turtlebot_bag_reads_as_the_laser_robot_perceives(tmp_path):
+    robot = psdm.Arena.load(LIDAR)
+    for stamped in (False, True):
+        bag = tmp_path / f"tb{stamped}"
+        _turtlebot_bag(bag, stamped=stamped)
+        (d,) = read_bag(bag, robot=robot).demonstrations
+        assert len(d) == 10 and d.layout == robot.perception_layout
+        # Each bin is the least of its 15 beams: bin 0 (beams -7..7, straight at
+        # the wall) the wall's 3 m; bin 3 (beams 38..52, toward a corner) sees no
+        # return (+inf): the max range.
+        assert np.isinf(d.scans).any()
+        np.testing.assert_allclose(d.perception[:, 0], 3.0, rtol=1e-6)
+        np.testing.assert_array_equal(d.perception[:, 3], 3.5)
+        assert d.perception.max() <= 3.5 and d.perception.min() >= 3.0 - 1e-6
+        np.testing.assert_array_equal(d.perception, robot.perceive_scans(d.scans))
+        # A differential drive takes the Twist as it is: (v, omega); the Odometry gives the poses.
+        np.testing.assert_allclose(d.motor, [[0.1, 0.3]] * 10)
+        np.testing.assert_allclose(d.pose[:, 0], 0.02 * np.arange(10))
+        np.testing.assert_allclose(d.pose[:, 2], 0.06 * np.arange(10), atol=1e-12)
+
+
+def test_bad_laser_bags_are_one_line_errors(tmp_path):
+    robot = psdm.Arena.load(LIDAR)
+    cases = [
+        (dict(beams=180), {}, "scan 0 has 180 ranges; the robot's scanner has 360"),
+        (dict(nan=True), {}, "range 7 is NaN"),
+        (dict(odom=False), {}, "no topic '/odom'"),
+        ({}, dict(motor_topic="/scan", perception_topic="/scan"), "the motor must be"),
+        ({}, dict(perception_topic="/cmd_vel", motor_topic="/cmd_vel"), "carries geometry_msgs/msg/Twist"),
+    ]
+    for i, (bag_kw, read_kw, what) in enumerate(cases):
+        bag = tmp_path / f"bad{i}"
+        _turtlebot_bag(bag, **bag_kw)
+        with pytest.raises(psdm.LogError, match=what) as e:
+            read_bag(bag, robot=robot, **read_kw)
+        assert str(bag) in str(e.value) and "\n" not in str(e.value)
+    # A LaserScan needs a robot whose perception is its scanner's.
+    bag = tmp_path / "bad0"
+    with pytest.raises(psdm.LogError, match="carries sensor_msgs/msg/LaserScan"):
+        read_bag(bag, perception_topic="/scan", motor_topic="/cmd_vel")
+    # From the command line: one line, exit status 2, no model.
+    r = CliRunner().invoke(app, ["train", "--bag", str(tmp_path / "bad1"), "--robot", str(LIDAR), "-o", "m.psdm"])
+    assert r.exit_code == 2 and len(r.output.strip().splitlines()) == 1 and "NaN" in r.output, r.output

@@ -398,6 +398,7 @@ class Demonstration:
         route: str | None = None,
         layout: _Layout | None = None,
         drive: Literal["ackermann", "differential"] = "ackermann",
+        scans: _Floats | None = None,
     ) -> Demonstration: ...
     @staticmethod
     def from_csv(text: str, origin: str = "<string>") -> Demonstration:
@@ -427,6 +428,11 @@ class Demonstration:
     @property
     def motor(self) -> _F64:
         """Motor commands (T, 2): speed (m/s) and steering (rad), or v (m/s) and omega (rad/s)."""
+    @property
+    def scans(self) -> _F64 | None:
+        """A range finder's raw beams (T, beams), m, where known (a recording's or a
+        bag's; a log keeps only the perception's bins); None otherwise.
+        """
     @property
     def route(self) -> str | None:
         """The route the teacher drove, if recorded in an arena."""
@@ -518,6 +524,12 @@ class Arena:
         """Whether the robot's body at `pose` overlaps a wall or an obstacle."""
     def in_obstacle(self, x: float, y: float) -> bool:
         """Whether a point lies inside an obstacle."""
+    def perceive_scans(self, scans: _Floats) -> _F64:
+        """The perception of raw scans (T, beams) as this robot's range finder makes
+        it (T, bins): +inf (no return) reads max_range_m, -inf min_range_m, then
+        clamped, rounded to float32 as a LaserScan carries it, and binned to the
+        least range; a NaN range or a scan of another beam count is an error.
+        """
     def sense(self, pose: _Pose, *, noise: bool = False, seed: int = 0) -> Readings:
         """The raw readings of one pose; with `noise`, the configured noise drawn from `seed`."""
     def record(

@@ -1,14 +1,20 @@
 """ROS bags in and out (`pip install predictive-sdm[ros]`), through rosbags: ROS 1 bags and
 ROS 2 bags (sqlite3 or MCAP storage), no ROS install needed.
 
-`read_bag` turns a teleoperation bag into Demonstrations: a perception topic
-(`std_msgs/msg/Float32MultiArray` or `Float64MultiArray` of 16 values), or several
-`sensor_msgs/msg/Illuminance` / `sensor_msgs/msg/Range` topics stacked in the order
-given, and a motor topic (`ackermann_msgs/msg/AckermannDriveStamped`, or
-`geometry_msgs/msg/Twist` / `TwistStamped` turned into steering by the car's
-geometry). At each perception stamp the last motor command is taken.
+`read_bag` turns a teleoperation bag into Demonstrations of a robot (the seed's
+car unless an arena's `[robot]` table is given): a perception topic
+(`std_msgs/msg/Float32MultiArray` or `Float64MultiArray` of the perception's
+values; a `sensor_msgs/msg/LaserScan` for a robot whose perception is its range
+finder's bins), or several `sensor_msgs/msg/Illuminance` / `sensor_msgs/msg/Range`
+topics stacked in the order given, and a motor topic
+(`ackermann_msgs/msg/AckermannDriveStamped`, or `geometry_msgs/msg/Twist` /
+`TwistStamped`: turned into steering by the car's geometry, taken as it is by a
+differential drive), with poses from `geometry_msgs/msg/PoseStamped` or
+`nav_msgs/msg/Odometry`. At each perception stamp the last motor command is taken.
 `write_bag` writes demonstrations as a ROS 2 bag that opens in Foxglove and
-RViz. docs/ecosystem.md has the rules (stamps, gaps, v = 0).
+RViz: psdm's own topics for the seed's car, TurtleBot3's (/scan, /cmd_vel,
+/odom, /tf) for a differential robot with a laser scanner. docs/ecosystem.md
+has the rules (stamps, gaps, v = 0, REP 117).
 """
 
 from __future__ import annotations
@@ -41,11 +47,11 @@ _ACKERMANN = {
 }
 ARRAYS = ("std_msgs/msg/Float32MultiArray", "std_msgs/msg/Float64MultiArray")
 SCALARS = {"sensor_msgs/msg/Illuminance": "illuminance", "sensor_msgs/msg/Range": "range"}
-MOTORS = (
-    "ackermann_msgs/msg/AckermannDriveStamped",
-    "geometry_msgs/msg/Twist",
-    "geometry_msgs/msg/TwistStamped",
-)
+LASER = "sensor_msgs/msg/LaserScan"
+TWISTS = ("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped")
+MOTORS = ("ackermann_msgs/msg/AckermannDriveStamped", *TWISTS)
+ODOMETRY = "nav_msgs/msg/Odometry"
+POSES = ("geometry_msgs/msg/PoseStamped", ODOMETRY)
 #: Below this speed (m/s) a Twist's steering is not atan(L w / v): the last one is held.
 STILL_M_PER_S = 1e-3
 
@@ -103,11 +109,17 @@ class BagRead:
     report: BagReport
 
 
+def _seconds(t_ns: int) -> float:
+    """Nanoseconds as seconds, computed as a header stamp's are (sec + 1e-9 nanosec),
+    so that a receive time and a header stamp of the same instant agree to the bit."""
+    return float(t_ns // 10**9) + 1e-9 * float(t_ns % 10**9)
+
+
 def _stamp(msg: Any, t_ns: int) -> float:
     header = getattr(msg, "header", None)
     if header is not None:
         return float(header.stamp.sec) + 1e-9 * float(header.stamp.nanosec)
-    return 1e-9 * t_ns
+    return _seconds(t_ns)
 
 
 def _series(
@@ -131,7 +143,7 @@ def _series(
             m = reader.deserialize(raw, conn.msgtype)
             msgs.append(m)
             stamps.append(_stamp(m, t))
-            received.append(1e-9 * t)
+            received.append(_seconds(t))
     except Exception as e:  # rosbags raises its own errors for truncated or corrupt storage
         raise LogError(f"{path}: topic {topic!r} cannot be read ({type(e).__name__}: {e})") from None
     if not msgs:
@@ -157,9 +169,28 @@ def _last_at(stamps: _F64, at: _F64) -> npt.NDArray[np.int64]:
     return np.searchsorted(stamps, at, side="right").astype(np.int64) - 1
 
 
-#: The topics `write_bag` (`psdm record --bag`) writes, which `read_bag` reads when
-#: it is given none.
+#: The topics `write_bag` (`psdm record --bag`) writes for the seed's car, which
+#: `read_bag` reads when it is given none.
 PSDM_TOPICS = {"perception": "/psdm/perception", "motor": "/psdm/motor", "pose": "/psdm/pose"}
+#: TurtleBot3's teleoperation topics: what `write_bag` writes for a differential
+#: robot with a laser scanner, and what `read_bag` reads, given such a robot and
+#: no topics.
+TURTLEBOT_TOPICS = {"perception": "/scan", "motor": "/cmd_vel", "pose": "/odom"}
+
+
+def _is_laser(robot: Any) -> bool:
+    """Whether a robot's perception is its range finder's bins and nothing else."""
+    return robot is not None and [g[0] for g in robot.perception_layout] == ["range"]
+
+
+def _scan_geometry(robot: Any) -> tuple[float, float, float, float]:
+    """A robot's LaserScan angle_min, angle_max, angle_increment and its range limits."""
+    scanner = next(s for s in robot.config["robot"]["sensors"] if s["kind"] == "range")
+    beams, fov = int(scanner["beams"]), math.radians(float(scanner["fov_deg"]))
+    full = abs(scanner["fov_deg"] - 360.0) < 1e-9
+    amin = 0.0 if full else -fov / 2
+    inc = fov / beams if full else (fov / (beams - 1) if beams > 1 else 0.0)
+    return amin, amin + inc * (beams - 1), inc, float(scanner["max_range_m"])
 
 
 def read_bag(
@@ -171,22 +202,38 @@ def read_bag(
     pose_topic: str | None = None,
     wheelbase_m: float | None = None,
     split_gap_s: float | None = None,
+    robot: Any = None,
 ) -> BagRead:
     """Demonstrations from a bag (a ROS 1 .bag file or a ROS 2 bag directory).
 
-    Give `perception_topic` (a 16-value Float32/Float64MultiArray) or
-    `perception_topics` (16 Illuminance/Range topics, stacked in that order, each
-    step taken at the first topic's stamps). `wheelbase_m` is needed for a Twist
-    motor topic. `pose_topic` (geometry_msgs/msg/PoseStamped) fills the poses
-    (else zeros). `split_gap_s` starts a new demonstration wherever perception
-    stamps are further apart (default: one demonstration per bag). Given no
-    topic at all, the topics psdm writes (`PSDM_TOPICS`: a bag of `psdm record
-    --bag`) are read, the pose where the bag has it.
+    `robot` (a psdm.Arena: its `[robot]` table's body; default the seed's car)
+    says what the perception and the motor are. Give `perception_topic` (a
+    Float32/Float64MultiArray of the perception's values, or for a robot whose
+    perception is its range finder's bins a LaserScan, binned as the body says:
+    +inf is no return, the max range; NaN is invalid and an error) or
+    `perception_topics` (16 Illuminance/Range topics of the seed's car, stacked
+    in that order, each step taken at the first topic's stamps). A car needs
+    `wheelbase_m` for a Twist motor topic (default: the robot's); a
+    differential drive takes a Twist's (linear.x, angular.z) as it is.
+    `pose_topic` (PoseStamped or Odometry) fills the poses (else zeros).
+    `split_gap_s` starts a new demonstration wherever perception stamps are
+    further apart (default: one demonstration per bag). Given no topic at all,
+    the topics `write_bag` writes are read: psdm's (`PSDM_TOPICS`, the pose
+    where the bag has it) or, for a laser robot, TurtleBot3's
+    (`TURTLEBOT_TOPICS`, /odom required).
     """
     p = Path(path)
     where = str(p)
+    drive = "ackermann" if robot is None else robot.drive
+    dim = 16 if robot is None else robot.perception_dim
+    if wheelbase_m is None and robot is not None and drive == "ackermann":
+        wheelbase_m = float(robot.config["robot"]["wheelbase_m"])
     defaults = motor_topic is None and perception_topic is None and perception_topics is None
-    if defaults:
+    laser_defaults = defaults and _is_laser(robot)
+    if laser_defaults:
+        motor_topic, perception_topic = TURTLEBOT_TOPICS["motor"], TURTLEBOT_TOPICS["perception"]
+        pose_topic = TURTLEBOT_TOPICS["pose"] if pose_topic is None else pose_topic
+    elif defaults:
         motor_topic, perception_topic = PSDM_TOPICS["motor"], PSDM_TOPICS["perception"]
     if motor_topic is None:
         raise LogError(f"{where}: give the motor topic (motor_topic=, on the command line --motor-topic)")
@@ -197,6 +244,8 @@ def read_bag(
         )
     if perception_topics is not None and len(perception_topics) != 16:
         raise LogError(f"{where}: perception_topics: expected 16 topics, got {len(perception_topics)}")
+    if perception_topics is not None and dim != 16:
+        raise LogError(f"{where}: perception_topics: 16 scalar topics are the seed's car's; this robot perceives {dim}")
     if split_gap_s is not None and not split_gap_s > 0:
         raise LogError(f"{where}: split_gap_s: expected a positive number of seconds, got {split_gap_s}")
     if not p.exists():
@@ -209,17 +258,23 @@ def read_bag(
         raise LogError(f"{where}: not a readable ROS bag ({type(e).__name__}: {e})") from None
     if defaults and pose_topic is None and any(c.topic == PSDM_TOPICS["pose"] for c in reader.connections):
         pose_topic = PSDM_TOPICS["pose"]
+    scans = None
     try:
         if perception_topic is not None:
-            msgs, _, t = _series(reader, perception_topic, ARRAYS, "perception", where, report)
-            rows = [np.asarray(m.data, dtype=np.float64) for m in msgs]
-            bad = [i for i, r in enumerate(rows) if r.shape != (16,)]
-            if bad:
-                size = rows[bad[0]].size
-                raise LogError(
-                    f"{where}: topic {perception_topic!r} message {bad[0]} has {size} values; a perception has 16"
-                )
-            P = np.stack(rows)
+            kinds = (*ARRAYS, LASER) if _is_laser(robot) else ARRAYS
+            msgs, kind, t = _series(reader, perception_topic, kinds, "perception", where, report)
+            if kind == LASER:
+                P, scans = _scans(msgs, robot, where, perception_topic)
+            else:
+                rows = [np.asarray(m.data, dtype=np.float64) for m in msgs]
+                bad = [i for i, r in enumerate(rows) if r.shape != (dim,)]
+                if bad:
+                    size = rows[bad[0]].size
+                    raise LogError(
+                        f"{where}: topic {perception_topic!r} message {bad[0]} has {size} values; "
+                        f"a perception has {dim}"
+                    )
+                P = np.stack(rows)
         else:
             assert perception_topics is not None
             columns, t, keep = [], np.empty(0), np.empty(0, dtype=bool)
@@ -237,17 +292,18 @@ def read_bag(
             report.dropped_steps += int((~keep).sum())
             P, t = P[keep], t[keep]
         mmsgs, mtype, mt = _series(reader, motor_topic, MOTORS, "motor", where, report)
-        motors = _motors(mmsgs, mtype, wheelbase_m, where, motor_topic)
+        motors = _motors(mmsgs, mtype, wheelbase_m, where, motor_topic, drive)
         j = _last_at(mt, t)
         keep = j >= 0
         poses = np.zeros((len(t), 3))
         if pose_topic is not None:
-            pmsgs, _, pt = _series(reader, pose_topic, ("geometry_msgs/msg/PoseStamped",), "pose", where, report)
+            pmsgs, _, pt = _series(reader, pose_topic, POSES, "pose", where, report)
             k = _last_at(pt, t)
             keep &= k >= 0
             poses = np.array([_pose(pmsgs[i]) for i in np.maximum(k, 0)]).reshape(len(t), 3)
         report.dropped_steps += int((~keep).sum())
         P, M, poses, t = P[keep], motors[np.maximum(j, 0)][keep], poses[keep], t[keep]
+        scans = None if scans is None else scans[keep]
     finally:
         reader.close()
     if len(t) == 0:
@@ -261,9 +317,11 @@ def read_bag(
             cuts.append(gap + 1)
     cuts.append(len(t))
     demos = []
+    body: dict[str, Any] = {} if robot is None else {"layout": robot.perception_layout, "drive": drive}
     for a, b in zip(cuts[:-1], cuts[1:], strict=True):
+        raw = None if scans is None else scans[a:b]
         try:
-            demos.append(Demonstration(P[a:b], M[a:b], pose=poses[a:b], time=t[a:b] - t[a]))
+            demos.append(Demonstration(P[a:b], M[a:b], pose=poses[a:b], time=t[a:b] - t[a], scans=raw, **body))
         except PsdmError as e:
             raise LogError(f"{where}: {e}") from None
     return BagRead(demos, report)
@@ -274,7 +332,38 @@ def load_bag(path: str | os.PathLike[str], **kw: Any) -> list[Demonstration]:
     return read_bag(path, **kw).demonstrations
 
 
-def _motors(msgs: list[Any], kind: str, wheelbase_m: float | None, where: str, topic: str) -> _F64:
+def _scans(msgs: list[Any], robot: Any, where: str, topic: str) -> tuple[_F64, _F64]:
+    """The perception (T, bins) and the raw ranges (T, beams) of LaserScan
+    messages, as the robot's scanner makes them; one error for a scan of another
+    beam count or other angles, and for a NaN range."""
+    amin, _, inc, _ = _scan_geometry(robot)
+    beams = len(robot.scan_angles)
+    for i, m in enumerate(msgs):
+        if len(m.ranges) != beams:
+            raise LogError(
+                f"{where}: topic {topic!r} scan {i} has {len(m.ranges)} ranges; the robot's scanner has {beams}"
+            )
+        if (
+            abs(float(m.angle_increment) - inc) > 1e-4
+            or abs(math.remainder(float(m.angle_min) - amin, math.tau)) > 1e-4
+        ):
+            raise LogError(
+                f"{where}: topic {topic!r} scan {i} has angle_min {float(m.angle_min):.4f}, increment "
+                f"{float(m.angle_increment):.5f} rad; the robot's scanner has {amin:.4f}, {inc:.5f}"
+            )
+    raw = np.stack([np.asarray(m.ranges, dtype=np.float64) for m in msgs])
+    try:
+        return robot.perceive_scans(raw), raw
+    except PsdmError as e:  # a NaN range, REP 117's invalid reading
+        raise LogError(f"{where}: topic {topic!r}: {str(e).removeprefix('scans: ')}") from None
+
+
+def _motors(msgs: list[Any], kind: str, wheelbase_m: float | None, where: str, topic: str, drive: str) -> _F64:
+    if drive == "differential":
+        if kind not in TWISTS:
+            raise LogError(f"{where}: motor topic {topic!r} carries {kind}; a differential drive's is a Twist")
+        tws = [m.twist if kind.endswith("Stamped") else m for m in msgs]
+        return np.array([[float(tw.linear.x), float(tw.angular.z)] for tw in tws])
     if kind == "ackermann_msgs/msg/AckermannDriveStamped":
         return np.array([[float(m.drive.speed), float(m.drive.steering_angle)] for m in msgs])
     if wheelbase_m is None or not wheelbase_m > 0:
@@ -294,9 +383,11 @@ def _motors(msgs: list[Any], kind: str, wheelbase_m: float | None, where: str, t
 
 
 def _pose(msg: Any) -> tuple[float, float, float]:
-    q = msg.pose.orientation
+    # An Odometry's pose is a PoseWithCovariance: its .pose is the Pose.
+    pose = msg.pose.pose if hasattr(msg, "child_frame_id") else msg.pose
+    q = pose.orientation
     yaw = math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
-    return (float(msg.pose.position.x), float(msg.pose.position.y), yaw)
+    return (float(pose.position.x), float(pose.position.y), yaw)
 
 
 def write_bag(
@@ -307,19 +398,41 @@ def write_bag(
     gap_s: float = 10.0,
     frame: str = "world",
     child_frame: str = "base_link",
+    robot: Any = None,
 ) -> None:
-    """Writes demonstrations as a ROS 2 bag directory (`storage` "mcap" or "sqlite3"):
-    /psdm/perception (Float64MultiArray, 16 values), /psdm/motor
+    """Writes demonstrations as a ROS 2 bag directory (`storage` "mcap" or "sqlite3").
+
+    The seed's car: /psdm/perception (Float64MultiArray, 16 values), /psdm/motor
     (AckermannDriveStamped: speed, steering_angle), /psdm/pose (PoseStamped in
-    `frame`) and /tf (`frame` -> `child_frame`). Demonstrations follow each other
-    `gap_s` apart, so `read_bag(..., split_gap_s=...)` with a smaller limit splits
-    them again. Written to a temporary directory first, then renamed.
+    `frame`) and /tf (`frame` -> `child_frame`). A differential robot with a
+    laser scanner (`robot`, the arena whose body it is; the demonstrations need
+    their raw `scans`): TurtleBot3's topics, /scan (LaserScan in base_scan),
+    /cmd_vel (Twist), /odom (Odometry, odom -> base_footprint), /tf (odom ->
+    base_footprint) and /tf_static (base_footprint -> base_scan).
+    Demonstrations follow each other `gap_s` apart, so `read_bag(...,
+    split_gap_s=...)` with a smaller limit splits them again. Written to a
+    temporary directory first, then renamed.
     """
     if storage not in ("mcap", "sqlite3"):
         raise LogError(f"{path}: storage: expected 'mcap' or 'sqlite3', got {storage!r}")
     out = Path(path)
     if out.exists():
         raise LogError(f"{out}: exists; a bag is a new directory")
+    laser = [d.drive == "differential" and [g[0] for g in d.layout] == ["range"] for d in demos]
+    if any(laser):
+        if not all(laser) or not _is_laser(robot) or robot.drive != "differential":
+            raise LogError(
+                f"{out}: a laser robot's demonstrations are written with robot= its arena (a differential "
+                "drive with a range finder), all of them alike"
+            )
+        missing = [i for i, d in enumerate(demos) if d.scans is None]
+        if missing:
+            raise LogError(
+                f"{out}: demonstration {missing[0]} has no raw scans (a log keeps only the bins); "
+                "record it with psdm record --bag, or arena.record()"
+            )
+    elif any(d.perception.shape[1] != 16 or d.drive != "ackermann" for d in demos):
+        raise LogError(f"{out}: a bag holds the seed's car's demonstrations or a laser robot's, not this body's")
     store = typestore()
     T = store.types
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
@@ -327,6 +440,11 @@ def write_bag(
     tmp_root = Path(tempfile.mkdtemp(prefix=f".{out.name}.", dir=parent))
     tmp = tmp_root / out.name
     try:
+        if any(laser):
+            with Writer(tmp, version=9, storage_plugin=plugin) as w:
+                _write_turtlebot(w, store, demos, robot, gap_s)
+            os.replace(tmp, out)
+            return
         with Writer(tmp, version=9, storage_plugin=plugin) as w:
             kinds = ("std_msgs/msg/Float64MultiArray", "ackermann_msgs/msg/AckermannDriveStamped")
             c_p = w.add_connection(PSDM_TOPICS["perception"], kinds[0], typestore=store)
@@ -369,3 +487,66 @@ def write_bag(
         os.replace(tmp, out)
     finally:
         shutil.rmtree(tmp_root, ignore_errors=True)
+
+
+def _write_turtlebot(w: Any, store: Any, demos: Sequence[Demonstration], robot: Any, gap_s: float) -> None:
+    """A laser robot's demonstrations on TurtleBot3's topics and frames."""
+    T = store.types
+    amin, amax, inc, rmax = _scan_geometry(robot)
+    scanner = next(s for s in robot.config["robot"]["sensors"] if s["kind"] == "range")
+    dt = float(robot.config["robot"]["dt_secs"])
+    c_scan = w.add_connection(TURTLEBOT_TOPICS["perception"], LASER, typestore=store)
+    c_cmd = w.add_connection(TURTLEBOT_TOPICS["motor"], "geometry_msgs/msg/Twist", typestore=store)
+    c_odom = w.add_connection(TURTLEBOT_TOPICS["pose"], ODOMETRY, typestore=store)
+    c_tf = w.add_connection("/tf", "tf2_msgs/msg/TFMessage", typestore=store)
+    c_static = w.add_connection("/tf_static", "tf2_msgs/msg/TFMessage", typestore=store)
+
+    def vec(x: float = 0.0, y: float = 0.0, z: float = 0.0) -> Any:
+        return T["geometry_msgs/msg/Vector3"](x=x, y=y, z=z)
+
+    def header(ns: int, frame: str) -> Any:
+        stamp = T["builtin_interfaces/msg/Time"](sec=ns // 10**9, nanosec=ns % 10**9)
+        return T["std_msgs/msg/Header"](stamp=stamp, frame_id=frame)
+
+    def transform(ns: int, parent: str, child: str, x: float, y: float, q: Any) -> Any:
+        tr = T["geometry_msgs/msg/Transform"](translation=vec(x, y), rotation=q)
+        return T["geometry_msgs/msg/TransformStamped"](header=header(ns, parent), child_frame_id=child, transform=tr)
+
+    level = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=0.0, w=1.0)
+    # The scanner sits at the body centre, body_offset_m ahead of the axle midpoint.
+    offset = float(robot.config["robot"]["body_offset_m"])
+    static = T["tf2_msgs/msg/TFMessage"](transforms=[transform(0, "base_footprint", "base_scan", offset, 0.0, level)])
+    w.write(c_static, 0, store.serialize_cdr(static, c_static.msgtype))
+    zeros36 = np.zeros(36)
+    base = 0.0
+    for d in demos:
+        scans = np.asarray(d.scans, dtype=np.float32)
+        for i in range(len(d)):
+            ns = round((base + float(d.time[i])) * 1e9)
+            scan = T[LASER](
+                header=header(ns, "base_scan"),
+                angle_min=amin,
+                angle_max=amax,
+                angle_increment=inc,
+                time_increment=0.0,
+                scan_time=dt,
+                range_min=float(scanner["min_range_m"]),
+                range_max=rmax,
+                ranges=scans[i],
+                intensities=np.zeros(0, dtype=np.float32),
+            )
+            v, omega = (float(x) for x in d.motor[i])
+            twist = T["geometry_msgs/msg/Twist"](linear=vec(v), angular=vec(z=omega))
+            x, y, th = (float(c) for c in d.pose[i])
+            q = T["geometry_msgs/msg/Quaternion"](x=0.0, y=0.0, z=math.sin(th / 2), w=math.cos(th / 2))
+            pose = T["geometry_msgs/msg/Pose"](position=T["geometry_msgs/msg/Point"](x=x, y=y, z=0.0), orientation=q)
+            odom = T[ODOMETRY](
+                header=header(ns, "odom"),
+                child_frame_id="base_footprint",
+                pose=T["geometry_msgs/msg/PoseWithCovariance"](pose=pose, covariance=zeros36),
+                twist=T["geometry_msgs/msg/TwistWithCovariance"](twist=twist, covariance=zeros36),
+            )
+            tf = T["tf2_msgs/msg/TFMessage"](transforms=[transform(ns, "odom", "base_footprint", x, y, q)])
+            for conn, msg in ((c_scan, scan), (c_cmd, twist), (c_odom, odom), (c_tf, tf)):
+                w.write(conn, ns, store.serialize_cdr(msg, conn.msgtype))
+        base += float(d.time[-1]) + gap_s if len(d) else 0.0

@@ -115,7 +115,7 @@ def save_log(demo: Demonstration, path: str | os.PathLike[str]) -> None:
 
 def load_bag(path: str | os.PathLike[str], **kw: Any) -> list[Demonstration]:
     """Demonstrations from a ROS bag (the [ros] extra): `psdm.bags.read_bag`'s
-    keywords (topics, wheelbase_m, split_gap_s), without its report."""
+    keywords (topics, wheelbase_m, split_gap_s, robot), without its report."""
     from psdm.extras import door
 
     demos: list[Demonstration] = door("ros").load_bag(path, **kw)

@@ -47,13 +47,31 @@ def _reduce_memory(mem: Any) -> tuple[Any, tuple[bytes]]:
 
 
 def _demonstration_from(
-    perception: np.ndarray, motor: np.ndarray, pose: np.ndarray, time: np.ndarray, route: str | None
+    perception: np.ndarray,
+    motor: np.ndarray,
+    pose: np.ndarray,
+    time: np.ndarray,
+    route: str | None,
+    body: dict[str, Any] | None = None,
 ) -> Demonstration:
-    return Demonstration(perception, motor, pose=pose, time=time, route=route)
+    # `body` (the layout, the drive and any raw scans) is absent from pickles of the seed's car.
+    b = body or {}
+    return Demonstration(
+        perception,
+        motor,
+        pose=pose,
+        time=time,
+        route=route,
+        layout=b.get("layout"),
+        drive=b.get("drive", "ackermann"),
+        scans=b.get("scans"),
+    )
 
 
 def _reduce_demonstration(d: Demonstration) -> tuple[Any, tuple[Any, ...]]:
-    return _demonstration_from, (np.array(d.perception), np.array(d.motor), np.array(d.pose), np.array(d.time), d.route)
+    body = {"layout": d.layout, "drive": d.drive, "scans": None if d.scans is None else np.array(d.scans)}
+    arrays = (np.array(d.perception), np.array(d.motor), np.array(d.pose), np.array(d.time))
+    return _demonstration_from, (*arrays, d.route, body)
 
 
 copyreg.pickle(Navigator, _reduce_navigator)

@@ -129,7 +129,7 @@ def record(
         if output is not None:
             psdm.save_log(demo, output)
         if bag is not None:
-            bags.write_bag([demo], bag, storage=bag_storage)
+            bags.write_bag([demo], bag, storage=bag_storage, robot=a)
     if not demo.reached_goal and not (quiet or as_json):
         console.print(f"warning: the teacher did not reach the goal of route {route!r} ({len(demo)} steps)")
     data = {
@@ -151,7 +151,10 @@ def train(
         [], "--bag", help="Train from ROS 1/2 bags instead (predictive-sdm[ros]; docs/ecosystem.md)."
     ),
     perception_topic: str | None = typer.Option(
-        None, "--perception-topic", help="[--bag] A Float32/Float64MultiArray topic of the 16 perception values."
+        None,
+        "--perception-topic",
+        help="[--bag] A Float32/Float64MultiArray topic of the perception's values, or a LaserScan for a "
+        "--robot whose perception is its scanner's.",
     ),
     perception_topics: str | None = typer.Option(
         None, "--perception-topics", help="[--bag] 16 comma-separated Illuminance/Range topics, stacked in order."
@@ -161,7 +164,14 @@ def train(
         "--motor-topic",
         help="[--bag] An AckermannDriveStamped, Twist or TwistStamped topic (no topic given: psdm's own, /psdm/...).",
     ),
-    pose_topic: str | None = typer.Option(None, "--pose-topic", help="[--bag] A PoseStamped topic (optional)."),
+    pose_topic: str | None = typer.Option(
+        None, "--pose-topic", help="[--bag] A PoseStamped or Odometry topic (optional)."
+    ),
+    robot: Path | None = typer.Option(
+        None,
+        "--robot",
+        help="[--bag] An arena file whose [robot] table is the bag's robot (default: the seed's car).",
+    ),
     wheelbase: float | None = typer.Option(
         None, "--wheelbase", help="[--bag] Axle distance (m), to turn a Twist's yaw rate into steering."
     ),
@@ -236,11 +246,13 @@ def train(
             "pose_topic": pose_topic,
             "wheelbase_m": wheelbase,
             "split_gap_s": split_gap,
+            "robot": None if robot is None else psdm.Arena.load(robot),
         }
     elif any(
-        v is not None for v in (perception_topic, perception_topics, motor_topic, pose_topic, wheelbase, split_gap)
+        v is not None
+        for v in (perception_topic, perception_topics, motor_topic, pose_topic, wheelbase, split_gap, robot)
     ):
-        raise fail("train: the topic, --wheelbase and --split-gap options go with --bag")
+        raise fail("train: the topic, --robot, --wheelbase and --split-gap options go with --bag")
     check_outputs([arena, *log, *bag], [("-o", output)])
     # The phases on a terminal (recording, training, measuring), on stderr.
     shown = not (quiet or as_json)

@@ -8,7 +8,7 @@ use psdm_sim::{Arena, Demonstration, Drive, Group, Layout, Pose, Readings};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::convert::{self, floats, natural_opt, readonly};
+use crate::convert::{self, floats, natural_opt, owned, readonly};
 use crate::errors::Result;
 use crate::json::serialised;
 
@@ -255,12 +255,31 @@ impl PyArena {
         let r = arena.route(route)?.clone();
         let rep =
             crate::threads::detach_long(py, || psdm_sim::record(&arena, &r, start, noise.then_some(seed), max_steps))?;
+        let t = rep.demonstration.len();
+        let scans = (!rep.scans.is_empty()).then(|| {
+            let beams = rep.scans.len() / t.max(1);
+            (rep.scans, beams)
+        });
         Ok(PyDemonstration {
             d: rep.demonstration,
             route: Some(route.to_string()),
             reached_goal: Some(rep.reached_goal),
             collisions: Some(rep.collisions),
+            scans,
         })
+    }
+
+    /// The perception of raw scans (T, beams) as this robot's range finder makes
+    /// it (T, bins): +inf (no return) reads max_range_m, -inf min_range_m, then
+    /// clamped, rounded to float32 as a LaserScan carries it, and binned to the
+    /// least range; a NaN range or a scan of another beam count is an error.
+    fn perceive_scans<'py>(&self, py: Python<'py>, scans: &Bound<'py, PyAny>) -> Result<Bound<'py, PyAny>> {
+        let sc = self.0.body.scanner.as_ref().ok_or_else(|| {
+            psdm_sim::SimError::argument("scans", format!("the robot of {} has no range finder", self.0.name))
+        })?;
+        let (v, t) = floats(scans, "scans", 2, &[])?;
+        let p = sc.perceive(&v, t).map_err(|m| psdm_sim::SimError::argument("scans", m))?;
+        owned(py, p, &[t, sc.config.bins])
     }
 
     fn __repr__(&self) -> String {
@@ -333,6 +352,9 @@ pub struct PyDemonstration {
     route: Option<String>,
     reached_goal: Option<bool>,
     collisions: Option<usize>,
+    /// A range finder's raw beams per step (T x beams), where known: a recording's
+    /// or a bag's, not a log's (a log keeps the bins).
+    scans: Option<(Vec<f64>, usize)>,
 }
 
 fn rows<const N: usize>(flat: Vec<f64>, t: usize) -> Vec<[f64; N]> {
@@ -346,7 +368,8 @@ impl PyDemonstration {
     /// `layout` (default: the seed's for 16 values, else one group) names the
     /// perception's values, `drive` what the motor's are.
     #[new]
-    #[pyo3(signature = (perception, motor, *, pose=None, time=None, route=None, layout=None, drive="ackermann"))]
+    #[pyo3(signature = (perception, motor, *, pose=None, time=None, route=None, layout=None, drive="ackermann", scans=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         perception: &Bound<'_, PyAny>,
         motor: &Bound<'_, PyAny>,
@@ -355,6 +378,7 @@ impl PyDemonstration {
         route: Option<String>,
         layout: Option<&Bound<'_, PyAny>>,
         drive: &str,
+        scans: Option<&Bound<'_, PyAny>>,
     ) -> Result<Self> {
         let drive = drive_arg(drive)?;
         let layout = layout.map(|l| layout_arg(l, "layout")).transpose()?;
@@ -381,7 +405,21 @@ impl PyDemonstration {
             .into());
         }
         let d = Demonstration::from_parts(time_v, rows(pose_v, t), p, rows(m, t), layout, drive, "demonstration")?;
-        Ok(PyDemonstration { d, route, reached_goal: None, collisions: None })
+        let scans = match scans {
+            None => None,
+            Some(s) => {
+                let (v, ts) = floats(s, "scans", 2, &[])?;
+                if ts != t {
+                    return Err(crate::errors::DimensionError::new_err(format!(
+                        "demonstration: scans has {ts} rows, perception {t}; they must agree"
+                    ))
+                    .into());
+                }
+                let beams = v.len() / ts.max(1);
+                Some((v, beams))
+            }
+        };
+        Ok(PyDemonstration { d, route, reached_goal: None, collisions: None, scans })
     }
 
     /// Parses a CSV log; `origin` (a path) names it in errors.
@@ -389,7 +427,7 @@ impl PyDemonstration {
     #[pyo3(signature = (text, origin="<string>"))]
     fn from_csv(text: &str, origin: &str) -> Result<Self> {
         let d = Demonstration::from_csv(text, origin)?;
-        Ok(PyDemonstration { d, route: None, reached_goal: None, collisions: None })
+        Ok(PyDemonstration { d, route: None, reached_goal: None, collisions: None, scans: None })
     }
 
     /// The CSV text of the log (columns in docs/simulator.md; floats round-trip exactly).
@@ -436,6 +474,12 @@ impl PyDemonstration {
     #[getter]
     fn motor<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.d.motor_flat(), &[self.d.len(), 2])
+    }
+    /// A range finder's raw beams (T, beams), m, where known (a recording's or a
+    /// bag's; a log keeps only the perception's bins); None otherwise.
+    #[getter]
+    fn scans<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
+        self.scans.as_ref().map(|(v, b)| readonly(py, v.clone(), &[self.d.len(), *b])).transpose()
     }
     /// The route the teacher drove, if recorded in an arena.
     #[getter]

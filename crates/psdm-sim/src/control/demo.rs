@@ -212,6 +212,9 @@ impl Demonstration {
 #[derive(Clone, Debug)]
 pub struct RecordReport {
     pub demonstration: Demonstration,
+    /// The range finder's raw beams per step (T x beams, row-major; empty without
+    /// one): what a LaserScan topic carries, which the log keeps only as bins.
+    pub scans: Vec<f64>,
     pub reached_goal: bool,
     /// Steps at which the teacher's motion was blocked by a wall or an obstacle.
     pub collisions: usize,
@@ -243,6 +246,7 @@ pub fn record(
     let mut rng = seed.map(|s| Rng::with_stream(s, psdm_core::rng::stream::RECORDING));
     let mut d = Demonstration::empty(arena.body.layout.clone(), r.drive);
     let mut collisions = 0;
+    let mut scans = Vec::new();
     let limit = max_steps.unwrap_or(arena.trial.max_steps);
     let mut reached = false;
     // The wander disturbance: x <- a x + s sqrt(1 - a^2) N(0, 1) keeps std s stationary.
@@ -262,6 +266,7 @@ pub fn record(
         d.time.push(step as f64 * r.dt_secs);
         d.pose.push([pose.x, pose.y, pose.heading_rad]);
         d.perception.extend(readings.perception(&arena.body, &arena.sensors));
+        scans.extend_from_slice(&readings.ranges);
         d.motor.push(cmd);
         let executed = match rng.as_mut() {
             Some(g) => {
@@ -289,7 +294,7 @@ pub fn record(
     if d.is_empty() {
         return Err(SimError::argument("route", format!("'{}' starts inside its own goal region", route.name)));
     }
-    Ok(RecordReport { demonstration: d, reached_goal: reached, collisions })
+    Ok(RecordReport { demonstration: d, scans, reached_goal: reached, collisions })
 }
 
 /// The layout and drive a CSV header names (see [`Demonstration::from_csv`]).

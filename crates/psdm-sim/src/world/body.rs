@@ -142,6 +142,43 @@ impl Scanner {
         Ok(sc)
     }
 
+    /// A range as the perception takes it, from the simulator or a LaserScan
+    /// (REP 117): +inf (no return) reads max_range_m and -inf (too near to
+    /// measure) min_range_m; then clamped to [min_range_m, max_range_m] and
+    /// rounded to f32, as a LaserScan carries it, so that a scan written to a
+    /// bag and read back gives the same perception to the bit. NaN stays NaN
+    /// (the bag reader refuses it).
+    pub fn condition(&self, v: f64) -> f64 {
+        let c = &self.config;
+        let v = if v == f64::INFINITY {
+            c.max_range_m
+        } else if v == f64::NEG_INFINITY {
+            c.min_range_m
+        } else {
+            v
+        };
+        f64::from(v.clamp(c.min_range_m, c.max_range_m) as f32)
+    }
+
+    /// The perception of raw scans (rows of `beams` ranges, row-major), each
+    /// range conditioned, then binned; an error names the first scan of the
+    /// wrong length or with a NaN range.
+    pub fn perceive(&self, scans: &[f64], rows: usize) -> Result<Vec<f64>, String> {
+        let n = self.config.beams;
+        if scans.len() != rows * n {
+            return Err(format!("{} ranges in {rows} scans; the body's scanner has {n} beams", scans.len()));
+        }
+        let mut out = Vec::with_capacity(rows * self.config.bins);
+        for (i, scan) in scans.chunks_exact(n).enumerate() {
+            if let Some(j) = scan.iter().position(|v| v.is_nan()) {
+                return Err(format!("scan {i}: range {j} is NaN (an invalid reading, REP 117)"));
+            }
+            let conditioned: Vec<f64> = scan.iter().map(|&v| self.condition(v)).collect();
+            out.extend(self.bin(&conditioned));
+        }
+        Ok(out)
+    }
+
     /// The beams of bin `b`, in order: runs of `beams / bins` consecutive beams;
     /// on a full circle bin 0 is centred on the heading (beam 0), so the bins
     /// lie symmetric about it.

@@ -161,7 +161,7 @@ fn ir(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>, out: &mut [f64; I
 
 /// The range finder's beams from the body centre: the distance along each beam
 /// to the nearest wall or obstacle (max_range_m where none is within it), plus
-/// the noise, clamped to [min_range_m, max_range_m].
+/// the noise, conditioned as [`crate::world::body::Scanner::condition`] does a LaserScan's.
 fn ranges(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Vec<f64> {
     let Some(sc) = &arena.body.scanner else {
         return Vec::new();
@@ -175,7 +175,7 @@ fn ranges(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Vec<f64> {
             if let Some(rng) = noise.as_deref_mut() {
                 v += c.noise_m * rng.normal();
             }
-            v.clamp(c.min_range_m, c.max_range_m)
+            sc.condition(v)
         })
         .collect()
 }
