@@ -121,3 +121,34 @@ def test_non_numeric_data_is_a_one_line_error(run, tmp_path, field):
     assert r.exit_code == 2 and len(r.output.strip().splitlines()) == 1, r.output
     assert r.exception is None or isinstance(r.exception, SystemExit)
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_a_laser_robots_recording_holds_its_scan_as_points(tmp_path):
+    """A laser body: its 24 range bins as scalars and as a point cloud in the world
+    (each bin's least range along its middle angle from the body centre), the
+    differential drive's (v, omega), no bump switches."""
+    lidar = str(psdm.example_arena_path("lidar-homing"))
+    runner = CliRunner()
+    model = tmp_path / "m.psdm"
+    train = ["train", lidar, "-o", str(model), "--memory", "self-organizing", "--locations", "300"]
+    r = runner.invoke(app, [*train, "--demos-per-route", "1", "--quiet"])
+    assert r.exit_code == 0, r.output
+    arena = psdm.Arena.load(lidar)
+    x, y, h = arena.start_pose("east")
+    args = ["navigate", str(model), lidar, "--start", f"{x},{y},{h}", "--max-steps", "40", "--seed", "2"]
+    r = runner.invoke(app, [*args, "-o", str(tmp_path / "run.json"), "--rerun", str(tmp_path / "run.rrd"), "--quiet"])
+    assert r.exit_code == 0, r.output
+    traj = json.loads((tmp_path / "run.json").read_text())["trajectory"]
+    t = _table(tmp_path / "run.rrd")
+    k = 5
+    row = t.iloc[k]
+    ranges = np.array(traj["perceptions"][k])
+    assert row["/sensors/perception/range_3:Scalars:scalars"][0] == pytest.approx(ranges[3])
+    pose = np.array(traj["poses"][k])
+    angles = pose[2] + arena.scan_bin_angles
+    seen = ranges < 3.5
+    want = np.stack([pose[0] + ranges * np.cos(angles), pose[1] + ranges * np.sin(angles)], axis=1)[seen]
+    np.testing.assert_allclose(np.asarray(row["/world/robot/scan:Points2D:positions"].tolist()), want, atol=1e-4)
+    assert row["/motor/omega_rad_per_s:Scalars:scalars"][0] == pytest.approx(traj["motors"][k][1])
+    assert not any(c.startswith("/sensors/bump/") for c in t.columns)
+    assert "/world/arena/light:Points2D:positions" not in t.columns

@@ -70,8 +70,8 @@ class NavigateEnv(gym.Env[Any, _F64]):
     actuator noise of every trial), `reflexes` (the seed's collision recovery and
     obstacle avoidance act before the agent's command, as in `run_trial`; False:
     the agent drives the motors), `max_steps` (None: the arena's trial limit),
-    `observation` ("vector": the 16 perception values; "dict": also the pose
-    and the bump switches), `collision_cost` (subtracted from the reward for every
+    `observation` ("vector": the robot's perception values; "dict": also the pose
+    and, for a body that has them, the bump switches), `collision_cost` (subtracted from the reward for every
     contact begun) and `render_mode` ("rgb_array"; no "human" window).
     """
 
@@ -116,6 +116,7 @@ class NavigateEnv(gym.Env[Any, _F64]):
         self.collision_cost = float(collision_cost)
         self.render_mode = render_mode
         vmax, smax = self.arena.motor_limits
+        self._bumps = any(s["kind"] == "bumps" for s in self.arena.config["robot"]["sensors"])
         self.action_space = spaces.Box(np.array([-vmax, -smax]), np.array([vmax, smax]), dtype=np.float64)
         low, high = perception_bounds(self.arena)
         perception = spaces.Box(low, high, dtype=np.float64)
@@ -125,7 +126,9 @@ class NavigateEnv(gym.Env[Any, _F64]):
             w, h = self.arena.size
             pose = spaces.Box(np.array([0.0, 0.0, -math.pi]), np.array([w, h, math.pi]), dtype=np.float64)
             self.observation_space = spaces.Dict(
-                {"perception": perception, "pose": pose, "bumps": spaces.MultiBinary(5)}
+                {"perception": perception, "pose": pose}
+                # The bump switches, for a body that has them.
+                | ({"bumps": spaces.MultiBinary(5)} if self._bumps else {})
             )
         self._geodesic = Geodesic(self.arena, self.goal_region[:2])
         self._episode: psdm.Episode | None = None
@@ -150,7 +153,8 @@ class NavigateEnv(gym.Env[Any, _F64]):
         if self.observation == "vector":
             return np.array(r.perception)
         pose = np.array(self._episode.pose)
-        return {"perception": np.array(r.perception), "pose": pose, "bumps": np.array(r.bump, dtype=np.int8)}
+        obs = {"perception": np.array(r.perception), "pose": pose}
+        return obs | ({"bumps": np.array(r.bump, dtype=np.int8)} if self._bumps else {})
 
     def _path_to_goal(self) -> float:
         assert self._episode is not None

@@ -140,7 +140,7 @@ def trial_data(
     bumps = [int(sum(1 << i for i, b in enumerate(r.bump) if b)) for r in readings]
     perceptions = trajectory.get("perceptions")
     note = "as the robot read them (noise included)"
-    if perceptions is None or np.shape(perceptions) != (steps, 16):
+    if perceptions is None or np.shape(perceptions) != (steps, arena.perception_dim):
         # A results document keeps no readings: the noise-free readings at each pose.
         perceptions = [r.perception for r in readings]
         note = "recomputed without noise at each pose (the document keeps no readings)"

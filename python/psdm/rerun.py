@@ -27,8 +27,13 @@ from psdm.documents import arena_of, trajectory
 
 _F64 = npt.NDArray[np.float64]
 
-#: The 16 perception values, in psdm's order (docs/simulator.md).
-PERCEPTION_NAMES = [f"photo_{i}" for i in range(6)] + [f"tilted_{i}" for i in range(6)] + [f"ir_{i}" for i in range(4)]
+
+def perception_names(arena: psdm.Arena) -> list[str]:
+    """The perception's values by name, `{group}_{i}` in the arena's layout (the
+    seed's photo_0..5, tilted_0..5, ir_0..3; a scanner's range_0..)."""
+    return [f"{name}_{i}" for name, start, stop, _ in arena.perception_layout for i in range(stop - start)]
+
+
 BEHAVIOURS = ("navigation", "avoidance", "recovery")
 _GREEN, _RED, _YELLOW, _PURPLE, _GREY = (40, 160, 40), (200, 60, 60), (250, 200, 30), (140, 60, 200), (70, 70, 80)
 
@@ -103,9 +108,10 @@ def write_run(document: dict[str, Any], path: str | os.PathLike[str]) -> None:
     steps = len(poses) - 1
     P = np.asarray(traj.get("perceptions", []), dtype=float)
     M = np.asarray(traj.get("motors", []), dtype=float)
-    if P.shape != (steps, 16) or M.shape != (steps, 2):
+    n = arena.perception_dim
+    if P.shape != (steps, n) or M.shape != (steps, 2):
         raise psdm.ParameterError(
-            "run.trajectory: a recording needs the perceptions (steps x 16) and motors (steps x 2) of every step"
+            f"run.trajectory: a recording needs the perceptions (steps x {n}) and motors (steps x 2) of every step"
         )
     dt = float(arena.config["robot"]["dt_secs"])
     goal = _goal_of(arena, document.get("goal"))
@@ -141,14 +147,38 @@ def _series(rec: rr.RecordingStream, arena: psdm.Arena, traj: dict[str, Any], P:
     )
     for k, name in enumerate(("x_m", "y_m", "heading_rad")):
         rec.send_columns(f"robot/pose/{name}", at_pose, rr.Scalars.columns(scalars=poses[:, k]))
-    for k, name in enumerate(PERCEPTION_NAMES):
+    for k, name in enumerate(perception_names(arena)):
         rec.send_columns(f"sensors/perception/{name}", at_step, rr.Scalars.columns(scalars=P[:, k]))
-    # The bump switches have no noise: each step's are those of its pose.
-    bumps = np.array([arena.sense(tuple(p)).bump for p in poses[:-1]], dtype=float).reshape(-1, 5)
-    for k in range(5):
-        rec.send_columns(f"sensors/bump/{k}", at_step, rr.Scalars.columns(scalars=bumps[:, k]))
-    rec.send_columns("motor/speed_m_per_s", at_step, rr.Scalars.columns(scalars=M[:, 0]))
-    rec.send_columns("motor/steering_rad", at_step, rr.Scalars.columns(scalars=M[:, 1]))
+    kinds = {s["kind"] for s in arena.config["robot"]["sensors"]}
+    if "bumps" in kinds:
+        # The bump switches have no noise: each step's are those of its pose.
+        bumps = np.array([arena.sense(tuple(p)).bump for p in poses[:-1]], dtype=float).reshape(-1, 5)
+        for k in range(5):
+            rec.send_columns(f"sensors/bump/{k}", at_step, rr.Scalars.columns(scalars=bumps[:, k]))
+    bins = arena.scan_bin_angles
+    if bins is not None:
+        # The scanner's bins as a LaserScan-like point cloud in the world: each bin's
+        # least range along its middle angle, from the body centre (no point where
+        # the bin saw no return, at the max range).
+        (start, stop) = next((a, b) for name, a, b, _ in arena.perception_layout if name == "range")
+        R = P[:, start:stop]
+        offset = float(arena.config["robot"]["body_offset_m"])
+        cx = poses[:-1, 0] + offset * np.cos(heading[:-1])
+        cy = poses[:-1, 1] + offset * np.sin(heading[:-1])
+        a = heading[:-1, None] + np.asarray(bins)[None, :]
+        pts = np.stack([cx[:, None] + R * np.cos(a), cy[:, None] + R * np.sin(a)], axis=2)
+        hit = R < float(next(s for s in arena.config["robot"]["sensors"] if s["kind"] == "range")["max_range_m"])
+        clouds = [pts[i][hit[i]] for i in range(len(R))]
+        rec.send_columns(
+            "world/robot/scan",
+            at_step,
+            rr.Points2D.columns(positions=np.concatenate(clouds) if clouds else np.zeros((0, 2))).partition(
+                [len(c) for c in clouds]
+            ),
+        )
+    names = ("v_m_per_s", "omega_rad_per_s") if arena.drive == "differential" else ("speed_m_per_s", "steering_rad")
+    rec.send_columns(f"motor/{names[0]}", at_step, rr.Scalars.columns(scalars=M[:, 0]))
+    rec.send_columns(f"motor/{names[1]}", at_step, rr.Scalars.columns(scalars=M[:, 1]))
     beh = traj["behaviours"][: len(t_step)]
     rec.send_columns("behaviour/layer", at_step, rr.Scalars.columns(scalars=beh.astype(float)))
     changes = [i for i in range(len(beh)) if i == 0 or beh[i] != beh[i - 1]]

@@ -58,12 +58,19 @@ fn bench(c: &mut Criterion) {
     g.throughput(Throughput::Elements(1));
     g.bench_function("scan alone", |b| b.iter(|| sense(&a, &start, Some(&mut rng))));
     g.throughput(Throughput::Elements(steps as u64));
-    for (name, nav) in [("predictive-h8-belief", &belief), ("predictive-h8-goal", &told)] {
-        assert_eq!(pool.install(|| run_trials(&a, nav, &one).unwrap())[0].steps, steps);
-        g.bench_function(format!("{name}: trial step"), |b| {
-            b.iter(|| pool.install(|| run_trials(&a, nav, &one).unwrap()))
-        });
-    }
+    assert_eq!(pool.install(|| run_trials(&a, &belief, &one).unwrap())[0].steps, steps);
+    g.bench_function("predictive-h8-belief: trial step", |b| {
+        b.iter(|| pool.install(|| run_trials(&a, &belief, &one).unwrap()))
+    });
+    // Told route D's goal from route A's start: the trial's own steps are the count.
+    let mut to_d = one[0].clone();
+    to_d.goal = a.goal_region("D").unwrap();
+    let to_d = [to_d];
+    let taken = pool.install(|| run_trials(&a, &told, &to_d).unwrap())[0].steps;
+    g.throughput(Throughput::Elements(taken as u64));
+    g.bench_function(format!("predictive-h8-goal: trial step ({taken} steps)"), |b| {
+        b.iter(|| pool.install(|| run_trials(&a, &told, &to_d).unwrap()))
+    });
     g.finish();
 }
 

@@ -21,15 +21,20 @@ impl RobotConfig {
     }
 
     /// Driving at `speed` while turning by the fraction `turn` in [-1, 1] of the
-    /// limit: for a car, that fraction of full steering; for a differential
-    /// drive, that fraction of the largest omega, with the sign that turns the
-    /// heading the way the car's would (backing up turns it the other way).
+    /// sharpest turn: for a car, that fraction of full steering; for a
+    /// differential drive, the path the car of `wheelbase_m` and
+    /// `max_steering_rad` would drive (curvature turn x tan(max_steering) /
+    /// wheelbase, so backing up turns the heading the other way), within the
+    /// largest omega. A differential drive could spin on the spot; its reflexes
+    /// and the operator's wander do not, so a rectangle's corners do not sweep
+    /// into the wall it is backing away from.
     pub fn turning(&self, speed: f64, turn: f64) -> [f64; 2] {
         match self.drive {
             Drive::Ackermann => [speed, turn * self.max_steering_rad],
             Drive::Differential => {
-                let sign = if speed < 0.0 { -1.0 } else { 1.0 };
-                [speed, sign * turn * self.max_turn_rate_rad_per_s]
+                let kappa = turn * self.max_steering_rad.tan() / self.wheelbase_m;
+                let t = self.max_turn_rate_rad_per_s;
+                [speed, (speed * kappa).clamp(-t, t)]
             }
         }
     }
