@@ -86,12 +86,7 @@ def _laser_toml(
         if far and _clear(c, routes, 1.0 + side / 2):
             boxes.append((c, side))
     lines = [f'name = "{name}"', "", "[arena]", f"size = [{w:.2f}, {h:.2f}]", LASER_BODY]
-    for (x, y), side in boxes:
-        lines += ["", "[[obstacles]]", f"center = [{x:.2f}, {y:.2f}]", f"side = {side:.2f}"]
-    for r, pts in routes.items():
-        wp = ", ".join(f"[{x:.2f}, {y:.2f}]" for x, y in pts)
-        lines += ["", "[[routes]]", f'name = "{r}"', f"waypoints = [{wp}]"]
-    return "\n".join(lines) + "\n"
+    return "\n".join([*lines, *_placed(boxes, routes)]) + "\n"
 
 
 def _toml(name: str, size: tuple[float, float], rng: np.random.Generator, routes: dict[str, list], obstacles) -> str:
@@ -113,12 +108,18 @@ def _toml(name: str, size: tuple[float, float], rng: np.random.Generator, routes
     ]
     for x, y in ((0.0, 0.0), (w, 0.0), (w, h), (0.0, h)):
         lines += ["", "[[beacons]]", f"position = [{x:.2f}, {y:.2f}]"]
+    return "\n".join([*lines, *_placed(obstacles, routes)]) + "\n"
+
+
+def _placed(obstacles, routes: dict[str, list]) -> list[str]:
+    """The TOML lines of square obstacles ((x, y), side) and of routes."""
+    lines: list[str] = []
     for (x, y), side in obstacles:
         lines += ["", "[[obstacles]]", f"center = [{x:.2f}, {y:.2f}]", f"side = {side:.2f}"]
     for r, pts in routes.items():
         wp = ", ".join(f"[{x:.2f}, {y:.2f}]" for x, y in pts)
         lines += ["", "[[routes]]", f'name = "{r}"', f"waypoints = [{wp}]"]
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def arena_toml(kind: str, variant: int, body: str = "seed") -> str:
