@@ -6,7 +6,7 @@ location per pair) is fitted on them. All threads of the machine. Prints a
 markdown table of the recording and the fit times against N and against the
 scanner's beams (the perception stays 24 bins); never fails on time.
 
-    .venv/bin/python benches/bench_laser.py [--pairs 4500,9000,18000] [--beams 90,180,360]
+    .venv/bin/python benches/bench_laser.py [--pairs 4500,9000,18000] [--beams 120,240,360]
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ def demos_of(a: psdm.Arena, pairs: int) -> list[psdm.Demonstration]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--pairs", default="4500,9000,18000")
-    ap.add_argument("--beams", default="90,180,360")
+    ap.add_argument("--beams", default="120,240,360")
     args = ap.parse_args()
     print("| beams | pairs N | recording (s) | fit (s) | training RMS |")
     print("|---|---|---|---|---|")
