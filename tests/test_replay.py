@@ -435,3 +435,51 @@ def test_in_a_real_browser_the_steering_says_which_way(run):
             assert (bar[0] >= 60) == (side == "left") and (bar[1] == "right") == (side == "right")
     finally:
         browser.quit()
+
+
+def test_in_a_real_browser_a_laser_robots_scan_is_drawn_as_its_bins(tmp_path):
+    """The replay of a laser robot: one ray per range bin from the body centre, as
+    long as the bin's least range, at the bin's angle; no photoreceptor rays, no
+    bump marks, the motor rows named v and omega."""
+    lidar = str(psdm.example_arena_path("lidar-homing"))
+    runner = CliRunner()
+    model = tmp_path / "m.psdm"
+    r = runner.invoke(
+        app, ["train", lidar, "-o", str(model), "--locations", "300", "--demos-per-route", "1", "--quiet"]
+    )
+    assert r.exit_code == 0, r.output
+    arena = psdm.Arena.load(lidar)
+    x, y, h = arena.start_pose("east")
+    args = ["navigate", str(model), lidar, "--start", f"{x},{y},{h}", "--max-steps", "30", "--seed", "2"]
+    r = runner.invoke(app, [*args, "-o", str(tmp_path / "run.json"), "--html", str(tmp_path / "r.html"), "--quiet"])
+    assert r.exit_code == 0, r.output
+    traj = json.loads((tmp_path / "run.json").read_text())["trajectory"]
+    browser = _browser()
+    try:
+        browser.get((tmp_path / "r.html").as_uri())
+        k = 10
+        browser.execute_script("window.psdmReplay.setStep(arguments[0])", k)
+        rays = browser.execute_script(
+            "return [...document.querySelectorAll('#rays line.scan')].map(l => "
+            "[+l.getAttribute('x1'), +l.getAttribute('y1'), +l.getAttribute('x2'), +l.getAttribute('y2')]);"
+        )
+        assert len(rays) == 24
+        px, py, heading = traj["poses"][k]
+        for j, (x1, y1, x2, y2) in enumerate(rays):
+            a = heading + arena.scan_bin_angles[j]
+            v = traj["perceptions"][k][j]
+            want = browser.execute_script(
+                "const P = window.psdmReplay.pixel;"
+                "return [P(arguments[0], arguments[1]), P(arguments[2], arguments[3])];",
+                px,
+                py,
+                px + v * np.cos(a),
+                py + v * np.sin(a),
+            )
+            np.testing.assert_allclose([x1, y1, x2, y2], [*want[0], *want[1]], atol=0.5)
+        assert browser.execute_script("return document.querySelectorAll('#bumps circle').length") == 0
+        assert browser.find_element("id", "m1name").text == "omega"
+        errors = [e for e in browser.get_log("browser") if e["level"] == "SEVERE"]
+        assert errors == []
+    finally:
+        browser.quit()

@@ -28,7 +28,7 @@ const A = D.angles, R = D.robot;
 const group = name => (D.layout.find(g => g[0] === name) || [name, 0, 0]).slice(1);
 const photoAt = group("photo")[0], tiltedAt = group("tilted")[0], irAt = group("ir")[0], rangeAt = group("range")[0];
 // A laser scanner's bins: a ray from the body centre as long as the bin's least range.
-const rangeRays = A.range.map(() => el("line", {stroke: "#d62728", "stroke-width": 1.5, "stroke-opacity": 0.7}, rays));
+const rangeRays = A.range.map(() => el("line", {class: "scan", stroke: "#d62728", "stroke-width": 1.5, "stroke-opacity": 0.7}, rays));
 const photoRays = A.photo.map(() => el("line", {stroke: "#e0b000", "stroke-width": 2}, rays));
 const irRays = A.ir.map(() => el("line", {stroke: "#8a3fd0", "stroke-width": 2, "stroke-dasharray": "4 2"}, rays));
 const tiltSpots = A.tilted.map(() => el("circle", {r: 4, stroke: "#0a0", "stroke-width": 1.5}, spots));
