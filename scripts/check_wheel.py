@@ -17,7 +17,9 @@ import psdm
 def main(results: Path) -> None:
     where = Path(psdm.__file__).resolve()
     assert Path(sys.prefix).resolve() in where.parents, f"psdm imported from {where}, not the wheel"
-    assert psdm.example_arena_names() == ["aliasing", "branching", "homing"], psdm.example_arena_names()
+    want = ["aliasing", "branching", "homing", "lidar-aliasing", "lidar-homing"]
+    assert psdm.example_arena_names() == want, psdm.example_arena_names()
+    assert psdm.example_arena("lidar-homing").drive == "differential"
     doc = json.loads((results / "results.json").read_text())
     schema = psdm.results_schema()
     missing = [key for key in schema["required"] if key not in doc]
