@@ -184,13 +184,13 @@ def _is_laser(robot: Any) -> bool:
 
 
 def _scan_geometry(robot: Any) -> tuple[float, float, float, float]:
-    """A robot's LaserScan angle_min, angle_max, angle_increment and its range limits."""
+    """A robot's LaserScan angle_min, angle_max, angle_increment and its max range,
+    from its scanner's beam angles (the simulator's, `Arena.scan_angles`)."""
     scanner = next(s for s in robot.config["robot"]["sensors"] if s["kind"] == "range")
-    beams, fov = int(scanner["beams"]), math.radians(float(scanner["fov_deg"]))
-    full = abs(scanner["fov_deg"] - 360.0) < 1e-9
-    amin = 0.0 if full else -fov / 2
-    inc = fov / beams if full else (fov / (beams - 1) if beams > 1 else 0.0)
-    return amin, amin + inc * (beams - 1), inc, float(scanner["max_range_m"])
+    angles = robot.scan_angles
+    amin = float(angles[0])
+    inc = float(angles[1] - angles[0]) if len(angles) > 1 else 0.0
+    return amin, amin + inc * (len(angles) - 1), inc, float(scanner["max_range_m"])
 
 
 def read_bag(

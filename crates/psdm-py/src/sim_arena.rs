@@ -36,20 +36,12 @@ pub fn layout_arg(obj: &Bound<'_, PyAny>, what: &str) -> Result<Layout> {
             "{what}: expected a list of (name, start, stop, unit) tuples, as Arena.perception_layout gives"
         ))
     })?;
-    let mut at = 0;
-    for (i, (name, start, stop, _)) in groups.iter().enumerate() {
-        if *start != at || stop <= start {
-            return Err(crate::errors::DimensionError::new_err(format!(
-                "{what}[{i}] ({name:?}, {start}, {stop}): groups must be contiguous from 0, each with at least one value"
-            ))
-            .into());
-        }
-        at = *stop;
-    }
-    if groups.is_empty() {
-        return Err(crate::errors::DimensionError::new_err(format!("{what}: no groups")).into());
-    }
-    Ok(Layout(groups.into_iter().map(|(name, start, stop, unit)| Group { name, start, stop, unit }).collect()))
+    let groups = groups.into_iter().map(|(name, start, stop, unit)| Group { name, start, stop, unit }).collect();
+    // "[i] (...)" names the group; "no groups" stands after a colon.
+    Layout::new(groups).map_err(|m| {
+        let sep = if m.starts_with('[') { "" } else { ": " };
+        crate::errors::DimensionError::new_err(format!("{what}{sep}{m}")).into()
+    })
 }
 
 /// A drive by name: "ackermann" or "differential".

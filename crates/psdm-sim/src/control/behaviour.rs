@@ -134,9 +134,10 @@ fn obstacles<'a>(arena: &'a Arena, r: &'a Readings) -> impl Iterator<Item = f64>
         .filter(move |&i| body.has("tilted") && r.tilted[i] >= b.obstacle_threshold)
         .map(move |i| body.mounts.tilted_angles_rad[i]);
     let range = body.scanner.iter().flat_map(move |sc| {
-        sc.bin(&r.ranges)
+        r.bins
+            .iter()
             .zip(&sc.bin_angles_rad)
-            .filter(move |(v, a)| a.abs() <= RANGE_WATCH_RAD && *v < b.obstacle_range_m)
+            .filter(move |(v, a)| a.abs() <= RANGE_WATCH_RAD && **v < b.obstacle_range_m)
             .map(|(_, &a)| a)
     });
     tilted.chain(range)

@@ -10,7 +10,7 @@ use psdm_core::{CoreError, Extra, Model};
 
 use serde_json::{Value, json};
 
-use crate::world::body::Layout;
+use crate::world::body::{Group, Layout};
 
 use crate::error::Result;
 use crate::navigator::destination::{Destination, DestinationConfig};
@@ -197,9 +197,10 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
     // Files written before bodies were data have no layout: the one of their dim.
     let layout = match nav.get("layout") {
         None => Layout::for_dim(dim),
-        Some(v) => serde_json::from_value::<Layout>(v.clone())
+        Some(v) => serde_json::from_value::<Vec<Group>>(v.clone())
             .ok()
-            .filter(|l| l.dim() == dim && l.0.windows(2).all(|w| w[0].stop == w[1].start) && l.0.first().is_some_and(|g| g.start == 0))
+            .and_then(|groups| Layout::new(groups).ok())
+            .filter(|l| l.dim() == dim)
             .ok_or_else(|| bad(format!("navigator.layout is not a list of contiguous groups (name, start, stop, unit) of {dim} values in all")))?,
     };
     // Files written before the context address have no "context_lag": 0.

@@ -42,6 +42,25 @@ const IR_UNIT: &str = "log10(1 + I / reference_intensity), I the beacons' cos(th
 const RANGE_UNIT: &str = "m, the least range of the bin's beams (max_range_m: no return)";
 
 impl Layout {
+    /// A layout of these groups: at least one, contiguous from 0, each with at
+    /// least one value; else what is wrong, naming the group.
+    pub fn new(groups: Vec<Group>) -> Result<Layout, String> {
+        if groups.is_empty() {
+            return Err("no groups".into());
+        }
+        let mut at = 0;
+        for (i, g) in groups.iter().enumerate() {
+            if g.start != at || g.stop <= g.start {
+                return Err(format!(
+                    "[{i}] ({:?}, {}, {}): groups must be contiguous from 0, each with at least one value",
+                    g.name, g.start, g.stop
+                ));
+            }
+            at = g.stop;
+        }
+        Ok(Layout(groups))
+    }
+
     /// The layout of a body with these sensors, in order.
     pub fn of(sensors: &[SensorSpec]) -> Layout {
         let mut groups = Vec::new();
@@ -138,7 +157,7 @@ impl Scanner {
             .collect();
         let dirs = angles_rad.iter().map(|a| (a.cos(), a.sin())).collect();
         let mut sc = Scanner { config: r.clone(), dirs, angles_rad, bin_angles_rad: Vec::new() };
-        sc.bin_angles_rad = sc.bin_angles_rad();
+        sc.bin_angles_rad = (0..r.bins).map(|b| sc.bin_angle(b)).collect();
         Ok(sc)
     }
 
@@ -194,17 +213,12 @@ impl Scanner {
         (0..self.config.bins).map(move |b| self.bin_beams(b).map(|i| ranges[i]).fold(f64::INFINITY, f64::min))
     }
 
-    /// The angle at the middle of each bin (rad, from the heading).
-    pub fn bin_angles_rad(&self) -> Vec<f64> {
-        (0..self.config.bins)
-            .map(|b| {
-                let (s, c) = self
-                    .bin_beams(b)
-                    .map(|i| self.angles_rad[i])
-                    .fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
-                s.atan2(c)
-            })
-            .collect()
+    /// The angle at the middle of bin `b` (rad, from the heading): the circular
+    /// mean of its beams' angles.
+    fn bin_angle(&self, b: usize) -> f64 {
+        let (s, c) =
+            self.bin_beams(b).map(|i| self.angles_rad[i]).fold((0.0, 0.0), |(s, c), a| (s + a.sin(), c + a.cos()));
+        s.atan2(c)
     }
 }
 

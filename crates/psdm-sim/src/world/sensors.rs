@@ -26,6 +26,8 @@ pub struct Readings {
     pub ir: [f64; IRS],
     /// The range finder's beams, m.
     pub ranges: Vec<f64>,
+    /// Their least range per bin, m (the perception's range values).
+    pub bins: Vec<f64>,
     /// Without bump switches: the direction (rad from the heading, from the body
     /// centre) of the point where the body is within `bump_reach_m` of a wall or
     /// an obstacle, if it is.
@@ -45,11 +47,7 @@ impl Readings {
                 SensorSpec::Photo => out.extend(self.photo.iter().map(|&v| c(v))),
                 SensorSpec::Tilted => out.extend_from_slice(&self.tilted),
                 SensorSpec::Ir => out.extend(self.ir.iter().map(|&v| c(v))),
-                SensorSpec::Range(_) => {
-                    if let Some(sc) = &body.scanner {
-                        out.extend(sc.bin(&self.ranges));
-                    }
-                }
+                SensorSpec::Range(_) => out.extend_from_slice(&self.bins),
                 SensorSpec::Bumps => {}
             }
         }
@@ -91,7 +89,10 @@ pub fn sense(arena: &Arena, pose: &Pose, mut noise: Option<&mut Rng>) -> Reading
             SensorSpec::Photo => photo(arena, pose, noise.as_deref_mut(), &mut r.photo),
             SensorSpec::Tilted => tilted(arena, pose, noise.as_deref_mut(), &mut r.tilted),
             SensorSpec::Ir => ir(arena, pose, noise.as_deref_mut(), &mut r.ir),
-            SensorSpec::Range(_) => r.ranges = ranges(arena, pose, noise.as_deref_mut()),
+            SensorSpec::Range(_) => {
+                r.ranges = ranges(arena, pose, noise.as_deref_mut());
+                r.bins = body.scanner.as_ref().map_or_else(Vec::new, |sc| sc.bin(&r.ranges).collect());
+            }
         }
     }
     if !body.has_bumps() {
