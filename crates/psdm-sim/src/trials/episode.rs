@@ -245,11 +245,9 @@ impl Episode {
         if outcome.is_none() {
             if self.res.collisions > tc.max_collisions {
                 outcome = Some(Outcome::Collisions);
-            } else if step >= tc.stuck_window {
-                let back = self.res.poses[step - tc.stuck_window];
-                if dist([back[0], back[1]], next.xy()) < tc.stuck_distance_m {
-                    outcome = Some(Outcome::Stuck);
-                }
+            } else if step >= tc.stuck_window && stayed(&self.res.poses[step - tc.stuck_window..], tc.stuck_distance_m)
+            {
+                outcome = Some(Outcome::Stuck);
             }
         }
         self.outcome = outcome;
@@ -273,4 +271,12 @@ impl Episode {
         self.res.final_distance_m = dist(self.pose.xy(), self.spec.goal.center);
         self.res
     }
+}
+
+/// Whether every pose of `window` lies within `radius` of its last: the robot has
+/// not left a disc about where it is. A loop that passes where the robot was a
+/// window ago is not stuck; a robot pinned at a wall, or turning on the spot, is.
+fn stayed(window: &[[f64; 3]], radius: f64) -> bool {
+    let Some(now) = window.last() else { return false };
+    window.iter().all(|p| dist([p[0], p[1]], [now[0], now[1]]) < radius)
 }

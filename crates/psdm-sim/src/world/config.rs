@@ -217,7 +217,8 @@ pub struct TrialConfig {
     pub goal_radius_m: f64,
     /// More collisions (bumps that start a recovery) than this end the trial.
     pub max_collisions: usize,
-    /// Stuck: moved less than `stuck_distance_m` over the last `stuck_window` steps.
+    /// Stuck: every pose of the last `stuck_window` steps lies within
+    /// `stuck_distance_m` of the robot's position.
     pub stuck_window: usize,
     pub stuck_distance_m: f64,
 }
