@@ -816,8 +816,8 @@ def run_trial(
     max_steps: int | None = None,
 ) -> TrialResult:
     """Runs one trial from `start` (x, y, heading). `goal`: "home" (default), a route name,
-    or (x, y, radius); `other_goals`: regions that end the trial as a wrong goal;
-    `seed`: sensor and actuator noise (None: noise-free).
+    or (x, y, radius); `other_goals`: regions that end the trial as a wrong goal when
+    the robot comes into one; `seed`: sensor and actuator noise (None: noise-free).
     """
 
 def address_dim(context_lag: int, perception_dim: int = 16) -> int:

@@ -266,8 +266,8 @@ impl PyTrialResult {
 }
 
 /// Runs one trial from `start` (x, y, heading). `goal`: "home" (default), a route name,
-/// or (x, y, radius); `other_goals`: regions that end the trial as a wrong goal;
-/// `seed`: sensor and actuator noise (None: noise-free).
+/// or (x, y, radius); `other_goals`: regions that end the trial as a wrong goal when
+/// the robot comes into one; `seed`: sensor and actuator noise (None: noise-free).
 #[pyfunction]
 #[pyo3(signature = (arena, controller, start, *, goal=None, other_goals=None, seed=None, max_steps=None))]
 #[allow(clippy::too_many_arguments)] // one per Python argument

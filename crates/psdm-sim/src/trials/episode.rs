@@ -62,13 +62,18 @@ pub struct Episode {
     pose: Pose,
     readings: Option<(Readings, Vec<f64>)>,
     bumped: bool,
+    /// Per other goal: whether the robot is inside its region without having come
+    /// in (it started there, or was put there, and has not left yet).
+    inside_since_start: Vec<bool>,
     outcome: Option<Outcome>,
     res: TrialResult,
 }
 
 impl Episode {
     /// Starts a trial at `spec.start`; an error if the start is inside a wall or an
-    /// obstacle. A start inside the goal (or another goal) has already ended.
+    /// obstacle. A start inside the goal has already ended. Another goal counts as
+    /// reached when the robot comes into its region: a robot that starts inside
+    /// one (or is put inside one) reaches it only by leaving and coming back.
     pub fn start(arena: &Arena, spec: &TrialSpec) -> Result<Episode> {
         let start = spec.start;
         if !arena.world.inside_walls(start.x, start.y) || collides(arena, &start) {
@@ -100,6 +105,7 @@ impl Episode {
             pose: start,
             readings: None,
             bumped: false,
+            inside_since_start: spec.other_goals.iter().map(|(_, g)| g.contains(start.xy())).collect(),
             outcome: None,
             res: TrialResult {
                 poses: vec![[start.x, start.y, start.heading_rad]],
@@ -124,11 +130,19 @@ impl Episode {
         Ok(ep)
     }
 
-    fn reached(&self, p: &Pose) -> Option<Outcome> {
+    fn reached(&mut self, p: &Pose) -> Option<Outcome> {
         if self.spec.goal.contains(p.xy()) {
             return Some(Outcome::Success);
         }
-        self.spec.other_goals.iter().find(|(_, g)| g.contains(p.xy())).map(|(n, _)| Outcome::WrongGoal(n.clone()))
+        let mut out = None;
+        for ((name, g), held) in self.spec.other_goals.iter().zip(self.inside_since_start.iter_mut()) {
+            let inside = g.contains(p.xy());
+            *held &= inside;
+            if inside && !*held && out.is_none() {
+                out = Some(Outcome::WrongGoal(name.clone()));
+            }
+        }
+        out
     }
 
     /// What the robot's wheel odometry measured of its last step, in the robot's
@@ -237,6 +251,9 @@ impl Episode {
             // The pose after step k (before step k + 1) is where the robot is put.
             next = to;
             self.pose = to;
+            for ((_, g), held) in self.spec.other_goals.iter().zip(self.inside_since_start.iter_mut()) {
+                *held = g.contains(to.xy());
+            }
             if let Some(last) = res.poses.last_mut() {
                 *last = [to.x, to.y, to.heading_rad];
             }
