@@ -189,3 +189,33 @@ def test_the_replay_shows_where_the_graph_navigator_believes_it_is(tmp_path, are
         assert not [m for m in browser.get_log("browser") if m["level"] == "SEVERE"]
     finally:
         browser.quit()
+
+
+def test_landmarks_in_the_file_of_a_body_without_light_sensors_are_refused(tmp_path, nav):
+    """A laser robot's graph has no landmarks; a file that gives it some is lying."""
+    from test_model_file import _rewrite_header
+
+    lidar = psdm.Arena.load(ROOT / "python" / "psdm" / "arenas" / "lidar-aliasing.toml")
+    demos = [lidar.record(r, seed=s) for r in lidar.route_names for s in range(2)]
+    mem = psdm.SelfOrganizingSDM(locations=200, input_dim=lidar.perception_dim, seed=0)
+    laser = psdm.Navigator.fit(mem, demos, destination="graph", layout=lidar.perception_layout)
+    assert laser.landmarks is None
+    seed_file, laser_file = tmp_path / "seed.psdm", tmp_path / "laser.psdm"
+    nav.save(seed_file)
+    laser.save(laser_file)
+
+    def graph(data: bytes) -> dict:
+        found: dict = {}
+        _rewrite_header(data, lambda m: found.update(m["user"]["navigator"]["graph"]))
+        return found
+
+    landmarks = graph(seed_file.read_bytes())["landmarks"]
+    assert landmarks is not None
+    assert psdm.Navigator.load(laser_file).landmarks is None
+    laser_file.write_bytes(
+        _rewrite_header(
+            laser_file.read_bytes(), lambda m: m["user"]["navigator"]["graph"].update(landmarks=landmarks)
+        )
+    )
+    with pytest.raises(psdm.ModelFileError, match=r"landmarks is given, but perceptions range\[24\] have no"):
+        psdm.Navigator.load(laser_file)

@@ -348,7 +348,14 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
         };
         let landmarks = match (g.get("landmarks"), SensorModel::seed(&layout)) {
             (None, _) => return Err(bad("navigator.graph.landmarks is missing".into()).into()),
-            (Some(Value::Null), _) | (Some(_), None) => None,
+            (Some(Value::Null), _) => None,
+            (Some(_), None) => {
+                let msg = format!(
+                    "navigator.graph.landmarks is given, but perceptions {} have no photoreceptors and IR receivers to place them",
+                    layout.describe()
+                );
+                return Err(bad(msg).into());
+            }
             (Some(l), Some(model)) => Some(landmarks_of(l, model, bad)?),
         };
         nav.set_graph(nodes, config, landmarks).map_err(|e| bad(e.to_string()))?;
