@@ -213,9 +213,7 @@ def test_landmarks_in_the_file_of_a_body_without_light_sensors_are_refused(tmp_p
     assert landmarks is not None
     assert psdm.Navigator.load(laser_file).landmarks is None
     laser_file.write_bytes(
-        _rewrite_header(
-            laser_file.read_bytes(), lambda m: m["user"]["navigator"]["graph"].update(landmarks=landmarks)
-        )
+        _rewrite_header(laser_file.read_bytes(), lambda m: m["user"]["navigator"]["graph"].update(landmarks=landmarks))
     )
     with pytest.raises(psdm.ModelFileError, match=r"landmarks is given, but perceptions range\[24\] have no"):
         psdm.Navigator.load(laser_file)

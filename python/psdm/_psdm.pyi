@@ -755,7 +755,7 @@ class TrialResult:
         """Poses (steps + 1, 3): before every step, and the last."""
     @property
     def perceptions(self) -> _F64:
-        """Perceptions (T, 16) along the trial, as the memory saw them."""
+        """Perceptions (T, n) along the trial in the body's layout, as the memory saw them."""
     @property
     def motors(self) -> _F64:
         """Executed commands (steps, 2)."""

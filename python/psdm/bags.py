@@ -34,7 +34,7 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from psdm._psdm import Demonstration, LogError, PsdmError
+from psdm._psdm import PERCEPTION_DIM, Demonstration, LogError, PsdmError
 
 _F64 = npt.NDArray[np.float64]
 
@@ -225,7 +225,7 @@ def read_bag(
     p = Path(path)
     where = str(p)
     drive = "ackermann" if robot is None else robot.drive
-    dim = 16 if robot is None else robot.perception_dim
+    dim = PERCEPTION_DIM if robot is None else robot.perception_dim
     if wheelbase_m is None and robot is not None and drive == "ackermann":
         wheelbase_m = float(robot.config["robot"]["wheelbase_m"])
     defaults = motor_topic is None and perception_topic is None and perception_topics is None
@@ -240,12 +240,15 @@ def read_bag(
     if (perception_topic is None) == (perception_topics is None):
         raise LogError(
             f"{where}: give one of perception_topic= / --perception-topic (an array topic) or"
-            " perception_topics= / --perception-topics (16 scalar topics)"
+            f" perception_topics= / --perception-topics ({PERCEPTION_DIM} scalar topics)"
         )
-    if perception_topics is not None and len(perception_topics) != 16:
-        raise LogError(f"{where}: perception_topics: expected 16 topics, got {len(perception_topics)}")
-    if perception_topics is not None and dim != 16:
-        raise LogError(f"{where}: perception_topics: 16 scalar topics are the seed's car's; this robot perceives {dim}")
+    if perception_topics is not None and len(perception_topics) != PERCEPTION_DIM:
+        raise LogError(f"{where}: perception_topics: expected {PERCEPTION_DIM} topics, got {len(perception_topics)}")
+    if perception_topics is not None and dim != PERCEPTION_DIM:
+        raise LogError(
+            f"{where}: perception_topics: {PERCEPTION_DIM} scalar topics are the seed's car's;"
+            f" this robot perceives {dim}"
+        )
     if split_gap_s is not None and not split_gap_s > 0:
         raise LogError(f"{where}: split_gap_s: expected a positive number of seconds, got {split_gap_s}")
     if not p.exists():
@@ -431,7 +434,7 @@ def write_bag(
                 f"{out}: demonstration {missing[0]} has no raw scans (a log keeps only the bins); "
                 "record it with psdm record --bag, or arena.record()"
             )
-    elif any(d.perception.shape[1] != 16 or d.drive != "ackermann" for d in demos):
+    elif any(d.perception.shape[1] != PERCEPTION_DIM or d.drive != "ackermann" for d in demos):
         raise LogError(f"{out}: a bag holds the seed's car's demonstrations or a laser robot's, not this body's")
     store = typestore()
     T = store.types

@@ -28,7 +28,7 @@ impl PyNearest {
 #[pymethods]
 impl PyNearest {
     #[new]
-    #[pyo3(signature = (input_dim=16, output_dim=2))]
+    #[pyo3(signature = (input_dim=psdm_sim::PERCEPTION_DIM as i128, output_dim=2), text_signature = "(input_dim=16, output_dim=2)")]
     fn new(input_dim: i128, output_dim: i128) -> Result<Self> {
         let (input_dim, output_dim) = (natural(input_dim, "input_dim")?, natural(output_dim, "output_dim")?);
         Ok(PyNearest(Shared::new(NearestNeighbour::new(input_dim, output_dim)?, Value::Null)))

@@ -481,7 +481,7 @@ impl PyNavigator {
 /// alone (0), 2 n for the perception and the one `context_lag` back. A navigator
 /// with destinations adds one dimension per destination when it fits.
 #[pyfunction]
-#[pyo3(signature = (context_lag, perception_dim=16))]
+#[pyo3(signature = (context_lag, perception_dim=psdm_sim::PERCEPTION_DIM as i128), text_signature = "(context_lag, perception_dim=16)")]
 pub fn address_dim(context_lag: i128, perception_dim: i128) -> Result<usize> {
     let n = natural(perception_dim, "perception_dim")?;
     if n == 0 {

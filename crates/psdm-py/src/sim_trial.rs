@@ -163,7 +163,7 @@ impl PyTrialResult {
     fn poses<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.poses.iter().flatten().copied().collect(), &[self.r.poses.len(), 3])
     }
-    /// Perceptions (T, 16) along the trial, as the memory saw them.
+    /// Perceptions (T, n) along the trial in the body's layout, as the memory saw them.
     #[getter]
     fn perceptions<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
         readonly(py, self.r.perceptions.clone(), &[self.r.steps, self.r.perception_dim])

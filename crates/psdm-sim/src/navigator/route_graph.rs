@@ -118,7 +118,7 @@ impl GraphConfig {
     }
 }
 
-/// A demonstration as the graph samples it: scaled perceptions (T x 16), raw
+/// A demonstration as the graph samples it: scaled perceptions (T x n), raw
 /// motors (T x 2), positions (T x 2) and its destination.
 pub type DemoRows<'a> = (&'a [f64], &'a [f64], &'a [f64], usize);
 
@@ -147,7 +147,7 @@ impl Nodes {
     }
 
     /// Nodes every `spacing` m along each demonstration. Per demonstration: scaled
-    /// perceptions (T x 16), raw motors (T x 2), positions (T x 2), destination.
+    /// perceptions (T x n), raw motors (T x 2), positions (T x 2), destination.
     pub fn sample(demos: &[DemoRows], spacing: f64) -> Nodes {
         let mut out = Nodes::default();
         for (i, &(p, m, xy, dest)) in demos.iter().enumerate() {
