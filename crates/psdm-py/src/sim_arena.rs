@@ -270,7 +270,7 @@ impl PyArena {
             psdm_sim::SimError::argument("scans", format!("the robot of {} has no range finder", self.0.name))
         })?;
         let (v, t) = floats(scans, "scans", 2, &[])?;
-        let p = sc.perceive(&v, t).map_err(|m| psdm_sim::SimError::argument("scans", m))?;
+        let p = sc.perceive(&v, t)?;
         owned(py, p, &[t, sc.config.bins])
     }
 

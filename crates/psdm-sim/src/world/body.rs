@@ -180,17 +180,18 @@ impl Scanner {
     }
 
     /// The perception of raw scans (rows of `beams` ranges, row-major), each
-    /// range conditioned, then binned; an error names the first scan of the
-    /// wrong length or with a NaN range.
-    pub fn perceive(&self, scans: &[f64], rows: usize) -> Result<Vec<f64>, String> {
+    /// range conditioned, then binned; an error (of the argument `scans`) names
+    /// the first scan of the wrong length or with a NaN range.
+    pub fn perceive(&self, scans: &[f64], rows: usize) -> crate::error::Result<Vec<f64>> {
         let n = self.config.beams;
+        let bad = |m: String| crate::error::SimError::argument("scans", m);
         if scans.len() != rows * n {
-            return Err(format!("{} ranges in {rows} scans; the body's scanner has {n} beams", scans.len()));
+            return Err(bad(format!("{} ranges in {rows} scans; the body's scanner has {n} beams", scans.len())));
         }
         let mut out = Vec::with_capacity(rows * self.config.bins);
         for (i, scan) in scans.chunks_exact(n).enumerate() {
             if let Some(j) = scan.iter().position(|v| v.is_nan()) {
-                return Err(format!("scan {i}: range {j} is NaN (an invalid reading, REP 117)"));
+                return Err(bad(format!("scan {i}: range {j} is NaN (an invalid reading, REP 117)")));
             }
             let conditioned: Vec<f64> = scan.iter().map(|&v| self.condition(v)).collect();
             out.extend(self.bin(&conditioned));
