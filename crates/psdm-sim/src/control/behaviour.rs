@@ -130,8 +130,9 @@ const RANGE_WATCH_RAD: f64 = std::f64::consts::FRAC_PI_3;
 fn obstacles<'a>(arena: &'a Arena, r: &'a Readings) -> impl Iterator<Item = f64> + 'a {
     let b = &arena.behaviours;
     let body = &arena.body;
-    let tilted = (0..TILTED)
-        .filter(move |&i| body.has("tilted") && r.tilted[i] >= b.obstacle_threshold)
+    let floor_spots = if body.has("tilted") { 0..TILTED } else { 0..0 };
+    let tilted = floor_spots
+        .filter(move |&i| r.tilted[i] >= b.obstacle_threshold)
         .map(move |i| body.mounts.tilted_angles_rad[i]);
     let range = body.scanner.iter().flat_map(move |sc| {
         r.bins

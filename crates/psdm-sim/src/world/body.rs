@@ -66,14 +66,14 @@ impl Layout {
         let mut groups = Vec::new();
         let mut at = 0;
         for s in sensors {
-            let (name, n, unit) = match s {
-                SensorSpec::Photo => ("photo", PHOTOS, PHOTO_UNIT),
-                SensorSpec::Tilted => ("tilted", TILTED, TILTED_UNIT),
-                SensorSpec::Ir => ("ir", IRS, IR_UNIT),
-                SensorSpec::Range(r) => ("range", r.bins, RANGE_UNIT),
+            let (n, unit) = match s {
+                SensorSpec::Photo => (PHOTOS, PHOTO_UNIT),
+                SensorSpec::Tilted => (TILTED, TILTED_UNIT),
+                SensorSpec::Ir => (IRS, IR_UNIT),
+                SensorSpec::Range(r) => (r.bins, RANGE_UNIT),
                 SensorSpec::Bumps => continue,
             };
-            groups.push(Group { name: name.into(), start: at, stop: at + n, unit: unit.into() });
+            groups.push(Group { name: s.kind().into(), start: at, stop: at + n, unit: unit.into() });
             at += n;
         }
         Layout(groups)
@@ -143,7 +143,7 @@ impl Scanner {
             return Err(("noise_m".into(), format!("{}: must be >= 0", r.noise_m)));
         }
         let fov = r.fov_deg.to_radians();
-        let full = (r.fov_deg - 360.0).abs() < 1e-9;
+        let full = r.full_circle();
         let angles_rad: Vec<f64> = (0..r.beams)
             .map(|i| {
                 if full {
@@ -204,8 +204,7 @@ impl Scanner {
     /// lie symmetric about it.
     pub fn bin_beams(&self, b: usize) -> impl Iterator<Item = usize> + '_ {
         let (n, per) = (self.config.beams, self.config.beams / self.config.bins);
-        let full = (self.config.fov_deg - 360.0).abs() < 1e-9;
-        let shift = if full { per / 2 } else { 0 };
+        let shift = if self.config.full_circle() { per / 2 } else { 0 };
         (0..per).map(move |k| (b * per + k + n - shift) % n)
     }
 
@@ -319,16 +318,10 @@ impl Body {
         let mut scanner = None;
         let mut seen: Vec<&str> = Vec::new();
         for (i, s) in robot.sensors.iter().enumerate() {
-            let kind = match s {
-                SensorSpec::Photo => "photo",
-                SensorSpec::Tilted => "tilted",
-                SensorSpec::Ir => "ir",
-                SensorSpec::Bumps => "bumps",
-                SensorSpec::Range(r) => {
-                    scanner = Some(Scanner::new(r).map_err(|(f, m)| (format!("robot.sensors[{i}].{f}"), m))?);
-                    "range"
-                }
-            };
+            if let SensorSpec::Range(r) = s {
+                scanner = Some(Scanner::new(r).map_err(|(f, m)| (format!("robot.sensors[{i}].{f}"), m))?);
+            }
+            let kind = s.kind();
             if seen.contains(&kind) {
                 return Err((
                     format!("robot.sensors[{i}]"),

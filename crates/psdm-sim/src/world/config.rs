@@ -37,6 +37,13 @@ pub struct RangeConfig {
     pub bins: usize,
 }
 
+impl RangeConfig {
+    /// Whether the beams span a full circle (the first one at the heading).
+    pub fn full_circle(&self) -> bool {
+        (self.fov_deg - 360.0).abs() < 1e-9
+    }
+}
+
 impl Default for RangeConfig {
     fn default() -> Self {
         RangeConfig { beams: 360, fov_deg: 360.0, min_range_m: 0.12, max_range_m: 3.5, noise_m: 0.01, bins: 24 }
@@ -59,6 +66,20 @@ pub enum SensorSpec {
     Bumps,
     /// A range-finder ring.
     Range(RangeConfig),
+}
+
+impl SensorSpec {
+    /// The kind's name, as the arena file's `kind` and the perception layout's
+    /// groups spell it.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            SensorSpec::Photo => "photo",
+            SensorSpec::Tilted => "tilted",
+            SensorSpec::Ir => "ir",
+            SensorSpec::Bumps => "bumps",
+            SensorSpec::Range(_) => "range",
+        }
+    }
 }
 
 /// The seed's sensors, in the seed's order.
