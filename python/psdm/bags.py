@@ -35,6 +35,7 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
 from psdm._psdm import PERCEPTION_DIM, Demonstration, LogError, PsdmError
+from psdm.body import range_finder, range_only
 
 _F64 = npt.NDArray[np.float64]
 
@@ -180,17 +181,19 @@ TURTLEBOT_TOPICS = {"perception": "/scan", "motor": "/cmd_vel", "pose": "/odom"}
 
 def _is_laser(robot: Any) -> bool:
     """Whether a robot's perception is its range finder's bins and nothing else."""
-    return robot is not None and [g[0] for g in robot.perception_layout] == ["range"]
+    return robot is not None and range_only(robot.perception_layout)
 
 
-def _scan_geometry(robot: Any) -> tuple[float, float, float, float]:
-    """A robot's LaserScan angle_min, angle_max, angle_increment and its max range,
-    from its scanner's beam angles (the simulator's, `Arena.scan_angles`)."""
-    scanner = next(s for s in robot.config["robot"]["sensors"] if s["kind"] == "range")
+def _scan_geometry(robot: Any) -> tuple[float, float, float, float, float]:
+    """A robot's LaserScan angle_min, angle_max, angle_increment, range_min and
+    range_max, from its scanner's beam angles (the simulator's,
+    `Arena.scan_angles`) and settings."""
+    scanner = range_finder(robot)
+    assert scanner is not None  # a laser robot (_is_laser)
     angles = robot.scan_angles
     amin = float(angles[0])
     inc = float(angles[1] - angles[0]) if len(angles) > 1 else 0.0
-    return amin, amin + inc * (len(angles) - 1), inc, float(scanner["max_range_m"])
+    return amin, amin + inc * (len(angles) - 1), inc, float(scanner["min_range_m"]), float(scanner["max_range_m"])
 
 
 def read_bag(
@@ -339,7 +342,7 @@ def _scans(msgs: list[Any], robot: Any, where: str, topic: str) -> tuple[_F64, _
     """The perception (T, bins) and the raw ranges (T, beams) of LaserScan
     messages, as the robot's scanner makes them; one error for a scan of another
     beam count or other angles, and for a NaN range."""
-    amin, _, inc, _ = _scan_geometry(robot)
+    amin, _, inc, _, _ = _scan_geometry(robot)
     beams = len(robot.scan_angles)
     for i, m in enumerate(msgs):
         if len(m.ranges) != beams:
@@ -421,7 +424,7 @@ def write_bag(
     out = Path(path)
     if out.exists():
         raise LogError(f"{out}: exists; a bag is a new directory")
-    laser = [d.drive == "differential" and [g[0] for g in d.layout] == ["range"] for d in demos]
+    laser = [d.drive == "differential" and range_only(d.layout) for d in demos]
     if any(laser):
         if not all(laser) or not _is_laser(robot) or robot.drive != "differential":
             raise LogError(
@@ -495,8 +498,7 @@ def write_bag(
 def _write_turtlebot(w: Any, store: Any, demos: Sequence[Demonstration], robot: Any, gap_s: float) -> None:
     """A laser robot's demonstrations on TurtleBot3's topics and frames."""
     T = store.types
-    amin, amax, inc, rmax = _scan_geometry(robot)
-    scanner = next(s for s in robot.config["robot"]["sensors"] if s["kind"] == "range")
+    amin, amax, inc, rmin, rmax = _scan_geometry(robot)
     dt = float(robot.config["robot"]["dt_secs"])
     c_scan = w.add_connection(TURTLEBOT_TOPICS["perception"], LASER, typestore=store)
     c_cmd = w.add_connection(TURTLEBOT_TOPICS["motor"], "geometry_msgs/msg/Twist", typestore=store)
@@ -533,7 +535,7 @@ def _write_turtlebot(w: Any, store: Any, demos: Sequence[Demonstration], robot: 
                 angle_increment=inc,
                 time_increment=0.0,
                 scan_time=dt,
-                range_min=float(scanner["min_range_m"]),
+                range_min=rmin,
                 range_max=rmax,
                 ranges=scans[i],
                 intensities=np.zeros(0, dtype=np.float32),

@@ -24,6 +24,7 @@ import numpy.typing as npt
 from gymnasium import spaces
 
 import psdm
+from psdm.body import range_finder, sensor_kinds
 from psdm.experiments import PROTOCOL, starts
 from psdm.experiments.stats import Geodesic
 
@@ -50,7 +51,7 @@ def perception_bounds(arena: psdm.Arena) -> tuple[_F64, _F64]:
     tilted_high = max(1.0, float(arena.config["sensors"]["obstacle_value"]))
     low = np.zeros(arena.perception_dim)
     high = np.full_like(low, np.inf)
-    scanner = next((s for s in arena.config["robot"]["sensors"] if s["kind"] == "range"), None)
+    scanner = range_finder(arena)
     for name, start, stop, _ in arena.perception_layout:
         if name == "tilted":
             high[start:stop] = tilted_high
@@ -116,7 +117,7 @@ class NavigateEnv(gym.Env[Any, _F64]):
         self.collision_cost = float(collision_cost)
         self.render_mode = render_mode
         vmax, smax = self.arena.motor_limits
-        self._bumps = any(s["kind"] == "bumps" for s in self.arena.config["robot"]["sensors"])
+        self._bumps = "bumps" in sensor_kinds(self.arena)
         self.action_space = spaces.Box(np.array([-vmax, -smax]), np.array([vmax, smax]), dtype=np.float64)
         low, high = perception_bounds(self.arena)
         perception = spaces.Box(low, high, dtype=np.float64)

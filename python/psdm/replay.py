@@ -31,6 +31,7 @@ import numpy as np
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.body import sensor_kinds
 from psdm.jsonout import rounded
 from psdm.render import frame_of, render_arena
 
@@ -101,7 +102,7 @@ def _common(arena: psdm.Arena, px_per_m: float) -> dict[str, Any]:
     its motor values."""
     cfg = arena.config
     x0, y1, s = frame_of(arena, px_per_m)
-    kinds = {k["kind"] for k in cfg["robot"]["sensors"]}
+    kinds = sensor_kinds(arena)
     # Each seed sensor's mounts (its kind's name in robot.sensors), [] where the body has none.
     mounts = {"photo": "photo", "ir": "ir", "tilted": "tilted", "bump": "bumps"}
     angles = {n: _rad(cfg["sensors"][f"{n}_angles_deg"]) if kind in kinds else [] for n, kind in mounts.items()}

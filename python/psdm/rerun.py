@@ -23,6 +23,7 @@ import rerun as rr
 
 import psdm
 from psdm.atomic import write_atomic
+from psdm.body import range_finder, sensor_kinds
 from psdm.documents import arena_of, trajectory
 
 _F64 = npt.NDArray[np.float64]
@@ -149,14 +150,13 @@ def _series(rec: rr.RecordingStream, arena: psdm.Arena, traj: dict[str, Any], P:
         rec.send_columns(f"robot/pose/{name}", at_pose, rr.Scalars.columns(scalars=poses[:, k]))
     for k, name in enumerate(perception_names(arena)):
         rec.send_columns(f"sensors/perception/{name}", at_step, rr.Scalars.columns(scalars=P[:, k]))
-    kinds = {s["kind"] for s in arena.config["robot"]["sensors"]}
-    if "bumps" in kinds:
+    if "bumps" in sensor_kinds(arena):
         # The bump switches have no noise: each step's are those of its pose.
         bumps = np.array([arena.sense(tuple(p)).bump for p in poses[:-1]], dtype=float).reshape(-1, 5)
         for k in range(5):
             rec.send_columns(f"sensors/bump/{k}", at_step, rr.Scalars.columns(scalars=bumps[:, k]))
-    bins = arena.scan_bin_angles
-    if bins is not None:
+    scanner, bins = range_finder(arena), arena.scan_bin_angles
+    if scanner is not None and bins is not None:
         # The scanner's bins as a LaserScan-like point cloud in the world: each bin's
         # least range along its middle angle, from the body centre (no point where
         # the bin saw no return, at the max range).
@@ -167,7 +167,7 @@ def _series(rec: rr.RecordingStream, arena: psdm.Arena, traj: dict[str, Any], P:
         cy = poses[:-1, 1] + offset * np.sin(heading[:-1])
         a = heading[:-1, None] + np.asarray(bins)[None, :]
         pts = np.stack([cx[:, None] + R * np.cos(a), cy[:, None] + R * np.sin(a)], axis=2)
-        hit = R < float(next(s for s in arena.config["robot"]["sensors"] if s["kind"] == "range")["max_range_m"])
+        hit = R < float(scanner["max_range_m"])
         clouds = [pts[i][hit[i]] for i in range(len(R))]
         rec.send_columns(
             "world/robot/scan",
