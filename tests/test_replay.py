@@ -19,7 +19,7 @@ import psdm
 from psdm.experiments.suites import builtin_arena
 from psdm_cli.main import app
 
-from conftest import extra
+from conftest import extra, laser_run
 
 ARENA = str(builtin_arena("aliasing"))
 ROBOT_FILL = (0xFF, 0x00, 0xC8)
@@ -441,19 +441,7 @@ def test_in_a_real_browser_a_laser_robots_scan_is_drawn_as_its_bins(tmp_path):
     """The replay of a laser robot: one ray per range bin from the body centre, as
     long as the bin's least range, at the bin's angle; no photoreceptor rays, no
     bump marks, the motor rows named v and omega."""
-    lidar = str(psdm.example_arena_path("lidar-homing"))
-    runner = CliRunner()
-    model = tmp_path / "m.psdm"
-    r = runner.invoke(
-        app, ["train", lidar, "-o", str(model), "--locations", "300", "--demos-per-route", "1", "--quiet"]
-    )
-    assert r.exit_code == 0, r.output
-    arena = psdm.Arena.load(lidar)
-    x, y, h = arena.start_pose("east")
-    args = ["navigate", str(model), lidar, "--start", f"{x},{y},{h}", "--max-steps", "30", "--seed", "2"]
-    r = runner.invoke(app, [*args, "-o", str(tmp_path / "run.json"), "--html", str(tmp_path / "r.html"), "--quiet"])
-    assert r.exit_code == 0, r.output
-    traj = json.loads((tmp_path / "run.json").read_text())["trajectory"]
+    arena, traj = laser_run(tmp_path, [], 30, ["--html", str(tmp_path / "r.html")])
     browser = _browser()
     try:
         browser.get((tmp_path / "r.html").as_uri())

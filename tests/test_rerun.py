@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 import psdm
 from psdm.experiments.suites import builtin_arena
 
-from conftest import extra
+from conftest import extra, laser_run
 
 rr = extra("rerun")
 extra("datafusion")  # Rerun's dataframe API (rerun-sdk[catalog]) reads the recording back
@@ -127,18 +127,7 @@ def test_a_laser_robots_recording_holds_its_scan_as_points(tmp_path):
     """A laser body: its 24 range bins as scalars and as a point cloud in the world
     (each bin's least range along its middle angle from the body centre), the
     differential drive's (v, omega), no bump switches."""
-    lidar = str(psdm.example_arena_path("lidar-homing"))
-    runner = CliRunner()
-    model = tmp_path / "m.psdm"
-    train = ["train", lidar, "-o", str(model), "--memory", "self-organizing", "--locations", "300"]
-    r = runner.invoke(app, [*train, "--demos-per-route", "1", "--quiet"])
-    assert r.exit_code == 0, r.output
-    arena = psdm.Arena.load(lidar)
-    x, y, h = arena.start_pose("east")
-    args = ["navigate", str(model), lidar, "--start", f"{x},{y},{h}", "--max-steps", "40", "--seed", "2"]
-    r = runner.invoke(app, [*args, "-o", str(tmp_path / "run.json"), "--rerun", str(tmp_path / "run.rrd"), "--quiet"])
-    assert r.exit_code == 0, r.output
-    traj = json.loads((tmp_path / "run.json").read_text())["trajectory"]
+    arena, traj = laser_run(tmp_path, ["--memory", "self-organizing"], 40, ["--rerun", str(tmp_path / "run.rrd")])
     t = _table(tmp_path / "run.rrd")
     k = 5
     row = t.iloc[k]
