@@ -322,7 +322,7 @@ fn body_of_header(names: &[&str]) -> std::result::Result<(Layout, Drive), String
             }
             _ => continue,
         };
-        if !sensors.iter().any(|s| std::mem::discriminant(s) == std::mem::discriminant(&spec)) {
+        if !sensors.iter().any(|s| s.kind() == spec.kind()) {
             sensors.push(spec);
         }
     }
