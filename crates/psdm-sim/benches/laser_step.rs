@@ -19,14 +19,10 @@ fn bench(c: &mut Criterion) {
     for (r, route) in a.routes.iter().enumerate() {
         for i in 0..12u64 {
             let d = record(&a, route, None, Some(1000 * r as u64 + i), None).unwrap().demonstration;
-            let xy = d.pose.iter().flat_map(|p| [p[0], p[1]]).collect();
-            demos.push(TrainingDemo {
-                perception: d.perception.clone(),
-                motor: d.motor.iter().flatten().copied().collect(),
-                end: d.pose.last().map(|p| [p[0], p[1]]),
-                route: Some(route.name.clone()),
-                xy: Some(xy),
-            });
+            let poses: Vec<f64> = d.pose.iter().flatten().copied().collect();
+            let motor = d.motor.iter().flatten().copied().collect();
+            let route = Some(route.name.clone());
+            demos.push(TrainingDemo::with_poses(d.perception.clone(), motor, &poses, route, "demo").unwrap());
         }
     }
     let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();

@@ -19,13 +19,10 @@ fn demos() -> Vec<TrainingDemo> {
     for (r, route) in a.routes.iter().enumerate() {
         for i in 0..12u64 {
             let d = record(&a, route, None, Some(1000 * r as u64 + i), None).unwrap().demonstration;
-            out.push(TrainingDemo {
-                perception: d.perception.clone(),
-                motor: d.motor.iter().flatten().copied().collect(),
-                end: d.pose.last().map(|p| [p[0], p[1]]),
-                route: Some(route.name.clone()),
-                xy: Some(d.pose.iter().flat_map(|p| [p[0], p[1]]).collect()),
-            });
+            let poses: Vec<f64> = d.pose.iter().flatten().copied().collect();
+            let motor = d.motor.iter().flatten().copied().collect();
+            let route = Some(route.name.clone());
+            out.push(TrainingDemo::with_poses(d.perception.clone(), motor, &poses, route, "demo").unwrap());
         }
     }
     out

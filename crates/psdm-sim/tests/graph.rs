@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use psdm_core::{SdmConfig, SelfOrganizingSDM};
 use psdm_sim::navigator::address_dim;
-use psdm_sim::navigator::route_graph::{GraphConfig, Nodes, RouteGraph};
+use psdm_sim::navigator::route_graph::{DemoRows, GraphConfig, Nodes, RouteGraph};
 use psdm_sim::{
     Arena, DestinationConfig, DestinationMode, Episode, Navigator, Outcome, Pose, Region, TrainingDemo, TrialSpec,
     record, run_trial,
@@ -23,13 +23,10 @@ fn graph_navigator(arena: &Arena, per_route: u64) -> Navigator {
     for (i, r) in arena.routes.iter().enumerate() {
         for k in 0..per_route {
             let d = record(arena, r, None, Some(1000 * i as u64 + k), None).unwrap().demonstration;
-            demos.push(TrainingDemo {
-                perception: d.perception.clone(),
-                motor: d.motor.iter().flatten().copied().collect(),
-                end: d.pose.last().map(|p| [p[0], p[1]]),
-                route: Some(r.name.clone()),
-                xy: Some(d.pose.iter().flat_map(|p| [p[0], p[1]]).collect()),
-            });
+            let motor = d.motor.iter().flatten().copied().collect();
+            let poses: Vec<f64> = d.pose.iter().flatten().copied().collect();
+            let route = Some(r.name.clone());
+            demos.push(TrainingDemo::with_poses(d.perception.clone(), motor, &poses, route, "demo").unwrap());
         }
     }
     let pairs: usize = demos.iter().map(|d| d.motor.len() / 2).sum();
@@ -148,7 +145,7 @@ fn cost_to_go_follows_the_demonstrations_and_hops_between_them() {
         data.push((vec![0.0; 50 * n], [0.3, 0.1].repeat(50), xy, d));
     }
     for (p, m, xy, d) in &data {
-        rows.push((p.as_slice(), m.as_slice(), xy.as_slice(), *d));
+        rows.push(DemoRows { perception: p, motor: m, xy, heading: None, destination: *d });
     }
     let nodes = Nodes::sample(&rows, 0.1);
     let g = RouteGraph::new(nodes, GraphConfig::default()).unwrap();
@@ -235,4 +232,73 @@ fn a_graph_trial_records_the_estimate_and_the_plan_at_every_step() {
     let mut t = psdm_sim::Driver::Teacher(teacher);
     let r = run_trial(&arena, &mut t, &spec(&arena, route_start(&arena, "C"), "C", 0, None)).unwrap();
     assert!(r.localised.is_empty());
+}
+
+/// The landmarks are fitted with the sensors' law on the demonstrations alone,
+/// and land where the arena file puts the beacons and the light: the fit sees
+/// the robot's recorded heading, which its receivers face.
+#[test]
+fn the_landmarks_lie_where_the_arena_puts_the_beacons_and_the_light() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 6);
+    let lm = nav.graph().unwrap().landmarks.as_ref().unwrap();
+    assert_eq!(lm.beacons.len(), arena.beacons.len());
+    for b in &arena.beacons {
+        let d =
+            lm.beacons.iter().map(|(c, _)| (c[0] - b.position[0]).hypot(c[1] - b.position[1])).fold(f64::MAX, f64::min);
+        assert!(d < 0.35, "beacon {:?}: the nearest fitted one is {d:.3} m away ({:?})", b.position, lm.beacons);
+    }
+    let light = arena.light.as_ref().unwrap().position;
+    let d = (lm.light.0[0] - light[0]).hypot(lm.light.0[1] - light[1]);
+    assert!(d < 0.4, "the light fitted at {:?}, {d:.3} m from {light:?}", lm.light.0);
+    // The receivers' residual without the occluded readings (0.027 here; the true
+    // beacons, seen facing the direction of travel, miss the readings by 0.17 RMS).
+    assert!(lm.rms_ir < 0.04, "rms_ir {}", lm.rms_ir);
+}
+
+/// The nodes face the direction of travel; `facings` gives the recorded heading
+/// of the same steps, for the landmarks.
+#[test]
+fn nodes_face_the_direction_of_travel_and_facings_the_recorded_heading() {
+    let n = psdm_sim::PERCEPTION_DIM;
+    // Steps of 0.07 m: every other one is a node.
+    let xy: Vec<f64> = (0..40).flat_map(|t| [0.07 * t as f64, 0.0]).collect();
+    let heading: Vec<f64> = (0..40).map(|t| 0.01 * t as f64).collect();
+    let (p, m) = (vec![0.0; 40 * n], [0.3, 0.0].repeat(40));
+    let rows = [DemoRows { perception: &p, motor: &m, xy: &xy, heading: Some(&heading), destination: 0 }];
+    let nodes = Nodes::sample(&rows, 0.1);
+    let facing = Nodes::facings(&rows, 0.1).unwrap();
+    assert_eq!(nodes.len(), 20);
+    assert_eq!(facing.len(), nodes.len());
+    for (u, f) in facing.iter().enumerate() {
+        assert_eq!(nodes.pose[u][2], 0.0);
+        assert_eq!(*f, heading[2 * u]);
+    }
+    let without = [DemoRows { heading: None, ..rows[0] }];
+    assert_eq!(Nodes::facings(&without, 0.1), None);
+}
+
+/// Off the routes, the approach skips a node whose straight line passes where
+/// another destination's demonstrations ended, and takes one that does not.
+#[test]
+fn the_approach_keeps_clear_of_another_destinations_end() {
+    let n = psdm_sim::PERCEPTION_DIM;
+    // One demonstration along y = 0 from x = 0 to 4.9.
+    let xy: Vec<f64> = (0..50).flat_map(|t| [0.1 * t as f64, 0.0]).collect();
+    let (p, m) = (vec![0.0; 50 * n], [0.3, 0.0].repeat(50));
+    let rows = [DemoRows { perception: &p, motor: &m, xy: &xy, heading: None, destination: 0 }];
+    let g = RouteGraph::new(Nodes::sample(&rows, 0.1), GraphConfig::default()).unwrap();
+    let ctg = g.cost_to_go(&[0], &[]);
+    let pose = [2.0, 2.0, -std::f64::consts::FRAC_PI_2];
+    let straight = g.approach(pose, &ctg, &[]).unwrap();
+    let q = g.nodes.pose[straight];
+    // Put another destination's end just beside that node.
+    let end = [q[0], q[1] + 0.3];
+    let around = g.approach(pose, &ctg, &[end]).unwrap();
+    assert_ne!(around, straight);
+    let r = g.nodes.pose[around];
+    let (dx, dy) = (r[0] - pose[0], r[1] - pose[1]);
+    let t = (((end[0] - pose[0]) * dx + (end[1] - pose[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+    let gap = (pose[0] + t * dx - end[0]).hypot(pose[1] + t * dy - end[1]);
+    assert!(gap >= GraphConfig::default().avoid_radius_m.min((end[0] - pose[0]).hypot(end[1] - pose[1])));
 }

@@ -92,13 +92,10 @@ fn demos(arena: &Arena) -> Vec<psdm_sim::TrainingDemo> {
     for (i, r) in arena.routes.iter().enumerate() {
         for k in 0..3 {
             let d = record(arena, r, None, Some(100 * i as u64 + k), None).unwrap().demonstration;
-            out.push(psdm_sim::TrainingDemo {
-                perception: d.perception.clone(),
-                motor: d.motor.iter().flatten().copied().collect(),
-                end: d.pose.last().map(|p| [p[0], p[1]]),
-                route: Some(r.name.clone()),
-                xy: Some(d.pose.iter().flat_map(|p| [p[0], p[1]]).collect()),
-            });
+            let poses: Vec<f64> = d.pose.iter().flatten().copied().collect();
+            let motor = d.motor.iter().flatten().copied().collect();
+            let route = Some(r.name.clone());
+            out.push(psdm_sim::TrainingDemo::with_poses(d.perception.clone(), motor, &poses, route, "demo").unwrap());
         }
     }
     out

@@ -11,7 +11,10 @@
 //!   what the IR receivers read beyond the beacons found so far, kept while each
 //!   explains at least 5% of what remains (at most MAX_BEACONS).
 //!
-//! Occlusion by obstacles is not modelled (the navigator has no map of them).
+//! The fit faces each reading as the robot's recorded heading says (its
+//! receptors face it, not the direction of travel). Occlusion by obstacles is not
+//! modelled (the navigator has no map of them): the sigmas leave out the largest
+//! residuals.
 
 use rayon::prelude::*;
 
@@ -106,7 +109,8 @@ pub struct Landmarks {
     pub model: SensorModel,
     pub light: Source,
     pub beacons: Vec<Source>,
-    /// The RMS of the fit's residuals (perception units), photoreceptors and IR.
+    /// The RMS of the fit's residuals (perception units), photoreceptors and IR,
+    /// without the largest OUTLIER_SHARE of them.
     pub rms_photo: f64,
     pub rms_ir: f64,
 }
@@ -127,9 +131,9 @@ impl Landmarks {
         let ir_rx: Vec<[Receptor; IRS]> = poses.iter().map(|&p| model.receptors(p, &model.mounts.ir)).collect();
         let explained0 = vec![[0.0; PHOTOS]; poses.len()];
         let light = fit_source(&model, &photo_rx, &photo_obs, &explained0, region, |p, c| model.photo_gain(p, c));
-        let (light, rms_photo) = match light {
-            Some((src, err)) => (src, (err / (poses.len() * PHOTOS) as f64).sqrt()),
-            None => (([0.0, 0.0], 0.0), f64::NAN),
+        let (light, has_light) = match light {
+            Some((src, _)) => (src, true),
+            None => (([0.0, 0.0], 0.0), false),
         };
         let mut beacons: Vec<Source> = Vec::new();
         let mut explained: Vec<[f64; IRS]> = vec![[0.0; IRS]; poses.len()];
@@ -181,8 +185,18 @@ impl Landmarks {
                 }
             }
         }
-        let rms_ir = (remaining / (poses.len() * IRS) as f64).sqrt();
-        Landmarks { model, light, beacons, rms_photo, rms_ir }
+        let mut out = Landmarks { model, light, beacons, rms_photo: f64::NAN, rms_ir: f64::NAN };
+        let (mut photo_res, mut ir_res) = (Vec::new(), Vec::new());
+        for (i, &p) in poses.iter().enumerate() {
+            let (photo, ir) = out.predict(p);
+            photo_res.extend((0..PHOTOS).map(|j| photo[j] - photo_obs[i][j]));
+            ir_res.extend((0..IRS).map(|j| ir[j] - ir_obs[i][j]));
+        }
+        if has_light {
+            out.rms_photo = inlier_rms(photo_res);
+        }
+        out.rms_ir = inlier_rms(ir_res);
+        out
     }
 
     /// The photoreceptor and IR readings (perception units) predicted at `pose`.
@@ -203,6 +217,23 @@ impl Landmarks {
         });
         (photo, ir)
     }
+}
+
+/// The share of the largest residuals [`inlier_rms`] leaves out: readings the
+/// model cannot explain (a source occluded by an obstacle, a receiver's field of
+/// view met at its edge).
+const OUTLIER_SHARE: f64 = 0.05;
+
+/// The RMS of `residuals` without the largest OUTLIER_SHARE of them (NaN for none).
+fn inlier_rms(mut residuals: Vec<f64>) -> f64 {
+    residuals.iter_mut().for_each(|r| *r = r.abs());
+    residuals.sort_by(f64::total_cmp);
+    let keep = residuals.len() - (residuals.len() as f64 * OUTLIER_SHARE).floor() as usize;
+    let kept = &residuals[..keep];
+    if kept.is_empty() {
+        return f64::NAN;
+    }
+    (kept.iter().map(|r| r * r).sum::<f64>() / kept.len() as f64).sqrt()
 }
 
 /// The squared error, in perception units, of `explained` (raw intensities) against `obs`.

@@ -36,6 +36,9 @@ const WIDEN_M: f64 = 2.0;
 /// The weight of each reading's evidence from the landmarks: their model errors
 /// (no occlusion, the fitted positions) are shared by the readings of a pose.
 const LANDMARK_WEIGHT: f64 = 0.3;
+/// A reading the landmarks miss by more than this many sigmas counts as this many
+/// (an occluded source, a field of view's edge: what the model leaves out).
+const OUTLIER_SIGMAS: f64 = 3.0;
 /// The least residual sigma of the landmarks' fit (perception units).
 const MIN_SIGMA: f64 = 0.02;
 /// The particle filter.
@@ -294,8 +297,9 @@ impl<'a> Weigh<'a> {
 
     fn loglik(&self, p: [f64; 3]) -> f64 {
         let (photo, ir) = self.landmarks.predict(p);
-        let zp: f64 = photo.iter().zip(&self.photo).map(|(a, b)| ((a - b) / self.sigma.0).powi(2)).sum();
-        let zi: f64 = ir.iter().zip(&self.ir).map(|(a, b)| ((a - b) / self.sigma.1).powi(2)).sum();
+        let z2 = |a: &f64, b: &f64, s: f64| ((a - b) / s).powi(2).min(OUTLIER_SIGMAS * OUTLIER_SIGMAS);
+        let zp: f64 = photo.iter().zip(&self.photo).map(|(a, b)| z2(a, b, self.sigma.0)).sum();
+        let zi: f64 = ir.iter().zip(&self.ir).map(|(a, b)| z2(a, b, self.sigma.1)).sum();
         -0.5 * LANDMARK_WEIGHT * (zp + zi)
     }
 }

@@ -29,7 +29,7 @@ use crate::navigator::destination::{
 };
 use crate::navigator::landmarks::{Landmarks, SensorModel};
 use crate::navigator::localiser::Localiser;
-use crate::navigator::route_graph::{GraphConfig, Nodes, RouteGraph};
+use crate::navigator::route_graph::{DemoRows, GraphConfig, Nodes, RouteGraph};
 use crate::navigator::scaler::Scaler;
 use crate::world::arena::Region;
 use crate::world::body::Layout;
@@ -51,6 +51,10 @@ pub struct TrainingDemo {
     /// Where the robot was at each step (T x 2, row-major), if known: the navigator
     /// then knows where on the routes each of its locations was learned.
     pub xy: Option<Vec<f64>>,
+    /// The robot's heading at each step (T, rad), if known: the graph
+    /// navigator's landmarks are fitted facing it (else facing the nodes'
+    /// direction of travel).
+    pub heading: Option<Vec<f64>>,
 }
 
 impl TrainingDemo {
@@ -70,7 +74,8 @@ impl TrainingDemo {
         }
         let xy: Vec<f64> = poses.chunks(3).flat_map(|r| [r[0], r[1]]).collect();
         let end = Some([xy[2 * (tp - 1)], xy[2 * (tp - 1) + 1]]);
-        Ok(TrainingDemo { perception, motor, end, route, xy: Some(xy) })
+        let heading = Some(poses.chunks(3).map(|r| r[2]).collect());
+        Ok(TrainingDemo { perception, motor, end, route, xy: Some(xy), heading })
     }
 }
 
@@ -304,8 +309,9 @@ pub struct GraphState {
     settled: usize,
     /// Where the demonstrations of the destinations not told ended.
     avoid: Vec<[f64; 2]>,
-    /// The demonstrations' mean speed.
+    /// The demonstrations' mean speed and their largest steering.
     cruise: f64,
+    full_lock: f64,
 }
 
 /// While lost, the robot turns away from another destination's goal that the
@@ -313,6 +319,10 @@ pub struct GraphState {
 const KEEP_CLEAR_M: f64 = 0.6;
 /// ... with at least this much of their weight.
 const KEEP_CLEAR_WEIGHT: f64 = 0.25;
+
+/// How far along its path the guard rolls a command out, in steps of GUARD_STEP_M.
+const GUARD_AHEAD_M: f64 = 0.8;
+const GUARD_STEP_M: f64 = 0.1;
 
 /// The graph navigator follows its plan once its estimate has been confident and
 /// steady for this many steps in a row (until then, it acts as told the goal).
@@ -366,6 +376,49 @@ impl GraphState {
         Some([self.cruise, self.graph.steer_per_curvature() * 2.0 * side.sin() / KEEP_CLEAR_M])
     }
 
+    /// Where the estimate is confident: `command`, unless driving it for
+    /// GUARD_AHEAD_M (forward or back, as its speed says) brings the robot nearer
+    /// than KEEP_CLEAR_M to where another destination's demonstrations ended (and
+    /// nearer than it is now); then the first that does not of full lock either
+    /// way forward (the side away from that end first), straight back, and full
+    /// lock either way back; straight back if none.
+    fn guard(&self, command: [f64; 2]) -> [f64; 2] {
+        let Some((pose, weight)) = self.localiser.estimate() else { return command };
+        if weight < self.graph.config.confidence || self.avoid.is_empty() || !self.enters(pose, command) {
+            return command;
+        }
+        let (v, lock) = (self.cruise.abs(), self.full_lock);
+        let nearest = self.avoid.iter().min_by(|a, b| {
+            let d = |e: &[f64; 2]| (e[0] - pose[0]).hypot(e[1] - pose[1]);
+            d(a).total_cmp(&d(b))
+        });
+        // Positive steering turns left; the end's bearing says which side it is on.
+        let left_of = nearest.is_some_and(|e| wrap((e[1] - pose[1]).atan2(e[0] - pose[0]) - pose[2]) > 0.0);
+        let away = if left_of { -lock } else { lock };
+        [[v, away], [v, -away], [-v, 0.0], [-v, away], [-v, -away]]
+            .into_iter()
+            .find(|c| !self.enters(pose, *c))
+            .unwrap_or([-v, 0.0])
+    }
+
+    /// Whether driving `command` from `pose` for GUARD_AHEAD_M comes nearer than
+    /// KEEP_CLEAR_M, and nearer than `pose` is, to a point of `avoid`.
+    fn enters(&self, pose: [f64; 3], command: [f64; 2]) -> bool {
+        let d = |p: [f64; 3]| self.avoid.iter().map(|e| (e[0] - p[0]).hypot(e[1] - p[1])).fold(f64::INFINITY, f64::min);
+        let limit = d(pose).min(KEEP_CLEAR_M);
+        let kappa = command[1] / self.graph.steer_per_curvature();
+        let ds = if command[0] < 0.0 { -GUARD_STEP_M } else { GUARD_STEP_M };
+        let mut p = pose;
+        for _ in 0..(GUARD_AHEAD_M / GUARD_STEP_M).round() as usize {
+            let (s, c) = p[2].sin_cos();
+            p = [p[0] + ds * c, p[1] + ds * s, p[2] + ds * kappa];
+            if d(p) < limit {
+                return true;
+            }
+        }
+        false
+    }
+
     /// The state around `graph`, whose nodes' perceptions (of `layout`)
     /// `perception` scaled, with `landmarks` (None: fitted on the nodes where the
     /// layout has the seed's photoreceptors and IR receivers).
@@ -382,19 +435,9 @@ impl GraphState {
             ));
         }
         let localiser = Localiser::new(&graph);
-        let landmarks = landmarks.or_else(|| {
-            let model = SensorModel::seed(layout)?;
-            let raw: Vec<Vec<f64>> = (0..graph.nodes.len())
-                .map(|u| {
-                    let mut o = vec![0.0; graph.nodes.dim];
-                    perception.inverse(graph.perception(u), &mut o);
-                    o
-                })
-                .collect();
-            let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
-            Some(Landmarks::fit(model, &graph.nodes.pose, &views))
-        });
+        let landmarks = landmarks.or_else(|| fit_landmarks(&graph.nodes, None, perception, layout));
         let cruise = graph.nodes.motor.iter().map(|m| m[0]).sum::<f64>() / graph.nodes.len() as f64;
+        let full_lock = graph.nodes.motor.iter().map(|m| m[1].abs()).fold(0.0, f64::max);
         Ok(GraphState {
             graph,
             landmarks,
@@ -405,6 +448,7 @@ impl GraphState {
             settled: 0,
             avoid: Vec::new(),
             cruise,
+            full_lock,
         })
     }
 
@@ -437,7 +481,7 @@ impl GraphState {
             }
             // Off the routes: toward the node where driving there and on costs least.
             None => {
-                let u = self.graph.approach(pose, &self.ctg)?;
+                let u = self.graph.approach(pose, &self.ctg, &self.avoid)?;
                 let q = self.graph.nodes.pose[u];
                 self.plan = vec![u];
                 if (q[0] - pose[0]).hypot(q[1] - pose[1]) > look {
@@ -454,9 +498,33 @@ impl GraphState {
         if d < 1e-6 {
             return Some(self.graph.nodes.motor[u]);
         }
+        // Pure pursuit bends the path through the target; a target behind gets the
+        // tightest bend of one beside (sin alpha would fall to 0 and drive away).
         let alpha = wrap(dy.atan2(dx) - pose[2]);
-        Some([speed, self.graph.steer_per_curvature() * 2.0 * alpha.sin() / d])
+        let bend = if alpha.abs() > std::f64::consts::FRAC_PI_2 { alpha.signum() } else { alpha.sin() };
+        Some([speed, self.graph.steer_per_curvature() * 2.0 * bend / d])
     }
+}
+
+/// The landmarks fitted on the nodes' raw perceptions (`perception` scaled them)
+/// where `layout` has the seed's photoreceptors and IR receivers; at the nodes'
+/// positions, facing `facing` (the recorded headings, [`Nodes::facings`]) where
+/// given, else the nodes' headings. None for another layout.
+fn fit_landmarks(nodes: &Nodes, facing: Option<&[f64]>, perception: &Scaler, layout: &Layout) -> Option<Landmarks> {
+    let model = SensorModel::seed(layout)?;
+    let raw: Vec<Vec<f64>> = (0..nodes.len())
+        .map(|u| {
+            let mut o = vec![0.0; nodes.dim];
+            perception.inverse(&nodes.perception[u * nodes.dim..(u + 1) * nodes.dim], &mut o);
+            o
+        })
+        .collect();
+    let views: Vec<&[f64]> = raw.iter().map(Vec::as_slice).collect();
+    let poses: Vec<[f64; 3]> = match facing {
+        Some(h) => nodes.pose.iter().zip(h).map(|(p, &h)| [p[0], p[1], h]).collect(),
+        None => nodes.pose.clone(),
+    };
+    Some(Landmarks::fit(model, &poses, &views))
 }
 
 /// What a navigator with destinations is built from: the destinations (`list`),
@@ -682,11 +750,14 @@ impl Navigator {
                         format!("demonstration {i} has no positions (one x, y per step); the graph navigator builds its graph from where the demonstrations went"),
                     )
                 })?;
-                rows.push((p.as_slice(), d.motor.as_slice(), xy, of[i]));
+                let heading = d.heading.as_deref().filter(|v| v.len() * 2 == d.motor.len());
+                rows.push(DemoRows { perception: p, motor: &d.motor, xy, heading, destination: of[i] });
             }
             let graph = GraphConfig::default();
             let nodes = Nodes::sample(&rows, graph.node_spacing_m);
-            nav.set_graph(nodes, graph, None)?;
+            let facing = Nodes::facings(&rows, graph.node_spacing_m);
+            let landmarks = fit_landmarks(&nodes, facing.as_deref(), &nav.perception, layout);
+            nav.set_graph(nodes, graph, landmarks)?;
         }
         if let Some(xy) = xy {
             let rows: Vec<f64> = coded.iter().flat_map(|(p, _)| p.iter().copied()).collect();
@@ -836,6 +907,7 @@ impl Navigator {
             if let Some(c) = g.follow(perception, &now, odometry, d.noise_floor()) {
                 out = c;
             }
+            out = g.guard(out);
         }
         Ok(out)
     }

@@ -118,9 +118,16 @@ impl GraphConfig {
     }
 }
 
-/// A demonstration as the graph samples it: scaled perceptions (T x n), raw
-/// motors (T x 2), positions (T x 2) and its destination.
-pub type DemoRows<'a> = (&'a [f64], &'a [f64], &'a [f64], usize);
+/// A demonstration as the graph samples it.
+pub struct DemoRows<'a> {
+    /// Scaled perceptions (T x n) and raw motors (T x 2), row-major.
+    pub perception: &'a [f64],
+    pub motor: &'a [f64],
+    /// Positions (T x 2) and, if known, headings (T).
+    pub xy: &'a [f64],
+    pub heading: Option<&'a [f64]>,
+    pub destination: usize,
+}
 
 /// The nodes of a route graph: what a model file stores (the edges are rebuilt).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -146,22 +153,16 @@ impl Nodes {
         self.pose.is_empty()
     }
 
-    /// Nodes every `spacing` m along each demonstration. Per demonstration: scaled
-    /// perceptions (T x n), raw motors (T x 2), positions (T x 2), destination.
+    /// Nodes every `spacing` m along each demonstration, facing the direction to
+    /// the next node (the last one, from the one before).
     pub fn sample(demos: &[DemoRows], spacing: f64) -> Nodes {
         let mut out = Nodes::default();
-        for (i, &(p, m, xy, dest)) in demos.iter().enumerate() {
-            let steps = xy.len() / 2;
-            let n = p.len() / steps.max(1);
+        for (i, d) in demos.iter().enumerate() {
+            let steps = d.xy.len() / 2;
+            let n = d.perception.len() / steps.max(1);
             out.dim = n;
-            let at = |t: usize| [xy[2 * t], xy[2 * t + 1]];
-            let mut kept: Vec<usize> = Vec::new();
-            for t in 0..steps {
-                match kept.last() {
-                    Some(&l) if dist(at(l), at(t)) < spacing => {}
-                    _ => kept.push(t),
-                }
-            }
+            let at = |t: usize| [d.xy[2 * t], d.xy[2 * t + 1]];
+            let kept = kept_steps(d.xy, spacing);
             for (j, &t) in kept.iter().enumerate() {
                 let heading = if j + 1 < kept.len() {
                     let (a, b) = (at(t), at(kept[j + 1]));
@@ -172,20 +173,56 @@ impl Nodes {
                 } else {
                     0.0
                 };
-                let xy = at(t);
-                out.pose.push([xy[0], xy[1], heading]);
-                out.perception.extend_from_slice(&p[t * n..(t + 1) * n]);
-                out.motor.push([m[2 * t], m[2 * t + 1]]);
+                out.pose.push([at(t)[0], at(t)[1], heading]);
+                out.perception.extend_from_slice(&d.perception[t * n..(t + 1) * n]);
+                out.motor.push([d.motor[2 * t], d.motor[2 * t + 1]]);
                 out.demo.push(i);
-                out.destination.push(dest);
+                out.destination.push(d.destination);
             }
         }
         out
     }
+
+    /// The recorded heading of the step of every node [`Self::sample`] makes, in
+    /// its order; None unless every demonstration has its headings. The nodes'
+    /// own headings, the direction of travel, are what the graph joins and
+    /// matches; the sensors face the robot's heading, which on a curve is a few
+    /// degrees off it (median 3, 90th percentile 9 on the example aliasing
+    /// arena), and the landmarks' fit needs that heading.
+    pub fn facings(demos: &[DemoRows], spacing: f64) -> Option<Vec<f64>> {
+        let mut out = Vec::new();
+        for d in demos {
+            let h = d.heading?;
+            out.extend(kept_steps(d.xy, spacing).into_iter().map(|t| h[t]));
+        }
+        Some(out)
+    }
+}
+
+/// The steps of a demonstration (positions T x 2) that become nodes: the first,
+/// then each one at least `spacing` from the last kept.
+fn kept_steps(xy: &[f64], spacing: f64) -> Vec<usize> {
+    let at = |t: usize| [xy[2 * t], xy[2 * t + 1]];
+    let mut kept: Vec<usize> = Vec::new();
+    for t in 0..xy.len() / 2 {
+        match kept.last() {
+            Some(&l) if dist(at(l), at(t)) < spacing => {}
+            _ => kept.push(t),
+        }
+    }
+    kept
 }
 
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
     (a[0] - b[0]).hypot(a[1] - b[1])
+}
+
+/// The distance from `p` to the segment from `a` to `b`.
+fn segment_dist(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    dist(p, [a[0] + t * dx, a[1] + t * dy])
 }
 
 /// The route graph over its nodes, with a grid of them for lookups by position.
@@ -471,11 +508,25 @@ impl RouteGraph {
     }
 
     /// Off the routes at `pose`: the node that costs least to reach and go on
-    /// from, hop_cost_factor times the straight distance to it plus its cost-to-go.
-    pub fn approach(&self, pose: [f64; 3], ctg: &[f64]) -> Option<usize> {
+    /// from, hop_cost_factor times the straight distance to it plus its cost-to-go,
+    /// of those whose straight line from `pose` comes no nearer any point of
+    /// `avoid` than `avoid_radius_m` or than `pose` is (the ends of the other
+    /// destinations' demonstrations: their goals end a trial as a wrong goal);
+    /// of every node where none does.
+    pub fn approach(&self, pose: [f64; 3], ctg: &[f64], avoid: &[[f64; 2]]) -> Option<usize> {
+        let here = [pose[0], pose[1]];
+        let clear: Vec<f64> = avoid.iter().map(|a| dist(*a, here).min(self.config.avoid_radius_m)).collect();
+        let keeps_clear = |u: usize| {
+            let p = self.nodes.pose[u];
+            avoid.iter().zip(&clear).all(|(a, &c)| segment_dist(here, [p[0], p[1]], *a) >= c)
+        };
+        self.approach_among(pose, ctg, keeps_clear).or_else(|| self.approach_among(pose, ctg, |_| true))
+    }
+
+    fn approach_among(&self, pose: [f64; 3], ctg: &[f64], keep: impl Fn(usize) -> bool) -> Option<usize> {
         let f = self.config.hop_cost_factor;
         (0..self.nodes.len())
-            .filter(|&u| ctg[u].is_finite())
+            .filter(|&u| ctg[u].is_finite() && keep(u))
             .map(|u| {
                 let p = self.nodes.pose[u];
                 (f * dist([p[0], p[1]], [pose[0], pose[1]]) + ctg[u], u)
