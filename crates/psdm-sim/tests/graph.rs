@@ -1,6 +1,8 @@
 //! The graph navigator on the example aliasing arena: composing routes, being
-//! kidnapped, its model file; and the wheel odometry and kidnapping of a trial.
+//! kidnapped, keeping clear of the goals it is not told, its landmarks and model
+//! file; and the wheel odometry and kidnapping of a trial.
 
+use std::f64::consts::{PI, TAU};
 use std::path::PathBuf;
 
 use psdm_core::{SdmConfig, SelfOrganizingSDM};
@@ -301,4 +303,31 @@ fn the_approach_keeps_clear_of_another_destinations_end() {
     let t = (((end[0] - pose[0]) * dx + (end[1] - pose[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
     let gap = (pose[0] + t * dx - end[0]).hypot(pose[1] + t * dy - end[1]);
     assert!(gap >= GraphConfig::default().avoid_radius_m.min((end[0] - pose[0]).hypot(end[1] - pose[1])));
+}
+
+/// The graph navigator keeps clear of the goals it is not told: started a metre
+/// before another destination's goal and facing it, the robot turns or backs away
+/// once it knows where it is, and goes on to its own goal.
+#[test]
+fn started_facing_another_goal_a_metre_away_the_robot_keeps_clear_of_it() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 6);
+    let (mut trials, mut reached) = (0, 0);
+    for (rival, goal) in [("C", "B"), ("B", "C"), ("A", "C"), ("D", "A")] {
+        let g = arena.goal_region(rival).unwrap();
+        for k in 0..12 {
+            let a = TAU * k as f64 / 12.0;
+            let start = Pose::new(g.center[0] + a.cos(), g.center[1] + a.sin(), a + PI);
+            let inside = start.x > 0.3 && start.x < 9.7 && start.y > 0.3 && start.y < 9.7;
+            if !inside || psdm_sim::world::robot::collides(&arena, &start) {
+                continue;
+            }
+            let r = run_trial(&arena, &mut nav.clone(), &spec(&arena, start, goal, 7 + k, None)).unwrap();
+            trials += 1;
+            reached += usize::from(r.outcome == Outcome::Success);
+        }
+    }
+    // Without the guard (rolling a command out before it is driven), 17 of these
+    // 40 trials reached the told goal.
+    assert!(reached * 10 >= trials * 7, "reached the told goal in {reached} of {trials} trials");
 }
