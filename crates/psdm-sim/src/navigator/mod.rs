@@ -515,7 +515,7 @@ fn fit_landmarks(nodes: &Nodes, facing: Option<&[f64]>, perception: &Scaler, lay
     let raw: Vec<Vec<f64>> = (0..nodes.len())
         .map(|u| {
             let mut o = vec![0.0; nodes.dim];
-            perception.inverse(&nodes.perception[u * nodes.dim..(u + 1) * nodes.dim], &mut o);
+            perception.inverse(nodes.perception_of(u), &mut o);
             o
         })
         .collect();

@@ -153,6 +153,11 @@ impl Nodes {
         self.pose.is_empty()
     }
 
+    /// The scaled perception of node `u`.
+    pub fn perception_of(&self, u: usize) -> &[f64] {
+        &self.perception[u * self.dim..(u + 1) * self.dim]
+    }
+
     /// Nodes every `spacing` m along each demonstration, facing the direction to
     /// the next node (the last one, from the one before).
     pub fn sample(demos: &[DemoRows], spacing: f64) -> Nodes {
@@ -435,8 +440,7 @@ impl RouteGraph {
     }
 
     pub fn perception(&self, u: usize) -> &[f64] {
-        let n = self.nodes.dim;
-        &self.nodes.perception[u * n..(u + 1) * n]
+        self.nodes.perception_of(u)
     }
 
     /// The cost-to-go of every node to the last node of a demonstration of one of
