@@ -4,13 +4,19 @@
 //! as the suites train them, one location per pair, on the example aliasing
 //! arena's teacher recordings (4 routes x 12 noisy demonstrations, about 7,000
 //! pairs); the told navigators go to route A's goal, the graph navigator without
-//! odometry (`predict`). One thread; `cargo bench -p psdm-sim --bench nav_step`.
+//! odometry (`predict`). A second group replays what the graph navigator saw in
+//! closed loop (perceptions and wheel odometry, from every route's start to every
+//! goal) through both told navigators: the step as a trial runs it. One thread;
+//! `cargo bench -p psdm-sim --bench nav_step`.
 
 use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use psdm_core::{Gamma, Memory, PredictiveSDM, SdmConfig, SelfOrganizingSDM};
-use psdm_sim::{Arena, DestinationConfig, DestinationMode, Layout, Navigator, TrainingDemo, record};
+use psdm_sim::{
+    Arena, Controller, DestinationConfig, DestinationMode, Episode, Layout, Navigator, Observation, Pose, Region,
+    TrainingDemo, TrialSpec, record,
+};
 
 fn demos() -> Vec<TrainingDemo> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas/aliasing.toml");
@@ -82,6 +88,71 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+
+    // In closed loop: what the graph navigator saw on its way to A's goal from each
+    // route's start (perceptions and wheel odometry, noisy as in a trial), replayed
+    // step by step through `Controller::command` for both told navigators.
+    let arena = Arena::load(&path).unwrap();
+    let mut runs = Vec::new();
+    for to in &arena.routes {
+        let goal = arena.goal_region(&to.name).unwrap();
+        for from in &arena.routes {
+            runs.push((goal, drive(&arena, &navs[4].1, from, &goal)));
+        }
+    }
+    let steps: usize = runs.iter().map(|r| r.1.len()).sum();
+    let mut g = c.benchmark_group(format!("closed-loop step, m = {pairs}, every route's start to every goal"));
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(steps as u64));
+    for (name, nav) in navs.iter().filter(|(_, n)| n.destinations().is_some_and(|d| d.mode.told())) {
+        g.bench_function(*name, |b| {
+            b.iter(|| {
+                pool.install(|| {
+                    let mut nav = nav.clone();
+                    let mut last = [0.0; 2];
+                    for (goal, run) in &runs {
+                        Controller::reset(&mut nav);
+                        nav.set_goal(goal).unwrap();
+                        for (perception, odometry) in run {
+                            last = nav.act_moved(perception, Some(*odometry)).unwrap();
+                        }
+                    }
+                    last
+                })
+            })
+        });
+    }
+    g.finish();
+}
+
+/// A trial of `nav` from the start of `route` (facing its first leg) told `goal`,
+/// no other goal ending it: the perception and the odometry of every step.
+fn drive(arena: &Arena, nav: &Navigator, route: &psdm_sim::Route, goal: &Region) -> Vec<(Vec<f64>, [f64; 3])> {
+    let [a, b] = [route.waypoints[0], route.waypoints[1]];
+    let start = Pose::new(a[0], a[1], (b[1] - a[1]).atan2(b[0] - a[0]));
+    let spec = TrialSpec {
+        start,
+        goal: *goal,
+        goal_name: "told".into(),
+        other_goals: Vec::new(),
+        seed: Some(7),
+        max_steps: None,
+        kidnap: None,
+    };
+    let mut nav = nav.clone();
+    Controller::reset(&mut nav);
+    nav.set_goal(goal).unwrap();
+    let mut ep = Episode::start(arena, &spec).unwrap();
+    let mut out = Vec::new();
+    while !ep.done() {
+        let (step, pose, odometry) = (ep.steps(), *ep.pose(), ep.odometry());
+        let (readings, perception) = ep.sense(arena);
+        let obs = Observation { step, pose: &pose, readings, perception, odometry };
+        let command = nav.command(&obs).unwrap();
+        out.push((perception.to_vec(), odometry));
+        ep.act(arena, command, true).unwrap();
+    }
+    out
 }
 
 criterion_group!(benches, bench);

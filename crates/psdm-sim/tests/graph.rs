@@ -331,3 +331,72 @@ fn started_facing_another_goal_a_metre_away_the_robot_keeps_clear_of_it() {
     // 40 trials reached the told goal.
     assert!(reached * 10 >= trials * 7, "reached the told goal in {reached} of {trials} trials");
 }
+
+/// The match grid's lookups and the approach's pruned search find what a scan of
+/// every node finds, at poses on, beside and far off the routes.
+#[test]
+fn the_grid_lookups_find_what_a_scan_of_every_node_finds() {
+    let arena = example("aliasing.toml");
+    let nav = graph_navigator(&arena, 2);
+    let g = &nav.graph().unwrap().graph;
+    let c = &g.config;
+    let [x0, y0, x1, y1] = g.bounds();
+    let mut rng = psdm_core::rng::Rng::new(11);
+    let ctg = g.cost_to_go(&[0], &[]);
+    let ends = [[2.0, 5.0], [12.0, 3.0]];
+    let angle = |a: f64, b: f64| {
+        let d: f64 = (a - b).abs();
+        if d > PI { TAU - d } else { d }
+    };
+    let seg = |a: [f64; 2], b: [f64; 2], p: [f64; 2]| {
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let len2 = dx * dx + dy * dy;
+        let t = if len2 > 0.0 { (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0) } else { 0.0 };
+        (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+    };
+    let mut found = 0;
+    for i in 0..400 {
+        // Half the poses at a node (nudged), half anywhere in and around the box.
+        let pose = if i % 2 == 0 {
+            let q = g.nodes.pose[rng.below(g.nodes.len() as u64) as usize];
+            [q[0] + 0.2 * rng.normal(), q[1] + 0.2 * rng.normal(), q[2] + 0.3 * rng.normal()]
+        } else {
+            let (u, v) = (rng.uniform(), rng.uniform());
+            [x0 - 3.0 + u * (x1 - x0 + 6.0), y0 - 3.0 + v * (y1 - y0 + 6.0), TAU * rng.uniform() - PI]
+        };
+        let pose = [pose[0], pose[1], (pose[2] + PI).rem_euclid(TAU) - PI];
+        let mut got = Vec::new();
+        g.matching(pose, |u| got.push(u));
+        got.sort_unstable();
+        let want: Vec<usize> = (0..g.nodes.len())
+            .filter(|&u| {
+                let q = g.nodes.pose[u];
+                let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
+                dx * dx + dy * dy <= c.match_radius_m * c.match_radius_m && angle(q[2], pose[2]) <= c.match_heading_rad
+            })
+            .collect();
+        assert_eq!(got, want, "pose {pose:?}");
+        found += want.len();
+        // The approach: the least cost of the nodes whose line keeps clear of the ends.
+        let here = [pose[0], pose[1]];
+        let clear: Vec<f64> =
+            ends.iter().map(|e| (e[0] - here[0]).hypot(e[1] - here[1]).min(c.avoid_radius_m)).collect();
+        let best = |keep: &dyn Fn(usize) -> bool| {
+            (0..g.nodes.len())
+                .filter(|&u| ctg[u].is_finite() && keep(u))
+                .map(|u| {
+                    let q = g.nodes.pose[u];
+                    (c.hop_cost_factor * (q[0] - here[0]).hypot(q[1] - here[1]) + ctg[u], u)
+                })
+                .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+                .map(|(_, u)| u)
+        };
+        let keeps = |u: usize| {
+            let q = g.nodes.pose[u];
+            ends.iter().zip(&clear).all(|(e, &r)| seg(here, [q[0], q[1]], *e) >= r)
+        };
+        let want = best(&keeps).or_else(|| best(&|_| true));
+        assert_eq!(g.approach(pose, &ctg, &ends), want, "pose {pose:?}");
+    }
+    assert!(found > 200, "the poses at nodes match some: {found}");
+}

@@ -41,6 +41,13 @@ pub trait Memory: Debug + Send + Sync {
     /// The output for one address into `out` (output_dim values); a memory with
     /// a history extends it.
     fn act_into(&mut self, address: &[f64], out: &mut [f64]) -> Result<()>;
+    /// Extends the history by `address` without computing the output (a step
+    /// another controller drives): the next `act_into` returns what it would have
+    /// had every step been acted on. Nothing for a memory without a history.
+    fn observe(&mut self, address: &[f64]) -> Result<()> {
+        let _ = address;
+        Ok(())
+    }
     /// Forgets the history of addresses (a new trial); nothing for a memory without one.
     fn reset(&mut self) {}
     /// The recall temperature lambda of a memory that weighs its locations by
@@ -109,6 +116,9 @@ impl Memory for PredictiveSDM {
     }
     fn act_into(&mut self, address: &[f64], out: &mut [f64]) -> Result<()> {
         PredictiveSDM::act_into(self, address, None, out)
+    }
+    fn observe(&mut self, address: &[f64]) -> Result<()> {
+        PredictiveSDM::observe(self, address)
     }
     fn reset(&mut self) {
         PredictiveSDM::reset(self)

@@ -53,6 +53,9 @@ pub struct PredictiveSDM {
     train_ring: VecDeque<Vec<f64>>,
     /// Bank estimates (H x k) of the last H navigation perceptions, newest first.
     nav_ring: VecDeque<Vec<f64>>,
+    /// Perceptions of navigation steps [`Self::observe`]d since, oldest first (at
+    /// most `history`): the next act estimates them before its own.
+    deferred: VecDeque<Vec<f64>>,
     /// The index over the addresses for recall, built at the first recall after
     /// training (addresses no longer move) and dropped by any training; shared
     /// by the copies a batch of trials makes.
@@ -81,6 +84,7 @@ impl Clone for PredictiveSDM {
             fitted: self.fitted,
             train_ring: self.train_ring.clone(),
             nav_ring: self.nav_ring.clone(),
+            deferred: self.deferred.clone(),
             index: self.index.clone(),
         }
     }
@@ -116,6 +120,7 @@ impl PredictiveSDM {
             // allocate for a history the memory may never see.
             train_ring: VecDeque::new(),
             nav_ring: VecDeque::new(),
+            deferred: VecDeque::new(),
             index: LazyIndex::default(),
             w,
             cfg,
@@ -246,6 +251,7 @@ impl PredictiveSDM {
         self.fitted = true;
         self.train_ring.clear();
         self.nav_ring.clear();
+        self.deferred.clear();
         if self.gamma_mode == GammaMode::Learned {
             self.gamma = self.learn_gamma(demos)?;
         }
@@ -279,13 +285,44 @@ impl PredictiveSDM {
         self.check_perception(p)?;
         check_len("action buffer", out.len(), self.cfg.output_dim)?;
         let t = self.recall_temperature(temperature)?;
+        // The steps observed since the last act, as if each had been acted on.
+        let lambda = self.temperature;
+        while let Some(q) = self.deferred.pop_front() {
+            self.push_estimates(&q, lambda);
+        }
+        self.push_estimates(p, t);
+        fuse(&self.nav_ring, &self.gamma, self.cfg.output_dim, out);
+        Ok(())
+    }
+
+    /// Extends the perception history by `p` without recalling: what a step whose
+    /// action is not needed (another controller drives) costs. The next
+    /// [`Self::act`] (at the memory's own temperature) fuses exactly what it would
+    /// have had every step been acted on; [`Self::fused_terms`] is that of the last act.
+    pub fn observe(&mut self, p: &[f64]) -> Result<()> {
+        self.check_trained()?;
+        self.check_perception(p)?;
+        if self.history == 0 {
+            return Ok(());
+        }
+        let mut q = if self.deferred.len() == self.history {
+            self.deferred.pop_front().unwrap_or_default()
+        } else {
+            Vec::new()
+        };
+        q.clear();
+        q.extend_from_slice(p);
+        self.deferred.push_back(q);
+        Ok(())
+    }
+
+    /// Bank estimates of `p` at temperature `t`, pushed into the navigation ring.
+    fn push_estimates(&mut self, p: &[f64], t: f64) {
         let h = self.banks_count();
         let mut est = if self.nav_ring.len() == h { self.nav_ring.pop_back().unwrap_or_default() } else { Vec::new() };
         est.resize(h * self.cfg.output_dim, 0.0);
         self.estimates_into(p, t, &mut est);
         self.nav_ring.push_front(est);
-        fuse(&self.nav_ring, &self.gamma, self.cfg.output_dim, out);
-        Ok(())
     }
 
     /// The terms equation 6 fused at the last [`Self::act`], newest first: (the weight
@@ -309,6 +346,7 @@ impl PredictiveSDM {
     /// Clears the perception history (a new trial, or a new partial_fit demonstration).
     pub fn reset(&mut self) {
         self.nav_ring.clear();
+        self.deferred.clear();
         self.train_ring.clear();
     }
 
@@ -469,6 +507,7 @@ impl PredictiveSDM {
         self.fitted = false;
         self.train_ring.clear();
         self.nav_ring.clear();
+        self.deferred.clear();
     }
 
     /// Equations 1-4 for one training pair (p_t, m_t) at temperature lambda.
@@ -650,6 +689,35 @@ mod tests {
         }
         let probe = &p[..40 * n];
         assert_eq!(one.predict(probe, None).unwrap(), mem.predict(probe, None).unwrap());
+    }
+
+    /// Observing steps instead of acting on them changes no later act: runs of
+    /// observed steps shorter than, as long as and longer than the history, at the
+    /// start and in the middle of a trial, give the bits of acting every step.
+    #[test]
+    fn observed_steps_fuse_as_acted_ones() {
+        let (m, n, t) = (crate::kernels::index::MIN_ROWS + 5, 3, 600);
+        let mut rng = Rng::with_stream(5, 0);
+        let p: Vec<f64> = (0..t * n).map(|_| rng.normal()).collect();
+        let a: Vec<f64> = (0..t * 2).map(|_| rng.normal()).collect();
+        let demo = Demo::new(&p, &a, n, 2, 0).unwrap();
+        let cfg = SdmConfig { locations: m, input_dim: n, output_dim: 2, ..SdmConfig::default() };
+        let mut mem = PredictiveSDM::new(cfg, 4, Gamma::Learned).unwrap();
+        mem.fit(&[demo], 1, false).unwrap();
+        let (mut eager, mut lazy) = (mem.clone(), mem.clone());
+        // Acted at these steps, observed at the others.
+        let acted = [3usize, 4, 9, 10, 30, 31, 32, 39];
+        for s in 0..40 {
+            let q = &p[s * n..(s + 1) * n];
+            let full = eager.act(q, None).unwrap();
+            if acted.contains(&s) {
+                assert_eq!(lazy.act(q, None).unwrap(), full, "step {s}");
+                assert_eq!(lazy.fused_terms(), eager.fused_terms(), "step {s}");
+            } else {
+                lazy.observe(q).unwrap();
+            }
+        }
+        assert!(lazy.observe(&[0.0; 2]).is_err(), "a perception of the wrong length");
     }
 
     /// A stream whose action is a function of the perception `lag` steps back

@@ -279,9 +279,18 @@ impl RouteBelief {
     /// Takes one scaled perception; returns the believed destination (the highest
     /// score, the first on a tie).
     pub fn update(&mut self, p: &[f64]) -> usize {
+        // One destination in play scores 0 whatever it sees (its score less the best);
+        // a ruled-out one stays at -infinity: neither needs its distances.
+        if self.scores.iter().filter(|s| s.is_finite()).count() == 1 {
+            self.scores.iter_mut().filter(|s| s.is_finite()).for_each(|s| *s = 0.0);
+            return self.believed();
+        }
         for (g, rows) in self.index.iter().enumerate() {
+            if !self.scores[g].is_finite() {
+                continue;
+            }
             let r = rows.chunks_exact(self.dim).map(|w| sq_dist(p, w)).fold(f64::INFINITY, f64::min).sqrt();
-            if r.is_finite() && self.scores[g].is_finite() {
+            if r.is_finite() {
                 self.scores[g] -= ((r - self.tau).max(0.0) / self.tau).min(1.0);
             }
         }

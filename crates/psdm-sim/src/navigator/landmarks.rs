@@ -73,7 +73,16 @@ impl SensorModel {
 
     /// Where each receptor of `dirs` sits and faces at `pose` (x, y, heading).
     fn receptors<const N: usize>(&self, pose: [f64; 3], dirs: &[(f64, f64); N]) -> [([f64; 2], (f64, f64)); N] {
-        let (s, c) = pose[2].sin_cos();
+        self.receptors_turned(pose, pose[2].sin_cos(), dirs)
+    }
+
+    /// [`Self::receptors`] given the heading's (sine, cosine).
+    fn receptors_turned<const N: usize>(
+        &self,
+        pose: [f64; 3],
+        (s, c): (f64, f64),
+        dirs: &[(f64, f64); N],
+    ) -> [([f64; 2], (f64, f64)); N] {
         let centre = [pose[0] + self.body_offset_m * c, pose[1] + self.body_offset_m * s];
         std::array::from_fn(|i| {
             let d = dirs[i];
@@ -85,16 +94,26 @@ impl SensorModel {
     /// cos/r^2 of a unit source at `source` for every photoreceptor of `rx` (where
     /// they sit and face at one pose: `receptors`, computed once per pose).
     fn photo_gain(&self, rx: &[Receptor; PHOTOS], source: [f64; 2]) -> [f64; PHOTOS] {
-        rx.map(|(p, d)| lambert(p, d, source, 1.0).1)
+        rx.map(|(p, d)| if faces(p, d, source) { lambert(p, d, source, 1.0).1 } else { 0.0 })
     }
 
     /// cos/r^2 of a unit source for every IR receiver of `rx`, within its field of view.
     fn ir_gain(&self, rx: &[Receptor; IRS], source: [f64; 2]) -> [f64; IRS] {
         rx.map(|(p, d)| {
+            if !faces(p, d, source) {
+                return 0.0;
+            }
             let (cos, v) = lambert(p, d, source, 1.0);
             if cos >= self.mounts.ir_cos_half_fov { v } else { 0.0 }
         })
     }
+}
+
+/// Whether a receptor at `at` facing `dir` has `source` in front of it (cos > 0):
+/// [`lambert`] is 0 for one that does not, which this tells without its square
+/// root and divisions (the same product it computes).
+fn faces(at: [f64; 2], dir: (f64, f64), source: [f64; 2]) -> bool {
+    dir.0 * (source[0] - at[0]) + dir.1 * (source[1] - at[1]) > 0.0
 }
 
 /// Where a receptor sits and the unit vector it faces.
@@ -202,18 +221,26 @@ impl Landmarks {
     /// The photoreceptor and IR readings (perception units) predicted at `pose`.
     pub fn predict(&self, pose: [f64; 3]) -> ([f64; PHOTOS], [f64; IRS]) {
         let m = &self.model;
-        let photo =
-            m.receptors(pose, &m.mounts.photo).map(|(p, d)| m.compress(lambert(p, d, self.light.0, self.light.1).1));
-        let irs = m.receptors(pose, &m.mounts.ir);
+        let turn = pose[2].sin_cos();
+        // compress(0) = log10(1 + 0) = 0: a receptor that sees nothing costs no logarithm.
+        let photo = m.receptors_turned(pose, turn, &m.mounts.photo).map(|(p, d)| {
+            let v = if faces(p, d, self.light.0) { lambert(p, d, self.light.0, self.light.1).1 } else { 0.0 };
+            if v == 0.0 { 0.0 } else { m.compress(v) }
+        });
+        let irs = m.receptors_turned(pose, turn, &m.mounts.ir);
         let ir = irs.map(|(p, d)| {
             let mut sum = 0.0;
             for &(c, k) in &self.beacons {
+                // A beacon behind the receiver adds lambert's 0.
+                if !faces(p, d, c) {
+                    continue;
+                }
                 let (cos, v) = lambert(p, d, c, k);
                 if cos >= m.mounts.ir_cos_half_fov {
                     sum += v;
                 }
             }
-            m.compress(sum)
+            if sum == 0.0 { 0.0 } else { m.compress(sum) }
         });
         (photo, ir)
     }

@@ -132,17 +132,10 @@ impl Localiser {
         self.loglik.resize(self.particles.len(), 0.0);
         let weigh = landmarks.map(|l| Weigh::new(l, raw));
         // The perception's squared distance to every node's, once per step.
-        let d2: Vec<f64> = (0..graph.nodes.len()).map(|u| sq_dist(perception, graph.perception(u))).collect();
+        let d2 = sq_dists(perception, &graph.nodes.perception);
         for (p, ll) in self.particles.iter().zip(self.loglik.iter_mut()) {
             let mut best = f64::INFINITY;
-            let r2 = c.match_radius_m * c.match_radius_m;
-            graph.matching(*p, |u| {
-                let q = graph.nodes.pose[u];
-                let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
-                if dx * dx + dy * dy <= r2 && angle(q[2], p[2]) <= c.match_heading_rad {
-                    best = best.min(d2[u]);
-                }
-            });
+            graph.matching(*p, |u| best = best.min(d2[u]));
             // The appearance along the routes, relative to a pose off them.
             let appearance = if best.is_finite() {
                 let z = (best.sqrt() / tau).min(WORST_SIGMAS);
@@ -232,9 +225,26 @@ impl Localiser {
     }
 }
 
-fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
-    debug_assert_eq!(a.len(), b.len());
-    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
+/// The squared distance of `p` to every row (of p's length) of `rows`. Four rows
+/// at a time, each summed in its own order (the values of a row-by-row sum).
+fn sq_dists(p: &[f64], rows: &[f64]) -> Vec<f64> {
+    let n = p.len();
+    let mut out = Vec::with_capacity(rows.len() / n.max(1));
+    let mut blocks = rows.chunks_exact(4 * n);
+    for b in &mut blocks {
+        let mut acc = [0.0f64; 4];
+        for (j, x) in p.iter().enumerate() {
+            for (k, a) in acc.iter_mut().enumerate() {
+                let d = x - b[k * n + j];
+                *a += d * d;
+            }
+        }
+        out.extend_from_slice(&acc);
+    }
+    out.extend(
+        blocks.remainder().chunks_exact(n).map(|w| p.iter().zip(w).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()),
+    );
+    out
 }
 
 /// `count` particles drawn by systematic resampling with weights `w` (summing to 1).
@@ -263,12 +273,6 @@ fn normal_pair(rng: &mut Rng) -> (f64, f64) {
     let r = (-2.0 * u1.ln()).sqrt();
     let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
     (r * c, r * s)
-}
-
-/// |a - b| for headings in [-pi, pi], wrapped to [0, pi].
-fn angle(a: f64, b: f64) -> f64 {
-    let d = (a - b).abs();
-    if d > std::f64::consts::PI { std::f64::consts::TAU - d } else { d }
 }
 
 /// A pose uniform over `bounds` widened by WIDEN_M, any heading.
@@ -316,10 +320,16 @@ fn cluster(particles: &[[f64; 3]], w: &[f64], r: f64, h: f64) -> ([f64; 3], f64)
         let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
         dx * dx + dy * dy <= r2 && wrap(a[2] - b[2]).abs() <= h
     };
+    // The CENTRES heaviest, heaviest first (the first on a tie).
+    let heavier = |a: &usize, b: &usize| w[*b].total_cmp(&w[*a]).then(a.cmp(b));
     let mut order: Vec<usize> = (0..particles.len()).collect();
-    order.sort_by(|&a, &b| w[b].total_cmp(&w[a]).then(a.cmp(&b)));
+    if order.len() > CENTRES {
+        order.select_nth_unstable_by(CENTRES - 1, heavier);
+        order.truncate(CENTRES);
+    }
+    order.sort_by(heavier);
     let mut best = (0.0, 0);
-    for &i in order.iter().take(CENTRES) {
+    for &i in &order {
         let a = &particles[i];
         let s: f64 = particles.iter().zip(w).filter(|(b, _)| near(a, b)).map(|(_, x)| x).sum();
         if s > best.0 {

@@ -289,6 +289,10 @@ pub struct Navigator {
     graph: Option<Box<GraphState>>,
     /// What the perception's values are (model files record it).
     layout: Layout,
+    /// Recall every step, even one the graph's pursuit drives (what
+    /// [`Self::recall`] reports); otherwise such a step only extends the memory's
+    /// history ([`Memory::observe`]), the same commands for less work.
+    recall_every_step: bool,
 }
 
 /// The route graph, the localiser on it, and the plan to the told goal.
@@ -363,7 +367,11 @@ impl GraphState {
                 .filter(|(p, _)| {
                     let (s, c) = (p[2] + turn).sin_cos();
                     let ahead = [p[0] + KEEP_CLEAR_M * c, p[1] + KEEP_CLEAR_M * s];
-                    self.avoid.iter().any(|e| (e[0] - ahead[0]).hypot(e[1] - ahead[1]) < KEEP_CLEAR_M)
+                    // hypot >= max(|dx|, |dy|): an end that far off either way is not near.
+                    self.avoid.iter().any(|e| {
+                        let (dx, dy) = (e[0] - ahead[0], e[1] - ahead[1]);
+                        dx.abs() < KEEP_CLEAR_M && dy.abs() < KEEP_CLEAR_M && dx.hypot(dy) < KEEP_CLEAR_M
+                    })
                 })
                 .map(|(_, w)| w)
                 .sum()
@@ -620,6 +628,7 @@ impl Navigator {
             action: vec![0.0; k],
             location_xy: None,
             graph: None,
+            recall_every_step: false,
         })
     }
 
@@ -900,13 +909,24 @@ impl Navigator {
                 }
             }
         }
-        self.memory.act_into(self.address.value(), &mut self.action)?;
+        // The graph's pursuit where it is localised; the memory otherwise.
+        let pursued = match (self.graph.as_mut(), self.destinations.as_ref()) {
+            (Some(g), Some(d)) => g.follow(perception, &now, odometry, d.noise_floor()),
+            _ => None,
+        };
         let mut out = [0.0; 2];
-        self.motor.inverse(&self.action, &mut out);
-        if let (Some(g), Some(d)) = (self.graph.as_mut(), self.destinations.as_ref()) {
-            if let Some(c) = g.follow(perception, &now, odometry, d.noise_floor()) {
+        match pursued {
+            Some(c) if !self.recall_every_step => {
+                self.memory.observe(self.address.value())?;
                 out = c;
             }
+            _ => {
+                self.memory.act_into(self.address.value(), &mut self.action)?;
+                self.motor.inverse(&self.action, &mut out);
+                out = pursued.unwrap_or(out);
+            }
+        }
+        if let (Some(g), Some(_)) = (self.graph.as_mut(), self.destinations.as_ref()) {
             out = g.guard(out);
         }
         Ok(out)
@@ -925,7 +945,9 @@ impl Navigator {
     /// locations of highest saliency (for the lookup table, the nearest pair with
     /// saliency 1) and the terms it fused (see [`StepRecall`]).
     pub fn recall(&self, perceptions: &[f64], goal: Option<&Region>, k: usize) -> Result<Vec<StepRecall>> {
-        self.run_from_empty(perceptions, goal, |nav, command| nav.last_recall(k, command))
+        let mut nav = self.clone();
+        nav.recall_every_step = true;
+        nav.run_from_empty(perceptions, goal, |nav, command| nav.last_recall(k, command))
     }
 
     /// [`Self::recall`] packed into a [`RecallTable`], with where each location was learned.

@@ -244,6 +244,8 @@ pub struct RouteGraph {
     /// the localiser compares a particle with.
     match_start: Vec<usize>,
     match_nodes: Vec<usize>,
+    /// The poses of `match_nodes`, in the same order (read in a row, not by index).
+    match_pose: Vec<[f64; 3]>,
     match_dims: [i64; 3],
     /// Steering per unit of path curvature, fitted on the demonstrations.
     steer_per_curvature: f64,
@@ -282,6 +284,7 @@ impl RouteGraph {
             grid,
             match_start: Vec::new(),
             match_nodes: Vec::new(),
+            match_pose: Vec::new(),
             match_dims: [0; 3],
             steer_per_curvature: 0.0,
             bounds: [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
@@ -296,16 +299,15 @@ impl RouteGraph {
     }
 
     fn build_match_grid(&mut self) {
-        let r = self.config.match_radius_m;
-        let bins = (std::f64::consts::TAU / self.config.match_heading_rad).floor().max(1.0) as i64;
-        let nx = ((self.bounds[2] - self.bounds[0]) / r).floor() as i64 + 1;
-        let ny = ((self.bounds[3] - self.bounds[1]) / r).floor() as i64 + 1;
+        let (cell, bin) = (self.match_cell_m(), self.config.match_heading_rad / MATCH_SPLIT);
+        let bins = (std::f64::consts::TAU / bin).floor().max(1.0) as i64;
+        let nx = ((self.bounds[2] - self.bounds[0]) / cell).floor() as i64 + 1;
+        let ny = ((self.bounds[3] - self.bounds[1]) / cell).floor() as i64 + 1;
         self.match_dims = [nx, ny, bins];
         let mut cells: Vec<Vec<usize>> = vec![Vec::new(); (nx * ny * bins) as usize];
         for (u, p) in self.nodes.pose.iter().enumerate() {
-            if let Some(c) = self.match_cell(p[0], p[1], heading_bin(p[2], bins)) {
-                cells[c].push(u);
-            }
+            let (i, j) = (self.match_index(p[0], 0), self.match_index(p[1], 1));
+            cells[((i * ny + j) * bins + heading_bin(p[2], bins)) as usize].push(u);
         }
         self.match_start = Vec::with_capacity(cells.len() + 1);
         self.match_nodes = Vec::with_capacity(self.nodes.len());
@@ -314,18 +316,19 @@ impl RouteGraph {
             self.match_nodes.extend_from_slice(c);
         }
         self.match_start.push(self.match_nodes.len());
+        self.match_pose = self.match_nodes.iter().map(|&u| self.nodes.pose[u]).collect();
     }
 
-    /// The match grid's cell of position (x, y) and heading bin h, if inside.
-    fn match_cell(&self, x: f64, y: f64, h: i64) -> Option<usize> {
-        let r = self.config.match_radius_m;
-        let [nx, ny, nh] = self.match_dims;
-        let i = ((x - self.bounds[0]) / r).floor();
-        let j = ((y - self.bounds[1]) / r).floor();
-        if !(i >= 0.0 && j >= 0.0 && i < nx as f64 && j < ny as f64) {
-            return None;
-        }
-        Some(((i as i64 * ny + j as i64) * nh + h.rem_euclid(nh)) as usize)
+    /// The side of the match grid's cells: a fraction of `match_radius_m`.
+    fn match_cell_m(&self) -> f64 {
+        self.config.match_radius_m / MATCH_SPLIT
+    }
+
+    /// The match grid's column (axis 0) or row (axis 1) of coordinate `v`, clamped
+    /// to the grid (floor is monotone: an interval's ends bound its cells).
+    fn match_index(&self, v: f64, axis: usize) -> i64 {
+        let i = ((v - self.bounds[axis]) / self.match_cell_m()).floor();
+        if i > 0.0 { (i as i64).min(self.match_dims[axis] - 1) } else { 0 }
     }
 
     fn build_edges(&mut self) {
@@ -403,19 +406,48 @@ impl RouteGraph {
         })
     }
 
-    /// The nodes that may lie within `match_radius_m` and `match_heading_rad` of
-    /// `pose` (a superset: the neighbouring cells and heading bins).
+    /// The nodes within `match_radius_m` and `match_heading_rad` of `pose`. The
+    /// grid's cells are a MATCH_SPLIT-th of the radius and its heading bins a
+    /// MATCH_SPLIT-th of the heading: the cells that meet the disc and the bins that
+    /// meet the arc are scanned, each in a row of `match_pose`.
     pub fn matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
-        let r = self.config.match_radius_m;
-        let h = heading_bin(pose[2], self.match_dims[2]);
-        for dx in [-r, 0.0, r] {
-            for dy in [-r, 0.0, r] {
-                for dh in -1..=1 {
-                    if let Some(c) = self.match_cell(pose[0] + dx, pose[1] + dy, h + dh) {
-                        for &u in &self.match_nodes[self.match_start[c]..self.match_start[c + 1]] {
-                            each(u);
-                        }
-                    }
+        let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
+        let r2 = r * r;
+        let [_, ny, bins] = self.match_dims;
+        let cell = self.match_cell_m();
+        // The bins from lo to hi (cyclically) hold every heading within h (a
+        // margin for the rounding); the whole circle where the arc nearly is one.
+        let (lo, hi) = if 2.0 * (h + SLACK) + std::f64::consts::TAU / bins as f64 >= std::f64::consts::TAU {
+            (0, bins - 1)
+        } else {
+            (heading_bin(pose[2] - h - SLACK, bins), heading_bin(pose[2] + h + SLACK, bins))
+        };
+        let reach = (r + SLACK) * (r + SLACK);
+        let mut scan = |from: usize, to: usize| {
+            for (q, &u) in self.match_pose[from..to].iter().zip(&self.match_nodes[from..to]) {
+                let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
+                if dx * dx + dy * dy <= r2 && angle(q[2], pose[2]) <= h {
+                    each(u);
+                }
+            }
+        };
+        for i in self.match_index(pose[0] - r, 0)..=self.match_index(pose[0] + r, 0) {
+            // How far the cell's column lies from the pose, along x.
+            let x0 = self.bounds[0] + i as f64 * cell;
+            let gx = (x0 - pose[0]).max(pose[0] - (x0 + cell)).max(0.0);
+            for j in self.match_index(pose[1] - r, 1)..=self.match_index(pose[1] + r, 1) {
+                let y0 = self.bounds[1] + j as f64 * cell;
+                let gy = (y0 - pose[1]).max(pose[1] - (y0 + cell)).max(0.0);
+                if gx * gx + gy * gy > reach {
+                    continue;
+                }
+                let base = ((i * ny + j) * bins) as usize;
+                let at = |b: i64| self.match_start[base + b as usize];
+                if lo <= hi {
+                    scan(at(lo), at(hi + 1));
+                } else {
+                    scan(at(lo), at(bins));
+                    scan(at(0), at(hi + 1));
                 }
             }
         }
@@ -527,16 +559,29 @@ impl RouteGraph {
         self.approach_among(pose, ctg, keeps_clear).or_else(|| self.approach_among(pose, ctg, |_| true))
     }
 
+    /// The least (cost, node) of the nodes `keep` accepts. A node whose cost's
+    /// lower bound (the larger of |dx| and |dy| for the distance) already exceeds
+    /// the best so far is passed over, and `keep` is asked only of a node that
+    /// would be the best: the same node as a scan of them all, far cheaper.
     fn approach_among(&self, pose: [f64; 3], ctg: &[f64], keep: impl Fn(usize) -> bool) -> Option<usize> {
         let f = self.config.hop_cost_factor;
-        (0..self.nodes.len())
-            .filter(|&u| ctg[u].is_finite() && keep(u))
-            .map(|u| {
-                let p = self.nodes.pose[u];
-                (f * dist([p[0], p[1]], [pose[0], pose[1]]) + ctg[u], u)
-            })
-            .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
-            .map(|(_, u)| u)
+        let mut best: Option<(f64, usize)> = None;
+        for (u, p) in self.nodes.pose.iter().enumerate() {
+            if !ctg[u].is_finite() {
+                continue;
+            }
+            if let Some((b, _)) = best
+                && f * (p[0] - pose[0]).abs().max((p[1] - pose[1]).abs()) + ctg[u] > b
+            {
+                continue;
+            }
+            let cost = f * dist([p[0], p[1]], [pose[0], pose[1]]) + ctg[u];
+            let better = best.is_none_or(|(b, v)| cost.total_cmp(&b).then(u.cmp(&v)).is_lt());
+            if better && keep(u) {
+                best = Some((cost, u));
+            }
+        }
+        best.map(|(_, u)| u)
     }
 
     /// The plan from node `u`: the nodes the shortest path passes, up to
@@ -563,6 +608,11 @@ impl RouteGraph {
     }
 }
 
+/// The match grid's cells and heading bins per match radius and match heading.
+const MATCH_SPLIT: f64 = 1.0;
+/// A margin (m, rad) for the rounding of the match grid's bounds.
+const SLACK: f64 = 1e-9;
+
 /// The bin (of `bins` over the circle) of a heading in (-pi, pi].
 fn heading_bin(h: f64, bins: i64) -> i64 {
     let t = (h + std::f64::consts::PI) / std::f64::consts::TAU;
@@ -571,4 +621,10 @@ fn heading_bin(h: f64, bins: i64) -> i64 {
 
 fn key(x: f64, y: f64, cell: f64) -> (i64, i64) {
     ((x / cell).floor() as i64, (y / cell).floor() as i64)
+}
+
+/// |a - b| for headings in [-pi, pi], wrapped to [0, pi].
+fn angle(a: f64, b: f64) -> f64 {
+    let d = (a - b).abs();
+    if d > std::f64::consts::PI { std::f64::consts::TAU - d } else { d }
 }

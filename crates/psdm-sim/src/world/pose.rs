@@ -37,7 +37,8 @@ impl Pose {
 /// Wraps an angle to (-pi, pi].
 pub fn wrap(a: f64) -> f64 {
     let t = std::f64::consts::TAU;
-    let mut x = a % t;
+    // fmod returns an |a| < t unchanged; skipping it is the same value, cheaper.
+    let mut x = if a.abs() < t { a } else { a % t };
     if x > std::f64::consts::PI {
         x -= t;
     } else if x <= -std::f64::consts::PI {
