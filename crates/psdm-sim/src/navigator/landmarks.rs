@@ -94,15 +94,12 @@ impl SensorModel {
     /// cos/r^2 of a unit source at `source` for every photoreceptor of `rx` (where
     /// they sit and face at one pose: `receptors`, computed once per pose).
     fn photo_gain(&self, rx: &[Receptor; PHOTOS], source: [f64; 2]) -> [f64; PHOTOS] {
-        rx.map(|(p, d)| if faces(p, d, source) { lambert(p, d, source, 1.0).1 } else { 0.0 })
+        rx.map(|(p, d)| lambert(p, d, source, 1.0).1)
     }
 
     /// cos/r^2 of a unit source for every IR receiver of `rx`, within its field of view.
     fn ir_gain(&self, rx: &[Receptor; IRS], source: [f64; 2]) -> [f64; IRS] {
         rx.map(|(p, d)| {
-            if !faces(p, d, source) {
-                return 0.0;
-            }
             let (cos, v) = lambert(p, d, source, 1.0);
             if cos >= self.mounts.ir_cos_half_fov { v } else { 0.0 }
         })
