@@ -24,7 +24,7 @@ import numpy as np
 from scipy.optimize import nnls
 
 import psdm
-from psdm.experiments import starts
+from psdm import starts
 from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator
 from psdm.experiments.protocol import PROTOCOL
@@ -81,7 +81,9 @@ def gamma_heldout(history: int = 16, shared_m: float = 0.0) -> None:
         rng = np.random.default_rng(seed)
         ok = n = 0
         for r in arena.route_names:
-            poses = starts.route_start(arena, r, 25, rng, PROTOCOL)
+            poses = starts.route_start(
+                arena, r, 25, rng, jitter_m=PROTOCOL.start_jitter_m, jitter_deg=PROTOCOL.start_jitter_deg
+            )
             out = psdm.run_trials(arena, nav, poses, goal=r, other_goals=arena.rival_goals(r), seeds=seed)
             ok += sum(t.outcome == "success" for t in out)
             n += len(out)

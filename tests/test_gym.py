@@ -97,7 +97,7 @@ def test_a_navigator_driven_through_the_env_is_the_trial_run_trial_runs(navigato
 
 
 def test_the_reward_is_progress_along_the_shortest_path_less_the_collision_cost():
-    from psdm.experiments.stats import Geodesic
+    from psdm.geodesic import Geodesic
 
     arena = psdm.Arena.load(ARENA)
     env = gym.make("psdm/Navigate-v0", arena=ARENA, goal="A", collision_cost=2.5, noise=False).unwrapped
@@ -177,3 +177,14 @@ def test_bad_arguments_are_parameter_errors():
             psdm.gym.NavigateEnv(arena=ARENA, **kw)
     with pytest.raises(psdm.ParameterError, match="goal"):
         psdm.gym.NavigateEnv(arena=ARENA, goal="Z")
+
+
+def test_the_environment_depends_on_the_simulator_not_on_the_suites():
+    """psdm.gym draws its starts from psdm.starts and its reward's paths from
+    psdm.geodesic: importing it loads nothing of psdm.experiments."""
+    import subprocess
+    import sys
+
+    code = "import sys, psdm.gym; print(sorted(m for m in sys.modules if m.startswith('psdm.experiments')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]", out

@@ -24,9 +24,9 @@ import numpy.typing as npt
 from gymnasium import spaces
 
 import psdm
+from psdm import starts
 from psdm.body import range_finder, sensor_kinds
-from psdm.experiments import PROTOCOL, starts
-from psdm.experiments.stats import Geodesic
+from psdm.geodesic import Geodesic
 
 ENV_ID = "psdm/Navigate-v0"
 _F64 = npt.NDArray[np.float64]
@@ -142,9 +142,9 @@ class NavigateEnv(gym.Env[Any, _F64]):
             return (float(self.start[0]), float(self.start[1]), float(self.start[2]))
         rng = self.np_random
         if isinstance(self.goal, str) and self.goal in self.arena.route_names:
-            pose = starts.route_start(self.arena, self.goal, 1, rng, PROTOCOL)[0]
+            pose = starts.route_start(self.arena, self.goal, 1, rng)[0]
         else:
-            pose = starts.anywhere(self.arena, 1, rng, self.goal_region[:2], PROTOCOL)[0]
+            pose = starts.anywhere(self.arena, 1, rng, self.goal_region[:2])[0]
         return (float(pose[0]), float(pose[1]), float(pose[2]))
 
     def _observe(self) -> Any:

@@ -6,6 +6,8 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from psdm import starts
+
 
 @dataclass(frozen=True)
 class Protocol:
@@ -26,22 +28,22 @@ class Protocol:
     context_secs: float = 6.0
     # Homing start sets (the seed's figure 4).
     homing_trials: int = 50
-    near_route_lateral_m: float = 1.0
-    near_route_heading_deg: float = 30.0
-    min_home_distance_m: float = 2.0
+    near_route_lateral_m: float = starts.NEAR_ROUTE_LATERAL_M
+    near_route_heading_deg: float = starts.NEAR_ROUTE_HEADING_DEG
+    min_home_distance_m: float = starts.MIN_GOAL_DISTANCE_M
     # Aliasing (the seed's figure 5): from each route's start, jittered.
     aliasing_trials_per_route: int = 25
-    start_jitter_m: float = 0.15
-    start_jitter_deg: float = 10.0
+    start_jitter_m: float = starts.START_JITTER_M
+    start_jitter_deg: float = starts.START_JITTER_DEG
     # Told the goal (aliasing and branching): per route, trials from anywhere (at
     # least min_home_distance_m from the goal) and kidnapped (from the route's start,
     # carried to an anywhere pose after a fraction of the route's duration).
     told_trials_per_route: int = 25
-    kidnap_after: tuple[float, float] = (0.2, 0.6)
+    kidnap_after: tuple[float, float] = starts.KIDNAP_AFTER
     # One-one (the seed's figure 3(a)): one route followed from perturbed starts.
     one_one_trials: int = 50
-    one_one_lateral_m: float = 0.5
-    one_one_heading_deg: float = 30.0
+    one_one_lateral_m: float = starts.PERTURBED_LATERAL_M
+    one_one_heading_deg: float = starts.PERTURBED_HEADING_DEG
     # The sweep over fork arenas: shared stretch lengths and trials per route.
     sweep_lengths_m: tuple[float, ...] = (0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 6.0)
     sweep_trials_per_route: int = 10

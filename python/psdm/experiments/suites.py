@@ -13,16 +13,17 @@ from typing import Any, NamedTuple
 import numpy as np
 
 import psdm
+from psdm import starts
 from psdm.examples import ARENAS
-from psdm.experiments import starts
 from psdm.experiments.cache import ACTIVE, arena_hash, demos_hash
 from psdm.experiments.executor import ACTIVE as EXECUTOR
 from psdm.experiments.forks import fork_toml
 from psdm.experiments.methods import Method, build_navigator, methods_for
 from psdm.experiments.protocol import PROTOCOL, Protocol
 from psdm.experiments.seeds import derive_seed
-from psdm.experiments.stats import Geodesic, check_grid, summarise
+from psdm.experiments.stats import summarise
 from psdm.experiments.training import arena_info, arena_text, record_demos, training_error
+from psdm.geodesic import Geodesic, check_grid
 from psdm.parallel import map_threads, threads
 from psdm.replay import localised
 
@@ -347,8 +348,24 @@ def _homing(
     home = arena.home[:2]
     rng = np.random.default_rng(derive_seed(seed, "starts"))
     sets: list[StartSet] = [
-        StartSet("near-route", None, starts.near_route(arena, n, rng, home, p), "home", []),
-        StartSet("anywhere", None, starts.anywhere(arena, n, rng, home, p), "home", []),
+        StartSet(
+            "near-route",
+            None,
+            starts.near_route(
+                arena,
+                n,
+                rng,
+                home,
+                lateral_m=p.near_route_lateral_m,
+                heading_deg=p.near_route_heading_deg,
+                min_distance_m=p.min_home_distance_m,
+            ),
+            "home",
+            [],
+        ),
+        StartSet(
+            "anywhere", None, starts.anywhere(arena, n, rng, home, min_distance_m=p.min_home_distance_m), "home", []
+        ),
     ]
     out = _suite_record("homing", arena, arena_info(text, str(arena_path)), seed, p)
     return out | {"trials_per_start_set": n} | _run_sets(arena, (text, str(arena_path)), sets, seed, p, progress)
@@ -394,17 +411,34 @@ def _aliasing_on(
     names = arena.route_names
     rng = np.random.default_rng(derive_seed(seed, "starts"))
     sets = [
-        StartSet("route-starts", r, starts.route_start(arena, r, n, rng, p), r, arena.rival_goals(r)) for r in names
+        StartSet(
+            "route-starts",
+            r,
+            starts.route_start(arena, r, n, rng, jitter_m=p.start_jitter_m, jitter_deg=p.start_jitter_deg),
+            r,
+            arena.rival_goals(r),
+        )
+        for r in names
     ]
     if told:
         m = p.told_trials_per_route
         for r in names:
             gx, gy, _ = arena.goal_region(r)
-            poses = starts.anywhere(arena, m, rng, (gx, gy), p)
+            poses = starts.anywhere(arena, m, rng, (gx, gy), min_distance_m=p.min_home_distance_m)
             sets.append(StartSet("anywhere", r, poses, r, arena.rival_goals(r), told_only=True))
         for r in names:
             steps = len(arena.record(r, noise=False))
-            poses, kidnaps = starts.kidnapped(arena, r, m, rng, steps, p)
+            poses, kidnaps = starts.kidnapped(
+                arena,
+                r,
+                m,
+                rng,
+                steps,
+                after=p.kidnap_after,
+                jitter_m=p.start_jitter_m,
+                jitter_deg=p.start_jitter_deg,
+                min_distance_m=p.min_home_distance_m,
+            )
             sets.append(StartSet("kidnapped", r, poses, r, arena.rival_goals(r), kidnaps, told_only=True))
     out = {"trials_per_route": n} | ({"told_trials_per_route": p.told_trials_per_route} if told else {})
     return out | _run_sets(arena, source, sets, seed, p, progress)
@@ -423,7 +457,9 @@ def _one_one(
     route = arena.route_names[0]
     n = p.one_one_trials
     rng = np.random.default_rng(derive_seed(seed, "starts"))
-    poses = starts.perturbed_start(arena, route, n, rng, p)
+    poses = starts.perturbed_start(
+        arena, route, n, rng, lateral_m=p.one_one_lateral_m, heading_deg=p.one_one_heading_deg
+    )
     sets: list[StartSet] = [StartSet("perturbed-starts", route, poses, route, [])]
     out = _suite_record("one-one", arena, arena_info(text, str(arena_path)), seed, p)
     run = _run_sets(arena, (text, str(arena_path)), sets, seed, p, progress, [route])
