@@ -480,14 +480,22 @@ impl PredictiveSDM {
                 // every bank at m_tau).
                 let index: Vec<(usize, usize)> =
                     demos.iter().enumerate().flat_map(|(di, d)| (0..d.len).map(move |t| (di, t))).collect();
-                let mut order: Vec<usize> = (0..index.len()).collect();
+                // Fewer locations than pairs: the pairs are drawn spread over the
+                // perceptions (k-means++), not uniformly, so that a stretch few pairs
+                // cover (a turn into a goal) keeps locations of its own.
+                let mut order: Vec<usize> = if m < index.len() {
+                    spread_samples(&index, demos, n, m, &mut rng)
+                } else {
+                    (0..index.len()).collect()
+                };
+                let drawn = m < index.len();
                 for j in 0..m {
                     if order.is_empty() {
                         // Demonstrations of no steps: nothing to copy.
                         random_row(&mut rng, j, &mut self.w, &mut self.banks);
                         continue;
                     }
-                    if j < order.len() {
+                    if !drawn && j < order.len() {
                         let r = j + rng.below((order.len() - j) as u64) as usize;
                         order.swap(j, r);
                     }
@@ -640,6 +648,48 @@ fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usiz
 /// p_{t-i}; bank i of it estimates a_t. a_t = sum_i gamma_i a_t^i / sum_i gamma_i.
 /// If the weights of the available estimates are all 0 (a learned gamma may put no
 /// weight on the short offsets at the start of a run), their plain mean is used.
+/// `m` of the pairs `index` (demonstration, step) by k-means++ seeding (Arthur and
+/// Vassilvitskii 2007): the first uniformly, each next one with probability
+/// proportional to the squared distance of its perception to the nearest drawn.
+/// Deterministic for `rng`: the distances are updated in parallel, summed in order.
+fn spread_samples(index: &[(usize, usize)], demos: &[Demo], n: usize, m: usize, rng: &mut Rng) -> Vec<usize> {
+    use rayon::prelude::*;
+    let at = |q: usize| {
+        let (di, t) = index[q];
+        demos[di].p(t, n)
+    };
+    let mut d2 = vec![f64::INFINITY; index.len()];
+    let mut drawn = Vec::with_capacity(m);
+    let mut next = rng.below(index.len() as u64) as usize;
+    for _ in 0..m {
+        drawn.push(next);
+        let c = at(next);
+        d2.par_iter_mut().enumerate().with_min_len(1024).for_each(|(q, dq)| {
+            let v: f64 = at(q).iter().zip(c).map(|(a, b)| (a - b) * (a - b)).sum();
+            if v < *dq {
+                *dq = v;
+            }
+        });
+        let total: f64 = d2.iter().sum();
+        if total.is_nan() || total <= 0.0 {
+            // Every pair is where a drawn one is: the rest in order.
+            let rest: Vec<usize> = (0..index.len()).filter(|q| !drawn.contains(q)).collect();
+            drawn.extend(rest.into_iter().take(m - drawn.len()));
+            break;
+        }
+        let mut u = rng.uniform() * total;
+        next = d2.iter().rposition(|&v| v > 0.0).unwrap_or(0);
+        for (q, &dq) in d2.iter().enumerate() {
+            u -= dq;
+            if u <= 0.0 && dq > 0.0 {
+                next = q;
+                break;
+            }
+        }
+    }
+    drawn
+}
+
 fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
     let den: f64 = (0..ring.len()).map(|i| gamma[i]).sum();
     out.iter_mut().for_each(|o| *o = 0.0);
@@ -689,6 +739,37 @@ mod tests {
         }
         let probe = &p[..40 * n];
         assert_eq!(one.predict(probe, None).unwrap(), mem.predict(probe, None).unwrap());
+    }
+
+    /// With fewer locations than pairs, the initial addresses are spread over the
+    /// perceptions: a cluster of 2% of the pairs far from the rest gets a
+    /// location from k-means++ seeding at every seed tried, where drawing 5 of
+    /// 1,000 pairs uniformly misses it 90% of the time (0.98^5). One location per
+    /// pair copies every pair, as before.
+    #[test]
+    fn fewer_locations_than_pairs_start_spread_over_the_perceptions() {
+        let t = 1000;
+        // 980 perceptions near 0, 20 near 10 (one dimension).
+        let p: Vec<f64> = (0..t)
+            .map(|i| if i % 50 == 7 { 10.0 + 0.01 * i as f64 / t as f64 } else { 0.001 * (i % 13) as f64 })
+            .collect();
+        let a: Vec<f64> = p.iter().map(|x| 0.1 * x).collect();
+        let demo = Demo::new(&p, &a, 1, 1, 0).unwrap();
+        for seed in 0..20 {
+            let cfg = SdmConfig { locations: 5, input_dim: 1, output_dim: 1, seed, ..SdmConfig::default() };
+            let mut mem = PredictiveSDM::new(cfg, 0, Gamma::Uniform).unwrap();
+            mem.initialize(&[demo]).unwrap();
+            assert!(mem.w.iter().any(|&x| x > 5.0), "seed {seed}: no location by the far cluster: {:?}", mem.w);
+            // Every address is one of the pairs' perceptions, no two the same pair.
+            assert!(mem.w.iter().all(|x| p.contains(x)));
+        }
+        let cfg = SdmConfig { locations: t, input_dim: 1, output_dim: 1, ..SdmConfig::default() };
+        let mut all = PredictiveSDM::new(cfg, 0, Gamma::Uniform).unwrap();
+        all.initialize(&[demo]).unwrap();
+        let (mut got, mut want) = (all.w.clone(), p.clone());
+        got.sort_by(f64::total_cmp);
+        want.sort_by(f64::total_cmp);
+        assert_eq!(got, want, "one location per pair copies every pair");
     }
 
     /// Observing steps instead of acting on them changes no later act: runs of
