@@ -652,22 +652,38 @@ fn column_range<'a>(blocks: impl Iterator<Item = (&'a [f64], usize)>, cols: usiz
 /// Vassilvitskii 2007): the first uniformly, each next one with probability
 /// proportional to the squared distance of its perception to the nearest drawn.
 /// Deterministic for `rng`: the distances are updated in parallel, summed in order.
+///
+/// A pair whose nearest drawn pair c_a is at d from it cannot come nearer a new
+/// pair c with |c - c_a| >= 2 d (the triangle inequality), so its distance is
+/// not computed (with a margin far above the rounding: the same draws as
+/// computing every distance, which the tests check).
 fn spread_samples(index: &[(usize, usize)], demos: &[Demo], n: usize, m: usize, rng: &mut Rng) -> Vec<usize> {
     use rayon::prelude::*;
     let at = |q: usize| {
         let (di, t) = index[q];
         demos[di].p(t, n)
     };
+    let sq = |a: &[f64], b: &[f64]| -> f64 { a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum() };
     let mut d2 = vec![f64::INFINITY; index.len()];
+    // Each pair's nearest drawn pair, as a position in `drawn`.
+    let mut near = vec![0usize; index.len()];
+    // The squared distance of each drawn pair to the newest.
+    let mut dc: Vec<f64> = Vec::with_capacity(m);
     let mut drawn = Vec::with_capacity(m);
     let mut next = rng.below(index.len() as u64) as usize;
     for _ in 0..m {
         drawn.push(next);
-        let c = at(next);
-        d2.par_iter_mut().enumerate().with_min_len(1024).for_each(|(q, dq)| {
-            let v: f64 = at(q).iter().zip(c).map(|(a, b)| (a - b) * (a - b)).sum();
+        let (c, newest) = (at(next), drawn.len() - 1);
+        dc.clear();
+        dc.extend(drawn.iter().map(|&j| sq(at(j), c)));
+        d2.par_iter_mut().zip(near.par_iter_mut()).enumerate().with_min_len(1024).for_each(|(q, (dq, a))| {
+            if dq.is_finite() && dc[*a] > 4.0 * *dq * (1.0 + PRUNE_MARGIN) {
+                return;
+            }
+            let v = sq(at(q), c);
             if v < *dq {
                 *dq = v;
+                *a = newest;
             }
         });
         let total: f64 = d2.iter().sum();
@@ -689,6 +705,10 @@ fn spread_samples(index: &[(usize, usize)], demos: &[Demo], n: usize, m: usize, 
     }
     drawn
 }
+
+/// The relative margin of the spread draws' pruning: rounding errors of a
+/// squared distance are some 1e-16 of it.
+const PRUNE_MARGIN: f64 = 1e-9;
 
 fn fuse(ring: &VecDeque<Vec<f64>>, gamma: &[f64], k: usize, out: &mut [f64]) {
     let den: f64 = (0..ring.len()).map(|i| gamma[i]).sum();
@@ -770,6 +790,54 @@ mod tests {
         got.sort_by(f64::total_cmp);
         want.sort_by(f64::total_cmp);
         assert_eq!(got, want, "one location per pair copies every pair");
+    }
+
+    /// The pruned spread draws are the draws of computing every distance (a
+    /// transcription of k-means++ seeding without the pruning), on clustered and
+    /// on uniform perceptions.
+    #[test]
+    fn pruned_spread_draws_are_the_plain_draws() {
+        fn plain(index: &[(usize, usize)], demos: &[Demo], n: usize, m: usize, rng: &mut Rng) -> Vec<usize> {
+            let at = |q: usize| demos[index[q].0].p(index[q].1, n);
+            let mut d2 = vec![f64::INFINITY; index.len()];
+            let mut drawn = Vec::new();
+            let mut next = rng.below(index.len() as u64) as usize;
+            for _ in 0..m {
+                drawn.push(next);
+                for (q, dq) in d2.iter_mut().enumerate() {
+                    let v: f64 = at(q).iter().zip(at(next)).map(|(a, b)| (a - b) * (a - b)).sum();
+                    if v < *dq {
+                        *dq = v;
+                    }
+                }
+                let total: f64 = d2.iter().sum();
+                let mut u = rng.uniform() * total;
+                next = d2.iter().rposition(|&v| v > 0.0).unwrap_or(0);
+                for (q, &dq) in d2.iter().enumerate() {
+                    u -= dq;
+                    if u <= 0.0 && dq > 0.0 {
+                        next = q;
+                        break;
+                    }
+                }
+            }
+            drawn
+        }
+        let mut rng = Rng::with_stream(9, 0);
+        for clustered in [true, false] {
+            let (t, n) = (3000, 4);
+            let p: Vec<f64> = (0..t * n)
+                .map(|i| if clustered { (i / n % 7) as f64 * 3.0 + 0.1 * rng.normal() } else { rng.uniform() })
+                .collect();
+            let a = vec![0.0; t];
+            let demo = Demo::new(&p, &a, n, 1, 0).unwrap();
+            let index: Vec<(usize, usize)> = (0..t).map(|s| (0, s)).collect();
+            for m in [1, 10, 500] {
+                let (mut r1, mut r2) = (Rng::new(m as u64), Rng::new(m as u64));
+                let got = spread_samples(&index, &[demo], n, m, &mut r1);
+                assert_eq!(got, plain(&index, &[demo], n, m, &mut r2), "clustered {clustered}, m {m}");
+            }
+        }
     }
 
     /// Observing steps instead of acting on them changes no later act: runs of
