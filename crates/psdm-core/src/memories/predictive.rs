@@ -483,12 +483,9 @@ impl PredictiveSDM {
                 // Fewer locations than pairs: the pairs are drawn spread over the
                 // perceptions (k-means++), not uniformly, so that a stretch few pairs
                 // cover (a turn into a goal) keeps locations of its own.
-                let mut order: Vec<usize> = if m < index.len() {
-                    spread_samples(&index, demos, n, m, &mut rng)
-                } else {
-                    (0..index.len()).collect()
-                };
                 let drawn = m < index.len();
+                let mut order: Vec<usize> =
+                    if drawn { spread_samples(&index, demos, n, m, &mut rng) } else { (0..index.len()).collect() };
                 for j in 0..m {
                     if order.is_empty() {
                         // Demonstrations of no steps: nothing to copy.
@@ -693,17 +690,22 @@ fn spread_samples(index: &[(usize, usize)], demos: &[Demo], n: usize, m: usize, 
             drawn.extend(rest.into_iter().take(m - drawn.len()));
             break;
         }
-        let mut u = rng.uniform() * total;
-        next = d2.iter().rposition(|&v| v > 0.0).unwrap_or(0);
-        for (q, &dq) in d2.iter().enumerate() {
-            u -= dq;
-            if u <= 0.0 && dq > 0.0 {
-                next = q;
-                break;
-            }
-        }
+        next = weighted_pick(&d2, rng.uniform() * total);
     }
     drawn
+}
+
+/// The index where the running sum of `weights` first reaches `u` (a draw with
+/// probability proportional to the weight, for u uniform in [0, sum)), never a
+/// zero weight; the last positive one where rounding leaves u beyond the sum.
+fn weighted_pick(weights: &[f64], mut u: f64) -> usize {
+    for (q, &w) in weights.iter().enumerate() {
+        u -= w;
+        if u <= 0.0 && w > 0.0 {
+            return q;
+        }
+    }
+    weights.iter().rposition(|&w| w > 0.0).unwrap_or(0)
 }
 
 /// The relative margin of the spread draws' pruning: rounding errors of a
@@ -811,15 +813,7 @@ mod tests {
                     }
                 }
                 let total: f64 = d2.iter().sum();
-                let mut u = rng.uniform() * total;
-                next = d2.iter().rposition(|&v| v > 0.0).unwrap_or(0);
-                for (q, &dq) in d2.iter().enumerate() {
-                    u -= dq;
-                    if u <= 0.0 && dq > 0.0 {
-                        next = q;
-                        break;
-                    }
-                }
+                next = weighted_pick(&d2, rng.uniform() * total);
             }
             drawn
         }

@@ -214,7 +214,8 @@ pub fn noise_floor(perceptions: &[&[f64]], n: usize, of: &[usize], quantile: f64
     Ok(d[k].max(1e-9))
 }
 
-fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
+/// The squared Euclidean distance, summed in order.
+pub(crate) fn sq_dist(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum()
 }
 

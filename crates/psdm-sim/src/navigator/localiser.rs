@@ -17,6 +17,7 @@
 
 use psdm_core::rng::Rng;
 
+use crate::navigator::destination::sq_dist;
 use crate::navigator::landmarks::Landmarks;
 use crate::navigator::route_graph::RouteGraph;
 use crate::world::body::{IRS, PHOTOS};
@@ -132,7 +133,7 @@ impl Localiser {
         self.loglik.resize(self.particles.len(), 0.0);
         let weigh = landmarks.map(|l| Weigh::new(l, raw));
         // The perception's squared distance to every node's, once per step.
-        let d2 = sq_dists(perception, &graph.nodes.perception);
+        let d2: Vec<f64> = (0..graph.nodes.len()).map(|u| sq_dist(perception, graph.perception(u))).collect();
         for (p, ll) in self.particles.iter().zip(self.loglik.iter_mut()) {
             let mut best = f64::INFINITY;
             graph.matching(*p, |u| best = best.min(d2[u]));
@@ -223,28 +224,6 @@ impl Localiser {
             })
             .collect()
     }
-}
-
-/// The squared distance of `p` to every row (of p's length) of `rows`. Four rows
-/// at a time, each summed in its own order (the values of a row-by-row sum).
-fn sq_dists(p: &[f64], rows: &[f64]) -> Vec<f64> {
-    let n = p.len();
-    let mut out = Vec::with_capacity(rows.len() / n.max(1));
-    let mut blocks = rows.chunks_exact(4 * n);
-    for b in &mut blocks {
-        let mut acc = [0.0f64; 4];
-        for (j, x) in p.iter().enumerate() {
-            for (k, a) in acc.iter_mut().enumerate() {
-                let d = x - b[k * n + j];
-                *a += d * d;
-            }
-        }
-        out.extend_from_slice(&acc);
-    }
-    out.extend(
-        blocks.remainder().chunks_exact(n).map(|w| p.iter().zip(w).map(|(x, y)| (x - y) * (x - y)).sum::<f64>()),
-    );
-    out
 }
 
 /// `count` particles drawn by systematic resampling with weights `w` (summing to 1).

@@ -299,7 +299,7 @@ impl RouteGraph {
     }
 
     fn build_match_grid(&mut self) {
-        let (cell, bin) = (self.match_cell_m(), self.config.match_heading_rad / MATCH_SPLIT);
+        let (cell, bin) = (self.config.match_radius_m, self.config.match_heading_rad);
         let bins = (std::f64::consts::TAU / bin).floor().max(1.0) as i64;
         let nx = ((self.bounds[2] - self.bounds[0]) / cell).floor() as i64 + 1;
         let ny = ((self.bounds[3] - self.bounds[1]) / cell).floor() as i64 + 1;
@@ -319,15 +319,10 @@ impl RouteGraph {
         self.match_pose = self.match_nodes.iter().map(|&u| self.nodes.pose[u]).collect();
     }
 
-    /// The side of the match grid's cells: a fraction of `match_radius_m`.
-    fn match_cell_m(&self) -> f64 {
-        self.config.match_radius_m / MATCH_SPLIT
-    }
-
     /// The match grid's column (axis 0) or row (axis 1) of coordinate `v`, clamped
     /// to the grid (floor is monotone: an interval's ends bound its cells).
     fn match_index(&self, v: f64, axis: usize) -> i64 {
-        let i = ((v - self.bounds[axis]) / self.match_cell_m()).floor();
+        let i = ((v - self.bounds[axis]) / self.config.match_radius_m).floor();
         if i > 0.0 { (i as i64).min(self.match_dims[axis] - 1) } else { 0 }
     }
 
@@ -407,14 +402,14 @@ impl RouteGraph {
     }
 
     /// The nodes within `match_radius_m` and `match_heading_rad` of `pose`. The
-    /// grid's cells are a MATCH_SPLIT-th of the radius and its heading bins a
-    /// MATCH_SPLIT-th of the heading: the cells that meet the disc and the bins that
-    /// meet the arc are scanned, each in a row of `match_pose`.
+    /// grid's cells are the radius wide and its heading bins the heading: the cells
+    /// that meet the disc and the bins that meet the arc are scanned, each in a row
+    /// of `match_pose`.
     pub fn matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
         let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
         let r2 = r * r;
         let [_, ny, bins] = self.match_dims;
-        let cell = self.match_cell_m();
+        let cell = r;
         // The bins from lo to hi (cyclically) hold every heading within h (a
         // margin for the rounding); the whole circle where the arc nearly is one.
         let (lo, hi) = if 2.0 * (h + SLACK) + std::f64::consts::TAU / bins as f64 >= std::f64::consts::TAU {
@@ -608,8 +603,6 @@ impl RouteGraph {
     }
 }
 
-/// The match grid's cells and heading bins per match radius and match heading.
-const MATCH_SPLIT: f64 = 1.0;
 /// A margin (m, rad) for the rounding of the match grid's bounds.
 const SLACK: f64 = 1e-9;
 
