@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import psdm
@@ -30,15 +28,27 @@ def test_arena_format_lists_every_parameter_with_its_default():
             assert documented[key] == value, f"[{section}] {key}: docs {documented[key]} != {value}"
 
 
-def test_stub_docstrings_are_the_native_modules():
-    """The stubs carry the Rust doc comments (scripts/stub_docs.py writes them)."""
-    script = Path(__file__).resolve().parent.parent / "scripts" / "stub_docs.py"
-    r = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
-    assert r.returncode == 0, r.stdout + r.stderr
-    stub = (script.parent.parent / "python" / "psdm" / "_psdm.pyi").read_text()
-    # The doc comment of one method, from the Rust source, is in the stub.
-    assert "Reads the word (data_bits,) at an address" in stub
-    assert psdm.KanervaSDM.read.__doc__ is not None and "Reads the word" in psdm.KanervaSDM.read.__doc__
+def test_every_public_class_and_member_is_documented():
+    """The documentation lives on the Python classes (the native handles behind
+    them carry none): help() finds a docstring on every public class, function,
+    method and property of the package."""
+    import inspect
+
+    missing = []
+    for name in psdm.__all__:
+        obj = getattr(psdm, name)
+        if not (inspect.isclass(obj) or inspect.isfunction(obj)):
+            continue
+        if not inspect.getdoc(obj):
+            missing.append(name)
+        if inspect.isclass(obj) and not issubclass(obj, BaseException):
+            for member, value in vars(obj).items():
+                if member.startswith("_") or not (callable(value) or isinstance(value, property | staticmethod)):
+                    continue
+                if not inspect.getdoc(getattr(obj, member)):
+                    missing.append(f"{name}.{member}")
+    assert missing == []
+    assert "Reads the word (data_bits,) at an address" in (psdm.KanervaSDM.read.__doc__ or "")
 
 
 def test_the_architecture_map_names_every_module():

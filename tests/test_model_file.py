@@ -136,7 +136,7 @@ def test_save_is_atomic_and_leaves_no_temporary(tmp_path, rng):
 
 
 def test_memories_and_navigators_pickle_through_their_model_file(rng):
-    """Ray's object store and joblib pickle them (psdm.pickling): the same outputs after."""
+    """Ray's object store and joblib pickle them (its `__reduce__`, psdm.memories): the same outputs after."""
     import pickle
 
     P, M = rng.normal(size=(60, 4)), rng.normal(size=(60, 2))

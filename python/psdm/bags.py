@@ -34,8 +34,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-from psdm._psdm import PERCEPTION_DIM, Demonstration, LogError, PsdmError
+from psdm._psdm import PERCEPTION_DIM, LogError, PsdmError
 from psdm.body import range_finder, range_only
+from psdm.world import Demonstration
 
 _F64 = npt.NDArray[np.float64]
 

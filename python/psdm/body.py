@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from psdm._psdm import Arena
+from psdm.world import Arena
 
 
 def sensor_kinds(arena: Arena) -> set[str]:

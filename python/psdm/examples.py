@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from psdm._psdm import Arena, ParameterError
+from psdm._psdm import ParameterError
+from psdm.world import Arena
 
 #: The directory of the bundled arena files.
 ARENAS = Path(__file__).resolve().parent / "arenas"

@@ -13,8 +13,9 @@ from typing import Any, Literal, cast
 
 import numpy as np
 
-from psdm._psdm import PERCEPTION_LAYOUT, Demonstration, LogError, PsdmError
+from psdm._psdm import PERCEPTION_LAYOUT, LogError, PsdmError
 from psdm.atomic import read_regular_file, write_atomic
+from psdm.world import Demonstration
 
 #: The largest log psdm reads (4 GiB: hours of teleoperation at 100 Hz are a few MB).
 MAX_LOG_BYTES = 4 << 30

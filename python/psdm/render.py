@@ -14,8 +14,9 @@ from typing import Any
 import drawsvg as dw
 import numpy as np
 
-from psdm._psdm import Arena, ParameterError
+from psdm._psdm import ParameterError
 from psdm.atomic import write_atomic
+from psdm.world import Arena
 
 #: Colour of each behaviour (index = the code in ``TrialResult.behaviours``).
 BEHAVIOUR_COLOURS = ("#1f5fbf", "#e08a00", "#c4161c")

@@ -35,7 +35,7 @@ R = TypeVar("R", bound="_MemoryRegressor")
 class _MemoryRegressor(RegressorMixin, BaseEstimator):  # type: ignore[misc]
     """What both regressors share: parameters, standardisation, online training.
     A fitted regressor pickles (joblib, cross-validation in processes): its memory
-    pickles through psdm's model file (psdm.pickling)."""
+    pickles through psdm's model file (its `__reduce__`, psdm.memories)."""
 
     locations: int | None
     temperature_start: float

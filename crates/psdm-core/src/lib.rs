@@ -15,6 +15,7 @@ mod error;
 pub mod file;
 mod kernels;
 mod memories;
+pub mod pool;
 pub mod rng;
 mod schedule;
 

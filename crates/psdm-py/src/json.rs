@@ -1,11 +1,13 @@
 //! Free-form metadata: Python objects <-> JSON, through Python's own json module.
 
 use pyo3::prelude::*;
+
+use crate::convert::{Obj, Out};
 use serde_json::Value;
 
 use crate::errors::{ParameterError, Result};
 
-pub fn to_json(obj: Option<&Bound<'_, PyAny>>) -> Result<Value> {
+pub fn to_json(obj: Option<&Obj<'_>>) -> Result<Value> {
     let Some(obj) = obj else {
         return Ok(Value::Null);
     };
@@ -16,11 +18,11 @@ pub fn to_json(obj: Option<&Bound<'_, PyAny>>) -> Result<Value> {
 /// A Rust value of plain fields (a configuration) as Python objects, through its
 /// serde form. Such a value always serialises: structs of numbers, strings, lists
 /// and unit enums, no map with non-string keys.
-pub fn serialised<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> Result<Bound<'py, PyAny>> {
+pub fn serialised<'py, T: serde::Serialize>(py: Python<'py>, v: &T) -> Out<'py> {
     from_json(py, &serde_json::to_value(v).expect("a configuration of plain fields serialises"))
 }
 
-pub fn from_json<'py>(py: Python<'py>, v: &Value) -> Result<Bound<'py, PyAny>> {
+pub fn from_json<'py>(py: Python<'py>, v: &Value) -> Out<'py> {
     let text = v.to_string();
     Ok(py.import("json")?.call_method1("loads", (text,))?)
 }

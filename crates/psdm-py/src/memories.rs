@@ -1,408 +1,67 @@
-//! The self-organizing and predictive memories as Python classes: a core
-//! `SelfOrganizingSDM` or `PredictiveSDM` in a [`Shared`], with one set of shared
-//! methods (`shared_methods!`) for the surface both have.
+//! The handle behind psdm.SelfOrganizingSDM and psdm.PredictiveSDM (documented
+//! there). Both are one core `PredictiveSDM`: the self-organizing SDM is the
+//! predictive one of history 0 (psdm_core's `SelfOrganizingSDM` wraps it so), and
+//! the handle remembers which of the two the model file calls it.
 
-use psdm_core::{Demo, Gamma, InitKind, Model, OwnedDemo, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM};
+use psdm_core::{
+    Demo, Gamma, InitKind, Memory, Model, OwnedDemo, PredictiveSDM, ScheduleKind, SdmConfig, SelfOrganizingSDM,
+};
 use pyo3::prelude::*;
-use pyo3::types::{PyString, PyTuple};
+use pyo3::types::{PyDict, PyString};
 use serde_json::Value;
 
-use crate::convert::{self, floats, natural, natural_opt, owned, readonly};
-use crate::errors::{ParameterError, Result};
+use crate::convert::{Obj, Out, Pairs, floats, natural, owned, readonly, seed};
+use crate::errors::{DimensionError, ParameterError, Result};
+use crate::json::serialised;
 use crate::shared::Shared;
+use crate::threads::{detach, detach_long, detach_steps};
 
-/// The constructor arguments of both memories that make their `SdmConfig`; None
-/// takes the documented default.
-struct ConfigArgs<'a> {
-    locations: Option<i128>,
-    input_dim: Option<i128>,
-    output_dim: Option<i128>,
-    seed: Option<i128>,
-    temperature_start: Option<f64>,
-    temperature_end: Option<f64>,
-    schedule: Option<&'a str>,
-    beta: Option<f64>,
-    initial_count: Option<f64>,
-    init: Option<&'a str>,
-}
-
-impl ConfigArgs<'_> {
-    fn build(self) -> Result<SdmConfig> {
-        let d = SdmConfig::default();
-        Ok(SdmConfig {
-            locations: natural_opt(self.locations, "locations")?.unwrap_or(d.locations),
-            input_dim: natural_opt(self.input_dim, "input_dim")?.unwrap_or(d.input_dim),
-            output_dim: natural_opt(self.output_dim, "output_dim")?.unwrap_or(d.output_dim),
-            seed: self.seed.map(|v| convert::seed(v, "seed")).transpose()?.unwrap_or(d.seed),
-            temperature_start: self.temperature_start.unwrap_or(d.temperature_start),
-            temperature_end: self.temperature_end.unwrap_or(d.temperature_end),
-            schedule: self.schedule.map(ScheduleKind::parse).transpose()?.unwrap_or(d.schedule),
-            beta: self.beta.unwrap_or(d.beta),
-            initial_count: self.initial_count.unwrap_or(d.initial_count),
-            init: self.init.map(InitKind::parse).transpose()?.unwrap_or(d.init),
-        })
+/// The memory's `SdmConfig` from the constructor arguments given (the rest default).
+fn config(args: &Bound<'_, PyDict>) -> Result<SdmConfig> {
+    let mut c = SdmConfig::default();
+    for (k, v) in args.iter() {
+        let key: String = k.extract()?;
+        match key.as_str() {
+            "locations" => c.locations = natural(v.extract()?, "locations")?,
+            "input_dim" => c.input_dim = natural(v.extract()?, "input_dim")?,
+            "output_dim" => c.output_dim = natural(v.extract()?, "output_dim")?,
+            "seed" => c.seed = seed(v.extract()?, "seed")?,
+            "temperature_start" => c.temperature_start = v.extract()?,
+            "temperature_end" => c.temperature_end = v.extract()?,
+            "schedule" => c.schedule = ScheduleKind::parse(v.extract()?)?,
+            "beta" => c.beta = v.extract()?,
+            "initial_count" => c.initial_count = v.extract()?,
+            "init" => c.init = InitKind::parse(v.extract()?)?,
+            _ => return Err(ParameterError::new_err(format!("{key}: not a parameter of a memory")).into()),
+        }
     }
-}
-
-/// Every parameter of a memory, as a Python dict (the config's serde form).
-fn params<'py>(py: Python<'py>, c: &SdmConfig) -> Result<Bound<'py, PyAny>> {
-    crate::json::serialised(py, c)
+    Ok(c)
 }
 
 /// The documented defaults, for `psdm.DEFAULTS`: the config's, the history and gamma.
-pub fn defaults<'py>(py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-    let out = params(py, &SdmConfig::default())?;
+pub fn defaults<'py>(py: Python<'py>) -> Out<'py> {
+    let out = serialised(py, &SdmConfig::default())?;
     out.set_item("history", psdm_core::DEFAULT_HISTORY)?;
     out.set_item("gamma", psdm_core::DEFAULT_GAMMA.name())?;
     Ok(out)
 }
 
-fn one_demo(p: &Bound<'_, PyAny>, m: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> Result<OwnedDemo> {
-    let (pv, _) = floats(p, &format!("demonstration {i}: perceptions"), 2, &[n])?;
-    let (mv, _) = floats(m, &format!("demonstration {i}: motors"), 2, &[k])?;
-    Ok((pv, mv))
+/// (perceptions, motors) pairs, checked against the memory's n and k.
+pub(crate) fn demos(pairs: Pairs<'_>, n: usize, k: usize) -> Result<Vec<OwnedDemo>> {
+    let one = |(i, (p, m)): (usize, (Obj<'_>, Obj<'_>))| -> Result<OwnedDemo> {
+        let (pv, _) = floats(&p, &format!("demonstration {i}: perceptions"), 2, &[n])?;
+        Ok((pv, floats(&m, &format!("demonstration {i}: motors"), 2, &[k])?.0))
+    };
+    pairs.into_iter().enumerate().map(one).collect()
 }
 
-/// A demonstration is a (P, M) pair or an object with `.perception` and `.motor`.
-pub(crate) fn demo_item(item: &Bound<'_, PyAny>, i: usize, n: usize, k: usize) -> Result<OwnedDemo> {
-    if item.hasattr("perception")? && item.hasattr("motor")? {
-        return one_demo(&item.getattr("perception")?, &item.getattr("motor")?, i, n, k);
-    }
-    if let Ok(t) = item.cast::<PyTuple>()
-        && t.len() == 2
-    {
-        return one_demo(&t.get_item(0)?, &t.get_item(1)?, i, n, k);
-    }
-    Err(ParameterError::new_err(format!(
-        "demonstration {i}: expected a (perceptions, motors) pair or an object with .perception and .motor"
-    ))
-    .into())
-}
-
-pub(crate) fn demos(
-    data: &Bound<'_, PyAny>,
-    motors: Option<&Bound<'_, PyAny>>,
-    n: usize,
-    k: usize,
-) -> Result<Vec<OwnedDemo>> {
-    if let Some(m) = motors {
-        return Ok(vec![one_demo(data, m, 0, n, k)?]);
-    }
-    if data.hasattr("perception")? && data.hasattr("motor")? {
-        return Ok(vec![demo_item(data, 0, n, k)?]);
-    }
-    if data.hasattr("ndim")? {
-        return Err(ParameterError::new_err(
-            "motors: missing; call fit(P, M) with both arrays, or fit([(P1, M1), (P2, M2), ...])",
-        )
-        .into());
-    }
-    data.try_iter()?.enumerate().map(|(i, it)| demo_item(&it?, i, n, k)).collect()
-}
-
-/// Borrowed views of owned demonstrations, checked against the memory's n and k.
-fn borrowed(data: &[OwnedDemo], n: usize, k: usize) -> psdm_core::Result<Vec<Demo<'_>>> {
+/// Borrowed views of owned demonstrations.
+pub(crate) fn borrowed(data: &[OwnedDemo], n: usize, k: usize) -> psdm_core::Result<Vec<Demo<'_>>> {
     data.iter().enumerate().map(|(i, (p, m))| Demo::new(p, m, n, k, i)).collect()
 }
 
-/// The methods both memories share (seed sections 3 and 4 at the Python surface).
-/// `$g => $history` gives a memory's history for its repr.
-macro_rules! shared_methods {
-    ($cls:ty, $g:ident => $history:expr) => {
-        impl $cls {
-            /// (input_dim, output_dim).
-            fn dims(&self) -> (usize, usize) {
-                let g = self.0.lock();
-                (g.config().input_dim, g.config().output_dim)
-            }
-        }
-
-        #[pymethods]
-        impl $cls {
-            /// Trains on one demonstration `fit(P, M)` or several `fit([(P1, M1), ...])`,
-            /// re-initialising from the data first unless `warm_start`. Returns self.
-            #[pyo3(signature = (data, motors=None, *, epochs=1, warm_start=false))]
-            fn fit<'py>(
-                slf: Bound<'py, Self>,
-                data: &Bound<'py, PyAny>,
-                motors: Option<&Bound<'py, PyAny>>,
-                epochs: i128,
-                warm_start: bool,
-            ) -> Result<Bound<'py, Self>> {
-                let epochs = natural(epochs, "epochs")?;
-                let (n, k) = slf.get().dims();
-                let d = demos(data, motors, n, k)?;
-                let s = &slf.get().0;
-                crate::threads::detach_long(slf.py(), || s.lock().fit(&borrowed(&d, n, k)?, epochs, warm_start))?;
-                Ok(slf)
-            }
-
-            /// Draws the initial state from the data (what `fit` does first). Returns self.
-            #[pyo3(signature = (data, motors=None))]
-            fn initialize<'py>(
-                slf: Bound<'py, Self>,
-                data: &Bound<'py, PyAny>,
-                motors: Option<&Bound<'py, PyAny>>,
-            ) -> Result<Bound<'py, Self>> {
-                let (n, k) = slf.get().dims();
-                let d = demos(data, motors, n, k)?;
-                let s = &slf.get().0;
-                crate::threads::detach_long(slf.py(), || s.lock().initialize(&borrowed(&d, n, k)?))?;
-                Ok(slf)
-            }
-
-            /// Online training on one step (p (n,), m (k,)) or consecutive steps
-            /// (P (T, n), M (T, k)) at the current temperature. Returns self.
-            fn partial_fit<'py>(
-                slf: Bound<'py, Self>,
-                p: &Bound<'py, PyAny>,
-                m: &Bound<'py, PyAny>,
-            ) -> Result<Bound<'py, Self>> {
-                let py = slf.py();
-                let (n, k) = slf.get().dims();
-                let ndim: usize = p.getattr("ndim").and_then(|v| v.extract()).unwrap_or(1);
-                let (pv, mv) = if ndim == 2 {
-                    (floats(p, "p", 2, &[n])?.0, floats(m, "m", 2, &[k])?.0)
-                } else {
-                    (floats(p, "p", 1, &[n])?.0, floats(m, "m", 1, &[k])?.0)
-                };
-                if pv.len() / n != mv.len() / k {
-                    return Err(crate::errors::DimensionError::new_err(format!(
-                        "m: expected {} rows to match p, got {}",
-                        pv.len() / n,
-                        mv.len() / k
-                    ))
-                    .into());
-                }
-                let s = &slf.get().0;
-                crate::threads::detach_steps(py, pv.len() / n, || {
-                    let mut mem = s.lock();
-                    pv.chunks(n).zip(mv.chunks(k)).try_for_each(|(a, b)| mem.partial_fit(a, b))
-                })?;
-                Ok(slf)
-            }
-
-            /// One navigation step: the action (k,) for perception p; extends the history.
-            #[pyo3(signature = (p, *, temperature=None))]
-            fn act<'py>(
-                &self,
-                py: Python<'py>,
-                p: &Bound<'py, PyAny>,
-                temperature: Option<f64>,
-            ) -> Result<Bound<'py, PyAny>> {
-                let (n, k) = self.dims();
-                let (pv, _) = floats(p, "p", 1, &[n])?;
-                let out = crate::threads::detach(py, || self.0.lock().act(&pv, temperature))?;
-                owned(py, out, &[k])
-            }
-
-            /// The actions (T, k) for a sequence of perceptions (T, n), from an empty history.
-            #[pyo3(signature = (perceptions, *, temperature=None))]
-            fn predict<'py>(
-                &self,
-                py: Python<'py>,
-                perceptions: &Bound<'py, PyAny>,
-                temperature: Option<f64>,
-            ) -> Result<Bound<'py, PyAny>> {
-                let (n, k) = self.dims();
-                let (pv, t) = floats(perceptions, "perceptions", 2, &[n])?;
-                let out = crate::threads::detach_steps(py, t, || self.0.lock().predict(&pv, temperature))?;
-                owned(py, out, &[t, k])
-            }
-
-            /// Clears the perception history (start of a new trial or demonstration).
-            fn reset(&self) {
-                self.0.lock().reset()
-            }
-
-            /// The saliency vector P (m,) of perception p (equation 2).
-            #[pyo3(signature = (p, *, temperature=None))]
-            fn saliency<'py>(
-                &self,
-                py: Python<'py>,
-                p: &Bound<'py, PyAny>,
-                temperature: Option<f64>,
-            ) -> Result<Bound<'py, PyAny>> {
-                let (n, m) = {
-                    let g = self.0.lock();
-                    (g.config().input_dim, g.config().locations)
-                };
-                let (pv, _) = floats(p, "p", 1, &[n])?;
-                let out = crate::threads::detach(py, || self.0.lock().saliency(&pv, temperature))?;
-                owned(py, out, &[m])
-            }
-
-            /// Sensory addresses w (m, n), a read-only copy.
-            #[getter]
-            fn addresses<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-                let g = self.0.lock();
-                let c = g.config();
-                readonly(py, g.addresses().to_vec(), &[c.locations, c.input_dim])
-            }
-
-            /// Counters n_j (m,), a read-only copy.
-            #[getter]
-            fn counts<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-                let g = self.0.lock();
-                readonly(py, g.counts().to_vec(), &[g.config().locations])
-            }
-
-            /// The temperature of the next training step; the recall temperature.
-            #[getter]
-            fn temperature(&self) -> f64 {
-                self.0.lock().temperature()
-            }
-
-            /// Training steps taken so far (every pair of every epoch, and partial_fit steps).
-
-            #[getter]
-            fn steps_trained(&self) -> u64 {
-                self.0.lock().steps_trained()
-            }
-
-            /// Whether `fit` has run.
-            #[getter]
-            fn fitted(&self) -> bool {
-                self.0.lock().is_fitted()
-            }
-
-            /// m, the number of locations.
-
-            #[getter]
-            fn locations(&self) -> usize {
-                self.0.lock().config().locations
-            }
-
-            /// n, the length of an address.
-
-            #[getter]
-            fn input_dim(&self) -> usize {
-                self.0.lock().config().input_dim
-            }
-
-            /// k, the length of a motor command.
-
-            #[getter]
-            fn output_dim(&self) -> usize {
-                self.0.lock().config().output_dim
-            }
-
-            /// Every constructor parameter, as a dict.
-            fn get_params<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-                params(py, self.0.lock().config())
-            }
-
-            /// Free-form JSON metadata saved with the model (None if there is none).
-            #[getter]
-            fn metadata<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-                self.0.metadata(py)
-            }
-
-            /// Writes the model to one safetensors file, atomically; `metadata` is any
-            /// JSON-serialisable object stored in the header.
-            #[pyo3(signature = (path, *, metadata=None))]
-            fn save(
-                &self,
-                py: Python<'_>,
-                path: std::path::PathBuf,
-                metadata: Option<&Bound<'_, PyAny>>,
-            ) -> Result<()> {
-                self.0.save(py, Self::model(&self.0.lock()), &path, metadata)
-            }
-
-            fn __repr__(&self) -> String {
-                let g = self.0.lock();
-                let c = g.config();
-                let history = {
-                    let $g = &*g;
-                    $history
-                };
-                format!(
-                    "{}(locations={}, input_dim={}, output_dim={}, history={}, temperature={}, steps_trained={})",
-                    Self::NAME,
-                    c.locations,
-                    c.input_dim,
-                    c.output_dim,
-                    history,
-                    g.temperature(),
-                    g.steps_trained()
-                )
-            }
-        }
-    };
-}
-
-/// Self-organizing SDM (seed section 3): soft competitive learning, output eq. 5.
-#[pyclass(name = "SelfOrganizingSDM", module = "psdm._psdm", frozen)]
-pub struct PySelfOrganizing(pub Shared<SelfOrganizingSDM>);
-
-impl PySelfOrganizing {
-    const NAME: &'static str = "SelfOrganizingSDM";
-    fn model(g: &SelfOrganizingSDM) -> Model {
-        Model::SelfOrganizing(g.clone())
-    }
-}
-
-#[pymethods]
-impl PySelfOrganizing {
-    #[new]
-    #[allow(clippy::too_many_arguments)] // one per Python argument
-    #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, *, seed=None, temperature_start=None,
-        temperature_end=None, schedule=None, beta=None, initial_count=None, init=None))]
-    fn new(
-        locations: Option<i128>,
-        input_dim: Option<i128>,
-        output_dim: Option<i128>,
-        seed: Option<i128>,
-        temperature_start: Option<f64>,
-        temperature_end: Option<f64>,
-        schedule: Option<&str>,
-        beta: Option<f64>,
-        initial_count: Option<f64>,
-        init: Option<&str>,
-    ) -> Result<Self> {
-        let args = ConfigArgs {
-            locations,
-            input_dim,
-            output_dim,
-            seed,
-            temperature_start,
-            temperature_end,
-            schedule,
-            beta,
-            initial_count,
-            init,
-        };
-        let cfg = args.build()?;
-        Ok(PySelfOrganizing(Shared::new(SelfOrganizingSDM::new(cfg)?, Value::Null)))
-    }
-
-    /// Motor prototypes m_j (m, k), a read-only copy.
-    #[getter]
-    fn motors<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        let g = self.0.lock();
-        let c = g.config();
-        readonly(py, g.motors().to_vec(), &[c.locations, c.output_dim])
-    }
-}
-
-shared_methods!(PySelfOrganizing, _g => 0);
-
-/// Predictive SDM (seed section 4): motor banks per time offset, fused by gamma (eq. 6).
-#[pyclass(name = "PredictiveSDM", module = "psdm._psdm", frozen)]
-pub struct PyPredictive(pub Shared<PredictiveSDM>);
-
-impl PyPredictive {
-    const NAME: &'static str = "PredictiveSDM";
-    fn model(g: &PredictiveSDM) -> Model {
-        Model::Predictive(g.clone())
-    }
-}
-
-fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> Result<Gamma> {
-    let Some(g) = gamma else {
-        return Ok(Gamma::Uniform);
-    };
+fn gamma_arg(gamma: Option<&Obj<'_>>) -> Result<Gamma> {
+    let Some(g) = gamma else { return Ok(Gamma::Uniform) };
     if let Ok(s) = g.cast::<PyString>() {
         return match s.to_str()? {
             "uniform" => Ok(Gamma::Uniform),
@@ -413,95 +72,151 @@ fn gamma_arg(gamma: Option<&Bound<'_, PyAny>>) -> Result<Gamma> {
             .into()),
         };
     }
-    let (v, _) = floats(g, "gamma", 1, &[g.len()?])?;
-    Ok(Gamma::Given(v))
+    Ok(Gamma::Given(floats(g, "gamma", 1, &[g.len()?])?.0))
+}
+
+#[pyclass(name = "Sdm", module = "psdm._psdm", frozen)]
+pub struct PySdm {
+    pub mem: Shared<PredictiveSDM>,
+    /// A SelfOrganizingSDM (history 0), not a PredictiveSDM, to the model file.
+    pub self_organizing: bool,
+}
+
+impl PySdm {
+    pub fn of_model(model: Model, user: Value) -> Option<PySdm> {
+        match model {
+            Model::SelfOrganizing(s) => {
+                Some(PySdm { mem: Shared::new(s.as_predictive().clone(), user), self_organizing: true })
+            }
+            Model::Predictive(p) => Some(PySdm { mem: Shared::new(p, user), self_organizing: false }),
+            _ => None,
+        }
+    }
+    /// The memory as the model file and a navigator know it.
+    pub fn memory(&self) -> Box<dyn Memory> {
+        let p = self.mem.lock().clone();
+        if !self.self_organizing {
+            return Box::new(p);
+        }
+        Box::new(SelfOrganizingSDM::from_predictive(p).expect("a self-organizing handle holds history 0"))
+    }
+    fn dims(&self) -> (usize, usize) {
+        let c = self.mem.lock().config().clone();
+        (c.input_dim, c.output_dim)
+    }
 }
 
 #[pymethods]
-impl PyPredictive {
+impl PySdm {
     #[new]
-    #[allow(clippy::too_many_arguments)] // one per Python argument
-    #[pyo3(signature = (locations=None, input_dim=None, output_dim=None, history=None, *, seed=None,
-        temperature_start=None, temperature_end=None, schedule=None, beta=None, initial_count=None, init=None,
-        gamma=None))]
     fn new(
-        locations: Option<i128>,
-        input_dim: Option<i128>,
-        output_dim: Option<i128>,
+        args: &Bound<'_, PyDict>,
         history: Option<i128>,
-        seed: Option<i128>,
-        temperature_start: Option<f64>,
-        temperature_end: Option<f64>,
-        schedule: Option<&str>,
-        beta: Option<f64>,
-        initial_count: Option<f64>,
-        init: Option<&str>,
-        gamma: Option<&Bound<'_, PyAny>>,
+        gamma: Option<&Obj<'_>>,
+        self_organizing: bool,
     ) -> Result<Self> {
-        let args = ConfigArgs {
-            locations,
-            input_dim,
-            output_dim,
-            seed,
-            temperature_start,
-            temperature_end,
-            schedule,
-            beta,
-            initial_count,
-            init,
-        };
-        let cfg = args.build()?;
-        let gamma = gamma_arg(gamma)?;
-        let history = natural_opt(history, "history")?.unwrap_or(psdm_core::DEFAULT_HISTORY);
-        let mem = PredictiveSDM::new(cfg, history, gamma)?;
-        Ok(PyPredictive(Shared::new(mem, Value::Null)))
+        let history = history.map(|h| natural(h, "history")).transpose()?.unwrap_or(psdm_core::DEFAULT_HISTORY);
+        let mem = PredictiveSDM::new(config(args)?, if self_organizing { 0 } else { history }, gamma_arg(gamma)?)?;
+        Ok(PySdm { mem: Shared::new(mem, Value::Null), self_organizing })
     }
 
-    /// How many past perceptions (offsets 1..history) predict the current action;
-    /// the memory has history + 1 motor banks.
-
-    #[getter]
-    fn history(&self) -> usize {
-        self.0.lock().history()
+    fn fit(&self, py: Python<'_>, pairs: Pairs<'_>, epochs: i128, warm: bool) -> Result<()> {
+        let ((n, k), epochs) = (self.dims(), natural(epochs, "epochs")?);
+        let d = demos(pairs, n, k)?;
+        detach_long(py, || self.mem.lock().fit(&borrowed(&d, n, k)?, epochs, warm))
     }
 
-    /// Motor banks (H, m, k), H = history + 1, a read-only copy.
-    #[getter]
-    fn banks<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        let g = self.0.lock();
-        let c = g.config();
-        readonly(py, g.banks().to_vec(), &[g.banks_count(), c.locations, c.output_dim])
+    fn initialize(&self, py: Python<'_>, pairs: Pairs<'_>) -> Result<()> {
+        let (n, k) = self.dims();
+        let d = demos(pairs, n, k)?;
+        detach_long(py, || self.mem.lock().initialize(&borrowed(&d, n, k)?))
     }
 
-    /// Fusion weights gamma (H,), a read-only copy.
-    #[getter]
-    fn gamma<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        let g = self.0.lock();
-        readonly(py, g.gamma().to_vec(), &[g.banks_count()])
+    fn partial_fit(&self, py: Python<'_>, p: &Obj<'_>, m: &Obj<'_>, ndim: usize) -> Result<()> {
+        let (n, k) = self.dims();
+        let (pv, mv) = (floats(p, "p", ndim, &[n])?.0, floats(m, "m", ndim, &[k])?.0);
+        if pv.len() / n != mv.len() / k {
+            let e = format!("m: expected {} rows to match p, got {}", pv.len() / n, mv.len() / k);
+            return Err(DimensionError::new_err(e).into());
+        }
+        detach_steps(py, pv.len() / n, || {
+            let mut mem = self.mem.lock();
+            pv.chunks(n).zip(mv.chunks(k)).try_for_each(|(a, b)| mem.partial_fit(a, b))
+        })
     }
 
-    /// "uniform", "given" or "learned".
-    #[getter]
-    fn gamma_mode(&self) -> &'static str {
-        self.0.lock().gamma_mode().name()
-    }
-
-    /// Each bank's estimate (H, k) for perception p, without touching the history.
-    #[pyo3(signature = (p, *, temperature=None))]
-    fn bank_estimates<'py>(
-        &self,
-        py: Python<'py>,
-        p: &Bound<'py, PyAny>,
-        temperature: Option<f64>,
-    ) -> Result<Bound<'py, PyAny>> {
-        let (n, h, k) = {
-            let g = self.0.lock();
-            (g.config().input_dim, g.banks_count(), g.config().output_dim)
-        };
+    /// "act" (k,), "saliency" (m,) or "bank_estimates" (H, k) for one perception.
+    fn step<'py>(&self, py: Python<'py>, what: &str, p: &Obj<'py>, temperature: Option<f64>) -> Out<'py> {
+        let (n, k) = self.dims();
         let (pv, _) = floats(p, "p", 1, &[n])?;
-        let out = crate::threads::detach(py, || self.0.lock().bank_estimates(&pv, temperature))?;
-        owned(py, out, &[h, k])
+        let (m, h) = {
+            let g = self.mem.lock();
+            (g.config().locations, g.banks_count())
+        };
+        let out = detach(py, || {
+            let mut g = self.mem.lock();
+            match what {
+                "act" => g.act(&pv, temperature),
+                "saliency" => g.saliency(&pv, temperature),
+                _ => g.bank_estimates(&pv, temperature),
+            }
+        })?;
+        owned(
+            py,
+            out,
+            &(match what {
+                "act" => vec![k],
+                "saliency" => vec![m],
+                _ => vec![h, k],
+            }),
+        )
+    }
+
+    fn predict<'py>(&self, py: Python<'py>, ps: &Obj<'py>, temperature: Option<f64>) -> Out<'py> {
+        let (n, k) = self.dims();
+        let (pv, t) = floats(ps, "perceptions", 2, &[n])?;
+        owned(py, detach_steps(py, t, || self.mem.lock().predict(&pv, temperature))?, &[t, k])
+    }
+
+    fn reset(&self) {
+        self.mem.lock().reset()
+    }
+
+    /// The scalars: the parameters, the dims, the temperature, the steps trained.
+    fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
+        let g = self.mem.lock();
+        let (c, d) = (g.config(), PyDict::new(py));
+        d.set_item("params", serialised(py, c)?)?;
+        d.set_item("locations", c.locations)?;
+        d.set_item("input_dim", c.input_dim)?;
+        d.set_item("output_dim", c.output_dim)?;
+        d.set_item("temperature", g.temperature())?;
+        d.set_item("steps_trained", g.steps_trained())?;
+        d.set_item("fitted", g.is_fitted())?;
+        d.set_item("history", g.history())?;
+        d.set_item("gamma_mode", g.gamma_mode().name())?;
+        d.set_item("self_organizing", self.self_organizing)?;
+        Ok(d)
+    }
+
+    /// "addresses" (m, n), "counts" (m,), "banks" (H, m, k) or "gamma" (H,), a read-only copy.
+    fn array<'py>(&self, py: Python<'py>, name: &str) -> Out<'py> {
+        let g = self.mem.lock();
+        let (h, m, n, k) = (g.banks_count(), g.config().locations, g.config().input_dim, g.config().output_dim);
+        match name {
+            "addresses" => readonly(py, g.addresses().to_vec(), &[m, n]),
+            "counts" => readonly(py, g.counts().to_vec(), &[m]),
+            "banks" => readonly(py, g.banks().to_vec(), &[h, m, k]),
+            _ => readonly(py, g.gamma().to_vec(), &[h]),
+        }
+    }
+
+    fn metadata<'py>(&self, py: Python<'py>) -> Out<'py> {
+        self.mem.metadata(py)
+    }
+
+    fn save(&self, py: Python<'_>, path: std::path::PathBuf, metadata: Option<&Obj<'_>>) -> Result<()> {
+        let model = self.memory().to_model().expect("both kinds have a model file");
+        self.mem.save(py, model, &path, metadata)
     }
 }
-
-shared_methods!(PyPredictive, g => g.history());

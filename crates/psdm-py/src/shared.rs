@@ -7,6 +7,8 @@ use std::sync::{Mutex, MutexGuard};
 
 use psdm_core::Model;
 use pyo3::prelude::*;
+
+use crate::convert::{Obj, Out};
 use serde_json::Value;
 
 use crate::errors::Result;
@@ -32,14 +34,14 @@ impl<T> Shared<T> {
     }
 
     /// The metadata the object carries, as a Python object (None if there is none).
-    pub fn metadata<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
+    pub fn metadata<'py>(&self, py: Python<'py>) -> Out<'py> {
         from_json(py, &self.user())
     }
 
     /// Saves `model` (built from this object's value) with `metadata`, or when None
     /// the metadata the object carries, atomically and with the GIL released; the
     /// object then carries what was saved.
-    pub fn save(&self, py: Python<'_>, model: Model, path: &Path, metadata: Option<&Bound<'_, PyAny>>) -> Result<()> {
+    pub fn save(&self, py: Python<'_>, model: Model, path: &Path, metadata: Option<&Obj<'_>>) -> Result<()> {
         let value = match metadata {
             Some(m) => to_json(Some(m))?,
             None => self.user().clone(),

@@ -1,22 +1,23 @@
-//! Controllers, trials and their results as Python classes and functions.
+//! The handle behind psdm.Teacher, a Python callable as a controller, and the
+//! batch of trials psdm.run_trials runs (psdm.TrialResult is a Python class of
+//! the arrays returned here).
 
 use std::sync::Arc;
 
 use psdm_sim::{
-    Arena, Controller, Driver, Navigator, Observation, Outcome, PurePursuit, Region, Scaler, TrialResult, TrialSeeds,
-    TrialSpec, kidnap_of,
+    Arena, Controller, Driver, Navigator, Observation, PurePursuit, Region, Scaler, TrialResult, TrialSeeds, TrialSpec,
+    kidnap_of,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
-use crate::convert::{self, floats, natural_opt, owned, readonly};
-use crate::errors::{Error, ParameterError, Result};
+use crate::convert::{self, Obj, floats, natural_opt, owned, readonly, table};
+use crate::errors::{DimensionError, Error, NonFiniteError, ParameterError, Result};
 use crate::lookup::PyNearest;
-use crate::memories::{PyPredictive, PySelfOrganizing};
-use crate::navigator::{PyNavigator, memory_of, region_of};
-use crate::sim_arena::{PyArena, pose_arg};
+use crate::memories::PySdm;
+use crate::navigator::{PyNavigator, memory_of};
+use crate::sim_arena::PyArena;
 
-/// The teacher (pure pursuit along a route) as a trial controller.
 #[pyclass(name = "Teacher", module = "psdm._psdm", frozen)]
 pub struct PyTeacher(PurePursuit);
 
@@ -24,15 +25,14 @@ pub struct PyTeacher(PurePursuit);
 impl PyTeacher {
     #[new]
     fn new(arena: &PyArena, route: &str) -> Result<Self> {
-        let r = arena.0.route(route)?;
-        Ok(PyTeacher(PurePursuit::for_arena(&arena.0, r)))
+        Ok(PyTeacher(PurePursuit::for_arena(&arena.0, arena.0.route(route)?)))
     }
 }
 
 /// A Python callable `f(perception, pose) -> (speed, steering)`, with an optional
-/// `reset()` method; called with the GIL held.
+/// `reset()` method; called with the GIL held. The first error it raised is kept.
 struct Callable<'py> {
-    f: Bound<'py, PyAny>,
+    f: Obj<'py>,
     error: Option<PyErr>,
 }
 
@@ -49,10 +49,9 @@ impl Controller for Callable<'_> {
         let run = || -> PyResult<[f64; 2]> {
             let p = owned(py, obs.perception.to_vec(), &[obs.perception.len()])?;
             let pose = owned(py, vec![obs.pose.x, obs.pose.y, obs.pose.heading_rad], &[3])?;
-            let out = self.f.call1((p, pose))?;
-            let (v, _) = floats(&out, "controller output", 1, &[2])?;
+            let (v, _) = floats(&self.f.call1((p, pose))?, "controller output", 1, &[2])?;
             if v.iter().any(|x| !x.is_finite()) {
-                return Err(crate::errors::NonFiniteError::new_err(format!("controller output {v:?} must be finite")));
+                return Err(NonFiniteError::new_err(format!("controller output {v:?} must be finite")));
             }
             Ok([v[0], v[1]])
         };
@@ -64,326 +63,177 @@ impl Controller for Callable<'_> {
     }
 }
 
-enum Ctl<'py> {
-    Native(Driver),
-    Callable(Bound<'py, PyAny>),
-}
-
-fn controller_arg<'py>(obj: &Bound<'py, PyAny>, arena: &Arena) -> Result<Ctl<'py>> {
+/// A handle as the trial's controller: natively for the teacher, a navigator or
+/// a bare memory (which reads the arena's perception as it is); None for a callable.
+fn native_controller(obj: &Obj<'_>, arena: &Arena) -> Result<Option<Driver>> {
     if let Ok(t) = obj.cast::<PyTeacher>() {
-        return Ok(Ctl::Native(Driver::Teacher(t.get().0.clone())));
+        return Ok(Some(Driver::Teacher(t.get().0.clone())));
     }
     if let Ok(n) = obj.cast::<PyNavigator>() {
-        return Ok(Ctl::Native(Driver::Navigator(Box::new(n.get().lock().clone()))));
+        return Ok(Some(Driver::Navigator(Box::new(n.get().lock().clone()))));
     }
-    if obj.cast::<PyPredictive>().is_ok() || obj.cast::<PySelfOrganizing>().is_ok() || obj.cast::<PyNearest>().is_ok() {
-        // A bare memory reads the arena's perception as it is (identity scalers).
+    if obj.cast::<PySdm>().is_ok() || obj.cast::<PyNearest>().is_ok() {
         let mem = memory_of(obj)?;
         let n = mem.dims().0;
         let mut nav = Navigator::new(mem, Scaler::identity(n), Scaler::identity(2), 0)?;
         if n == arena.body.layout.dim() {
             nav.set_layout(arena.body.layout.clone())?;
         }
-        return Ok(Ctl::Native(Driver::Navigator(Box::new(nav))));
+        return Ok(Some(Driver::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
-        return Ok(Ctl::Callable(obj.clone()));
+        return Ok(None);
     }
     Err(ParameterError::new_err(
         "controller: expected a Teacher, a Navigator, a SelfOrganizingSDM/PredictiveSDM or a callable f(perception, pose) -> (speed, steering)",
     ).into())
 }
 
-/// A goal region from "home", a route name, or (x, y, radius).
-fn region_arg(arena: &Arena, obj: &Bound<'_, PyAny>, what: &str) -> Result<(String, Region)> {
+/// A goal region from "home", a route name, or (x, y, radius), with its name.
+fn region_arg(arena: &Arena, obj: &Obj<'_>, what: &str) -> Result<(String, Region)> {
     if let Ok(s) = obj.cast::<PyString>() {
         let name = s.to_str()?;
         let r = arena.goal_region(name).map_err(|e| ParameterError::new_err(format!("{what}: {e}")))?;
         return Ok((name.into(), r));
     }
-    let r = region_of(obj, what)?;
+    let r = convert::region(obj, what)?;
     Ok((r.label(), r))
 }
 
-pub(crate) fn goals(
+/// The spec of a trial toward `goal` (default: the arena's), ended also by `others`.
+pub(crate) fn spec(
     arena: &Arena,
-    goal: Option<&Bound<'_, PyAny>>,
-    others: Option<&Bound<'_, PyAny>>,
-) -> Result<Goals> {
-    let (name, region) = match goal {
+    goal: Option<&Obj<'_>>,
+    others: Option<Vec<Obj<'_>>>,
+    max_steps: Option<i128>,
+) -> Result<TrialSpec> {
+    let (goal_name, goal) = match goal {
         Some(g) => region_arg(arena, g, "goal")?,
         None => arena.named_goal(None)?,
     };
-    let other = match others {
-        Some(o) => o.try_iter()?.map(|item| region_arg(arena, &item?, "other_goals")).collect::<Result<_>>()?,
-        None => Vec::new(),
-    };
-    Ok((name, region, other))
+    let others = others.unwrap_or_default();
+    let other_goals = others.iter().map(|o| region_arg(arena, o, "other_goals")).collect::<Result<_>>()?;
+    let max_steps = natural_opt(max_steps, "max_steps")?;
+    let start = psdm_sim::Pose::new(0.0, 0.0, 0.0);
+    Ok(TrialSpec { start, goal, goal_name, other_goals, seed: None, max_steps, kidnap: None })
 }
 
-/// The goal's name and region, and the other goals.
-pub(crate) type Goals = (String, Region, Vec<(String, Region)>);
-
-/// The record of one trial.
-#[pyclass(name = "TrialResult", module = "psdm._psdm", frozen)]
-pub struct PyTrialResult {
-    pub(crate) r: TrialResult,
-    pub(crate) seed: Option<u64>,
+/// One trial's record as a dict of arrays and metrics; a graph navigator's plans
+/// are one (P, 2) array of points and the (steps + 1,) offsets where each step's begins.
+pub fn trial_dict<'py>(py: Python<'py>, r: TrialResult, seed: Option<u64>) -> Result<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("outcome", r.outcome.name())?;
+    d.set_item("reached", r.reached())?;
+    d.set_item("goal", &r.goal)?;
+    d.set_item("seed", seed)?;
+    d.set_item("steps", r.steps)?;
+    d.set_item("time_secs", r.time_secs)?;
+    d.set_item("path_length_m", r.path_length_m)?;
+    d.set_item("collisions", r.collisions)?;
+    d.set_item("avoidance_steps", r.avoidance_steps)?;
+    d.set_item("recovery_steps", r.recovery_steps)?;
+    d.set_item("final_distance_m", r.final_distance_m)?;
+    d.set_item("poses", table(py, &r.poses)?)?;
+    d.set_item("perceptions", readonly(py, r.perceptions, &[r.steps, r.perception_dim])?)?;
+    d.set_item("motors", table(py, &r.motors)?)?;
+    d.set_item("behaviours", readonly(py, r.behaviours.iter().map(|b| *b as u8).collect(), &[r.steps])?)?;
+    if let Some(g) = r.beliefs.first().map(Vec::len) {
+        d.set_item("beliefs", readonly(py, r.beliefs.concat(), &[r.beliefs.len(), g])?)?;
+    }
+    if !r.localised.is_empty() {
+        let est: Vec<[f64; 3]> = r.localised.iter().map(|l| l.estimate.unwrap_or([f64::NAN; 3])).collect();
+        d.set_item("estimates", table(py, &est)?)?;
+        let points: Vec<[f64; 2]> = r.localised.iter().flat_map(|l| l.plan.iter().copied()).collect();
+        let offsets = std::iter::once(0).chain(r.localised.iter().scan(0, |n, l| Some(*n + l.plan.len() as i64)));
+        d.set_item("plan_points", table(py, &points)?)?;
+        d.set_item("plan_offsets", readonly(py, offsets.collect(), &[r.localised.len() + 1])?)?;
+    }
+    Ok(d)
 }
 
-#[pymethods]
-impl PyTrialResult {
-    /// "success", "wrong_goal", "timeout", "collisions" or "stuck".
-    #[getter]
-    fn outcome(&self) -> &'static str {
-        self.r.outcome.name()
-    }
-    /// The other goal reached first, for a wrong goal.
-    #[getter]
-    fn reached(&self) -> Option<String> {
-        self.r.reached()
-    }
-    /// The goal the trial sought: "home", a route name or "(x, y)".
-    #[getter]
-    fn goal(&self) -> &str {
-        &self.r.goal
-    }
-    /// The noise seed of the trial (None: noise-free).
-    #[getter]
-    fn seed(&self) -> Option<u64> {
-        self.seed
-    }
-    /// Whether the trial ended in its goal.
-    #[getter]
-    fn success(&self) -> bool {
-        self.r.outcome == Outcome::Success
-    }
-    /// Poses (steps + 1, 3): before every step, and the last.
-    #[getter]
-    fn poses<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.poses.iter().flatten().copied().collect(), &[self.r.poses.len(), 3])
-    }
-    /// Perceptions (T, n) along the trial in the body's layout, as the memory saw them.
-    #[getter]
-    fn perceptions<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.perceptions.clone(), &[self.r.steps, self.r.perception_dim])
-    }
-    /// Executed commands (steps, 2).
-    #[getter]
-    fn motors<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.motors.iter().flatten().copied().collect(), &[self.r.steps, 2])
-    }
-    /// The navigator's belief over its destinations after each step (steps, G);
-    /// None for controllers without one (docs/memories.md).
-    #[getter]
-    fn beliefs<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
-        if self.r.beliefs.is_empty() {
-            return Ok(None);
-        }
-        let g = self.r.beliefs[0].len();
-        readonly(py, self.r.beliefs.iter().flatten().copied().collect(), &[self.r.beliefs.len(), g]).map(Some)
-    }
-    /// Where the graph navigator believed it was at each step, (steps, 3) (x, y,
-    /// heading; NaN where it was not confident); None for the other controllers.
-    #[getter]
-    fn estimates<'py>(&self, py: Python<'py>) -> Result<Option<Bound<'py, PyAny>>> {
-        if self.r.localised.is_empty() {
-            return Ok(None);
-        }
-        let v = self.r.localised.iter().flat_map(|l| l.estimate.unwrap_or([f64::NAN; 3])).collect();
-        readonly(py, v, &[self.r.localised.len(), 3]).map(Some)
-    }
-    /// The graph navigator's plan at each step: one (K, 2) array of the points it
-    /// aims along (K = 0: lost); None for the other controllers.
-    #[getter]
-    fn plans<'py>(&self, py: Python<'py>) -> Result<Option<Vec<Bound<'py, PyAny>>>> {
-        if self.r.localised.is_empty() {
-            return Ok(None);
-        }
-        let plan =
-            |l: &psdm_sim::Localised| readonly(py, l.plan.iter().flatten().copied().collect(), &[l.plan.len(), 2]);
-        self.r.localised.iter().map(plan).collect::<Result<_>>().map(Some)
-    }
-    /// The behaviour in control per step: 0 navigation, 1 avoidance, 2 recovery.
-    #[getter]
-    fn behaviours<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyAny>> {
-        readonly(py, self.r.behaviours.iter().map(|b| *b as u8).collect(), &[self.r.steps])
-    }
-    /// Steps taken.
-    #[getter]
-    fn steps(&self) -> usize {
-        self.r.steps
-    }
-    /// Simulated seconds taken.
-    #[getter]
-    fn time_secs(&self) -> f64 {
-        self.r.time_secs
-    }
-    /// Length of the path driven, m.
-    #[getter]
-    fn path_length_m(&self) -> f64 {
-        self.r.path_length_m
-    }
-    /// Steps that ended blocked by a wall or an obstacle.
-    #[getter]
-    fn collisions(&self) -> usize {
-        self.r.collisions
-    }
-    /// Steps in which the obstacle-avoidance layer was in charge.
-    #[getter]
-    fn avoidance_steps(&self) -> usize {
-        self.r.avoidance_steps
-    }
-    /// Steps in which the collision-recovery layer was in charge.
-    #[getter]
-    fn recovery_steps(&self) -> usize {
-        self.r.recovery_steps
-    }
-    /// Distance from the final pose to the goal's centre.
-    #[getter]
-    fn final_distance_m(&self) -> f64 {
-        self.r.final_distance_m
-    }
-    /// The metrics as a dict (no arrays).
-    fn metrics<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        let d = PyDict::new(py);
-        d.set_item("outcome", self.outcome())?;
-        d.set_item("reached", self.reached())?;
-        d.set_item("goal", &self.r.goal)?;
-        d.set_item("seed", self.seed)?;
-        d.set_item("steps", self.r.steps)?;
-        d.set_item("time_secs", self.r.time_secs)?;
-        d.set_item("path_length_m", self.r.path_length_m)?;
-        d.set_item("collisions", self.r.collisions)?;
-        d.set_item("avoidance_steps", self.r.avoidance_steps)?;
-        d.set_item("recovery_steps", self.r.recovery_steps)?;
-        d.set_item("final_distance_m", self.r.final_distance_m)?;
-        Ok(d)
-    }
-    fn __repr__(&self) -> String {
-        format!("TrialResult(outcome={:?}, steps={}, collisions={})", self.outcome(), self.r.steps, self.r.collisions)
-    }
-}
-
-/// Runs one trial from `start` (x, y, heading). `goal`: "home" (default), a route name,
-/// or (x, y, radius); `other_goals`: regions that end the trial as a wrong goal when
-/// the robot comes into one; `seed`: sensor and actuator noise (None: noise-free).
+/// One trial from `start`; `seed`: its noise (None: noise-free).
 #[pyfunction]
-#[pyo3(signature = (arena, controller, start, *, goal=None, other_goals=None, seed=None, max_steps=None))]
-#[allow(clippy::too_many_arguments)] // one per Python argument
-pub fn run_trial(
-    py: Python<'_>,
+#[allow(clippy::too_many_arguments)]
+pub fn run_trial<'py>(
+    py: Python<'py>,
     arena: &PyArena,
-    controller: &Bound<'_, PyAny>,
-    start: &Bound<'_, PyAny>,
-    goal: Option<&Bound<'_, PyAny>>,
-    other_goals: Option<&Bound<'_, PyAny>>,
+    controller: &Obj<'py>,
+    start: &Obj<'py>,
+    goal: Option<&Obj<'py>>,
+    other_goals: Option<Vec<Obj<'py>>>,
     seed: Option<i128>,
     max_steps: Option<i128>,
-) -> Result<PyTrialResult> {
-    let seed = seed.map(|s| convert::seed(s, "seed")).transpose()?;
-    let max_steps = natural_opt(max_steps, "max_steps")?;
-    let starts = vec![pose_arg(start, "start")?];
-    let ends = Ends { goal, other_goals, max_steps, kidnaps: vec![None] };
-    let mut out = trials(py, arena, controller, starts, vec![seed], ends)?;
-    Ok(out.remove(0))
+) -> Result<Bound<'py, PyDict>> {
+    let spec = spec(&arena.0, goal, other_goals, max_steps)?;
+    let spec = TrialSpec { start: convert::pose(start, "start")?, seed: convert::seed_opt(seed, "seed")?, ..spec };
+    Ok(run(py, arena, controller, vec![spec])?.remove(0))
 }
 
-/// Runs a batch of trials from `starts` (N, 3): natively and in parallel for a Teacher,
-/// a Navigator or a memory; one by one for a Python callable. `seeds`: None
-/// (noise-free), an int s (trial i gets s + i) or N ints. `kidnaps` (N, 4): trial
-/// i is carried to (x, y, heading) = row[1..4] before step row[0] (a step < 1: never).
+/// Trials from `starts` (N, 3); `seeds`: None, an int s (trial i gets s + i) or N
+/// ints; `kidnaps` (N, 4): trial i is carried to row[1..4] before step row[0].
 #[pyfunction]
-#[pyo3(signature = (arena, controller, starts, *, goal=None, other_goals=None, seeds=None, max_steps=None, kidnaps=None))]
-#[allow(clippy::too_many_arguments)] // one per Python argument
-pub fn run_trials(
-    py: Python<'_>,
+#[allow(clippy::too_many_arguments)]
+pub fn run_trials<'py>(
+    py: Python<'py>,
     arena: &PyArena,
-    controller: &Bound<'_, PyAny>,
-    starts: &Bound<'_, PyAny>,
-    goal: Option<&Bound<'_, PyAny>>,
-    other_goals: Option<&Bound<'_, PyAny>>,
-    seeds: Option<&Bound<'_, PyAny>>,
+    controller: &Obj<'py>,
+    starts: &Obj<'py>,
+    goal: Option<&Obj<'py>>,
+    other_goals: Option<Vec<Obj<'py>>>,
+    seeds: Option<&Obj<'py>>,
     max_steps: Option<i128>,
-    kidnaps: Option<&Bound<'_, PyAny>>,
-) -> Result<Vec<PyTrialResult>> {
-    let max_steps = natural_opt(max_steps, "max_steps")?;
+    kidnaps: Option<&Obj<'py>>,
+) -> Result<Vec<Bound<'py, PyDict>>> {
+    let base = spec(&arena.0, goal, other_goals, max_steps)?;
     let (flat, n) = floats(starts, "starts", 2, &[3])?;
-    let kidnaps = match kidnaps {
+    let kidnaps = match kidnaps.map(|k| floats(k, "kidnaps", 2, &[4])).transpose()? {
         None => vec![None; n],
-        Some(k) => {
-            let (rows, m) = floats(k, "kidnaps", 2, &[4])?;
-            if m != n {
-                let e = format!("kidnaps: expected {n} rows (one per start), got {m}");
-                return Err(crate::errors::DimensionError::new_err(e).into());
-            }
-            rows.chunks(4).map(|r| kidnap_of([r[0], r[1], r[2], r[3]])).collect::<psdm_sim::Result<Vec<_>>>()?
+        Some((_, m)) if m != n => {
+            return Err(DimensionError::new_err(format!("kidnaps: expected {n} rows (one per start), got {m}")).into());
+        }
+        Some((rows, _)) => {
+            rows.chunks(4).map(|r| kidnap_of([r[0], r[1], r[2], r[3]])).collect::<psdm_sim::Result<_>>()?
         }
     };
-    let poses: Vec<psdm_sim::Pose> = flat.chunks(3).map(|c| psdm_sim::Pose::new(c[0], c[1], c[2])).collect();
+    let seed = |x: i128| convert::seed(x, "seeds");
     let seeds = match seeds {
         None => TrialSeeds::None,
         Some(s) => match s.extract::<i128>() {
-            Ok(base) => TrialSeeds::From(convert::seed(base, "seeds")?),
-            Err(_) => TrialSeeds::Each(
-                s.extract::<Vec<i128>>()?.into_iter().map(|x| convert::seed(x, "seeds")).collect::<Result<_>>()?,
-            ),
+            Ok(b) => TrialSeeds::From(seed(b)?),
+            Err(_) => TrialSeeds::Each(s.extract::<Vec<i128>>()?.into_iter().map(seed).collect::<Result<_>>()?),
         },
     };
-    let seed_list = seeds.expand(n)?;
-    trials(py, arena, controller, poses, seed_list, Ends { goal, other_goals, max_steps, kidnaps })
+    let specs = (flat.chunks(3).zip(seeds.expand(n)?).zip(kidnaps)).map(|((s, seed), kidnap)| TrialSpec {
+        start: psdm_sim::Pose::new(s[0], s[1], s[2]),
+        seed,
+        kidnap,
+        ..base.clone()
+    });
+    run(py, arena, controller, specs.collect())
 }
 
-/// What ends every trial of a batch, as the Python arguments give it.
-struct Ends<'a, 'py> {
-    goal: Option<&'a Bound<'py, PyAny>>,
-    other_goals: Option<&'a Bound<'py, PyAny>>,
-    max_steps: Option<usize>,
-    /// Per trial, the kidnapping (step, pose), if any.
-    kidnaps: Vec<Option<(usize, psdm_sim::Pose)>>,
-}
-
-fn trials(
-    py: Python<'_>,
+fn run<'py>(
+    py: Python<'py>,
     arena: &PyArena,
-    controller: &Bound<'_, PyAny>,
-    starts: Vec<psdm_sim::Pose>,
-    seeds: Vec<Option<u64>>,
-    ends: Ends<'_, '_>,
-) -> Result<Vec<PyTrialResult>> {
+    controller: &Obj<'py>,
+    specs: Vec<TrialSpec>,
+) -> Result<Vec<Bound<'py, PyDict>>> {
     let a: Arc<Arena> = arena.0.clone();
-    let max_steps = ends.max_steps;
-    let (goal_name, region, others) = goals(&a, ends.goal, ends.other_goals)?;
-    let specs: Vec<TrialSpec> = starts
-        .iter()
-        .zip(&seeds)
-        .zip(&ends.kidnaps)
-        .map(|((s, seed), kidnap)| TrialSpec {
-            start: *s,
-            goal: region,
-            goal_name: goal_name.clone(),
-            other_goals: others.clone(),
-            seed: *seed,
-            max_steps,
-            kidnap: *kidnap,
-        })
-        .collect();
-    let results = match controller_arg(controller, &a)? {
-        Ctl::Native(c) => crate::threads::detach_long(py, || psdm_sim::run_trials(&a, &c, &specs))?,
-        Ctl::Callable(f) => {
-            let mut c = Callable { f, error: None };
+    let results = match native_controller(controller, &a)? {
+        Some(c) => crate::threads::detach_long(py, || psdm_sim::run_trials(&a, &c, &specs))?,
+        None => {
+            let mut c = Callable { f: controller.clone(), error: None };
             let mut out = Vec::with_capacity(specs.len());
             for s in &specs {
-                match psdm_sim::run_trial(&a, &mut c, s) {
-                    Ok(r) => out.push(r),
-                    Err(e) => return Err(c.error.take().map_or(Error::Sim(e), Error::Py)),
-                }
-                if let Some(e) = c.error.take() {
-                    return Err(e.into());
+                let r = psdm_sim::run_trial(&a, &mut c, s);
+                match (r, c.error.take()) {
+                    (_, Some(e)) => return Err(e.into()),
+                    (Err(e), None) => return Err(Error::Sim(e)),
+                    (Ok(r), None) => out.push(r),
                 }
             }
             out
         }
     };
-    Ok(results.into_iter().zip(seeds).map(|(r, seed)| PyTrialResult { r, seed }).collect())
+    results.into_iter().zip(&specs).map(|(r, s)| trial_dict(py, r, s.seed)).collect()
 }

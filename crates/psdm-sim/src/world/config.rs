@@ -18,6 +18,25 @@ pub enum Drive {
     Differential,
 }
 
+impl Drive {
+    /// The drive's name, as the arena file and the logs write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Drive::Ackermann => "ackermann",
+            Drive::Differential => "differential",
+        }
+    }
+
+    /// A drive by name: "ackermann" or "differential".
+    pub fn parse(name: &str) -> crate::Result<Drive> {
+        match name {
+            "ackermann" => Ok(Drive::Ackermann),
+            "differential" => Ok(Drive::Differential),
+            _ => Err(crate::SimError::argument("drive", format!("{name:?}: expected 'ackermann' or 'differential'"))),
+        }
+    }
+}
+
 /// A 2-D laser scanner at the body centre: `beams` rays over `fov_deg`
 /// (counter-clockwise from the heading; a full circle starts at the heading,
 /// a narrower field is centred on it), each reading the distance to the nearest
