@@ -268,3 +268,17 @@ def test_the_perception_layout_is_what_the_readings_are_made_of():
     raw = {"photo": np.log10(1 + r.photo / ref), "tilted": r.tilted, "ir": np.log10(1 + r.ir / ref)}
     for name, (start, stop) in groups.items():
         np.testing.assert_allclose(r.perception[start:stop], raw[name], rtol=1e-12, err_msg=name)
+
+
+def test_a_demonstration_of_another_perception_is_refused_by_name():
+    """Navigator.fit compares each Demonstration's layout with the navigator's,
+    whether the two differ in their values' names or in their number."""
+    rng = np.random.default_rng(0)
+    m = rng.normal(size=(30, 2))
+    plain = psdm.Demonstration(rng.normal(size=(30, 16)), m, layout=[("x", 0, 16, "1")])
+    with pytest.raises(psdm.ParameterError, match=r"demonstrations\[0\]: its perception is .*; the navigator's is"):
+        psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=8), [plain], layout=psdm.PERCEPTION_LAYOUT)
+    short = psdm.Demonstration(rng.normal(size=(30, 8)), m)
+    seed = psdm.Demonstration(rng.normal(size=(30, 16)), m)
+    with pytest.raises(psdm.ParameterError, match=r"demonstrations\[1\]: its perception is"):
+        psdm.Navigator.fit(psdm.SelfOrganizingSDM(locations=8), [seed, short])

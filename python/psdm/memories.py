@@ -276,7 +276,7 @@ class _SDM(_Saved):
 
     def get_params(self) -> dict[str, Any]:
         """Every constructor parameter, as a dict."""
-        return dict(self._native.info()["params"])
+        return dict(self._native.params())
 
     def __repr__(self) -> str:
         i = self._native.info()

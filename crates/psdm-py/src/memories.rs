@@ -182,11 +182,15 @@ impl PySdm {
         self.mem.lock().reset()
     }
 
-    /// The scalars: the parameters, the dims, the temperature, the steps trained.
+    /// Every parameter, as `get_params` gives them.
+    fn params<'py>(&self, py: Python<'py>) -> Out<'py> {
+        serialised(py, self.mem.lock().config())
+    }
+
+    /// The scalars: the dims, the temperature, the steps trained, the history.
     fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
         let g = self.mem.lock();
         let (c, d) = (g.config(), PyDict::new(py));
-        d.set_item("params", serialised(py, c)?)?;
         d.set_item("locations", c.locations)?;
         d.set_item("input_dim", c.input_dim)?;
         d.set_item("output_dim", c.output_dim)?;

@@ -6,7 +6,7 @@ use std::sync::{Mutex, MutexGuard};
 
 use psdm_core::{Memory, Model};
 use psdm_sim::navigator::file as navigator_file;
-use psdm_sim::{Controller, DestinationConfig, DestinationMode, Layout, Navigator, Region, Scaler, TrainingDemo};
+use psdm_sim::{Controller, DestinationMode, Layout, Navigator, Region, Scaler, TrainingDemo};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
@@ -47,20 +47,18 @@ type DemoArgs<'py> = (Obj<'py>, Obj<'py>, Option<Obj<'py>>, Option<String>, Opti
 
 fn training_demo(i: usize, d: DemoArgs<'_>, layout: &Layout) -> Result<TrainingDemo> {
     let (p, m, pose, route, own) = d;
-    if let Some(own) = own.map(|l| layout_of(l, &format!("demonstrations[{i}]: layout"))).transpose()?
-        && own != *layout
-    {
-        let (a, b) = (own.describe(), layout.describe());
-        return Err(ParameterError::new_err(format!(
-            "demonstrations[{i}]: its perception is {a}; the navigator's is {b}"
-        ))
-        .into());
-    }
-    let perception = floats(&p, &format!("demonstration {i}: perceptions"), 2, &[layout.dim()])?.0;
+    let own = own.map(|l| layout_of(l, &format!("demonstrations[{i}]: layout"))).transpose()?;
+    let n = own.as_ref().map_or(layout.dim(), Layout::dim);
+    let perception = floats(&p, &format!("demonstration {i}: perceptions"), 2, &[n])?.0;
     let motor = floats(&m, &format!("demonstration {i}: motors"), 2, &[2])?.0;
-    let Some(pose) = pose else { return Ok(TrainingDemo { perception, motor, route, ..TrainingDemo::default() }) };
-    let what = format!("demonstration {i}: pose");
-    Ok(TrainingDemo::with_poses(perception, motor, &floats(&pose, &what, 2, &[3])?.0, route, &what)?)
+    let d = match pose {
+        None => TrainingDemo { perception, motor, route, ..TrainingDemo::default() },
+        Some(pose) => {
+            let what = format!("demonstration {i}: pose");
+            TrainingDemo::with_poses(perception, motor, &floats(&pose, &what, 2, &[3])?.0, route, &what)?
+        }
+    };
+    Ok(TrainingDemo { layout: own, ..d })
 }
 
 fn scaler(center: Option<&Obj<'_>>, scale: Option<&Obj<'_>>, dim: usize, what: &str) -> Result<Scaler> {
@@ -126,17 +124,7 @@ impl PyNavigator {
             layout_opt(layout, "layout")?.unwrap_or_else(|| Layout::for_dim(if context_lag == 0 { n } else { n / 2 }));
         let data =
             demos.into_iter().enumerate().map(|(i, d)| training_demo(i, d, &layout)).collect::<Result<Vec<_>>>()?;
-        let dest = match (destination, radius_m) {
-            (None, Some(_)) => {
-                let e = "destination_radius_m: only used with destination='belief', 'goal' or 'graph'";
-                return Err(ParameterError::new_err(e).into());
-            }
-            (None, None) => None,
-            (Some(s), r) => {
-                let d = DestinationConfig::default();
-                Some((DestinationMode::parse(s)?, DestinationConfig { radius_m: r.unwrap_or(d.radius_m), ..d }))
-            }
-        };
+        let dest = DestinationMode::chosen(destination, radius_m)?;
         let nav = detach_long(py, || Navigator::fit(template.as_ref(), &data, epochs, context_lag, dest, &layout))?;
         write_back(memory, nav.memory.as_ref());
         Ok(PyNavigator(Mutex::new(nav)))

@@ -5,14 +5,14 @@
 use std::sync::Arc;
 
 use psdm_sim::{
-    Arena, Controller, Driver, Navigator, Observation, PurePursuit, Region, Scaler, TrialResult, TrialSeeds, TrialSpec,
-    kidnap_of,
+    Arena, Controller, Driver, Navigator, Observation, PurePursuit, Region, TrialResult, TrialSeeds, TrialSpec,
+    kidnaps_of,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::convert::{self, Obj, floats, natural_opt, owned, readonly, table};
-use crate::errors::{DimensionError, Error, NonFiniteError, ParameterError, Result};
+use crate::errors::{Error, NonFiniteError, ParameterError, Result};
 use crate::lookup::PyNearest;
 use crate::memories::PySdm;
 use crate::navigator::{PyNavigator, memory_of};
@@ -73,12 +73,7 @@ fn native_controller(obj: &Obj<'_>, arena: &Arena) -> Result<Option<Driver>> {
         return Ok(Some(Driver::Navigator(Box::new(n.get().lock().clone()))));
     }
     if obj.cast::<PySdm>().is_ok() || obj.cast::<PyNearest>().is_ok() {
-        let mem = memory_of(obj)?;
-        let n = mem.dims().0;
-        let mut nav = Navigator::new(mem, Scaler::identity(n), Scaler::identity(2), 0)?;
-        if n == arena.body.layout.dim() {
-            nav.set_layout(arena.body.layout.clone())?;
-        }
+        let nav = Navigator::bare(memory_of(obj)?, arena)?;
         return Ok(Some(Driver::Navigator(Box::new(nav))));
     }
     if obj.is_callable() {
@@ -186,14 +181,9 @@ pub fn run_trials<'py>(
 ) -> Result<Vec<Bound<'py, PyDict>>> {
     let base = spec(&arena.0, goal, other_goals, max_steps)?;
     let (flat, n) = floats(starts, "starts", 2, &[3])?;
-    let kidnaps = match kidnaps.map(|k| floats(k, "kidnaps", 2, &[4])).transpose()? {
+    let kidnaps = match kidnaps {
         None => vec![None; n],
-        Some((_, m)) if m != n => {
-            return Err(DimensionError::new_err(format!("kidnaps: expected {n} rows (one per start), got {m}")).into());
-        }
-        Some((rows, _)) => {
-            rows.chunks(4).map(|r| kidnap_of([r[0], r[1], r[2], r[3]])).collect::<psdm_sim::Result<_>>()?
-        }
+        Some(k) => kidnaps_of(&floats(k, "kidnaps", 2, &[4])?.0, n)?,
     };
     let seed = |x: i128| convert::seed(x, "seeds");
     let seeds = match seeds {

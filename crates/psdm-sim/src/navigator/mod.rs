@@ -55,6 +55,9 @@ pub struct TrainingDemo {
     /// navigator's landmarks are fitted facing it (else facing the nodes'
     /// direction of travel).
     pub heading: Option<Vec<f64>>,
+    /// What its perception's values are, if it says: fitting checks it is the
+    /// navigator's.
+    pub layout: Option<Layout>,
 }
 
 impl TrainingDemo {
@@ -75,7 +78,7 @@ impl TrainingDemo {
         let xy: Vec<f64> = poses.chunks(3).flat_map(|r| [r[0], r[1]]).collect();
         let end = Some([xy[2 * (tp - 1)], xy[2 * (tp - 1) + 1]]);
         let heading = Some(poses.chunks(3).map(|r| r[2]).collect());
-        Ok(TrainingDemo { perception, motor, end, route, xy: Some(xy), heading })
+        Ok(TrainingDemo { perception, motor, end, route, xy: Some(xy), heading, layout: None })
     }
 }
 
@@ -236,6 +239,23 @@ impl DestinationMode {
                 format!("'{other}': expected 'belief', 'goal', 'graph' or 'recognise'"),
             )),
         }
+    }
+
+    /// The destinations to fit with, as a caller names them: a mode's name (None:
+    /// none), and the radius that groups demonstration ends (None: the default),
+    /// which only a mode uses.
+    pub fn chosen(mode: Option<&str>, radius_m: Option<f64>) -> Result<Option<(DestinationMode, DestinationConfig)>> {
+        let Some(mode) = mode else {
+            return match radius_m {
+                None => Ok(None),
+                Some(_) => Err(SimError::argument(
+                    "destination_radius_m",
+                    "only used with destination='belief', 'goal' or 'graph'",
+                )),
+            };
+        };
+        let d = DestinationConfig::default();
+        Ok(Some((DestinationMode::parse(mode)?, DestinationConfig { radius_m: radius_m.unwrap_or(d.radius_m), ..d })))
     }
 }
 
@@ -556,6 +576,18 @@ impl Navigator {
         Navigator::build(memory, perception, motor, context_lag, None)
     }
 
+    /// A memory that drives `arena`'s robot as it is: identity scalers, no
+    /// context, and the robot's perception layout when the memory reads as many
+    /// values.
+    pub fn bare(memory: Box<dyn Memory>, arena: &crate::world::arena::Arena) -> Result<Navigator> {
+        let n = memory.dims().0;
+        let mut nav = Navigator::new(memory, Scaler::identity(n), Scaler::identity(2), 0)?;
+        if n == arena.body.layout.dim() {
+            nav.set_layout(arena.body.layout.clone())?;
+        }
+        Ok(nav)
+    }
+
     /// A navigator whose address ends in a destination code (see [`DestinationSetup`]).
     pub fn with_destinations(
         memory: Box<dyn Memory>,
@@ -697,6 +729,13 @@ impl Navigator {
                     layout.describe()
                 ),
             ));
+        }
+        for (i, d) in demos.iter().enumerate() {
+            if let Some(own) = d.layout.as_ref().filter(|own| *own != layout) {
+                let (a, b) = (own.describe(), layout.describe());
+                let e = format!("its perception is {a}; the navigator's is {b}");
+                return Err(SimError::argument(&format!("demonstrations[{i}]"), e));
+            }
         }
         let (ps, ms, scaled) = scale_demonstrations(demos, dim)?;
         // The positions of every training step, when every demonstration has them.

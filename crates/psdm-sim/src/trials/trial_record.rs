@@ -94,6 +94,16 @@ pub fn kidnap_of(row: [f64; 4]) -> crate::error::Result<Option<(usize, Pose)>> {
     Ok(Some((step as usize, Pose::new(x, y, heading))))
 }
 
+/// The kidnappings of `n` trials from `rows` (one row of four per trial, row-major,
+/// as [`kidnap_of`] reads each).
+pub fn kidnaps_of(rows: &[f64], n: usize) -> crate::error::Result<Vec<Option<(usize, Pose)>>> {
+    if rows.len() != 4 * n {
+        let got = format!("{} rows", rows.len() / 4);
+        return Err(psdm_core::CoreError::dimension("kidnaps", format!("{n} rows (one per start)"), got).into());
+    }
+    rows.chunks(4).map(|r| kidnap_of([r[0], r[1], r[2], r[3]])).collect()
+}
+
 /// One trial to run.
 #[derive(Clone, Debug)]
 pub struct TrialSpec {
