@@ -150,6 +150,9 @@ def test_the_replay_shows_where_the_graph_navigator_believes_it_is(tmp_path, are
     err = np.hypot(*(est[sure, :2] - res.poses[:-1][sure, :2]).T)
     assert np.median(err) < 0.3, np.median(err)
     assert any(len(p) for p in plans) and all(p.ndim == 2 and p.shape[1] == 2 for p in plans)
+    # Where it is sure of itself it has a plan, which starts near where it believes it is.
+    near = [len(p) > 0 and np.hypot(*(p[0] - e[:2])) < 1.0 for p, e, s in zip(plans, est, sure, strict=True) if s]
+    assert np.mean(near) > 0.8, np.mean(near)
     # A navigator that does not localise itself records none.
     plain = psdm.run_trial(arena, psdm.Teacher(arena, "C"), arena.start_pose("C"), goal="C", seed=3)
     assert plain.estimates is None and plain.plans is None

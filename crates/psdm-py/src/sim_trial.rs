@@ -139,7 +139,10 @@ pub fn trial_dict<'py>(py: Python<'py>, r: TrialResult, seed: Option<u64>) -> Re
         let est: Vec<[f64; 3]> = r.localised.iter().map(|l| l.estimate.unwrap_or([f64::NAN; 3])).collect();
         d.set_item("estimates", table(py, &est)?)?;
         let points: Vec<[f64; 2]> = r.localised.iter().flat_map(|l| l.plan.iter().copied()).collect();
-        let offsets = std::iter::once(0).chain(r.localised.iter().scan(0, |n, l| Some(*n + l.plan.len() as i64)));
+        let offsets = std::iter::once(0).chain(r.localised.iter().scan(0, |n, l| {
+            *n += l.plan.len() as i64;
+            Some(*n)
+        }));
         d.set_item("plan_points", table(py, &points)?)?;
         d.set_item("plan_offsets", readonly(py, offsets.collect(), &[r.localised.len() + 1])?)?;
     }
