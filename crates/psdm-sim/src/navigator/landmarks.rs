@@ -25,6 +25,8 @@ use crate::world::sensors::lambert;
 const MAX_BEACONS: usize = 8;
 const WIDEN_M: f64 = 5.0;
 const GRID_M: f64 = 0.5;
+/// Candidate sources a search weighs at once ([`drops`]).
+const LANES: usize = 4;
 
 /// The sensors' geometry the landmarks are fitted and predicted with: the seed's
 /// photoreceptors and IR receivers (the default sensors and robot, as every arena
@@ -146,7 +148,8 @@ impl Landmarks {
             poses.iter().map(|&p| model.receptors(p, &model.mounts.photo)).collect();
         let ir_rx: Vec<[Receptor; IRS]> = poses.iter().map(|&p| model.receptors(p, &model.mounts.ir)).collect();
         let explained0 = vec![[0.0; PHOTOS]; poses.len()];
-        let light = fit_source(&model, &photo_rx, &photo_obs, &explained0, region, |p, c| model.photo_gain(p, c));
+        let (photo, ir) = (|p: &_, c| model.photo_gain(p, c), |p: &_, c| model.ir_gain(p, c));
+        let light = fit_source(&model, &photo_rx, &photo_obs, &explained0, region, photo);
         let (light, has_light) = match light {
             Some((src, _)) => (src, true),
             None => (([0.0, 0.0], 0.0), false),
@@ -155,8 +158,7 @@ impl Landmarks {
         let mut explained: Vec<[f64; IRS]> = vec![[0.0; IRS]; poses.len()];
         let mut remaining = squared_error(&model, &ir_obs, &explained);
         for _ in 0..MAX_BEACONS {
-            let Some(((c, k), e)) = fit_source(&model, &ir_rx, &ir_obs, &explained, region, |p, c| model.ir_gain(p, c))
-            else {
+            let Some(((c, k), e)) = fit_source(&model, &ir_rx, &ir_obs, &explained, region, ir) else {
                 break;
             };
             if e > 0.95 * remaining {
@@ -184,8 +186,7 @@ impl Landmarks {
                     })
                     .collect();
                 let near = [c[0] - 2.0, c[1] - 2.0, c[0] + 2.0, c[1] + 2.0];
-                if let Some(((c2, k2), e)) =
-                    fit_source(&model, &ir_rx, &ir_obs, &others, near, |p, c| model.ir_gain(p, c))
+                if let Some(((c2, k2), e)) = fit_source(&model, &ir_rx, &ir_obs, &others, near, ir)
                     && e < remaining
                 {
                     explained = others
@@ -284,20 +285,8 @@ fn fit_source<const N: usize>(
         obs.iter().zip(explained).map(|(o, e)| std::array::from_fn(|j| m.expand(o[j]) - e[j])).collect();
     let w: Vec<[f64; N]> =
         obs.iter().map(|o| std::array::from_fn(|j| 1.0 / (m.reference_intensity + m.expand(o[j])).powi(2))).collect();
-    let fast = |c: [f64; 2]| -> (f64, f64) {
-        let (mut num, mut den) = (0.0, 0.0);
-        for ((p, ri), wi) in poses.iter().zip(&r).zip(&w) {
-            let g = gain(p, c);
-            for j in 0..N {
-                num += wi[j] * g[j] * ri[j];
-                den += wi[j] * g[j] * g[j];
-            }
-        }
-        // The weighted error falls by num^2 / den at k = num / den (k > 0 only).
-        if den > 0.0 && num > 0.0 { (-num * num / den, num / den) } else { (0.0, 0.0) }
-    };
-    let c = search(region, |c| fast(c).0);
-    let (_, k0) = fast(c);
+    let c = search(region, |cs| drops(poses, &r, &w, &gain, cs).map(|d| d.0));
+    let (_, k0) = drops(poses, &r, &w, &gain, [c])[0];
     if k0.is_nan() || k0 <= 0.0 {
         return None;
     }
@@ -330,15 +319,48 @@ fn fit_source<const N: usize>(
     Some(((c, k), err(k)))
 }
 
+/// For each candidate position `cs[l]`: how much a source there lowers the
+/// weighted squared error of the raw residuals `r` (weights `w`) at its best
+/// intensity, as (minus the drop, the intensity) ((0, 0) if no intensity > 0
+/// helps): the error falls by num^2 / den at k = num / den. Each lane adds its
+/// terms in the same order whatever L, so a candidate gets the same bits alone
+/// or among others; a search weighs LANES at once, whose chains of sums the CPU
+/// overlaps.
+fn drops<const N: usize, const L: usize>(
+    poses: &[[Receptor; N]],
+    r: &[[f64; N]],
+    w: &[[f64; N]],
+    gain: &impl Fn(&[Receptor; N], [f64; 2]) -> [f64; N],
+    cs: [[f64; 2]; L],
+) -> [(f64, f64); L] {
+    let (mut num, mut den) = ([0.0; L], [0.0; L]);
+    for ((p, ri), wi) in poses.iter().zip(r).zip(w) {
+        let g: [[f64; N]; L] = cs.map(|c| gain(p, c));
+        for j in 0..N {
+            for l in 0..L {
+                num[l] += wi[j] * g[l][j] * ri[j];
+                den[l] += wi[j] * g[l][j] * g[l][j];
+            }
+        }
+    }
+    std::array::from_fn(|l| {
+        let (n, d) = (num[l], den[l]);
+        if d > 0.0 && n > 0.0 { (-n * n / d, n / d) } else { (0.0, 0.0) }
+    })
+}
+
 /// The point of `region` (x0, y0, x1, y1) with the least `err`: a grid of GRID_M,
 /// then two finer grids around the best point. Ties go to the first point.
-fn search(region: [f64; 4], err: impl Fn([f64; 2]) -> f64 + Sync) -> [f64; 2] {
+/// `err` weighs LANES points at once (the last batch of a grid padded with its
+/// last point).
+fn search(region: [f64; 4], err: impl Fn([[f64; 2]; LANES]) -> [f64; LANES] + Sync) -> [f64; 2] {
     let grid = |x0: f64, y0: f64, x1: f64, y1: f64, step: f64| -> [f64; 2] {
         let nx = ((x1 - x0) / step).ceil() as usize + 1;
         let ny = ((y1 - y0) / step).ceil() as usize + 1;
         let pts: Vec<[f64; 2]> =
             (0..nx).flat_map(|i| (0..ny).map(move |j| [x0 + i as f64 * step, y0 + j as f64 * step])).collect();
-        let errs: Vec<f64> = pts.par_iter().map(|&p| err(p)).collect();
+        let batch = |b: &[[f64; 2]]| err(std::array::from_fn(|l| b[l.min(b.len() - 1)]));
+        let errs: Vec<f64> = pts.par_chunks(LANES).flat_map_iter(|b| batch(b).into_iter().take(b.len())).collect();
         let mut best = 0;
         for (i, e) in errs.iter().enumerate() {
             if e < &errs[best] {
@@ -353,4 +375,87 @@ fn search(region: [f64; 4], err: impl Fn([f64; 2]) -> f64 + Sync) -> [f64; 2] {
         p = grid(p[0] - r, p[1] - r, p[0] + r, p[1] + r, step);
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use psdm_core::rng::Rng;
+
+    /// The seed's receptors at random poses, with residuals and weights.
+    struct Scene<const N: usize> {
+        rx: Vec<[Receptor; N]>,
+        r: Vec<[f64; N]>,
+        w: Vec<[f64; N]>,
+    }
+
+    fn scene<const N: usize>(rng: &mut Rng, n: usize, dirs: &[(f64, f64); N], model: &SensorModel) -> Scene<N> {
+        let mut pose = || [6.0 * rng.uniform(), 6.0 * rng.uniform(), 6.3 * rng.uniform()];
+        let rx = (0..n).map(|_| model.receptors(pose(), dirs)).collect();
+        let r = (0..n).map(|_| std::array::from_fn(|_| rng.uniform() - 0.3)).collect();
+        let w = (0..n).map(|_| std::array::from_fn(|_| 0.5 + rng.uniform())).collect();
+        Scene { rx, r, w }
+    }
+
+    fn candidates(rng: &mut Rng) -> [[f64; 2]; LANES] {
+        std::array::from_fn(|_| [-2.0 + 10.0 * rng.uniform(), -2.0 + 10.0 * rng.uniform()])
+    }
+
+    #[test]
+    fn candidates_weighed_side_by_side_get_the_bits_of_each_alone() {
+        let model = SensorModel::seed(&Layout::seed()).unwrap();
+        let mut rng = Rng::new(7);
+        let ir = scene(&mut rng, 300, &model.mounts.ir, &model);
+        let photo = scene(&mut rng, 300, &model.mounts.photo, &model);
+        for _ in 0..50 {
+            let cs = candidates(&mut rng);
+            let gain = |p: &_, c| model.ir_gain(p, c);
+            let together = drops(&ir.rx, &ir.r, &ir.w, &gain, cs);
+            for (l, c) in cs.iter().enumerate() {
+                let alone = drops(&ir.rx, &ir.r, &ir.w, &gain, [*c])[0];
+                assert_eq!((together[l].0.to_bits(), together[l].1.to_bits()), (alone.0.to_bits(), alone.1.to_bits()));
+            }
+            let gain = |p: &_, c| model.photo_gain(p, c);
+            let together = drops(&photo.rx, &photo.r, &photo.w, &gain, cs);
+            for (l, c) in cs.iter().enumerate() {
+                let alone = drops(&photo.rx, &photo.r, &photo.w, &gain, [*c])[0];
+                assert_eq!((together[l].0.to_bits(), together[l].1.to_bits()), (alone.0.to_bits(), alone.1.to_bits()));
+            }
+        }
+    }
+
+    #[test]
+    fn the_batched_search_finds_the_point_a_scan_of_one_at_a_time_finds() {
+        let model = SensorModel::seed(&Layout::seed()).unwrap();
+        let mut rng = Rng::new(11);
+        let ir = scene(&mut rng, 200, &model.mounts.ir, &model);
+        let gain = |p: &_, c| model.ir_gain(p, c);
+        let err = |c: [f64; 2]| drops(&ir.rx, &ir.r, &ir.w, &gain, [c])[0].0;
+        // The search as a scan of every point, one at a time, ties to the first.
+        let grid = |x0: f64, y0: f64, x1: f64, y1: f64, step: f64| -> [f64; 2] {
+            let nx = ((x1 - x0) / step).ceil() as usize + 1;
+            let ny = ((y1 - y0) / step).ceil() as usize + 1;
+            let mut best = ([x0, y0], f64::INFINITY);
+            for i in 0..nx {
+                for j in 0..ny {
+                    let p = [x0 + i as f64 * step, y0 + j as f64 * step];
+                    let e = err(p);
+                    if e < best.1 {
+                        best = (p, e);
+                    }
+                }
+            }
+            best.0
+        };
+        // Regions whose grids leave 0 to 3 points in the last batch.
+        for region in [[-1.0, -1.0, 7.0, 7.0], [-1.3, -0.7, 6.2, 7.9], [0.0, 0.0, 1.0, 1.5], [2.0, 2.0, 2.4, 3.1]] {
+            let mut want = grid(region[0], region[1], region[2], region[3], GRID_M);
+            for step in [GRID_M / 5.0, GRID_M / 25.0] {
+                let h = step * 5.0;
+                want = grid(want[0] - h, want[1] - h, want[0] + h, want[1] + h, step);
+            }
+            let got = search(region, |cs| drops(&ir.rx, &ir.r, &ir.w, &gain, cs).map(|d| d.0));
+            assert_eq!(got, want, "{region:?}");
+        }
+    }
 }
