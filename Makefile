@@ -90,6 +90,7 @@ bench: venv-test build
 	VENV=$(VENV) bash benches/install_sdm.sh
 	$(PY) benches/bench_memories.py
 	$(PY) benches/bench_navigators.py
+	$(PY) benches/bench_calls.py
 	$(PY) benches/bench_recall.py
 	cargo bench -p psdm-core --bench kanerva_scan
 	cargo bench -p psdm-core --bench sdm_train

@@ -85,9 +85,17 @@ def model_bytes(obj: Any) -> bytes:
 
 
 class _Saved:
-    """What every memory shares: the native handle, its metadata and model file."""
+    """What every memory shares: the native handle, its metadata and model file.
+    What a memory cannot change (its sizes) is read from the handle once."""
 
     _native: Any
+
+    def _fixed(self, name: str) -> Any:
+        """One of the handle's values the memory cannot change (its sizes), read once."""
+        fixed = self.__dict__.get("_fixed_info")
+        if fixed is None:
+            fixed = self.__dict__["_fixed_info"] = self._native.info()
+        return fixed[name]
 
     @property
     def metadata(self) -> Any:
@@ -150,27 +158,27 @@ class KanervaSDM(_Saved):
     @property
     def locations(self) -> int:
         """m, the number of hard locations."""
-        return int(self._native.info()["locations"])
+        return int(self._fixed("locations"))
 
     @property
     def address_bits(self) -> int:
         """n, the bits of an address."""
-        return int(self._native.info()["address_bits"])
+        return int(self._fixed("address_bits"))
 
     @property
     def data_bits(self) -> int:
         """k, the bits of a stored word."""
-        return int(self._native.info()["data_bits"])
+        return int(self._fixed("data_bits"))
 
     @property
     def radius(self) -> int:
         """The activation radius D (Hamming distance, inclusive)."""
-        return int(self._native.info()["radius"])
+        return int(self._fixed("radius"))
 
     @property
     def seed(self) -> int:
         """The seed the hard locations were drawn with."""
-        return int(self._native.info()["seed"])
+        return int(self._fixed("seed"))
 
     @property
     def addresses(self) -> npt.NDArray[np.uint8]:
@@ -262,17 +270,17 @@ class _SDM(_Saved):
     @property
     def locations(self) -> int:
         """m, the number of locations."""
-        return int(self._native.info()["locations"])
+        return int(self._fixed("locations"))
 
     @property
     def input_dim(self) -> int:
         """n, the length of an address."""
-        return int(self._native.info()["input_dim"])
+        return int(self._fixed("input_dim"))
 
     @property
     def output_dim(self) -> int:
         """k, the length of a motor command."""
-        return int(self._native.info()["output_dim"])
+        return int(self._fixed("output_dim"))
 
     def get_params(self) -> dict[str, Any]:
         """Every constructor parameter, as a dict."""
@@ -377,7 +385,7 @@ class PredictiveSDM(_SDM):
         """How many past perceptions (offsets 1..history) predict the current action;
         the memory has history + 1 motor banks.
         """
-        return int(self._native.info()["history"])
+        return int(self._fixed("history"))
 
     @property
     def banks(self) -> _F64:
@@ -420,12 +428,12 @@ class NearestNeighbour(_Saved):
     @property
     def input_dim(self) -> int:
         """n, the length of a perception."""
-        return int(self._native.info()["input_dim"])
+        return int(self._fixed("input_dim"))
 
     @property
     def output_dim(self) -> int:
         """k, the length of a motor command."""
-        return int(self._native.info()["output_dim"])
+        return int(self._fixed("output_dim"))
 
     def __len__(self) -> int:
         return int(self._native.info()["stored"])
