@@ -252,3 +252,13 @@ def test_recognise_votes_for_three_seconds_then_holds_the_winner(tmp_path, demos
     assert back.destination == "recognise"
     again = psdm.run_trial(arena, back, arena.start_pose(route), seed=3, max_steps=80)
     np.testing.assert_array_equal(again.poses, res.poses)
+
+
+def test_the_memory_a_destination_navigator_fits_reads_its_new_width(demos):
+    """Navigator.fit fits the memory in place with one more input per destination:
+    its sizes, read before the fit, are read again after it."""
+    mem = psdm.PredictiveSDM(locations=200, history=8)
+    assert mem.input_dim == 16
+    nav = psdm.Navigator.fit(mem, demos, destination="belief")
+    assert mem.input_dim == 16 + len(nav.destinations) == mem.addresses.shape[1]
+    assert nav.memory.input_dim == mem.input_dim and mem.locations == 200

@@ -86,7 +86,8 @@ def model_bytes(obj: Any) -> bytes:
 
 class _Saved:
     """What every memory shares: the native handle, its metadata and model file.
-    What a memory cannot change (its sizes) is read from the handle once."""
+    What a memory's own calls cannot change (its sizes) is read from the handle
+    once."""
 
     _native: Any
 
@@ -96,6 +97,11 @@ class _Saved:
         if fixed is None:
             fixed = self.__dict__["_fixed_info"] = self._native.info()
         return fixed[name]
+
+    def _replaced(self) -> None:
+        """The handle now holds another memory (`Navigator.fit` fitted one of wider
+        input in its place): its sizes are read again."""
+        self.__dict__.pop("_fixed_info", None)
 
     @property
     def metadata(self) -> Any:

@@ -118,6 +118,7 @@ class Navigator:
         if layout is None and demos and demos[0][4] is not None:
             layout = demos[0][4]
         nav = _psdm.Navigator.fit(handle, demos, epochs, context_lag, destination, destination_radius_m, layout)
+        memory._replaced()
         return Navigator._of(nav)
 
     def _info(self) -> dict[str, Any]:
