@@ -54,6 +54,44 @@ pub struct Localiser {
     w_fast: f64,
     /// The estimate after the last step, and the weight within its cluster.
     estimate: Option<([f64; 3], f64)>,
+    /// The step's squared distances of the perception to the nodes', each
+    /// computed the first time a particle looks at its node.
+    d2: NodeDistances,
+}
+
+/// Squared perception distances to the nodes, each computed at most once per
+/// step and only where asked (the same value as computing every one).
+#[derive(Clone, Debug, Default)]
+struct NodeDistances {
+    value: Vec<f64>,
+    /// The step each value was computed at.
+    at: Vec<u32>,
+    step: u32,
+}
+
+impl NodeDistances {
+    /// A new step: every value is stale.
+    fn start(&mut self, nodes: usize) {
+        if self.at.len() != nodes || self.step == u32::MAX {
+            (self.value, self.at, self.step) = (vec![0.0; nodes], vec![0; nodes], 0);
+        }
+        self.step += 1;
+    }
+
+    fn get(&mut self, graph: &RouteGraph, perception: &[f64], u: usize) -> f64 {
+        if self.at[u] != self.step {
+            (self.value[u], self.at[u]) = (sq_dist(perception, graph.perception(u)), self.step);
+        }
+        self.value[u]
+    }
+
+    /// Every node's value.
+    fn all(&mut self, graph: &RouteGraph, perception: &[f64]) -> &[f64] {
+        for u in 0..self.value.len() {
+            self.get(graph, perception, u);
+        }
+        &self.value
+    }
 }
 
 impl Localiser {
@@ -66,6 +104,7 @@ impl Localiser {
             w_slow: 0.0,
             w_fast: 0.0,
             estimate: None,
+            d2: NodeDistances::default(),
         };
         l.reset(graph);
         l
@@ -132,11 +171,11 @@ impl Localiser {
         let c = &graph.config;
         self.loglik.resize(self.particles.len(), 0.0);
         let weigh = landmarks.map(|l| Weigh::new(l, raw));
-        // The perception's squared distance to every node's, once per step.
-        let d2: Vec<f64> = (0..graph.nodes.len()).map(|u| sq_dist(perception, graph.perception(u))).collect();
+        // The perception's squared distance to the nodes the particles match.
+        self.d2.start(graph.nodes.len());
         for (p, ll) in self.particles.iter().zip(self.loglik.iter_mut()) {
             let mut best = f64::INFINITY;
-            graph.matching(*p, |u| best = best.min(d2[u]));
+            graph.matching(*p, |u| best = best.min(self.d2.get(graph, perception, u)));
             // The appearance along the routes, relative to a pose off them.
             let appearance = if best.is_finite() {
                 let z = (best.sqrt() / tau).min(WORST_SIGMAS);
@@ -179,7 +218,11 @@ impl Localiser {
         let n = (len / 2).max(c.particles);
         let m = ((fresh * n as f64).round() as usize).min(n);
         let mut next = systematic(&self.particles, &w, n - m, self.rng.uniform());
-        next.extend(self.fresh(graph, &d2, m / 2));
+        if m / 2 > 0 {
+            let mut d2 = std::mem::take(&mut self.d2);
+            next.extend(self.fresh(graph, d2.all(graph, perception), m / 2));
+            self.d2 = d2;
+        }
         next.extend(self.fresh_anywhere(graph, weigh.as_ref(), m - m / 2));
         self.particles = next;
         self.logw = vec![0.0; self.particles.len()];
