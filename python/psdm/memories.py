@@ -8,6 +8,7 @@ released. A memory pickles through its model file (checksummed, checked on load)
 from __future__ import annotations
 
 import os
+import tempfile
 from collections.abc import Iterable, Sequence
 from typing import Any, Literal, Protocol, TypeAlias, TypeVar
 
@@ -33,8 +34,21 @@ class _HasArrays(Protocol):
 Demos: TypeAlias = _Floats | _HasArrays | Iterable[tuple[_Floats, _Floats] | _HasArrays]
 
 
-def _is_demo(x: object) -> bool:
+def is_demonstration(x: object) -> bool:
+    """Whether `x` is a demonstration object: it has `.perception` and `.motor`."""
     return hasattr(x, "perception") and hasattr(x, "motor")
+
+
+def demonstration_pair(i: int, item: Any) -> tuple[Any, Any]:
+    """(perceptions, motors) of demonstration `i`: a (P, M) pair or an object with
+    ``.perception`` and ``.motor``."""
+    if is_demonstration(item):
+        return item.perception, item.motor
+    if isinstance(item, tuple) and len(item) == 2:
+        return item[0], item[1]
+    raise ParameterError(
+        f"demonstration {i}: expected a (perceptions, motors) pair or an object with .perception and .motor"
+    )
 
 
 def demonstration_pairs(data: Any, motors: Any = None) -> list[tuple[Any, Any]]:
@@ -42,21 +56,11 @@ def demonstration_pairs(data: Any, motors: Any = None) -> list[tuple[Any, Any]]:
     ``.perception`` and ``.motor``, as a list of (perceptions, motors) pairs."""
     if motors is not None:
         return [(data, motors)]
-    if _is_demo(data):
-        return [(data.perception, data.motor)]
+    if is_demonstration(data):
+        return [demonstration_pair(0, data)]
     if hasattr(data, "ndim"):
         raise ParameterError("motors: missing; call fit(P, M) with both arrays, or fit([(P1, M1), (P2, M2), ...])")
-    pairs = []
-    for i, item in enumerate(data):
-        if _is_demo(item):
-            pairs.append((item.perception, item.motor))
-        elif isinstance(item, tuple) and len(item) == 2:
-            pairs.append(item)
-        else:
-            raise ParameterError(
-                f"demonstration {i}: expected a (perceptions, motors) pair or an object with .perception and .motor"
-            )
-    return pairs
+    return [demonstration_pair(i, item) for i, item in enumerate(data)]
 
 
 def _from_model_bytes(blob: bytes) -> Any:
@@ -64,8 +68,6 @@ def _from_model_bytes(blob: bytes) -> Any:
 
 
 def _through_file(blob: bytes, loader: Any) -> Any:
-    import tempfile
-
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "model.psdm")
         with open(path, "wb") as f:
@@ -75,8 +77,6 @@ def _through_file(blob: bytes, loader: Any) -> Any:
 
 def model_bytes(obj: Any) -> bytes:
     """The model file of a memory or a navigator, as bytes."""
-    import tempfile
-
     with tempfile.TemporaryDirectory() as d:
         path = os.path.join(d, "model.psdm")
         obj.save(path)

@@ -13,7 +13,16 @@ import numpy.typing as npt
 
 from psdm import _psdm
 from psdm._psdm import ParameterError
-from psdm.memories import Demos, Memory, _through_file, model_bytes, native, wrap
+from psdm.memories import (
+    Demos,
+    Memory,
+    _through_file,
+    demonstration_pair,
+    is_demonstration,
+    model_bytes,
+    native,
+    wrap,
+)
 from psdm.world import Demonstration, Layout
 
 _Floats: TypeAlias = npt.ArrayLike
@@ -23,20 +32,18 @@ DestinationMode: TypeAlias = Literal["belief", "goal", "graph", "recognise"]
 
 
 def _training_demo(i: int, item: Any) -> tuple[Any, Any, Any, Any, Any]:
-    """(perception, motor, pose, route, layout) of a (P, M) pair or an object with
-    `.perception` and `.motor` (and, where it has them, `.pose` and `.route`)."""
-    if hasattr(item, "perception") and hasattr(item, "motor"):
-        layout = item.layout if isinstance(item, Demonstration) else None
-        return item.perception, item.motor, getattr(item, "pose", None), getattr(item, "route", None), layout
-    if isinstance(item, tuple) and len(item) == 2:
-        return item[0], item[1], None, None, None
-    raise ParameterError(
-        f"demonstration {i}: expected a (perceptions, motors) pair or an object with .perception and .motor"
-    )
+    """(perception, motor, pose, route, layout) of demonstration `i`: a (P, M) pair,
+    or an object with `.perception` and `.motor` and, where it has them, `.pose`
+    and `.route` (a Demonstration also states its layout)."""
+    perception, motor = demonstration_pair(i, item)
+    if not is_demonstration(item):
+        return perception, motor, None, None, None
+    layout = item.layout if isinstance(item, Demonstration) else None
+    return perception, motor, getattr(item, "pose", None), getattr(item, "route", None), layout
 
 
 def _training_demos(data: Any) -> list[tuple[Any, Any, Any, Any, Any]]:
-    if hasattr(data, "perception") and hasattr(data, "motor"):
+    if is_demonstration(data):
         return [_training_demo(0, data)]
     if hasattr(data, "ndim"):
         raise ParameterError(

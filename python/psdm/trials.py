@@ -193,8 +193,8 @@ def run_trial(
     or (x, y, radius); `other_goals`: regions that end the trial as a wrong goal when
     the robot comes into one; `seed`: sensor and actuator noise (None: noise-free).
     """
-    args = (_goals(other_goals), seed, max_steps)
-    return TrialResult(_psdm.run_trial(arena._native, _controller(controller), start, goal, *args))
+    ctl, others = _controller(controller), _goals(other_goals)
+    return TrialResult(_psdm.run_trial(arena._native, ctl, start, goal, others, seed, max_steps))
 
 
 def run_trials(
@@ -213,8 +213,9 @@ def run_trials(
     (noise-free), an int s (trial i gets s + i) or N ints. `kidnaps` (N, 4): trial
     i is carried to (x, y, heading) = row[1..4] before step row[0] (a step < 1: never).
     """
-    args = (goal, _goals(other_goals), seeds, max_steps, kidnaps)
-    return [TrialResult(r) for r in _psdm.run_trials(arena._native, _controller(controller), starts, *args)]
+    ctl, others = _controller(controller), _goals(other_goals)
+    records = _psdm.run_trials(arena._native, ctl, starts, goal, others, seeds, max_steps, kidnaps)
+    return [TrialResult(r) for r in records]
 
 
 Behaviour: TypeAlias = Literal["navigation", "avoidance", "recovery"]

@@ -4,6 +4,7 @@ native handle; ``Readings`` and ``Demonstration`` are read-only arrays."""
 
 from __future__ import annotations
 
+import copy
 import os
 from typing import Any, Literal, TypeAlias
 
@@ -327,7 +328,7 @@ class Arena:
     @property
     def config(self) -> dict[str, dict[str, Any]]:
         """The [robot], [sensors], [behaviours] and [trial] parameters in force, as dicts."""
-        return self._native.info()["config"]  # type: ignore[no-any-return]
+        return copy.deepcopy(self._info["config"])  # type: ignore[no-any-return]
 
     def rival_goals(self, goal: str | None = None) -> list[str]:
         """The goals that end a trial toward `goal` (default "home") as a wrong goal:

@@ -101,8 +101,14 @@ impl PySdm {
         Box::new(SelfOrganizingSDM::from_predictive(p).expect("a self-organizing handle holds history 0"))
     }
     fn dims(&self) -> (usize, usize) {
-        let c = self.mem.lock().config().clone();
-        (c.input_dim, c.output_dim)
+        let (n, k, _, _) = self.sizes();
+        (n, k)
+    }
+    /// (input_dim, output_dim, locations, banks), under one lock.
+    fn sizes(&self) -> (usize, usize, usize, usize) {
+        let g = self.mem.lock();
+        let c = g.config();
+        (c.input_dim, c.output_dim, c.locations, g.banks_count())
     }
 }
 
@@ -147,12 +153,8 @@ impl PySdm {
 
     /// "act" (k,), "saliency" (m,) or "bank_estimates" (H, k) for one perception.
     fn step<'py>(&self, py: Python<'py>, what: &str, p: &Obj<'py>, temperature: Option<f64>) -> Out<'py> {
-        let (n, k) = self.dims();
+        let (n, k, m, h) = self.sizes();
         let (pv, _) = floats(p, "p", 1, &[n])?;
-        let (m, h) = {
-            let g = self.mem.lock();
-            (g.config().locations, g.banks_count())
-        };
         let out = detach(py, || {
             let mut g = self.mem.lock();
             match what {
