@@ -137,13 +137,13 @@ class KanervaSDM(_Saved):
 
     def write(self, address: _Bits, data: _Bits) -> int:
         """Adds the bipolar word to every location within the radius; returns how many."""
-        return int(self._native.write(address, data))
+        return int(self._native.write(address, data, 1))
 
     def read(self, address: _Bits, *, iterations: int = 1) -> npt.NDArray[np.uint8]:
         """Reads the word (data_bits,) at an address; with iterations > 1, feeds it back
         until a fixed point or the count runs out.
         """
-        return self._native.read(address, iterations)  # type: ignore[no-any-return]
+        return self._native.read(address, iterations, 1)  # type: ignore[no-any-return]
 
     def activated(self, address: _Bits) -> npt.NDArray[np.int64]:
         """Indices of the locations within the radius of an address, ascending."""
@@ -155,11 +155,11 @@ class KanervaSDM(_Saved):
 
     def write_many(self, addresses: _Bits, data: _Bits) -> npt.NDArray[np.int64]:
         """Writes N rows in order; returns the number of locations written per row."""
-        return self._native.write_many(addresses, data)  # type: ignore[no-any-return]
+        return self._native.write(addresses, data, 2)  # type: ignore[no-any-return]
 
     def read_many(self, addresses: _Bits, *, iterations: int = 1) -> npt.NDArray[np.uint8]:
         """Reads N addresses (N, address_bits) -> (N, data_bits)."""
-        return self._native.read_many(addresses, iterations)  # type: ignore[no-any-return]
+        return self._native.read(addresses, iterations, 2)  # type: ignore[no-any-return]
 
     @property
     def locations(self) -> int:

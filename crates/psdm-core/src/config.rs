@@ -43,6 +43,19 @@ pub enum Gamma {
 }
 
 impl Gamma {
+    /// The gamma named `s`: "uniform" or "learned" (given weights are a [`Gamma::Given`]).
+    pub fn named(s: &str) -> Result<Gamma> {
+        match s {
+            "uniform" => Ok(Gamma::Uniform),
+            "learned" => Ok(Gamma::Learned),
+            other => Err(CoreError::parameter(
+                "gamma",
+                format!("'{other}'"),
+                "'uniform', 'learned' or a sequence of history + 1 weights",
+            )),
+        }
+    }
+
     pub fn mode(&self) -> GammaMode {
         match self {
             Gamma::Uniform => GammaMode::Uniform,

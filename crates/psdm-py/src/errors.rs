@@ -9,16 +9,36 @@ use pyo3::create_exception;
 use pyo3::exceptions::{PyFileNotFoundError, PyKeyboardInterrupt, PyOSError, PyValueError};
 use pyo3::prelude::*;
 
-create_exception!(_psdm, PsdmError, PyValueError, "Root of every error psdm raises for bad input.");
-create_exception!(_psdm, DimensionError, PsdmError, "An array of the wrong shape or length.");
-create_exception!(_psdm, ParameterError, PsdmError, "A parameter outside its documented range.");
-create_exception!(_psdm, NonFiniteError, PsdmError, "NaN or infinity in an input array.");
-create_exception!(_psdm, EmptyInputError, PsdmError, "No data where some is needed.");
-create_exception!(_psdm, ModelFileError, PsdmError, "A model file that is truncated, foreign or inconsistent.");
-create_exception!(_psdm, ModelVersionError, ModelFileError, "A model file written by a newer psdm.");
+/// Each exception once: its class (under its base) and its registration.
+macro_rules! exceptions {
+    ($($name:ident($base:ty, $doc:literal)),* $(,)?) => {
+        $(create_exception!(_psdm, $name, $base, $doc);)*
+        pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+            $(m.add(stringify!($name), m.py().get_type::<$name>())?;)*
+            Ok(())
+        }
+    };
+}
 
-create_exception!(_psdm, ArenaError, PsdmError, "An arena file that is malformed or inconsistent.");
-create_exception!(_psdm, LogError, PsdmError, "A teleoperation log that cannot be read.");
+exceptions! {
+    PsdmError(PyValueError, "Root of every error psdm raises for bad input."),
+    DimensionError(PsdmError, "An array of the wrong shape or length."),
+    ParameterError(PsdmError, "A parameter outside its documented range."),
+    NonFiniteError(PsdmError, "NaN or infinity in an input array."),
+    EmptyInputError(PsdmError, "No data where some is needed."),
+    ModelFileError(PsdmError, "A model file that is truncated, foreign or inconsistent."),
+    ModelVersionError(ModelFileError, "A model file written by a newer psdm."),
+    ArenaError(PsdmError, "An arena file that is malformed or inconsistent."),
+    LogError(PsdmError, "A teleoperation log that cannot be read."),
+}
+
+/// A missing file is FileNotFoundError, any other I/O failure OSError.
+fn io_err(source: &std::io::Error, msg: String) -> PyErr {
+    match source.kind() {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
+        _ => PyOSError::new_err(msg),
+    }
+}
 
 fn core_err(e: CoreError) -> PyErr {
     let msg = e.to_string();
@@ -30,30 +50,13 @@ fn core_err(e: CoreError) -> PyErr {
         CoreError::ModelFile { .. } => ModelFileError::new_err(msg),
         CoreError::ModelVersion { .. } => ModelVersionError::new_err(msg),
         CoreError::Interrupted => PyKeyboardInterrupt::new_err(msg),
-        CoreError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
-            PyFileNotFoundError::new_err(msg)
-        }
-        CoreError::Io { .. } => PyOSError::new_err(msg),
+        CoreError::Io { ref source, .. } => io_err(source, msg),
     }
 }
 
-fn sim_err(e: SimError) -> PyErr {
-    let msg = e.to_string();
-    match e {
-        SimError::Arena { .. } => ArenaError::new_err(msg),
-        SimError::Log { .. } => LogError::new_err(msg),
-        SimError::Argument { .. } => ParameterError::new_err(msg),
-        SimError::Core(c) => core_err(c),
-        SimError::Io { ref source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
-            PyFileNotFoundError::new_err(msg)
-        }
-        SimError::Io { .. } => PyOSError::new_err(msg),
-    }
-}
-
-/// Any error a binding meets; becomes the matching `psdm` exception.
+/// Any error a binding meets (a core error arrives as the simulator's
+/// `SimError::Core`); becomes the matching `psdm` exception.
 pub enum Error {
-    Core(CoreError),
     Sim(SimError),
     Py(PyErr),
 }
@@ -63,7 +66,7 @@ pub type Result<T> = std::result::Result<T, Error>;
 
 impl From<CoreError> for Error {
     fn from(e: CoreError) -> Self {
-        Error::Core(e)
+        Error::Sim(SimError::Core(e))
     }
 }
 
@@ -81,24 +84,17 @@ impl From<PyErr> for Error {
 
 impl From<Error> for PyErr {
     fn from(e: Error) -> Self {
-        match e {
-            Error::Core(c) => core_err(c),
-            Error::Sim(s) => sim_err(s),
-            Error::Py(p) => p,
+        let s = match e {
+            Error::Py(p) => return p,
+            Error::Sim(SimError::Core(c)) => return core_err(c),
+            Error::Sim(s) => s,
+        };
+        let msg = s.to_string();
+        match s {
+            SimError::Arena { .. } => ArenaError::new_err(msg),
+            SimError::Log { .. } => LogError::new_err(msg),
+            SimError::Io { ref source, .. } => io_err(source, msg),
+            SimError::Argument { .. } | SimError::Core(_) => ParameterError::new_err(msg),
         }
     }
-}
-
-pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    let py = m.py();
-    m.add("PsdmError", py.get_type::<PsdmError>())?;
-    m.add("DimensionError", py.get_type::<DimensionError>())?;
-    m.add("ParameterError", py.get_type::<ParameterError>())?;
-    m.add("NonFiniteError", py.get_type::<NonFiniteError>())?;
-    m.add("EmptyInputError", py.get_type::<EmptyInputError>())?;
-    m.add("ModelFileError", py.get_type::<ModelFileError>())?;
-    m.add("ModelVersionError", py.get_type::<ModelVersionError>())?;
-    m.add("ArenaError", py.get_type::<ArenaError>())?;
-    m.add("LogError", py.get_type::<LogError>())?;
-    Ok(())
 }

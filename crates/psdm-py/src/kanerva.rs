@@ -35,16 +35,19 @@ impl PyKanerva {
         Ok(PyKanerva(Shared::new(mem, Value::Null)))
     }
 
-    fn write(&self, py: Python<'_>, address: &Obj<'_>, data: &Obj<'_>) -> Result<usize> {
-        let (_, n, k) = self.dims();
-        let (a, d) = (bits(address, "address", 1, n)?.0, bits(data, "data", 1, k)?.0);
-        Ok(detach(py, || self.0.lock().write(&a, &d))?)
+    /// One row (`ndim` 1) or N rows (2) written in order: how many locations each reached.
+    fn write<'py>(&self, py: Python<'py>, address: &Obj<'py>, data: &Obj<'py>, ndim: usize) -> Out<'py> {
+        let ((_, n, k), what) = (self.dims(), if ndim == 1 { "address" } else { "addresses" });
+        let ((a, rows), (d, _)) = (bits(address, what, ndim, n)?, bits(data, "data", ndim, k)?);
+        let counts = detach(py, || self.0.lock().write_many(&a, &d))?;
+        owned(py, counts.into_iter().map(|c| c as i64).collect(), &[rows][..ndim - 1])
     }
 
-    fn read<'py>(&self, py: Python<'py>, address: &Obj<'py>, iterations: i128) -> Out<'py> {
+    /// The word read at one address (`ndim` 1) or at N (2).
+    fn read<'py>(&self, py: Python<'py>, address: &Obj<'py>, iterations: i128, ndim: usize) -> Out<'py> {
         let ((_, n, k), iterations) = (self.dims(), natural(iterations, "iterations")?);
-        let (a, _) = bits(address, "address", 1, n)?;
-        owned(py, detach(py, || self.0.lock().read(&a, iterations))?, &[k])
+        let (a, rows) = bits(address, if ndim == 1 { "address" } else { "addresses" }, ndim, n)?;
+        owned(py, detach(py, || self.0.lock().read_many(&a, iterations))?, &[rows, k][2 - ndim..])
     }
 
     fn activated<'py>(&self, py: Python<'py>, address: &Obj<'py>) -> Out<'py> {
@@ -58,19 +61,6 @@ impl PyKanerva {
         let (m, n, _) = self.dims();
         let packed = KanervaSDM::pack(&bits(address, "address", 1, n)?.0, n, "address")?;
         owned(py, detach(py, || self.0.lock().distances(&packed)), &[m])
-    }
-
-    fn write_many<'py>(&self, py: Python<'py>, addresses: &Obj<'py>, data: &Obj<'py>) -> Out<'py> {
-        let (_, n, k) = self.dims();
-        let ((a, rows), (d, _)) = (bits(addresses, "addresses", 2, n)?, bits(data, "data", 2, k)?);
-        let counts = detach(py, || self.0.lock().write_many(&a, &d))?;
-        owned(py, counts.into_iter().map(|c| c as i64).collect::<Vec<_>>(), &[rows])
-    }
-
-    fn read_many<'py>(&self, py: Python<'py>, addresses: &Obj<'py>, iterations: i128) -> Out<'py> {
-        let ((_, n, k), iterations) = (self.dims(), natural(iterations, "iterations")?);
-        let (a, rows) = bits(addresses, "addresses", 2, n)?;
-        owned(py, detach(py, || self.0.lock().read_many(&a, iterations))?, &[rows, k])
     }
 
     fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
@@ -90,9 +80,7 @@ impl PyKanerva {
         if name == "counters" {
             return readonly(py, g.counters().to_vec(), &[m, k]);
         }
-        let (words, packed) = (n.div_ceil(64), g.packed_addresses());
-        let unpacked = (0..m * n).map(|i| ((packed[(i / n) * words + (i % n) / 64] >> ((i % n) % 64)) & 1) as u8);
-        readonly(py, unpacked.collect(), &[m, n])
+        readonly(py, g.unpacked_addresses(), &[m, n])
     }
 
     fn metadata<'py>(&self, py: Python<'py>) -> Out<'py> {

@@ -61,18 +61,11 @@ pub(crate) fn borrowed(data: &[OwnedDemo], n: usize, k: usize) -> psdm_core::Res
 }
 
 fn gamma_arg(gamma: Option<&Obj<'_>>) -> Result<Gamma> {
-    let Some(g) = gamma else { return Ok(Gamma::Uniform) };
-    if let Ok(s) = g.cast::<PyString>() {
-        return match s.to_str()? {
-            "uniform" => Ok(Gamma::Uniform),
-            "learned" => Ok(Gamma::Learned),
-            other => Err(ParameterError::new_err(format!(
-                "gamma = '{other}': expected 'uniform', 'learned' or a sequence of history + 1 weights"
-            ))
-            .into()),
-        };
+    match gamma.map(|g| (g, g.cast::<PyString>())) {
+        None => Ok(Gamma::Uniform),
+        Some((_, Ok(s))) => Ok(Gamma::named(s.to_str()?)?),
+        Some((g, Err(_))) => Ok(Gamma::Given(floats(g, "gamma", 1, &[g.len()?])?.0)),
     }
-    Ok(Gamma::Given(floats(g, "gamma", 1, &[g.len()?])?.0))
 }
 
 #[pyclass(name = "Sdm", module = "psdm._psdm", frozen)]

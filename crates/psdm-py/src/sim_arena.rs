@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{self, Obj, Out, floats, layout_opt, layout_py, natural_opt, owned, pose, readonly, table};
-use crate::errors::{DimensionError, Result};
+use crate::errors::Result;
 use crate::json::serialised;
 use crate::threads::{detach_long, detach_read};
 
@@ -40,11 +40,7 @@ fn demo_dict<'py>(py: Python<'py>, d: &Demonstration) -> Result<Bound<'py, PyDic
     Ok(out)
 }
 
-fn rows<const N: usize>(flat: Vec<f64>) -> Vec<[f64; N]> {
-    flat.chunks(N).map(|c| std::array::from_fn(|i| c[i])).collect()
-}
-
-/// A demonstration from arrays, checked; `pose` and `time` default to zeros and 0, 1, 2, ...
+/// A demonstration from arrays, checked (psdm_sim's `Demonstration::from_arrays`).
 fn demonstration(
     perception: &Obj<'_>,
     motor: &Obj<'_>,
@@ -55,17 +51,11 @@ fn demonstration(
 ) -> Result<Demonstration> {
     let (drive, layout) = (Drive::parse(drive)?, layout_opt(layout, "layout")?);
     let want: Vec<usize> = layout.iter().map(Layout::dim).collect();
-    let (p, t) = floats(perception, "perception", 2, &want)?;
-    let layout = layout.unwrap_or_else(|| Layout::for_dim(p.len().checked_div(t).unwrap_or(psdm_sim::PERCEPTION_DIM)));
-    let (m, tm) = floats(motor, "motor", 2, &[2])?;
-    let (pose_v, tp) = pose.map_or(Ok((vec![0.0; t * 3], t)), |o| floats(o, "pose", 2, &[3]))?;
+    let p = floats(perception, "perception", 2, &want)?;
+    let (m, pose) = (floats(motor, "motor", 2, &[2])?, pose.map(|o| floats(o, "pose", 2, &[3])).transpose()?);
     // floats checks the shape is exactly (T,).
-    let time_v = time.map_or(Ok((0..t).map(|i| i as f64).collect()), |o| floats(o, "time", 1, &[t]).map(|v| v.0))?;
-    if tm != t || tp != t {
-        let e = format!("demonstration: perception has {t} rows, motor {tm}, pose {tp}, time {t}; they must agree");
-        return Err(DimensionError::new_err(e).into());
-    }
-    Ok(Demonstration::from_parts(time_v, rows(pose_v), p, rows(m), layout, drive, "demonstration")?)
+    let time = time.map(|o| floats(o, "time", 1, &[p.1]).map(|v| v.0)).transpose()?;
+    Ok(Demonstration::from_arrays(p, m, pose, time, layout, drive)?)
 }
 
 /// The checked arrays of a demonstration (psdm.Demonstration's constructor).

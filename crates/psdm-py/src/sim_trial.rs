@@ -5,14 +5,14 @@
 use std::sync::Arc;
 
 use psdm_sim::{
-    Arena, Controller, Driver, Navigator, Observation, PurePursuit, Region, TrialResult, TrialSeeds, TrialSpec,
+    Arena, Controller, Driver, GoalArg, Navigator, Observation, PurePursuit, TrialResult, TrialSeeds, TrialSpec,
     kidnaps_of,
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 
 use crate::convert::{self, Obj, floats, natural_opt, owned, readonly, table};
-use crate::errors::{Error, NonFiniteError, ParameterError, Result};
+use crate::errors::{NonFiniteError, ParameterError, Result};
 use crate::lookup::PyNearest;
 use crate::memories::PySdm;
 use crate::navigator::{PyNavigator, memory_of};
@@ -84,15 +84,12 @@ fn native_controller(obj: &Obj<'_>, arena: &Arena) -> Result<Option<Driver>> {
     ).into())
 }
 
-/// A goal region from "home", a route name, or (x, y, radius), with its name.
-fn region_arg(arena: &Arena, obj: &Obj<'_>, what: &str) -> Result<(String, Region)> {
-    if let Ok(s) = obj.cast::<PyString>() {
-        let name = s.to_str()?;
-        let r = arena.goal_region(name).map_err(|e| ParameterError::new_err(format!("{what}: {e}")))?;
-        return Ok((name.into(), r));
+/// A goal from "home", a route name, or (x, y, radius).
+fn goal_arg(obj: &Obj<'_>, what: &str) -> Result<GoalArg> {
+    match obj.cast::<PyString>() {
+        Ok(s) => Ok(GoalArg::Named(s.to_str()?.into())),
+        Err(_) => Ok(GoalArg::Region(convert::region(obj, what)?)),
     }
-    let r = convert::region(obj, what)?;
-    Ok((r.label(), r))
 }
 
 /// The spec of a trial toward `goal` (default: the arena's), ended also by `others`.
@@ -102,15 +99,9 @@ pub(crate) fn spec(
     others: Option<Vec<Obj<'_>>>,
     max_steps: Option<i128>,
 ) -> Result<TrialSpec> {
-    let (goal_name, goal) = match goal {
-        Some(g) => region_arg(arena, g, "goal")?,
-        None => arena.named_goal(None)?,
-    };
-    let others = others.unwrap_or_default();
-    let other_goals = others.iter().map(|o| region_arg(arena, o, "other_goals")).collect::<Result<_>>()?;
-    let max_steps = natural_opt(max_steps, "max_steps")?;
-    let start = psdm_sim::Pose::new(0.0, 0.0, 0.0);
-    Ok(TrialSpec { start, goal, goal_name, other_goals, seed: None, max_steps, kidnap: None })
+    let goal = goal.map(|g| goal_arg(g, "goal")).transpose()?;
+    let others: Vec<GoalArg> = others.iter().flatten().map(|o| goal_arg(o, "other_goals")).collect::<Result<_>>()?;
+    Ok(TrialSpec::toward(arena, goal.as_ref(), &others, natural_opt(max_steps, "max_steps")?)?)
 }
 
 /// One trial's record as a dict of arrays and metrics; a graph navigator's plans
@@ -221,7 +212,7 @@ fn run<'py>(
                 let r = psdm_sim::run_trial(&a, &mut c, s);
                 match (r, c.error.take()) {
                     (_, Some(e)) => return Err(e.into()),
-                    (Err(e), None) => return Err(Error::Sim(e)),
+                    (Err(e), None) => return Err(e.into()),
                     (Ok(r), None) => out.push(r),
                 }
             }

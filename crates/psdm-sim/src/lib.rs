@@ -19,7 +19,7 @@ pub use navigator::{DestinationMode, Navigator, TrainingDemo};
 pub use trials::driver::Driver;
 pub use trials::episode::{Episode, StepReport};
 pub use trials::trial::{Outcome, TrialResult, TrialSpec, run_trial, run_trials};
-pub use trials::trial_record::{TrialSeeds, kidnap_of, kidnaps_of};
+pub use trials::trial_record::{GoalArg, TrialSeeds, kidnap_of, kidnaps_of};
 pub use world::arena::{Arena, DEFAULT_GOAL, MAX_ARENA_BYTES, Region, Route};
 pub use world::body::{BUMPS, Body, Group, IRS, Layout, PERCEPTION_DIM, PHOTOS, Scanner, TILTED};
 pub use world::config::{Drive, RangeConfig, SensorSpec};

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use psdm_sim::Controller;
-use psdm_sim::{Arena, Demonstration, PurePursuit, TrialSpec, record, run_trial, run_trials};
+use psdm_sim::{Arena, Demonstration, Drive, PurePursuit, TrialSpec, record, run_trial, run_trials};
 
 fn example(name: &str) -> Arena {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas").join(name);
@@ -61,6 +61,23 @@ fn csv_round_trip_is_exact() {
     let back = Demonstration::from_csv(&text, "mem.csv").unwrap();
     assert_eq!(back, d);
     assert!(text.starts_with("time,x,y,heading,photo_0,"));
+}
+
+#[test]
+fn arrays_without_poses_or_times_get_zeros_and_step_numbers() {
+    let (p, m) = ((0..8).map(f64::from).collect::<Vec<_>>(), vec![0.1, 0.2, 0.3, 0.4]);
+    let d = Demonstration::from_arrays((p.clone(), 2), (m.clone(), 2), None, None, None, Drive::Ackermann).unwrap();
+    assert_eq!((d.time.clone(), d.pose.clone(), d.dim()), (vec![0.0, 1.0], vec![[0.0; 3]; 2], 4));
+    assert_eq!((d.perception_flat(), d.motor_flat()), (p.clone(), m.clone()));
+    let pose = Some((vec![1.0, 2.0, 0.5, 1.5, 2.0, 0.5], 2));
+    let d =
+        Demonstration::from_arrays((p.clone(), 2), (m.clone(), 2), pose, Some(vec![0.0, 0.25]), None, Drive::Ackermann);
+    assert_eq!(d.unwrap().pose[1], [1.5, 2.0, 0.5]);
+    let e = Demonstration::from_arrays((p, 2), (m[..2].to_vec(), 1), None, None, None, Drive::Ackermann).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "demonstration: expected as many rows in each array, got perception has 2 rows, motor 1, pose 2"
+    );
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use psdm_sim::{Arena, Outcome, TrialSeeds, kidnap_of};
+use psdm_sim::{Arena, GoalArg, Outcome, Region, TrialSeeds, TrialSpec, kidnap_of};
 
 #[test]
 fn a_base_seed_gives_trial_i_base_plus_i_and_never_wraps() {
@@ -71,4 +71,23 @@ fn a_trial_result_carries_its_goals_name_and_what_it_reached() {
     assert_eq!(r.goal, "home");
     assert_eq!(r.outcome, Outcome::Success);
     assert_eq!(r.reached().as_deref(), Some("home"));
+}
+
+#[test]
+fn a_trial_toward_a_named_goal_or_a_region_carries_its_name_and_its_rivals() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../examples/arenas");
+    let aliasing = Arena::load(&dir.join("aliasing.toml")).unwrap();
+    let region = Region { center: [1.0, 2.0], radius: 0.5 };
+    let others = [GoalArg::Named("B".into()), GoalArg::Region(region)];
+    let s = TrialSpec::toward(&aliasing, Some(&GoalArg::Named("A".into())), &others, Some(9)).unwrap();
+    assert_eq!((s.goal_name.as_str(), s.goal), ("A", aliasing.goal_region("A").unwrap()));
+    let names: Vec<&str> = s.other_goals.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["B", "(1, 2)"]);
+    assert_eq!((s.other_goals[1].1, s.max_steps, s.seed), (region, Some(9), None));
+    let e = TrialSpec::toward(&aliasing, None, &[GoalArg::Named("Z".into())], None).unwrap_err().to_string();
+    assert!(e.starts_with("goal: not given"), "{e}");
+    let e = TrialSpec::toward(&aliasing, Some(&GoalArg::Region(region)), &[GoalArg::Named("Z".into())], None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("other_goals: ") && e.contains("'Z'"), "{e}");
 }

@@ -106,6 +106,12 @@ impl KanervaSDM {
     pub fn packed_addresses(&self) -> &[u64] {
         &self.addresses
     }
+    /// The addresses as 0/1 bytes (m x address_bits, row-major).
+    pub fn unpacked_addresses(&self) -> Vec<u8> {
+        let (n, words) = (self.address_bits, self.address_bits.div_ceil(64));
+        let bit = |i: usize| ((self.addresses[(i / n) * words + (i % n) / 64] >> ((i % n) % 64)) & 1) as u8;
+        (0..self.locations() * n).map(bit).collect()
+    }
     pub fn counters(&self) -> &[i32] {
         &self.counters
     }
@@ -368,6 +374,17 @@ mod tests {
         let set: HashSet<u64> = k.addresses.iter().copied().collect();
         assert_eq!(set.len(), 256);
         assert!(KanervaSDM::new(257, 8, 4, 2, 1).is_err());
+    }
+
+    #[test]
+    fn unpacked_addresses_pack_back_row_by_row() {
+        // 130 bits: three words a row, the last one partly used.
+        let k = KanervaSDM::new(50, 130, 1, 58, 3).unwrap();
+        let bits = k.unpacked_addresses();
+        assert_eq!(bits.len(), 50 * 130);
+        assert!(bits.iter().all(|&b| b <= 1));
+        let repacked: Vec<u64> = bits.chunks(130).flat_map(|row| KanervaSDM::pack(row, 130, "row").unwrap()).collect();
+        assert_eq!(repacked, k.packed_addresses());
     }
 
     #[test]

@@ -8,7 +8,7 @@ use psdm_core::rng::Rng;
 use crate::control::teacher::PurePursuit;
 use crate::error::{Result, SimError};
 use crate::world::arena::{Arena, Route};
-use crate::world::body::{IRS, Layout, PHOTOS, TILTED};
+use crate::world::body::{IRS, Layout, PERCEPTION_DIM, PHOTOS, TILTED};
 use crate::world::config::{Drive, RangeConfig, SensorSpec};
 use crate::world::pose::Pose;
 use crate::world::robot::advance;
@@ -55,6 +55,11 @@ pub fn csv_columns(layout: &Layout, drive: Drive) -> Vec<String> {
 /// The largest CSV log psdm reads (4 GiB, as psdm.logs.MAX_LOG_BYTES: hours at 100 Hz are a few MB).
 pub const MAX_LOG_BYTES: u64 = 4 << 30;
 
+/// Rows of N values of a flat row-major array (a partial last row is dropped).
+fn rows<const N: usize>(flat: &[f64]) -> Vec<[f64; N]> {
+    flat.chunks_exact(N).map(|c| std::array::from_fn(|i| c[i])).collect()
+}
+
 impl Demonstration {
     /// No steps yet, of a body with this layout and drive.
     pub fn empty(layout: Layout, drive: Drive) -> Demonstration {
@@ -82,6 +87,30 @@ impl Demonstration {
     }
     pub fn motor_flat(&self) -> Vec<f64> {
         self.motor.iter().flatten().copied().collect()
+    }
+
+    /// A demonstration from flat row-major arrays as a caller has them:
+    /// `perception` (its rows of `layout`'s values; None: one group of as many
+    /// values as a row has), `motor` (rows of 2), and optionally `pose` (rows of 3;
+    /// None: zeros) and `time` (None: 0, 1, 2, ...); `rows` each array's row count.
+    /// An error if the row counts differ, then as [`Self::from_parts`].
+    pub fn from_arrays(
+        (perception, t): (Vec<f64>, usize),
+        (motor, tm): (Vec<f64>, usize),
+        pose: Option<(Vec<f64>, usize)>,
+        time: Option<Vec<f64>>,
+        layout: Option<Layout>,
+        drive: Drive,
+    ) -> Result<Demonstration> {
+        let n = perception.len().checked_div(t).unwrap_or(PERCEPTION_DIM);
+        let layout = layout.unwrap_or_else(|| Layout::for_dim(n));
+        let (pose, tp) = pose.unwrap_or_else(|| (vec![0.0; 3 * t], t));
+        if tm != t || tp != t {
+            let got = format!("perception has {t} rows, motor {tm}, pose {tp}");
+            return Err(psdm_core::CoreError::dimension("demonstration", "as many rows in each array", got).into());
+        }
+        let time = time.unwrap_or_else(|| (0..t).map(|i| i as f64).collect());
+        Demonstration::from_parts(time, rows(&pose), perception, rows(&motor), layout, drive, "demonstration")
     }
 
     /// Builds a demonstration from columns (`perception` row-major, the layout's

@@ -3,7 +3,7 @@
 //! loops over it) share.
 
 use crate::control::behaviour::Behaviour;
-use crate::world::arena::Region;
+use crate::world::arena::{Arena, Region};
 use crate::world::pose::Pose;
 
 /// How a trial ended.
@@ -120,6 +120,47 @@ pub struct TrialSpec {
     /// Kidnapping: before step k, the robot is carried to this pose, and its
     /// odometry does not see it (the `kidnapped` start set).
     pub kidnap: Option<(usize, Pose)>,
+}
+
+/// A goal as a caller gives it: "home" or a route's name, or a region of its own.
+#[derive(Clone, Debug)]
+pub enum GoalArg {
+    Named(String),
+    Region(Region),
+}
+
+impl GoalArg {
+    /// The goal's name and region in `arena` (a region's name is its label);
+    /// an error naming the argument `what`.
+    pub fn resolve(&self, arena: &Arena, what: &str) -> crate::error::Result<(String, Region)> {
+        match self {
+            GoalArg::Named(name) => {
+                let r = arena.goal_region(name).map_err(|e| crate::SimError::argument(what, e.to_string()))?;
+                Ok((name.clone(), r))
+            }
+            GoalArg::Region(r) => Ok((r.label(), *r)),
+        }
+    }
+}
+
+impl TrialSpec {
+    /// A noise-free trial from the origin toward `goal` (None: the arena's
+    /// default goal, home), ended also by entering one of `others`.
+    pub fn toward(
+        arena: &Arena,
+        goal: Option<&GoalArg>,
+        others: &[GoalArg],
+        max_steps: Option<usize>,
+    ) -> crate::error::Result<TrialSpec> {
+        let (goal_name, goal) = match goal {
+            Some(g) => g.resolve(arena, "goal")?,
+            None => arena.named_goal(None)?,
+        };
+        let other_goals =
+            others.iter().map(|o| o.resolve(arena, "other_goals")).collect::<crate::error::Result<_>>()?;
+        let start = Pose::new(0.0, 0.0, 0.0);
+        Ok(TrialSpec { start, goal, goal_name, other_goals, seed: None, max_steps, kidnap: None })
+    }
 }
 
 /// Everything a trial recorded, per step, and its metrics.
