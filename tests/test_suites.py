@@ -10,7 +10,7 @@ import pytest
 import psdm
 from psdm.experiments.methods import methods_for
 from psdm.experiments.protocol import PROTOCOL
-from psdm.experiments.suites import SUITES, builtin_arena, check_suite, get_suite, suite_size
+from psdm.experiments.suites import SUITES, aliasing_start_sets, builtin_arena, check_suite, get_suite, suite_size
 
 
 def test_the_registry_is_the_schema_and_the_seed_cases():
@@ -66,3 +66,25 @@ def test_sizes_count_the_trials_each_suite_runs():
     routes = len(psdm.example_arena("aliasing").route_names)
     told = sum(x.told_goal for x in methods_for(PROTOCOL))
     assert suite_size("aliasing", None, 5) == routes * (m * 5 + told * 2 * 5)
+
+
+def test_the_aliasing_start_sets_keep_their_route_starts_and_their_distances():
+    """Told or not, the route starts are the same draws; the told sets' starts (a
+    kidnapped trial's: where it is carried to) keep the protocol's distance from
+    the goal they are told, and every kidnapping falls inside the route's run."""
+    arena = psdm.Arena.load(builtin_arena("aliasing"))
+    plain = aliasing_start_sets(arena, n=5, seed=3, p=PROTOCOL)
+    told = aliasing_start_sets(arena, n=5, seed=3, p=PROTOCOL, told=True)
+    assert [s.name for s in plain] == ["route-starts"] * 4
+    assert [s.name for s in told] == ["route-starts"] * 4 + ["anywhere"] * 4 + ["kidnapped"] * 4
+    for a, b in zip(plain, told[:4], strict=True):
+        assert (a.route, a.goal, a.others) == (b.route, b.goal, b.others) and (a.poses == b.poses).all()
+    for s in told[4:]:
+        assert s.told_only and s.goal == s.route and s.route not in s.others
+        where = s.poses if s.kidnaps is None else s.kidnaps[:, 1:]
+        assert len(where) == PROTOCOL.told_trials_per_route
+        gx, gy, _ = arena.goal_region(s.goal)
+        assert (((where[:, 0] - gx) ** 2 + (where[:, 1] - gy) ** 2) ** 0.5 >= PROTOCOL.min_home_distance_m).all()
+        if s.kidnaps is not None:
+            steps = len(arena.record(s.route, noise=False))
+            assert ((s.kidnaps[:, 0] >= 1) & (s.kidnaps[:, 0] <= steps)).all()

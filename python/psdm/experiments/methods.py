@@ -106,9 +106,10 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
 #: Methods that run only when named (`--methods`): the graph navigator, the
 #: told-goal navigator with a route graph over the demonstrations on which it
 #: localises itself and plans (docs/memories.md, "The graph navigator"). It is
-#: not among the defaults: from anywhere it measured within noise of the
-#: told-goal navigator, at about seven times its cost per step
-#: (docs/results.md, "From anywhere").
+#: not among the defaults: it needs the demonstrations' poses, and its step costs
+#: about six times the told-goal navigator's (docs/performance.md); from
+#: anywhere and kidnapped it reaches the goal it is told far more often
+#: (docs/results.md, "From anywhere and kidnapped").
 OPT_IN = [
     Method(
         "predictive-h8-uniform-graph",

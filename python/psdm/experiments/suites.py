@@ -115,10 +115,11 @@ def record_task(
     return record_demos(psdm.Arena.from_toml(*source), seed, p, routes)
 
 
-def _train_one(
+def train_one(
     arena: psdm.Arena, demos: list[psdm.Demonstration], m: Method, seed: int, p: Protocol
 ) -> tuple[psdm.Navigator, dict[str, Any]]:
-    """One method trained on the demonstrations, and its training info."""
+    """One method trained on the demonstrations as every suite trains it (the
+    memory seeded from the suite's seed), and its training info."""
     t0 = time.perf_counter()
     nav = build_navigator(
         m, demos, seed=derive_seed(seed, "memory"), dt_secs=arena.config["robot"]["dt_secs"], protocol=p
@@ -131,7 +132,7 @@ def train_task(
 ) -> tuple[psdm.Navigator, dict[str, Any]]:
     """Training one method as a task of its own (the Ray executor's unit)."""
     with threads(1):
-        return _train_one(psdm.Arena.from_toml(*source), demos, m, seed, p)
+        return train_one(psdm.Arena.from_toml(*source), demos, m, seed, p)
 
 
 def _keep(result: Trial, method: str, start_set: str, route: str | None, nav: psdm.Navigator) -> dict[str, Any]:
@@ -196,7 +197,7 @@ def _train_all(
     finished = iter(range(1, len(methods) + 1))  # next() is atomic under the GIL
 
     def one(i: int) -> Trained:
-        trained = lookup(i) or keep(i, _train_one(arena, demos, methods[i], seed, p))
+        trained = lookup(i) or keep(i, train_one(arena, demos, methods[i], seed, p))
         if progress:
             progress(f"trained {next(finished)} of {len(methods)} methods ({methods[i].name})", 0)
         return trained
@@ -395,19 +396,12 @@ def _aliasing(
     return _suite_record(name, arena, arena_info(text, str(arena_path)), seed, p) | out
 
 
-def _aliasing_on(
-    arena: psdm.Arena,
-    source: Source,
-    *,
-    n: int,
-    seed: int,
-    p: Protocol,
-    progress: Progress | None,
-    told: bool = False,
-) -> dict[str, Any]:
-    """From every route's start, `n` trials to its own goal; with `told`, also
-    `told_trials_per_route` from anywhere and kidnapped, for the methods told the
-    goal (drawn after the route starts, so that those stay as they were)."""
+def aliasing_start_sets(arena: psdm.Arena, *, n: int, seed: int, p: Protocol, told: bool = False) -> list[StartSet]:
+    """The aliasing suite's start sets on `arena`: from every route's start, `n`
+    trials to its own goal; with `told`, also `told_trials_per_route` from anywhere
+    and kidnapped per route, for the methods told the goal (drawn after the route
+    starts, so that those stay as they were). Trial batch i's noise seed is
+    `derive_seed(seed, "trials", i)`."""
     names = arena.route_names
     rng = np.random.default_rng(derive_seed(seed, "starts"))
     sets = [
@@ -440,6 +434,21 @@ def _aliasing_on(
                 min_distance_m=p.min_home_distance_m,
             )
             sets.append(StartSet("kidnapped", r, poses, r, arena.rival_goals(r), kidnaps, told_only=True))
+    return sets
+
+
+def _aliasing_on(
+    arena: psdm.Arena,
+    source: Source,
+    *,
+    n: int,
+    seed: int,
+    p: Protocol,
+    progress: Progress | None,
+    told: bool = False,
+) -> dict[str, Any]:
+    """The start sets of aliasing_start_sets, run."""
+    sets = aliasing_start_sets(arena, n=n, seed=seed, p=p, told=told)
     out = {"trials_per_route": n} | ({"told_trials_per_route": p.told_trials_per_route} if told else {})
     return out | _run_sets(arena, source, sets, seed, p, progress)
 
