@@ -31,9 +31,9 @@ pub use kernels::index::KdTree;
 pub use kernels::simd::saliency_into as dense_saliency_into;
 /// The compiled variants of the kernels, and which one this CPU runs.
 pub use kernels::{hamming::Kernel as HammingKernel, simd::Level as SimdLevel};
-pub use memories::kanerva::KanervaSDM;
+pub use memories::kanerva::{KanervaInfo, KanervaSDM};
 pub use memories::memory::{Memory, Recall, top_k};
-pub use memories::nearest::NearestNeighbour;
-pub use memories::predictive::PredictiveSDM;
+pub use memories::nearest::{NearestInfo, NearestNeighbour};
+pub use memories::predictive::{PredictiveSDM, SdmInfo};
 pub use memories::self_organizing::SelfOrganizingSDM;
 pub use schedule::ScheduleKind;

@@ -1,8 +1,8 @@
 //! The handle behind psdm.KanervaSDM (documented there).
 
+use crate::json::serialised;
 use psdm_core::{KanervaSDM, Model};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use serde_json::Value;
 
 use crate::convert::{Obj, Out, bits, natural, owned, readonly, seed};
@@ -40,14 +40,16 @@ impl PyKanerva {
         let ((_, n, k), what) = (self.dims(), if ndim == 1 { "address" } else { "addresses" });
         let ((a, rows), (d, _)) = (bits(address, what, ndim, n)?, bits(data, "data", ndim, k)?);
         let counts = detach(py, || self.0.lock().write_many(&a, &d))?;
-        owned(py, counts.into_iter().map(|c| c as i64).collect(), &[rows][..ndim - 1])
+        let shape: &[usize] = if ndim == 1 { &[] } else { &[rows] };
+        owned(py, counts.into_iter().map(|c| c as i64).collect(), shape)
     }
 
     /// The word read at one address (`ndim` 1) or at N (2).
     fn read<'py>(&self, py: Python<'py>, address: &Obj<'py>, iterations: i128, ndim: usize) -> Out<'py> {
         let ((_, n, k), iterations) = (self.dims(), natural(iterations, "iterations")?);
         let (a, rows) = bits(address, if ndim == 1 { "address" } else { "addresses" }, ndim, n)?;
-        owned(py, detach(py, || self.0.lock().read_many(&a, iterations))?, &[rows, k][2 - ndim..])
+        let shape: &[usize] = if ndim == 1 { &[k] } else { &[rows, k] };
+        owned(py, detach(py, || self.0.lock().read_many(&a, iterations))?, shape)
     }
 
     fn activated<'py>(&self, py: Python<'py>, address: &Obj<'py>) -> Out<'py> {
@@ -63,14 +65,8 @@ impl PyKanerva {
         owned(py, detach(py, || self.0.lock().distances(&packed)), &[m])
     }
 
-    fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        let (g, d) = (self.0.lock(), PyDict::new(py));
-        d.set_item("locations", g.locations())?;
-        d.set_item("address_bits", g.address_bits())?;
-        d.set_item("data_bits", g.data_bits())?;
-        d.set_item("radius", g.radius())?;
-        d.set_item("seed", g.seed())?;
-        Ok(d)
+    fn info<'py>(&self, py: Python<'py>) -> Out<'py> {
+        serialised(py, &self.0.lock().info())
     }
 
     /// "addresses" (m, n) as 0/1 uint8, or "counters" (m, k), a read-only copy.

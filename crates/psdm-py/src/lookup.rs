@@ -1,8 +1,8 @@
 //! The handle behind psdm.NearestNeighbour (documented there).
 
+use crate::json::serialised;
 use psdm_core::{Model, NearestNeighbour};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
 use serde_json::Value;
 
 use crate::convert::{Obj, Out, Pairs, floats, natural, owned, readonly};
@@ -47,12 +47,8 @@ impl PyNearest {
         owned(py, out, &shape)
     }
 
-    fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        let (g, d) = (self.0.lock(), PyDict::new(py));
-        d.set_item("input_dim", g.input_dim())?;
-        d.set_item("output_dim", g.output_dim())?;
-        d.set_item("stored", g.len())?;
-        Ok(d)
+    fn info<'py>(&self, py: Python<'py>) -> Out<'py> {
+        serialised(py, &self.0.lock().info())
     }
 
     /// "keys" (N, n) or "values" (N, k), a read-only copy.

@@ -183,17 +183,8 @@ impl PySdm {
     }
 
     /// The scalars: the dims, the temperature, the steps trained, the history.
-    fn info<'py>(&self, py: Python<'py>) -> Result<Bound<'py, PyDict>> {
-        let g = self.mem.lock();
-        let (c, d) = (g.config(), PyDict::new(py));
-        d.set_item("locations", c.locations)?;
-        d.set_item("input_dim", c.input_dim)?;
-        d.set_item("output_dim", c.output_dim)?;
-        d.set_item("temperature", g.temperature())?;
-        d.set_item("steps_trained", g.steps_trained())?;
-        d.set_item("fitted", g.is_fitted())?;
-        d.set_item("history", g.history())?;
-        d.set_item("gamma_mode", g.gamma_mode().name())?;
+    fn info<'py>(&self, py: Python<'py>) -> Out<'py> {
+        let d = serialised(py, &self.mem.lock().info())?;
         d.set_item("self_organizing", self.self_organizing)?;
         Ok(d)
     }

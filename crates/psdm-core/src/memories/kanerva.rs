@@ -17,6 +17,16 @@ const SCAN_CHUNK: usize = 8192;
 /// Rows per call of the distance kernel: the distances of a block stay in L1.
 const BLOCK: usize = 256;
 
+/// A Kanerva memory's sizes, radius and seed ([`KanervaSDM::info`]).
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct KanervaInfo {
+    pub locations: usize,
+    pub address_bits: usize,
+    pub data_bits: usize,
+    pub radius: usize,
+    pub seed: u64,
+}
+
 #[derive(Clone, Debug)]
 pub struct KanervaSDM {
     pub(crate) locations: usize,
@@ -99,6 +109,16 @@ impl KanervaSDM {
     }
     pub fn radius(&self) -> usize {
         self.radius
+    }
+    /// Its sizes, radius and seed, as one record.
+    pub fn info(&self) -> KanervaInfo {
+        KanervaInfo {
+            locations: self.locations(),
+            address_bits: self.address_bits,
+            data_bits: self.data_bits,
+            radius: self.radius(),
+            seed: self.seed(),
+        }
     }
     pub fn seed(&self) -> u64 {
         self.seed

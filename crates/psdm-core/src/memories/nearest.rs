@@ -9,6 +9,14 @@ use crate::error::{CoreError, Result, check_finite, check_len};
 use crate::kernels::index::{KdTree, LazyIndex};
 use crate::kernels::saliency::{CHUNK, parallel, squared_distance};
 
+/// A lookup table's sizes and the pairs it holds ([`NearestNeighbour::info`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct NearestInfo {
+    pub input_dim: usize,
+    pub output_dim: usize,
+    pub stored: usize,
+}
+
 #[derive(Debug)]
 pub struct NearestNeighbour {
     input_dim: usize,
@@ -78,6 +86,10 @@ impl NearestNeighbour {
         self.output_dim
     }
     /// The number of stored pairs.
+    /// Its sizes and the pairs it holds, as one record.
+    pub fn info(&self) -> NearestInfo {
+        NearestInfo { input_dim: self.input_dim(), output_dim: self.output_dim(), stored: self.len() }
+    }
     pub fn len(&self) -> usize {
         self.keys.len() / self.input_dim
     }

@@ -31,6 +31,19 @@ pub(crate) struct Parts {
     pub fitted: bool,
 }
 
+/// A predictive memory's sizes, training state and gamma ([`PredictiveSDM::info`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct SdmInfo {
+    pub locations: usize,
+    pub input_dim: usize,
+    pub output_dim: usize,
+    pub temperature: f64,
+    pub steps_trained: u64,
+    pub fitted: bool,
+    pub history: usize,
+    pub gamma_mode: GammaMode,
+}
+
 /// The predictive sparse distributed memory.
 #[derive(Debug)]
 pub struct PredictiveSDM {
@@ -172,6 +185,21 @@ impl PredictiveSDM {
     }
     pub fn is_fitted(&self) -> bool {
         self.fitted
+    }
+
+    /// Its sizes, its training state and its gamma, as one record.
+    pub fn info(&self) -> SdmInfo {
+        let c = &self.cfg;
+        SdmInfo {
+            locations: c.locations,
+            input_dim: c.input_dim,
+            output_dim: c.output_dim,
+            temperature: self.temperature,
+            steps_trained: self.steps_trained,
+            fitted: self.fitted,
+            history: self.history,
+            gamma_mode: self.gamma_mode,
+        }
     }
 
     /// Sets gamma explicitly (length H, non-negative, not all 0).
@@ -837,6 +865,30 @@ mod tests {
     /// Observing steps instead of acting on them changes no later act: runs of
     /// observed steps shorter than, as long as and longer than the history, at the
     /// start and in the middle of a trial, give the bits of acting every step.
+    #[test]
+    fn info_is_the_getters_before_and_after_fitting() {
+        let (mut rng, n) = (Rng::with_stream(9, 0), 3);
+        let p: Vec<f64> = (0..50 * n).map(|_| rng.normal()).collect();
+        let a: Vec<f64> = (0..50 * 2).map(|_| rng.normal()).collect();
+        let cfg = SdmConfig { locations: 20, input_dim: n, output_dim: 2, ..SdmConfig::default() };
+        let mut mem = PredictiveSDM::new(cfg, 2, Gamma::Learned).unwrap();
+        for fitted in [false, true] {
+            let want = SdmInfo {
+                locations: 20,
+                input_dim: n,
+                output_dim: 2,
+                temperature: mem.temperature(),
+                steps_trained: mem.steps_trained(),
+                fitted,
+                history: 2,
+                gamma_mode: GammaMode::Learned,
+            };
+            assert_eq!(mem.info(), want);
+            mem.fit(&[Demo::new(&p, &a, n, 2, 0).unwrap()], 1, false).unwrap();
+        }
+        assert_eq!(mem.info().steps_trained, 50);
+    }
+
     #[test]
     fn observed_steps_fuse_as_acted_ones() {
         let (m, n, t) = (crate::kernels::index::MIN_ROWS + 5, 3, 600);
