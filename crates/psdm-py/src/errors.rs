@@ -86,15 +86,15 @@ impl From<Error> for PyErr {
     fn from(e: Error) -> Self {
         let s = match e {
             Error::Py(p) => return p,
-            Error::Sim(SimError::Core(c)) => return core_err(c),
             Error::Sim(s) => s,
         };
         let msg = s.to_string();
         match s {
             SimError::Arena { .. } => ArenaError::new_err(msg),
             SimError::Log { .. } => LogError::new_err(msg),
+            SimError::Argument { .. } => ParameterError::new_err(msg),
+            SimError::Core(c) => core_err(c),
             SimError::Io { ref source, .. } => io_err(source, msg),
-            SimError::Argument { .. } | SimError::Core(_) => ParameterError::new_err(msg),
         }
     }
 }

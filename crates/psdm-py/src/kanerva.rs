@@ -1,12 +1,12 @@
 //! The handle behind psdm.KanervaSDM (documented there).
 
-use crate::json::serialised;
 use psdm_core::{KanervaSDM, Model};
 use pyo3::prelude::*;
 use serde_json::Value;
 
 use crate::convert::{Obj, Out, bits, natural, owned, readonly, seed};
 use crate::errors::Result;
+use crate::json::serialised;
 use crate::shared::Shared;
 use crate::threads::detach;
 

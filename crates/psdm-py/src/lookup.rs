@@ -1,12 +1,12 @@
 //! The handle behind psdm.NearestNeighbour (documented there).
 
-use crate::json::serialised;
 use psdm_core::{Model, NearestNeighbour};
 use pyo3::prelude::*;
 use serde_json::Value;
 
 use crate::convert::{Obj, Out, Pairs, floats, natural, owned, readonly};
 use crate::errors::Result;
+use crate::json::serialised;
 use crate::memories::{borrowed, demos};
 use crate::shared::Shared;
 use crate::threads::detach;

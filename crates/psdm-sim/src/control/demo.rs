@@ -89,11 +89,11 @@ impl Demonstration {
         self.motor.iter().flatten().copied().collect()
     }
 
-    /// A demonstration from flat row-major arrays as a caller has them:
-    /// `perception` (its rows of `layout`'s values; None: one group of as many
-    /// values as a row has), `motor` (rows of 2), and optionally `pose` (rows of 3;
-    /// None: zeros) and `time` (None: 0, 1, 2, ...); `rows` each array's row count.
-    /// An error if the row counts differ, then as [`Self::from_parts`].
+    /// A demonstration from flat row-major arrays as a caller has them, each with
+    /// its row count: `perception` (rows of `layout`'s values; layout None: one
+    /// group of as many values as a row has), `motor` (rows of 2), and optionally
+    /// `pose` (rows of 3; None: zeros) and `time` (None: 0, 1, 2, ...). An error
+    /// if the row counts differ, then as [`Self::from_parts`].
     pub fn from_arrays(
         (perception, t): (Vec<f64>, usize),
         (motor, tm): (Vec<f64>, usize),
