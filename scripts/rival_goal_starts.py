@@ -21,8 +21,7 @@ import math
 import psdm
 from psdm.experiments.methods import OPT_IN, methods_for
 from psdm.experiments.protocol import PROTOCOL
-from psdm.experiments.seeds import derive_seed
-from psdm.experiments.suites import aliasing_start_sets, builtin_arena, train_one
+from psdm.experiments.suites import aliasing_start_sets, batch_seed, builtin_arena, run_start_set, train_one
 from psdm.experiments.training import record_demos
 from psdm_cli.flags import parse_seeds
 
@@ -53,15 +52,7 @@ def main() -> None:
             if not s.told_only:
                 continue
             rivals = [arena.goal_region(g) for g in s.others]
-            res = psdm.run_trials(
-                arena,
-                nav,
-                s.poses,
-                goal=s.goal,
-                other_goals=s.others,
-                seeds=derive_seed(seed, "trials", i),
-                kidnaps=s.kidnaps,
-            )
+            res = run_start_set(arena, nav, s, batch_seed(seed, i))
             where = s.poses if s.kidnaps is None else s.kidnaps[:, 1:]
             for q, r in zip(where, res, strict=True):
                 edge = min(math.hypot(q[0] - g[0], q[1] - g[1]) - g[2] for g in rivals)

@@ -97,7 +97,13 @@ class Trial:
 Source = tuple[str, str]
 
 
-def _trials(arena: psdm.Arena, nav: psdm.Navigator, s: StartSet, seeds: int) -> list[Trial]:
+def batch_seed(seed: int, index: int) -> int:
+    """The noise seed of a suite's trial batch `index` (its start set's place in
+    the suite's list) on `seed`; trial i of the batch gets it + i."""
+    return derive_seed(seed, "trials", index)
+
+
+def run_start_set(arena: psdm.Arena, nav: psdm.Navigator, s: StartSet, seeds: int) -> list[Trial]:
     """One batch: a method's navigator from every start of a start set."""
     res = psdm.run_trials(arena, nav, s.poses, goal=s.goal, other_goals=s.others, seeds=seeds, kidnaps=s.kidnaps)
     return [Trial.of(r) for r in res]
@@ -105,7 +111,7 @@ def _trials(arena: psdm.Arena, nav: psdm.Navigator, s: StartSet, seeds: int) -> 
 
 def trial_task(source: Source, nav: psdm.Navigator, s: StartSet, seeds: int) -> list[Trial]:
     """A batch of trials as a task of its own (the Ray executor's unit)."""
-    return _trials(psdm.Arena.from_toml(*source), nav, s, seeds)
+    return run_start_set(psdm.Arena.from_toml(*source), nav, s, seeds)
 
 
 def record_task(
@@ -237,7 +243,7 @@ def _batches(
     rows: list[dict[str, Any]] = []
     kept: list[dict[str, Any]] = []
     per_route: list[dict[str, Any]] = []
-    batch_seed = [derive_seed(seed, "trials", idx) for idx in range(len(sets))]
+    seeds = [batch_seed(seed, idx) for idx in range(len(sets))]
     ex = EXECUTOR.get()
     ran: dict[tuple[int, int], list[Trial]] = {}
 
@@ -253,7 +259,7 @@ def _batches(
             if progress:  # the bar advances by the trials of each finished task, and counts the tasks
                 progress(f"{ex.tasks_done} tasks done, trials of {trained[mi][0].name}", len(sets[idx].poses))
 
-        args = [(source, refs[mi], sets[idx], batch_seed[idx]) for mi, idx in calls]
+        args = [(source, refs[mi], sets[idx], seeds[idx]) for mi, idx in calls]
         ran = dict(zip(calls, ex.run(trial_task, args, on_done=finished), strict=True))
     for mi, (method, nav, _) in enumerate(trained):
         by_set: dict[str, list[tuple[Trial, float]]] = {}
@@ -264,7 +270,7 @@ def _batches(
             gx, gy, gr = arena.goal_region(goal)
             if goal not in geo:
                 geo[goal] = Geodesic(arena, (gx, gy))
-            res = ran[(mi, idx)] if ex is not None else _trials(arena, nav, st, batch_seed[idx])
+            res = ran[(mi, idx)] if ex is not None else run_start_set(arena, nav, st, seeds[idx])
             # A kidnapped robot's shortest path starts where it is put.
             at = poses if st.kidnaps is None else st.kidnaps[:, 1:]
             shortest = [geo[goal].length(s[:2], gr) for s in at]
@@ -400,8 +406,8 @@ def aliasing_start_sets(arena: psdm.Arena, *, n: int, seed: int, p: Protocol, to
     """The aliasing suite's start sets on `arena`: from every route's start, `n`
     trials to its own goal; with `told`, also `told_trials_per_route` from anywhere
     and kidnapped per route, for the methods told the goal (drawn after the route
-    starts, so that those stay as they were). Trial batch i's noise seed is
-    `derive_seed(seed, "trials", i)`."""
+    starts, so that those stay as they were). Set i runs with the noise seed
+    batch_seed(seed, i)."""
     names = arena.route_names
     rng = np.random.default_rng(derive_seed(seed, "starts"))
     sets = [

@@ -56,7 +56,7 @@ pub fn csv_columns(layout: &Layout, drive: Drive) -> Vec<String> {
 pub const MAX_LOG_BYTES: u64 = 4 << 30;
 
 /// Rows of N values of a flat row-major array (a partial last row is dropped).
-fn rows<const N: usize>(flat: &[f64]) -> Vec<[f64; N]> {
+pub(crate) fn rows<const N: usize>(flat: &[f64]) -> Vec<[f64; N]> {
     flat.chunks_exact(N).map(|c| std::array::from_fn(|i| c[i])).collect()
 }
 

@@ -12,6 +12,7 @@ use serde_json::{Value, json};
 
 use crate::world::body::{Group, Layout};
 
+use crate::control::demo::rows;
 use crate::error::Result;
 use crate::navigator::destination::{Destination, DestinationConfig};
 use crate::navigator::landmarks::{Landmarks, SensorModel, Source};
@@ -339,10 +340,10 @@ pub fn from_bytes(bytes: &[u8], origin: &str) -> Result<(Navigator, Value)> {
             }
         };
         let nodes = Nodes {
-            pose: cols[0].chunks(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            pose: rows(cols[0]),
             perception: cols[1].to_vec(),
             dim,
-            motor: cols[2].chunks(2).map(|c| [c[0], c[1]]).collect(),
+            motor: rows(cols[2]),
             demo: cols[3].iter().map(|&v| index(v, "demo")).collect::<std::result::Result<_, _>>()?,
             destination: cols[4].iter().map(|&v| index(v, "destination")).collect::<std::result::Result<_, _>>()?,
         };

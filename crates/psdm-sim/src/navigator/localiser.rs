@@ -155,13 +155,13 @@ impl Localiser {
     ) {
         let rng = &mut self.rng;
         // The turn's noise grows with the distance driven (the same every particle).
-        let turn_sd = odometry.map(|[f, l, _]| 0.1 * f.hypot(l) + 0.005);
+        let turn_sd = odometry.map_or(0.0, |[f, l, _]| 0.1 * f.hypot(l) + 0.005);
         for p in self.particles.iter_mut() {
             let (a, b) = normal_pair(rng);
-            let (f, l, t) = match (odometry, turn_sd) {
-                (Some([f, l, t]), Some(sd)) => (f * (1.0 + 0.05 * a), l, t + sd * b),
+            let (f, l, t) = match odometry {
+                Some([f, l, t]) => (f * (1.0 + 0.05 * a), l, t + turn_sd * b),
                 // No odometry: a random walk of 0.03 m forward and 0.05 rad.
-                _ => (0.03 * a, 0.0, 0.05 * b),
+                None => (0.03 * a, 0.0, 0.05 * b),
             };
             let (x, y) = normal_pair(rng);
             let (s, c) = p[2].sin_cos();
