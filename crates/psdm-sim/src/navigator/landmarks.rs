@@ -6,7 +6,8 @@
 //!
 //! - The light: the position and intensity that best explain the photoreceptor
 //!   readings (least squares in the perception's units; a grid over the box of
-//!   the demonstrations widened by 5 m, refined twice).
+//!   the demonstrations widened by 5 m, refined twice; each grid's points ranked
+//!   on every 8th pose, the best 48 of them weighed on every pose).
 //! - The beacons, one at a time: the position and intensity that best explain
 //!   what the IR receivers read beyond the beacons found so far, kept while each
 //!   explains at least 5% of what remains (at most MAX_BEACONS).
@@ -38,6 +39,8 @@ pub struct SensorModel {
     mount_radius_m: f64,
     body_offset_m: f64,
     reference_intensity: f64,
+    /// CONE_MARGIN times the square of the IR field of view's half-angle cosine.
+    ir_cone2: f64,
     /// Where the photoreceptors' and the IR receivers' values start in a perception.
     photo_at: usize,
     ir_at: usize,
@@ -50,7 +53,9 @@ impl SensorModel {
         let (photo, ir) = (layout.slice("photo")?, layout.slice("ir")?);
         let s = SensorConfig::default();
         let mounts = Mounts::new(&s).expect("the default sensors are valid");
+        let ir_cone2 = CONE_MARGIN * mounts.ir_cos_half_fov * mounts.ir_cos_half_fov;
         Some(SensorModel {
+            ir_cone2,
             mounts,
             mount_radius_m: s.photo_mount_radius_m,
             body_offset_m: RobotConfig::default().body_offset_m,
@@ -96,15 +101,25 @@ impl SensorModel {
     /// cos/r^2 of a unit source at `source` for every photoreceptor of `rx` (where
     /// they sit and face at one pose: `receptors`, computed once per pose).
     fn photo_gain(&self, rx: &[Receptor; PHOTOS], source: [f64; 2]) -> [f64; PHOTOS] {
-        rx.map(|(p, d)| lambert(p, d, source, 1.0).1)
+        rx.map(|(p, d)| if faces(p, d, source) { lambert(p, d, source, 1.0).1 } else { 0.0 })
     }
 
     /// cos/r^2 of a unit source for every IR receiver of `rx`, within its field of view.
     fn ir_gain(&self, rx: &[Receptor; IRS], source: [f64; 2]) -> [f64; IRS] {
-        rx.map(|(p, d)| {
-            let (cos, v) = lambert(p, d, source, 1.0);
-            if cos >= self.mounts.ir_cos_half_fov { v } else { 0.0 }
-        })
+        rx.map(|(p, d)| self.ir_term(p, d, source, 1.0))
+    }
+
+    /// What an IR receiver at `at` facing `dir` reads of a source of `intensity`
+    /// at `source`: [`lambert`]'s cos/r^2 within the field of view, else 0. A
+    /// source surely outside the field of view ([`outside_cone`]) costs no square
+    /// root or division; the others get lambert's own test, so the value is the
+    /// same.
+    fn ir_term(&self, at: [f64; 2], dir: (f64, f64), source: [f64; 2], intensity: f64) -> f64 {
+        if outside_cone(at, dir, source, self.ir_cone2) {
+            return 0.0;
+        }
+        let (cos, v) = lambert(at, dir, source, intensity);
+        if cos >= self.mounts.ir_cos_half_fov { v } else { 0.0 }
     }
 }
 
@@ -113,6 +128,20 @@ impl SensorModel {
 /// root and divisions (the same product it computes).
 fn faces(at: [f64; 2], dir: (f64, f64), source: [f64; 2]) -> bool {
     dir.0 * (source[0] - at[0]) + dir.1 * (source[1] - at[1]) > 0.0
+}
+
+/// How far inside the cone's edge [`outside_cone`] must find a source before it
+/// says so: the rounding of its products and of lambert's quotient is some
+/// 1e-15 relative, so a source it calls outside is outside by lambert's own test.
+const CONE_MARGIN: f64 = 1.0 - 1e-9;
+
+/// Whether `source` lies surely outside the cone of cosine c around `dir` seen
+/// from `at` (`cone2` = CONE_MARGIN c^2, c > 0): behind it, or dot^2 < cone2 r^2,
+/// with no square root or division. False near the edge, where lambert decides.
+fn outside_cone(at: [f64; 2], dir: (f64, f64), source: [f64; 2], cone2: f64) -> bool {
+    let (vx, vy) = (source[0] - at[0], source[1] - at[1]);
+    let dot = dir.0 * vx + dir.1 * vy;
+    dot <= 0.0 || dot * dot < cone2 * (vx * vx + vy * vy)
 }
 
 /// Where a receptor sits and the unit vector it faces.
@@ -229,14 +258,7 @@ impl Landmarks {
         let ir = irs.map(|(p, d)| {
             let mut sum = 0.0;
             for &(c, k) in &self.beacons {
-                // A beacon behind the receiver adds lambert's 0.
-                if !faces(p, d, c) {
-                    continue;
-                }
-                let (cos, v) = lambert(p, d, c, k);
-                if cos >= m.mounts.ir_cos_half_fov {
-                    sum += v;
-                }
+                sum += m.ir_term(p, d, c, k);
             }
             if sum == 0.0 { 0.0 } else { m.compress(sum) }
         });
@@ -285,18 +307,31 @@ fn fit_source<const N: usize>(
         obs.iter().zip(explained).map(|(o, e)| std::array::from_fn(|j| m.expand(o[j]) - e[j])).collect();
     let w: Vec<[f64; N]> =
         obs.iter().map(|o| std::array::from_fn(|j| 1.0 / (m.reference_intensity + m.expand(o[j])).powi(2))).collect();
-    let c = search(region, |cs| drops(poses, &r, &w, &gain, cs).map(|d| d.0));
+    // Every SCREEN_STRIDE-th reading ranks a grid's points ([`search`]).
+    let every = |v: &[[f64; N]]| -> Vec<[f64; N]> { v.iter().step_by(SCREEN_STRIDE).copied().collect() };
+    let few: Vec<[Receptor; N]> = poses.iter().step_by(SCREEN_STRIDE).copied().collect();
+    let (few_r, few_w) = (every(&r), every(&w));
+    let c = search(
+        region,
+        |cs| drops(&few, &few_r, &few_w, &gain, cs).map(|d| d.0),
+        |cs| drops(poses, &r, &w, &gain, cs).map(|d| d.0),
+    );
     let (_, k0) = drops(poses, &r, &w, &gain, [c])[0];
     if k0.is_nan() || k0 <= 0.0 {
         return None;
     }
     let gains: Vec<[f64; N]> = poses.iter().map(|p| gain(p, c)).collect();
+    // A reading the source does not reach (gain 0) has the same term at every k
+    // (e + k 0 = e): computed once, and summed where it was.
+    let term = |g: f64, o: f64, e: f64, k: f64| (m.compress(e + k * g) - o).powi(2);
+    let fixed: Vec<[f64; N]> = (gains.iter().zip(obs).zip(explained))
+        .map(|((g, o), e)| std::array::from_fn(|j| if g[j] == 0.0 { term(0.0, o[j], e[j], 1.0) } else { 0.0 }))
+        .collect();
     let err = |k: f64| -> f64 {
-        gains
-            .iter()
-            .zip(obs)
-            .zip(explained)
-            .map(|((g, o), e)| (0..N).map(|j| (m.compress(e[j] + k * g[j]) - o[j]).powi(2)).sum::<f64>())
+        (gains.iter().zip(obs).zip(explained).zip(&fixed))
+            .map(|(((g, o), e), f)| {
+                (0..N).map(|j| if g[j] == 0.0 { f[j] } else { term(g[j], o[j], e[j], k) }).sum::<f64>()
+            })
             .sum()
     };
     // Golden-section search over log k within a decade of the closed form.
@@ -349,18 +384,41 @@ fn drops<const N: usize, const L: usize>(
     })
 }
 
+/// A grid's points are ranked on every SCREEN_STRIDE-th reading ...
+const SCREEN_STRIDE: usize = 8;
+/// ... and the SCREEN_KEEP best of that ranking weighed on every reading.
+const SCREEN_KEEP: usize = 48;
+
 /// The point of `region` (x0, y0, x1, y1) with the least `err`: a grid of GRID_M,
 /// then two finer grids around the best point. Ties go to the first point.
-/// `err` weighs LANES points at once (the last batch of a grid padded with its
-/// last point).
-fn search(region: [f64; 4], err: impl Fn([[f64; 2]; LANES]) -> [f64; LANES] + Sync) -> [f64; 2] {
+/// `rough` (the error on a share of the readings) ranks a grid's points, and of
+/// the SCREEN_KEEP it ranks best, the one with the least `err` wins: the point a
+/// scan of every point with `err` finds whenever it is among them. Both weigh
+/// LANES points at once (the last batch padded with its last point).
+fn search(
+    region: [f64; 4],
+    rough: impl Fn([[f64; 2]; LANES]) -> [f64; LANES] + Sync,
+    err: impl Fn([[f64; 2]; LANES]) -> [f64; LANES] + Sync,
+) -> [f64; 2] {
+    let weigh = |pts: &[[f64; 2]], f: &(dyn Fn([[f64; 2]; LANES]) -> [f64; LANES] + Sync)| -> Vec<f64> {
+        let batch = |b: &[[f64; 2]]| f(std::array::from_fn(|l| b[l.min(b.len() - 1)]));
+        pts.par_chunks(LANES).flat_map_iter(|b| batch(b).into_iter().take(b.len())).collect()
+    };
     let grid = |x0: f64, y0: f64, x1: f64, y1: f64, step: f64| -> [f64; 2] {
         let nx = ((x1 - x0) / step).ceil() as usize + 1;
         let ny = ((y1 - y0) / step).ceil() as usize + 1;
-        let pts: Vec<[f64; 2]> =
+        let mut pts: Vec<[f64; 2]> =
             (0..nx).flat_map(|i| (0..ny).map(move |j| [x0 + i as f64 * step, y0 + j as f64 * step])).collect();
-        let batch = |b: &[[f64; 2]]| err(std::array::from_fn(|l| b[l.min(b.len() - 1)]));
-        let errs: Vec<f64> = pts.par_chunks(LANES).flat_map_iter(|b| batch(b).into_iter().take(b.len())).collect();
+        if pts.len() > 2 * SCREEN_KEEP {
+            // The SCREEN_KEEP best ranked, in grid order (so ties still go first).
+            let ranks = weigh(&pts, &rough);
+            let mut keep: Vec<usize> = (0..pts.len()).collect();
+            keep.select_nth_unstable_by(SCREEN_KEEP - 1, |a, b| ranks[*a].total_cmp(&ranks[*b]).then(a.cmp(b)));
+            keep.truncate(SCREEN_KEEP);
+            keep.sort_unstable();
+            pts = keep.into_iter().map(|i| pts[i]).collect();
+        }
+        let errs = weigh(&pts, &err);
         let mut best = 0;
         for (i, e) in errs.iter().enumerate() {
             if e < &errs[best] {
@@ -399,6 +457,52 @@ mod tests {
 
     fn candidates(rng: &mut Rng) -> [[f64; 2]; LANES] {
         std::array::from_fn(|_| [-2.0 + 10.0 * rng.uniform(), -2.0 + 10.0 * rng.uniform()])
+    }
+
+    #[test]
+    fn the_cone_test_gives_lamberts_bits_inside_outside_and_on_the_edge() {
+        let model = SensorModel::seed(&Layout::seed()).unwrap();
+        let c = model.mounts.ir_cos_half_fov;
+        let plain = |at, dir, src, k| {
+            let (cos, v) = lambert(at, dir, src, k);
+            if cos >= c { v } else { 0.0 }
+        };
+        let mut rng = Rng::new(3);
+        let (mut skipped, mut edge) = (0, 0);
+        for i in 0..200_000 {
+            let at = [4.0 * rng.uniform(), 4.0 * rng.uniform()];
+            let (s, co) = (std::f64::consts::TAU * rng.uniform()).sin_cos();
+            let dir = (co, s);
+            // Every other source on the cone's edge, give or take a few ulps.
+            let angle = if i % 2 == 0 {
+                std::f64::consts::PI * (2.0 * rng.uniform() - 1.0)
+            } else {
+                let a = c.acos() * (1.0 + 1e-15 * (rng.uniform() - 0.5));
+                if rng.uniform() < 0.5 { a } else { -a }
+            };
+            let r = 0.05 + 5.0 * rng.uniform();
+            let (sa, ca) = angle.sin_cos();
+            let w = (co * ca - s * sa, s * ca + co * sa);
+            let src = [at[0] + r * w.0, at[1] + r * w.1];
+            let k = 0.5 + rng.uniform();
+            assert_eq!(
+                model.ir_term(at, dir, src, k).to_bits(),
+                plain(at, dir, src, k).to_bits(),
+                "{at:?} {dir:?} {src:?}"
+            );
+            skipped += usize::from(outside_cone(at, dir, src, model.ir_cone2));
+            edge += usize::from(i % 2 == 1 && plain(at, dir, src, k) > 0.0);
+        }
+        // The test skips most sources off the edge and meets both sides of it.
+        assert!(skipped > 80_000, "{skipped}");
+        assert!(edge > 10_000 && edge < 90_000, "{edge}");
+        for _ in 0..10_000 {
+            let rx =
+                model.receptors([4.0 * rng.uniform(), 4.0 * rng.uniform(), 6.3 * rng.uniform()], &model.mounts.photo);
+            let src = [-2.0 + 8.0 * rng.uniform(), -2.0 + 8.0 * rng.uniform()];
+            let want = rx.map(|(p, d)| lambert(p, d, src, 1.0).1);
+            assert_eq!(model.photo_gain(&rx, src).map(f64::to_bits), want.map(f64::to_bits));
+        }
     }
 
     #[test]
@@ -454,7 +558,8 @@ mod tests {
                 let h = step * 5.0;
                 want = grid(want[0] - h, want[1] - h, want[0] + h, want[1] + h, step);
             }
-            let got = search(region, |cs| drops(&ir.rx, &ir.r, &ir.w, &gain, cs).map(|d| d.0));
+            let err = |cs| drops(&ir.rx, &ir.r, &ir.w, &gain, cs).map(|d| d.0);
+            let got = search(region, err, err);
             assert_eq!(got, want, "{region:?}");
         }
     }
