@@ -377,6 +377,19 @@ fn the_grid_lookups_find_what_a_scan_of_every_node_finds() {
             .collect();
         assert_eq!(got, want, "pose {pose:?}");
         found += want.len();
+        // The least perception distance over them, from the distances in match order.
+        let perception = g.perception(rng.below(g.nodes.len() as u64) as usize).to_vec();
+        let mut d2 = Vec::new();
+        g.match_distances(&perception, &mut d2);
+        let sq = |u: usize| g.perception(u).iter().zip(&perception).map(|(a, b)| (a - b) * (a - b)).sum::<f64>();
+        for (k, d) in d2.iter().enumerate() {
+            assert!((d - sq(g.match_node(k))).abs() <= 1e-12 * (1.0 + d), "place {k}");
+        }
+        let least = want
+            .iter()
+            .map(|&u| d2[(0..d2.len()).find(|&k| g.match_node(k) == u).unwrap()])
+            .fold(f64::INFINITY, f64::min);
+        assert_eq!(g.least_matching(pose, &d2).to_bits(), least.to_bits(), "pose {pose:?}");
         // The approach: the least cost of the nodes whose line keeps clear of the ends.
         let here = [pose[0], pose[1]];
         let clear: Vec<f64> =

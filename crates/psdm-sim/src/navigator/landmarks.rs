@@ -70,11 +70,17 @@ impl SensorModel {
         (std::array::from_fn(|j| raw[self.photo_at + j]), std::array::from_fn(|j| raw[self.ir_at + j]))
     }
 
+    /// The reading (perception units) of a raw intensity `i`: compress(0) =
+    /// log10(1 + 0) = 0, so a receptor that sees nothing costs no logarithm.
+    pub fn reading(&self, i: f64) -> f64 {
+        if i == 0.0 { 0.0 } else { self.compress(i) }
+    }
+
     fn compress(&self, i: f64) -> f64 {
         (1.0 + i / self.reference_intensity).log10()
     }
 
-    fn expand(&self, x: f64) -> f64 {
+    pub fn expand(&self, x: f64) -> f64 {
         self.reference_intensity * (10f64.powf(x) - 1.0)
     }
 
@@ -247,22 +253,25 @@ impl Landmarks {
 
     /// The photoreceptor and IR readings (perception units) predicted at `pose`.
     pub fn predict(&self, pose: [f64; 3]) -> ([f64; PHOTOS], [f64; IRS]) {
+        let (photo, ir) = self.intensities(pose, pose[2].sin_cos());
+        (photo.map(|v| self.model.reading(v)), ir.map(|v| self.model.reading(v)))
+    }
+
+    /// The raw intensities [`Self::predict`] compresses, at `pose` with its
+    /// heading's (sine, cosine) `turn`.
+    pub fn intensities(&self, pose: [f64; 3], turn: (f64, f64)) -> ([f64; PHOTOS], [f64; IRS]) {
         let m = &self.model;
-        let turn = pose[2].sin_cos();
-        // compress(0) = log10(1 + 0) = 0: a receptor that sees nothing costs no logarithm.
-        let photo = m.receptors_turned(pose, turn, &m.mounts.photo).map(|(p, d)| {
-            let v = if faces(p, d, self.light.0) { lambert(p, d, self.light.0, self.light.1).1 } else { 0.0 };
-            if v == 0.0 { 0.0 } else { m.compress(v) }
-        });
+        let photo = m
+            .receptors_turned(pose, turn, &m.mounts.photo)
+            .map(|(p, d)| if faces(p, d, self.light.0) { lambert(p, d, self.light.0, self.light.1).1 } else { 0.0 });
+        (photo, self.ir_intensities(pose, turn))
+    }
+
+    /// The IR receivers' intensities at `pose` (heading's sine and cosine `turn`).
+    fn ir_intensities(&self, pose: [f64; 3], turn: (f64, f64)) -> [f64; IRS] {
+        let m = &self.model;
         let irs = m.receptors_turned(pose, turn, &m.mounts.ir);
-        let ir = irs.map(|(p, d)| {
-            let mut sum = 0.0;
-            for &(c, k) in &self.beacons {
-                sum += m.ir_term(p, d, c, k);
-            }
-            if sum == 0.0 { 0.0 } else { m.compress(sum) }
-        });
-        (photo, ir)
+        irs.map(|(p, d)| self.beacons.iter().map(|&(c, k)| m.ir_term(p, d, c, k)).fold(0.0, |a, b| a + b))
     }
 }
 

@@ -15,9 +15,10 @@
 //!   used to (the short- and long-term averages of the weight, augmented MCL):
 //!   that is how a kidnapped robot finds itself again.
 
+use std::collections::BinaryHeap;
+
 use psdm_core::rng::Rng;
 
-use crate::navigator::destination::sq_dist;
 use crate::navigator::landmarks::Landmarks;
 use crate::navigator::route_graph::RouteGraph;
 use crate::world::body::{IRS, PHOTOS};
@@ -46,6 +47,8 @@ const MIN_SIGMA: f64 = 0.02;
 #[derive(Clone, Debug)]
 pub struct Localiser {
     particles: Vec<[f64; 3]>,
+    /// The (sine, cosine) of each particle's heading.
+    turn: Vec<(f64, f64)>,
     loglik: Vec<f64>,
     /// Each particle's log-weight since the last resampling.
     logw: Vec<f64>,
@@ -54,57 +57,23 @@ pub struct Localiser {
     w_fast: f64,
     /// The estimate after the last step, and the weight within its cluster.
     estimate: Option<([f64; 3], f64)>,
-    /// The step's squared distances of the perception to the nodes', each
-    /// computed the first time a particle looks at its node.
-    d2: NodeDistances,
-}
-
-/// Squared perception distances to the nodes, each computed at most once per
-/// step and only where asked (the same value as computing every one).
-#[derive(Clone, Debug, Default)]
-struct NodeDistances {
-    value: Vec<f64>,
-    /// The step each value was computed at.
-    at: Vec<u32>,
-    step: u32,
-}
-
-impl NodeDistances {
-    /// A new step: every value is stale.
-    fn start(&mut self, nodes: usize) {
-        if self.at.len() != nodes || self.step == u32::MAX {
-            (self.value, self.at, self.step) = (vec![0.0; nodes], vec![0; nodes], 0);
-        }
-        self.step += 1;
-    }
-
-    fn get(&mut self, graph: &RouteGraph, perception: &[f64], u: usize) -> f64 {
-        if self.at[u] != self.step {
-            (self.value[u], self.at[u]) = (sq_dist(perception, graph.perception(u)), self.step);
-        }
-        self.value[u]
-    }
-
-    /// Every node's value.
-    fn all(&mut self, graph: &RouteGraph, perception: &[f64]) -> &[f64] {
-        for u in 0..self.value.len() {
-            self.get(graph, perception, u);
-        }
-        &self.value
-    }
+    /// The step's squared distances of the perception to every node's, in the
+    /// graph's match order ([`RouteGraph::match_distances`]).
+    d2: Vec<f64>,
 }
 
 impl Localiser {
     pub fn new(graph: &RouteGraph) -> Localiser {
         let mut l = Localiser {
             particles: Vec::new(),
+            turn: Vec::new(),
             loglik: Vec::new(),
             logw: Vec::new(),
             rng: Rng::new(SEED),
             w_slow: 0.0,
             w_fast: 0.0,
             estimate: None,
-            d2: NodeDistances::default(),
+            d2: Vec::new(),
         };
         l.reset(graph);
         l
@@ -117,6 +86,7 @@ impl Localiser {
         self.rng = Rng::new(SEED);
         let n = INITIAL * graph.config.particles;
         self.particles = (0..n).map(|_| uniform_pose(&mut self.rng, graph.bounds())).collect();
+        self.turn = self.particles.iter().map(|p| p[2].sin_cos()).collect();
         self.loglik = vec![0.0; n];
         self.logw = vec![0.0; n];
         self.w_slow = 0.0;
@@ -156,7 +126,7 @@ impl Localiser {
         let rng = &mut self.rng;
         // The turn's noise grows with the distance driven (the same every particle).
         let turn_sd = odometry.map_or(0.0, |[f, l, _]| 0.1 * f.hypot(l) + 0.005);
-        for p in self.particles.iter_mut() {
+        for (p, turn) in self.particles.iter_mut().zip(self.turn.iter_mut()) {
             let (a, b) = normal_pair(rng);
             let (f, l, t) = match odometry {
                 Some([f, l, t]) => (f * (1.0 + 0.05 * a), l, t + turn_sd * b),
@@ -164,20 +134,20 @@ impl Localiser {
                 None => (0.03 * a, 0.0, 0.05 * b),
             };
             let (x, y) = normal_pair(rng);
-            let (s, c) = p[2].sin_cos();
+            let (s, c) = *turn;
             p[0] += c * f - s * l + 0.005 * x;
             p[1] += s * f + c * l + 0.005 * y;
             p[2] = wrap(p[2] + t);
+            *turn = p[2].sin_cos();
         }
         let unknown = -0.5 * UNKNOWN_SIGMAS * UNKNOWN_SIGMAS;
         let c = &graph.config;
         self.loglik.resize(self.particles.len(), 0.0);
         let weigh = landmarks.map(|l| Weigh::new(l, raw));
-        // The perception's squared distance to the nodes the particles match.
-        self.d2.start(graph.nodes.len());
-        for (p, ll) in self.particles.iter().zip(self.loglik.iter_mut()) {
-            let mut best = f64::INFINITY;
-            graph.matching(*p, |u| best = best.min(self.d2.get(graph, perception, u)));
+        // The perception's squared distance to every node's.
+        graph.match_distances(perception, &mut self.d2);
+        for ((p, turn), ll) in self.particles.iter().zip(&self.turn).zip(self.loglik.iter_mut()) {
+            let best = graph.least_matching(*p, &self.d2);
             // The appearance along the routes, relative to a pose off them.
             let appearance = if best.is_finite() {
                 let z = (best.sqrt() / tau).min(WORST_SIGMAS);
@@ -185,20 +155,22 @@ impl Localiser {
             } else {
                 0.0
             };
-            *ll = appearance + weigh.as_ref().map_or(0.0, |w| w.loglik(*p));
+            *ll = appearance + weigh.as_ref().map_or(0.0, |w| w.loglik(*p, *turn));
         }
         // The mean likelihood of this step under the weights so far (augmented MCL).
         self.logw.resize(self.particles.len(), 0.0);
         let lw_top = self.logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let prior: Vec<f64> = self.logw.iter().map(|l| (l - lw_top).exp()).collect();
+        // exp(0) = 1 for the top (after a resampling, every particle) costs no exp.
+        let prior: Vec<f64> = self.logw.iter().map(|&l| if l == lw_top { 1.0 } else { (l - lw_top).exp() }).collect();
         let prior_total: f64 = prior.iter().sum();
-        let mean = (prior.iter().zip(&self.loglik).map(|(p, l)| p * l.exp()).sum::<f64>() / prior_total).max(1e-300);
+        // The weights after this step: the prior times the likelihood (the largest
+        // prior is 1 and a likelihood at least exp(-14), so the total is not 0).
+        let mut w: Vec<f64> = prior.iter().zip(&self.loglik).map(|(p, l)| p * l.exp()).collect();
+        let total: f64 = w.iter().sum();
+        let mean = (total / prior_total).max(1e-300);
         for (lw, ll) in self.logw.iter_mut().zip(&self.loglik) {
             *lw += ll;
         }
-        let top = self.logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let w: Vec<f64> = self.logw.iter().map(|l| (l - top).exp()).collect();
-        let total: f64 = w.iter().sum();
         if self.w_slow == 0.0 {
             self.w_slow = mean;
             self.w_fast = mean;
@@ -206,8 +178,8 @@ impl Localiser {
             self.w_slow += 0.05 * (mean - self.w_slow);
             self.w_fast += 0.5 * (mean - self.w_fast);
         }
-        let w: Vec<f64> = w.iter().map(|x| x / total).collect();
-        self.estimate = Some(cluster(&self.particles, &w, c.cluster_radius_m, c.cluster_heading_rad));
+        w.iter_mut().for_each(|x| *x /= total);
+        self.estimate = Some(cluster(&self.particles, &self.turn, &w, c.cluster_radius_m, c.cluster_heading_rad));
         // Resample when the weight sits on few particles, when the particles explain
         // the perceptions worse than they used to, or while there are more than the
         // configured number; and draw some afresh where the perception is known.
@@ -219,61 +191,78 @@ impl Localiser {
         }
         let n = (len / 2).max(c.particles);
         let m = ((fresh * n as f64).round() as usize).min(n);
-        let mut next = systematic(&self.particles, &w, n - m, self.rng.uniform());
-        if m / 2 > 0 {
-            let mut d2 = std::mem::take(&mut self.d2);
-            next.extend(self.fresh(graph, d2.all(graph, perception), m / 2));
-            self.d2 = d2;
-        }
+        let kept = systematic(&w, n - m, self.rng.uniform());
+        let mut next: Vec<([f64; 3], (f64, f64))> = kept.iter().map(|&i| (self.particles[i], self.turn[i])).collect();
+        next.extend(self.fresh(graph, m / 2));
         next.extend(self.fresh_anywhere(graph, weigh.as_ref(), m - m / 2));
-        self.particles = next;
+        (self.particles, self.turn) = next.into_iter().unzip();
         self.logw = vec![0.0; self.particles.len()];
     }
 
     /// `m` particles: of 10 m poses drawn uniformly (at most as many as the
     /// configured particles), those the landmarks explain best (without
     /// landmarks, the first m).
-    fn fresh_anywhere(&mut self, graph: &RouteGraph, weigh: Option<&Weigh>, m: usize) -> Vec<[f64; 3]> {
+    fn fresh_anywhere(&mut self, graph: &RouteGraph, weigh: Option<&Weigh>, m: usize) -> Vec<([f64; 3], (f64, f64))> {
         let draws = (10 * m).min(graph.config.particles).max(m);
-        let mut cands: Vec<(f64, [f64; 3])> = (0..draws)
+        let cands: Vec<(f64, [f64; 3], (f64, f64))> = (0..draws)
             .map(|_| {
                 let p = uniform_pose(&mut self.rng, graph.bounds());
-                (weigh.map_or(0.0, |w| w.loglik(p)), p)
+                let turn = p[2].sin_cos();
+                (weigh.map_or(0.0, |w| w.loglik(p, turn)), p, turn)
             })
             .collect();
-        cands.sort_by(|a, b| b.0.total_cmp(&a.0));
-        cands.into_iter().take(m).map(|(_, p)| p).collect()
+        // The m best, best first (the first drawn on a tie): a selection, then a
+        // sort of those m only.
+        let mut order: Vec<usize> = (0..cands.len()).collect();
+        let better = |a: &usize, b: &usize| cands[*b].0.total_cmp(&cands[*a].0).then(a.cmp(b));
+        if m > 0 && m < order.len() {
+            order.select_nth_unstable_by(m - 1, better);
+        }
+        order.truncate(m);
+        order.sort_by(better);
+        order.into_iter().map(|i| (cands[i].1, cands[i].2)).collect()
     }
 
-    /// `m` particles at the nodes whose perceptions are nearest (`d2`: the squared
-    /// distance of every node's).
-    fn fresh(&mut self, graph: &RouteGraph, d2: &[f64], m: usize) -> Vec<[f64; 3]> {
+    /// `m` particles at the 4m nodes whose perceptions are nearest this step's
+    /// (drawn uniformly among them, then jittered).
+    fn fresh(&mut self, graph: &RouteGraph, m: usize) -> Vec<([f64; 3], (f64, f64))> {
         if m == 0 {
             return Vec::new();
         }
-        let k = graph.nodes.len();
-        let mut d: Vec<(f64, usize)> = d2.iter().copied().zip(0..k).collect();
-        let pool = (4 * m).min(k);
-        d.select_nth_unstable_by(pool - 1, |a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        d.truncate(pool);
-        d.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        // The 4m nearest, kept in a heap with the farthest on top (a squared
+        // distance, never negative, orders as its bits; the first place on a tie).
+        let pool = 4 * m;
+        let mut near: BinaryHeap<(u64, usize)> = BinaryHeap::with_capacity(pool + 1);
+        for (k, d) in self.d2.iter().enumerate() {
+            let key = (d.to_bits(), k);
+            if near.len() < pool {
+                near.push(key);
+            } else if near.peek().is_some_and(|top| key < *top) {
+                near.pop();
+                near.push(key);
+            }
+        }
+        let d = near.into_sorted_vec();
+        let pool = d.len();
         (0..m)
             .map(|_| {
-                let u = d[self.rng.below(pool as u64) as usize].1;
+                let u = graph.match_node(d[self.rng.below(pool as u64) as usize].1);
                 let q = graph.nodes.pose[u];
-                [
+                let p = [
                     q[0] + 0.05 * self.rng.normal(),
                     q[1] + 0.05 * self.rng.normal(),
                     wrap(q[2] + 0.05 * self.rng.normal()),
-                ]
+                ];
+                (p, p[2].sin_cos())
             })
             .collect()
     }
 }
 
-/// `count` particles drawn by systematic resampling with weights `w` (summing to 1).
-fn systematic(particles: &[[f64; 3]], w: &[f64], count: usize, u0: f64) -> Vec<[f64; 3]> {
-    let mut out = Vec::with_capacity(particles.len());
+/// The indices of `count` particles drawn by systematic resampling with weights
+/// `w` (summing to 1).
+fn systematic(w: &[f64], count: usize, u0: f64) -> Vec<usize> {
+    let mut out = Vec::with_capacity(count);
     if count == 0 {
         return out;
     }
@@ -285,18 +274,22 @@ fn systematic(particles: &[[f64; 3]], w: &[f64], count: usize, u0: f64) -> Vec<[
             i += 1;
             acc += w[i];
         }
-        out.push(particles[i]);
+        out.push(i);
     }
     out
 }
 
-/// Two independent standard normals from one Box-Muller draw.
+/// Two independent standard normals by Marsaglia's polar method (a point
+/// uniform in the unit disc, scaled: no sine or cosine, one draw in 4/pi kept).
 fn normal_pair(rng: &mut Rng) -> (f64, f64) {
-    let u1 = 1.0 - rng.uniform();
-    let u2 = rng.uniform();
-    let r = (-2.0 * u1.ln()).sqrt();
-    let (s, c) = (std::f64::consts::TAU * u2).sin_cos();
-    (r * c, r * s)
+    loop {
+        let (u, v) = (2.0 * rng.uniform() - 1.0, 2.0 * rng.uniform() - 1.0);
+        let s = u * u + v * v;
+        if s > 0.0 && s < 1.0 {
+            let f = (-2.0 * s.ln() / s).sqrt();
+            return (u * f, v * f);
+        }
+    }
 }
 
 /// A pose uniform over `bounds` widened by WIDEN_M, any heading.
@@ -311,23 +304,47 @@ fn uniform_pose(rng: &mut Rng, bounds: [f64; 4]) -> [f64; 3] {
 /// -w/2 sum z^2 over the readings, z the residual over the fit's RMS.
 struct Weigh<'a> {
     landmarks: &'a Landmarks,
-    photo: [f64; PHOTOS],
-    ir: [f64; IRS],
-    sigma: (f64, f64),
+    photo: [Band; PHOTOS],
+    ir: [Band; IRS],
 }
+
+/// One reading's observed value and sigma, and the raw intensities below `lo` or
+/// above `hi` that miss it by more than OUTLIER_SIGMAS (plus BAND_MARGIN, far
+/// beyond the roundings): they count OUTLIER_SIGMAS^2 with no logarithm.
+#[derive(Clone, Copy)]
+struct Band {
+    observed: f64,
+    sigma: f64,
+    lo: f64,
+    hi: f64,
+}
+
+/// How far (perception units) beyond OUTLIER_SIGMAS a band's edges lie.
+const BAND_MARGIN: f64 = 1e-9;
 
 impl<'a> Weigh<'a> {
     fn new(landmarks: &'a Landmarks, raw: &[f64]) -> Weigh<'a> {
+        let m = &landmarks.model;
         let floor = |s: f64| if s.is_finite() { s.max(MIN_SIGMA) } else { f64::INFINITY };
-        let (photo, ir) = landmarks.model.split(raw);
-        Weigh { landmarks, photo, ir, sigma: (floor(landmarks.rms_photo), floor(landmarks.rms_ir)) }
+        let band = |observed: f64, sigma: f64| {
+            let reach = OUTLIER_SIGMAS * sigma + BAND_MARGIN;
+            Band { observed, sigma, lo: m.expand(observed - reach), hi: m.expand(observed + reach) }
+        };
+        let (photo, ir) = m.split(raw);
+        let (sp, si) = (floor(landmarks.rms_photo), floor(landmarks.rms_ir));
+        Weigh { landmarks, photo: photo.map(|o| band(o, sp)), ir: ir.map(|o| band(o, si)) }
     }
 
-    fn loglik(&self, p: [f64; 3]) -> f64 {
-        let (photo, ir) = self.landmarks.predict(p);
-        let z2 = |a: &f64, b: &f64, s: f64| ((a - b) / s).powi(2).min(OUTLIER_SIGMAS * OUTLIER_SIGMAS);
-        let zp: f64 = photo.iter().zip(&self.photo).map(|(a, b)| z2(a, b, self.sigma.0)).sum();
-        let zi: f64 = ir.iter().zip(&self.ir).map(|(a, b)| z2(a, b, self.sigma.1)).sum();
+    /// The log-weight at pose `p`, whose heading's (sine, cosine) is `turn`.
+    fn loglik(&self, p: [f64; 3], turn: (f64, f64)) -> f64 {
+        let m = &self.landmarks.model;
+        let (photo, ir) = self.landmarks.intensities(p, turn);
+        let worst = OUTLIER_SIGMAS * OUTLIER_SIGMAS;
+        let z2 = |v: &f64, b: &Band| {
+            if *v < b.lo || *v > b.hi { worst } else { ((m.reading(*v) - b.observed) / b.sigma).powi(2).min(worst) }
+        };
+        let zp: f64 = photo.iter().zip(&self.photo).map(|(v, b)| z2(v, b)).sum();
+        let zi: f64 = ir.iter().zip(&self.ir).map(|(v, b)| z2(v, b)).sum();
         -0.5 * LANDMARK_WEIGHT * (zp + zi)
     }
 }
@@ -338,11 +355,15 @@ const CENTRES: usize = 32;
 /// The densest cluster: of the CENTRES heaviest particles, the one with the most
 /// weight within (r, h) of it, and the weighted mean pose of that neighbourhood;
 /// with the weight in it.
-fn cluster(particles: &[[f64; 3]], w: &[f64], r: f64, h: f64) -> ([f64; 3], f64) {
+fn cluster(particles: &[[f64; 3]], turn: &[(f64, f64)], w: &[f64], r: f64, h: f64) -> ([f64; 3], f64) {
     let r2 = r * r;
-    let near = |a: &[f64; 3], b: &[f64; 3]| {
+    // |wrap(a - b)| <= h as cos(a - b) >= cos h, from the headings' sines and cosines.
+    let cos_h = if h >= std::f64::consts::PI { f64::NEG_INFINITY } else { h.cos() };
+    let near = |i: usize, j: usize| {
+        let (a, b) = (&particles[i], &particles[j]);
         let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
-        dx * dx + dy * dy <= r2 && wrap(a[2] - b[2]).abs() <= h
+        let ((sa, ca), (sb, cb)) = (turn[i], turn[j]);
+        (dx * dx + dy * dy <= r2) & (ca * cb + sa * sb >= cos_h)
     };
     // The CENTRES heaviest, heaviest first (the first on a tie).
     let heavier = |a: &usize, b: &usize| w[*b].total_cmp(&w[*a]).then(a.cmp(b));
@@ -354,25 +375,151 @@ fn cluster(particles: &[[f64; 3]], w: &[f64], r: f64, h: f64) -> ([f64; 3], f64)
     order.sort_by(heavier);
     let mut best = (0.0, 0);
     for &i in &order {
-        let a = &particles[i];
-        let s: f64 = particles.iter().zip(w).filter(|(b, _)| near(a, b)).map(|(_, x)| x).sum();
+        let s: f64 = (0..particles.len()).filter(|&j| near(i, j)).map(|j| w[j]).sum();
         if s > best.0 {
             best = (s, i);
         }
     }
-    let centre = particles[best.1];
     let (mut x, mut y, mut sx, mut cx, mut tot) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (b, &wi) in particles.iter().zip(w) {
-        if near(&centre, b) {
-            x += wi * b[0];
-            y += wi * b[1];
-            sx += wi * b[2].sin();
-            cx += wi * b[2].cos();
-            tot += wi;
-        }
+    for j in (0..particles.len()).filter(|&j| near(best.1, j)) {
+        let (b, wj) = (&particles[j], w[j]);
+        x += wj * b[0];
+        y += wj * b[1];
+        sx += wj * turn[j].0;
+        cx += wj * turn[j].1;
+        tot += wj;
     }
+    let centre = particles[best.1];
     if tot <= 0.0 {
         return (centre, 0.0);
     }
     ([x / tot, y / tot, sx.atan2(cx)], best.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::navigator::landmarks::SensorModel;
+    use crate::world::body::Layout;
+    use std::f64::consts::PI;
+
+    fn landmarks(light: f64, rms_photo: f64) -> Landmarks {
+        let model = SensorModel::seed(&Layout::seed()).unwrap();
+        let beacons = vec![([0.0, 0.0], 1.0), ([10.0, 0.0], 0.9), ([10.0, 10.0], 1.1), ([0.0, 10.0], 1.0)];
+        Landmarks { model, light: ([5.0, 10.5], light), beacons, rms_photo, rms_ir: 0.03 }
+    }
+
+    /// The weight from the bands is the clamped sum of squares over every reading,
+    /// bit for bit, near the observed pose (where the logarithms count) and far.
+    #[test]
+    fn the_bands_give_the_weight_of_every_reading_clamped() {
+        for lm in [landmarks(0.8, 0.01), landmarks(2.5, 0.05), landmarks(0.0, f64::NAN)] {
+            bands_match(&lm);
+        }
+    }
+
+    fn bands_match(lm: &Landmarks) {
+        let layout = Layout::seed();
+        let mut rng = Rng::new(5);
+        let (photo_at, ir_at) = (layout.slice("photo").unwrap().start, layout.slice("ir").unwrap().start);
+        let (mut clamped, mut counted) = (0, 0);
+        for _ in 0..200 {
+            let truth = [10.0 * rng.uniform(), 10.0 * rng.uniform(), PI * (2.0 * rng.uniform() - 1.0)];
+            let (photo, ir) = lm.predict(truth);
+            let mut raw = vec![0.0; layout.dim()];
+            for (j, v) in photo.iter().enumerate() {
+                raw[photo_at + j] = v + 0.01 * rng.normal();
+            }
+            for (j, v) in ir.iter().enumerate() {
+                raw[ir_at + j] = (v + 0.02 * rng.normal()).max(0.0);
+            }
+            let weigh = Weigh::new(lm, &raw);
+            for i in 0..50 {
+                let spread = if i % 2 == 0 { 0.05 } else { 3.0 };
+                let p =
+                    [truth[0] + spread * rng.normal(), truth[1] + spread * rng.normal(), truth[2] + 0.3 * rng.normal()];
+                let (pp, pi) = lm.predict(p);
+                let z2 = |a: f64, b: f64, s: f64| ((a - b) / s).powi(2).min(OUTLIER_SIGMAS * OUTLIER_SIGMAS);
+                let floor = |s: f64| if s.is_finite() { s.max(MIN_SIGMA) } else { f64::INFINITY };
+                let (sp, si) = (floor(lm.rms_photo), floor(lm.rms_ir));
+                let zp: f64 = (0..PHOTOS).map(|j| z2(pp[j], raw[photo_at + j], sp)).sum();
+                let zi: f64 = (0..IRS).map(|j| z2(pi[j], raw[ir_at + j], si)).sum();
+                let want = -0.5 * LANDMARK_WEIGHT * (zp + zi);
+                assert_eq!(weigh.loglik(p, p[2].sin_cos()).to_bits(), want.to_bits(), "{p:?}");
+                for (j, v) in pp.iter().enumerate() {
+                    let z = ((v - raw[photo_at + j]) / sp).abs();
+                    clamped += usize::from(z > OUTLIER_SIGMAS);
+                    counted += usize::from(z <= OUTLIER_SIGMAS);
+                }
+            }
+        }
+        // Both sides of the bands are met (with a light).
+        assert!(lm.light.1 == 0.0 || (clamped > 3_000 && counted > 3_000), "{clamped} {counted}");
+    }
+
+    /// The pairs are standard normal and independent: the first four moments of
+    /// each, their correlation, and the share beyond 1.96.
+    #[test]
+    fn normal_pairs_are_independent_standard_normals() {
+        let mut rng = Rng::new(1);
+        let n = 400_000;
+        let (mut m, mut tail) = ([[0.0; 4]; 2], 0usize);
+        let mut cross = 0.0;
+        for _ in 0..n {
+            let (a, b) = normal_pair(&mut rng);
+            for (k, x) in [a, b].into_iter().enumerate() {
+                for (p, acc) in m[k].iter_mut().enumerate() {
+                    *acc += x.powi(p as i32 + 1) / n as f64;
+                }
+                tail += usize::from(x.abs() > 1.96);
+            }
+            cross += a * b / n as f64;
+        }
+        for mk in m {
+            assert!(mk[0].abs() < 0.006 && (mk[1] - 1.0).abs() < 0.008, "{mk:?}");
+            assert!(mk[2].abs() < 0.02 && (mk[3] - 3.0).abs() < 0.05, "{mk:?}");
+        }
+        assert!(cross.abs() < 0.006, "{cross}");
+        assert!((tail as f64 / (2 * n) as f64 - 0.05).abs() < 0.002, "{tail}");
+    }
+
+    /// The cluster as its definition reads: of the CENTRES heaviest particles, the
+    /// one with the most weight within (r, h) by distance and wrapped heading.
+    #[test]
+    fn the_cluster_is_the_heaviest_neighbourhood_of_the_heaviest_particles() {
+        let mut rng = Rng::new(9);
+        for trial in 0..50 {
+            let n = 40 + 20 * (trial % 10);
+            let centre = [5.0 * rng.uniform(), 5.0 * rng.uniform(), PI * (2.0 * rng.uniform() - 1.0)];
+            let particles: Vec<[f64; 3]> = (0..n)
+                .map(|i| {
+                    let s = if i % 3 == 0 { 2.0 } else { 0.2 };
+                    [centre[0] + s * rng.normal(), centre[1] + s * rng.normal(), wrap(centre[2] + s * rng.normal())]
+                })
+                .collect();
+            let raw: Vec<f64> = (0..n).map(|_| rng.uniform()).collect();
+            let total: f64 = raw.iter().sum();
+            let w: Vec<f64> = raw.iter().map(|x| x / total).collect();
+            let turn: Vec<(f64, f64)> = particles.iter().map(|p| p[2].sin_cos()).collect();
+            let (r, h) = (0.5, 0.4);
+            let near =
+                |a: &[f64; 3], b: &[f64; 3]| (a[0] - b[0]).hypot(a[1] - b[1]) <= r && wrap(a[2] - b[2]).abs() <= h;
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|a, b| w[*b].total_cmp(&w[*a]).then(a.cmp(b)));
+            let (best, i) = order[..CENTRES.min(n)]
+                .iter()
+                .map(|&i| ((0..n).filter(|&j| near(&particles[i], &particles[j])).map(|j| w[j]).sum::<f64>(), i))
+                .fold((0.0, 0), |acc, x| if x.0 > acc.0 { x } else { acc });
+            let (pose, weight) = cluster(&particles, &turn, &w, r, h);
+            assert!((weight - best).abs() < 1e-12, "{weight} {best}");
+            let members: Vec<usize> = (0..n).filter(|&j| near(&particles[i], &particles[j])).collect();
+            let tot: f64 = members.iter().map(|&j| w[j]).sum();
+            let x = members.iter().map(|&j| w[j] * particles[j][0]).sum::<f64>() / tot;
+            let y = members.iter().map(|&j| w[j] * particles[j][1]).sum::<f64>() / tot;
+            let s: f64 = members.iter().map(|&j| w[j] * particles[j][2].sin()).sum();
+            let c: f64 = members.iter().map(|&j| w[j] * particles[j][2].cos()).sum();
+            assert!((pose[0] - x).abs() < 1e-12 && (pose[1] - y).abs() < 1e-12, "{pose:?}");
+            assert!(wrap(pose[2] - s.atan2(c)).abs() < 1e-12, "{pose:?}");
+        }
+    }
 }

@@ -17,6 +17,8 @@ pub mod localiser;
 pub mod route_graph;
 pub mod scaler;
 
+use std::sync::Arc;
+
 use psdm_core::{Demo, Memory, OwnedDemo};
 use rayon::prelude::*;
 
@@ -324,7 +326,11 @@ pub struct GraphState {
     pub landmarks: Option<Landmarks>,
     localiser: Localiser,
     /// The cost-to-go of every node to the told goal (empty before one is told).
-    ctg: Vec<f64>,
+    ctg: Arc<Vec<f64>>,
+    /// The cost-to-go to each destination alone (the others' ends avoided),
+    /// computed once with the graph: telling a goal of one destination costs no
+    /// search.
+    ctg_each: Vec<Arc<Vec<f64>>>,
     /// The plan of the last step: the nodes it aims along (empty: lost).
     plan: Vec<usize>,
     /// The last confident estimate, and for how many steps in a row the estimate
@@ -432,8 +438,11 @@ impl GraphState {
     /// Whether driving `command` from `pose` for GUARD_AHEAD_M comes nearer than
     /// KEEP_CLEAR_M, and nearer than `pose` is, to a point of `avoid`.
     fn enters(&self, pose: [f64; 3], command: [f64; 2]) -> bool {
-        let d = |p: [f64; 3]| self.avoid.iter().map(|e| (e[0] - p[0]).hypot(e[1] - p[1])).fold(f64::INFINITY, f64::min);
-        let limit = d(pose).min(KEEP_CLEAR_M);
+        // Squared distances, compared with the squared limit.
+        let d = |p: [f64; 3]| {
+            self.avoid.iter().map(|e| (e[0] - p[0]).powi(2) + (e[1] - p[1]).powi(2)).fold(f64::INFINITY, f64::min)
+        };
+        let limit = d(pose).min(KEEP_CLEAR_M * KEEP_CLEAR_M);
         let kappa = command[1] / self.graph.steer_per_curvature();
         let ds = if command[0] < 0.0 { -GUARD_STEP_M } else { GUARD_STEP_M };
         let mut p = pose;
@@ -470,7 +479,8 @@ impl GraphState {
             graph,
             landmarks,
             localiser,
-            ctg: Vec::new(),
+            ctg: Arc::default(),
+            ctg_each: Vec::new(),
             plan: Vec::new(),
             last: None,
             settled: 0,
@@ -532,6 +542,11 @@ impl GraphState {
         let bend = if alpha.abs() > std::f64::consts::FRAC_PI_2 { alpha.signum() } else { alpha.sin() };
         Some([speed, self.graph.steer_per_curvature() * 2.0 * bend / d])
     }
+}
+
+/// Where the demonstrations of the destinations not in `hit` ended.
+fn ends_but(list: &[Destination], hit: &[usize]) -> Vec<[f64; 2]> {
+    (0..list.len()).filter(|h| !hit.contains(h)).flat_map(|h| list[h].ends.iter().copied()).collect()
 }
 
 /// The landmarks fitted on the nodes' raw perceptions (`perception` scaled them)
@@ -855,7 +870,11 @@ impl Navigator {
             return Err(SimError::argument("graph", format!("a node of destination {bad}; there are {g}")));
         }
         let graph = RouteGraph::new(nodes, config)?;
-        self.graph = Some(Box::new(GraphState::new(graph, &self.perception, &self.layout, landmarks)?));
+        let mut state = GraphState::new(graph, &self.perception, &self.layout, landmarks)?;
+        if let Some(d) = self.destinations.as_ref() {
+            state.ctg_each = (0..g).map(|h| Arc::new(state.graph.cost_to_go(&[h], &ends_but(&d.list, &[h])))).collect();
+        }
+        self.graph = Some(Box::new(state));
         Ok(())
     }
 
@@ -873,11 +892,11 @@ impl Navigator {
             let hit = destinations_for(&d.list, goal, d.config.radius_m)?;
             d.belief.restrict(Some(&hit));
             if let Some(g) = self.graph.as_mut() {
-                let avoid: Vec<[f64; 2]> = (0..d.list.len())
-                    .filter(|h| !hit.contains(h))
-                    .flat_map(|h| d.list[h].ends.iter().copied())
-                    .collect();
-                g.ctg = g.graph.cost_to_go(&hit, &avoid);
+                let avoid = ends_but(&d.list, &hit);
+                g.ctg = match hit[..] {
+                    [h] if h < g.ctg_each.len() => g.ctg_each[h].clone(),
+                    _ => Arc::new(g.graph.cost_to_go(&hit, &avoid)),
+                };
                 g.avoid = avoid;
             }
             d.told = Some(hit);

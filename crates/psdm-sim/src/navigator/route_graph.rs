@@ -19,6 +19,8 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
+use psdm_core::SimdLevel;
+
 use crate::error::{Result, SimError};
 use crate::world::pose::wrap;
 
@@ -218,8 +220,11 @@ fn kept_steps(xy: &[f64], spacing: f64) -> Vec<usize> {
     kept
 }
 
+/// The distance of two points (a square root: hypot's care for overflow costs
+/// four times as much, and positions are metres).
 fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
+    let (dx, dy) = (a[0] - b[0], a[1] - b[1]);
+    (dx * dx + dy * dy).sqrt()
 }
 
 /// The distance from `p` to the segment from `a` to `b`.
@@ -246,6 +251,8 @@ pub struct RouteGraph {
     match_nodes: Vec<usize>,
     /// The poses of `match_nodes`, in the same order (read in a row, not by index).
     match_pose: Vec<[f64; 3]>,
+    /// The scaled perceptions of `match_nodes`, in the same order, `nodes.dim` each.
+    match_perception: Vec<f64>,
     match_dims: [i64; 3],
     /// Steering per unit of path curvature, fitted on the demonstrations.
     steer_per_curvature: f64,
@@ -285,6 +292,7 @@ impl RouteGraph {
             match_start: Vec::new(),
             match_nodes: Vec::new(),
             match_pose: Vec::new(),
+            match_perception: Vec::new(),
             match_dims: [0; 3],
             steer_per_curvature: 0.0,
             bounds: [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY],
@@ -317,6 +325,7 @@ impl RouteGraph {
         }
         self.match_start.push(self.match_nodes.len());
         self.match_pose = self.match_nodes.iter().map(|&u| self.nodes.pose[u]).collect();
+        self.match_perception = self.match_nodes.iter().flat_map(|&u| self.nodes.perception_of(u)).copied().collect();
     }
 
     /// The match grid's column (axis 0) or row (axis 1) of coordinate `v`, clamped
@@ -406,8 +415,49 @@ impl RouteGraph {
     /// that meet the disc and the bins that meet the arc are scanned, each in a row
     /// of `match_pose`.
     pub fn matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
+        self.scan_matching(pose, |k| each(self.match_nodes[k]));
+    }
+
+    /// The squared distances of `perception` to every node's, in the match
+    /// order ([`Self::match_node`] names the node at a place), by the per-CPU
+    /// distance loop.
+    pub fn match_distances(&self, perception: &[f64], out: &mut Vec<f64>) {
+        out.resize(self.match_nodes.len(), 0.0);
+        SimdLevel::detect().distances(&self.match_perception, self.nodes.dim, perception, out);
+    }
+
+    /// The node at place `k` of the match order.
+    pub fn match_node(&self, k: usize) -> usize {
+        self.match_nodes[k]
+    }
+
+    /// The least of `d2` (in the match order, [`Self::match_distances`]) over the
+    /// nodes [`Self::matching`] `pose`; infinite for none.
+    pub fn least_matching(&self, pose: [f64; 3], d2: &[f64]) -> f64 {
+        let mut best = f64::INFINITY;
+        self.scan_matching(pose, |k| best = best.min(d2[k]));
+        best
+    }
+
+    /// [`Self::matching`] by places in the match order.
+    fn scan_matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
         let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
         let r2 = r * r;
+        self.match_ranges(pose, |from, to| {
+            for (k, q) in (from..to).zip(&self.match_pose[from..to]) {
+                let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
+                if dx * dx + dy * dy <= r2 && angle(q[2], pose[2]) <= h {
+                    each(k);
+                }
+            }
+        });
+    }
+
+    /// The ranges of the match order whose cells meet the disc of the match
+    /// radius around `pose` and whose heading bins meet the arc of the match
+    /// heading: where [`Self::matching`] looks.
+    fn match_ranges(&self, pose: [f64; 3], mut scan: impl FnMut(usize, usize)) {
+        let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
         let [_, ny, bins] = self.match_dims;
         let cell = r;
         // The bins from lo to hi (cyclically) hold every heading within h (a
@@ -418,14 +468,6 @@ impl RouteGraph {
             (heading_bin(pose[2] - h - SLACK, bins), heading_bin(pose[2] + h + SLACK, bins))
         };
         let reach = (r + SLACK) * (r + SLACK);
-        let mut scan = |from: usize, to: usize| {
-            for (q, &u) in self.match_pose[from..to].iter().zip(&self.match_nodes[from..to]) {
-                let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
-                if dx * dx + dy * dy <= r2 && angle(q[2], pose[2]) <= h {
-                    each(u);
-                }
-            }
-        };
         for i in self.match_index(pose[0] - r, 0)..=self.match_index(pose[0] + r, 0) {
             // How far the cell's column lies from the pose, along x.
             let x0 = self.bounds[0] + i as f64 * cell;
