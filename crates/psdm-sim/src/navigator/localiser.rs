@@ -103,10 +103,16 @@ impl Localiser {
         &self.particles
     }
 
+    /// The (sine, cosine) of each particle's heading.
+    pub fn turns(&self) -> &[(f64, f64)] {
+        &self.turn
+    }
+
     /// The particles' weights, summing to 1.
     pub fn weights(&self) -> Vec<f64> {
         let top = self.logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let w: Vec<f64> = self.logw.iter().map(|l| (l - top).exp()).collect();
+        // exp(0) = 1 for the top (after a resampling, every particle) costs no exp.
+        let w: Vec<f64> = self.logw.iter().map(|&l| if l == top { 1.0 } else { (l - top).exp() }).collect();
         let total: f64 = w.iter().sum();
         w.into_iter().map(|x| x / total).collect()
     }

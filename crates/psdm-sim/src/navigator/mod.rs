@@ -386,12 +386,12 @@ impl GraphState {
         }
         let w = self.localiser.weights();
         let danger = |turn: f64| -> f64 {
-            self.localiser
-                .particles()
-                .iter()
+            let l = &self.localiser;
+            (l.particles().iter().zip(l.turns()))
                 .zip(&w)
-                .filter(|(p, _)| {
-                    let (s, c) = (p[2] + turn).sin_cos();
+                .filter(|((p, straight), _)| {
+                    // Straight ahead, the particle's own sine and cosine.
+                    let (s, c) = if turn == 0.0 { **straight } else { (p[2] + turn).sin_cos() };
                     let ahead = [p[0] + KEEP_CLEAR_M * c, p[1] + KEEP_CLEAR_M * s];
                     // hypot >= max(|dx|, |dy|): an end that far off either way is not near.
                     self.avoid.iter().any(|e| {
