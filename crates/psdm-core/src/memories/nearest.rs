@@ -85,11 +85,11 @@ impl NearestNeighbour {
     pub fn output_dim(&self) -> usize {
         self.output_dim
     }
-    /// The number of stored pairs.
     /// Its sizes and the pairs it holds, as one record.
     pub fn info(&self) -> NearestInfo {
         NearestInfo { input_dim: self.input_dim(), output_dim: self.output_dim(), stored: self.len() }
     }
+    /// The number of stored pairs.
     pub fn len(&self) -> usize {
         self.keys.len() / self.input_dim
     }

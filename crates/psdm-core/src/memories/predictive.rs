@@ -862,9 +862,7 @@ mod tests {
         }
     }
 
-    /// Observing steps instead of acting on them changes no later act: runs of
-    /// observed steps shorter than, as long as and longer than the history, at the
-    /// start and in the middle of a trial, give the bits of acting every step.
+    /// The info record holds what the getters say, before and after fitting.
     #[test]
     fn info_is_the_getters_before_and_after_fitting() {
         let (mut rng, n) = (Rng::with_stream(9, 0), 3);
@@ -889,6 +887,9 @@ mod tests {
         assert_eq!(mem.info().steps_trained, 50);
     }
 
+    /// Observing steps instead of acting on them changes no later act: runs of
+    /// observed steps shorter than, as long as and longer than the history, at the
+    /// start and in the middle of a trial, give the bits of acting every step.
     #[test]
     fn observed_steps_fuse_as_acted_ones() {
         let (m, n, t) = (crate::kernels::index::MIN_ROWS + 5, 3, 600);

@@ -107,7 +107,14 @@ impl SensorModel {
     /// cos/r^2 of a unit source at `source` for every photoreceptor of `rx` (where
     /// they sit and face at one pose: `receptors`, computed once per pose).
     fn photo_gain(&self, rx: &[Receptor; PHOTOS], source: [f64; 2]) -> [f64; PHOTOS] {
-        rx.map(|(p, d)| if faces(p, d, source) { lambert(p, d, source, 1.0).1 } else { 0.0 })
+        rx.map(|(p, d)| self.photo_term(p, d, source, 1.0))
+    }
+
+    /// What a photoreceptor at `at` facing `dir` reads of a light of `intensity`
+    /// at `source`: [`lambert`]'s cos/r^2, with no square root or division for a
+    /// light behind it.
+    fn photo_term(&self, at: [f64; 2], dir: (f64, f64), source: [f64; 2], intensity: f64) -> f64 {
+        if faces(at, dir, source) { lambert(at, dir, source, intensity).1 } else { 0.0 }
     }
 
     /// cos/r^2 of a unit source for every IR receiver of `rx`, within its field of view.
@@ -261,9 +268,8 @@ impl Landmarks {
     /// heading's (sine, cosine) `turn`.
     pub fn intensities(&self, pose: [f64; 3], turn: (f64, f64)) -> ([f64; PHOTOS], [f64; IRS]) {
         let m = &self.model;
-        let photo = m
-            .receptors_turned(pose, turn, &m.mounts.photo)
-            .map(|(p, d)| if faces(p, d, self.light.0) { lambert(p, d, self.light.0, self.light.1).1 } else { 0.0 });
+        let (light, k) = self.light;
+        let photo = m.receptors_turned(pose, turn, &m.mounts.photo).map(|(p, d)| m.photo_term(p, d, light, k));
         (photo, self.ir_intensities(pose, turn))
     }
 

@@ -110,9 +110,7 @@ impl Localiser {
 
     /// The particles' weights, summing to 1.
     pub fn weights(&self) -> Vec<f64> {
-        let top = self.logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // exp(0) = 1 for the top (after a resampling, every particle) costs no exp.
-        let w: Vec<f64> = self.logw.iter().map(|&l| if l == top { 1.0 } else { (l - top).exp() }).collect();
+        let w = from_top(&self.logw);
         let total: f64 = w.iter().sum();
         w.into_iter().map(|x| x / total).collect()
     }
@@ -165,9 +163,7 @@ impl Localiser {
         }
         // The mean likelihood of this step under the weights so far (augmented MCL).
         self.logw.resize(self.particles.len(), 0.0);
-        let lw_top = self.logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        // exp(0) = 1 for the top (after a resampling, every particle) costs no exp.
-        let prior: Vec<f64> = self.logw.iter().map(|&l| if l == lw_top { 1.0 } else { (l - lw_top).exp() }).collect();
+        let prior = from_top(&self.logw);
         let prior_total: f64 = prior.iter().sum();
         // The weights after this step: the prior times the likelihood (the largest
         // prior is 1 and a likelihood at least exp(-14), so the total is not 0).
@@ -217,16 +213,9 @@ impl Localiser {
                 (weigh.map_or(0.0, |w| w.loglik(p, turn)), p, turn)
             })
             .collect();
-        // The m best, best first (the first drawn on a tie): a selection, then a
-        // sort of those m only.
-        let mut order: Vec<usize> = (0..cands.len()).collect();
-        let better = |a: &usize, b: &usize| cands[*b].0.total_cmp(&cands[*a].0).then(a.cmp(b));
-        if m > 0 && m < order.len() {
-            order.select_nth_unstable_by(m - 1, better);
-        }
-        order.truncate(m);
-        order.sort_by(better);
-        order.into_iter().map(|i| (cands[i].1, cands[i].2)).collect()
+        // The m best, best first (the first drawn on a tie).
+        let best = first(cands.len(), m, |a, b| cands[b].0.total_cmp(&cands[a].0));
+        best.into_iter().map(|i| (cands[i].1, cands[i].2)).collect()
     }
 
     /// `m` particles at the 4m nodes whose perceptions are nearest this step's
@@ -263,6 +252,26 @@ impl Localiser {
             })
             .collect()
     }
+}
+
+/// exp(l - top) of each log-weight l, top the largest: relative weights. exp(0) =
+/// 1 for the top (after a resampling, every particle) costs no exp.
+fn from_top(logw: &[f64]) -> Vec<f64> {
+    let top = logw.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    logw.iter().map(|&l| if l == top { 1.0 } else { (l - top).exp() }).collect()
+}
+
+/// The first `m` of the indices 0..n in the order `cmp` (the lower index first on
+/// a tie), in that order: a selection, then a sort of those m only.
+fn first(n: usize, m: usize, cmp: impl Fn(usize, usize) -> std::cmp::Ordering) -> Vec<usize> {
+    let by = |a: &usize, b: &usize| cmp(*a, *b).then(a.cmp(b));
+    let mut order: Vec<usize> = (0..n).collect();
+    if m > 0 && m < n {
+        order.select_nth_unstable_by(m - 1, by);
+    }
+    order.truncate(m);
+    order.sort_by(by);
+    order
 }
 
 /// The indices of `count` particles drawn by systematic resampling with weights
@@ -372,13 +381,7 @@ fn cluster(particles: &[[f64; 3]], turn: &[(f64, f64)], w: &[f64], r: f64, h: f6
         (dx * dx + dy * dy <= r2) & (ca * cb + sa * sb >= cos_h)
     };
     // The CENTRES heaviest, heaviest first (the first on a tie).
-    let heavier = |a: &usize, b: &usize| w[*b].total_cmp(&w[*a]).then(a.cmp(b));
-    let mut order: Vec<usize> = (0..particles.len()).collect();
-    if order.len() > CENTRES {
-        order.select_nth_unstable_by(CENTRES - 1, heavier);
-        order.truncate(CENTRES);
-    }
-    order.sort_by(heavier);
+    let order = first(particles.len(), CENTRES, |a, b| w[b].total_cmp(&w[a]));
     let mut best = (0.0, 0);
     for &i in &order {
         let s: f64 = (0..particles.len()).filter(|&j| near(i, j)).map(|j| w[j]).sum();
