@@ -107,7 +107,7 @@ def methods_for(protocol: Protocol = PROTOCOL) -> list[Method]:
 #: told-goal navigator with a route graph over the demonstrations on which it
 #: localises itself and plans (docs/memories.md, "The graph navigator"). It is
 #: not among the defaults: it needs the demonstrations' poses, and its step costs
-#: about six times the told-goal navigator's (docs/performance.md); from
+#: about four and a half times the told-goal navigator's (docs/performance.md); from
 #: anywhere and kidnapped it reaches the goal it is told far more often
 #: (docs/results.md, "From anywhere and kidnapped").
 OPT_IN = [
