@@ -33,8 +33,10 @@ const MIN_FRESH: f64 = 0.02;
 const MAX_FRESH: f64 = 0.5;
 /// The particles at the start, in multiples of the configured number.
 const INITIAL: usize = 10;
-/// How far beyond the nodes' box a pose may be, each way (m).
-const WIDEN_M: f64 = 2.0;
+/// How far beyond the nodes' box a pose is drawn, each way (m): the robot is
+/// taken to start within a metre of the box of the places it was taught
+/// (docs/memories.md, "Localisation").
+const WIDEN_M: f64 = 1.0;
 /// The weight of each reading's evidence from the landmarks: their model errors
 /// (no occlusion, the fitted positions) are shared by the readings of a pose.
 const LANDMARK_WEIGHT: f64 = 0.3;

@@ -337,8 +337,10 @@ pub struct GraphState {
     /// has been confident and where the one before it said.
     last: Option<[f64; 3]>,
     settled: usize,
-    /// Where the demonstrations of the destinations not told ended.
+    /// Where the demonstrations of the destinations not told ended, and per
+    /// such destination a circle that holds them.
     avoid: Vec<[f64; 2]>,
+    avoid_circles: Vec<Circle>,
     /// The demonstrations' mean speed and their largest steering.
     cruise: f64,
     full_lock: f64,
@@ -353,6 +355,8 @@ const KEEP_CLEAR_WEIGHT: f64 = 0.25;
 /// How far along its path the guard rolls a command out, in steps of GUARD_STEP_M.
 const GUARD_AHEAD_M: f64 = 0.8;
 const GUARD_STEP_M: f64 = 0.1;
+/// The particles' weight at risk that makes the guard turn a command away.
+const GUARD_WEIGHT: f64 = 0.25;
 
 /// The graph navigator follows its plan once its estimate has been confident and
 /// steady for this many steps in a row (until then, it acts as told the goal).
@@ -410,18 +414,53 @@ impl GraphState {
         Some([self.cruise, self.graph.steer_per_curvature() * 2.0 * side.sin() / KEEP_CLEAR_M])
     }
 
-    /// Where the estimate is confident: `command`, unless driving it for
-    /// GUARD_AHEAD_M (forward or back, as its speed says) brings the robot nearer
-    /// than KEEP_CLEAR_M to where another destination's demonstrations ended (and
-    /// nearer than it is now); then the first that does not of full lock either
-    /// way forward (the side away from that end first), straight back, and full
-    /// lock either way back; straight back if none.
+    /// `command`, unless the particles holding at least GUARD_WEIGHT of the weight
+    /// say that driving it for GUARD_AHEAD_M (forward or back, as its speed says)
+    /// brings the robot nearer than KEEP_CLEAR_M to where another destination's
+    /// demonstrations ended (and nearer than it is); then, of full lock either way
+    /// forward (the side away from that end first, by the estimate), straight back
+    /// and full lock either way back, the first the particles put below
+    /// GUARD_WEIGHT, else the one they put least at risk.
     fn guard(&self, command: [f64; 2]) -> [f64; 2] {
-        let Some((pose, weight)) = self.localiser.estimate() else { return command };
-        if weight < self.graph.config.confidence || self.avoid.is_empty() || !self.enters(pose, command) {
+        if self.avoid.is_empty() {
+            return command;
+        }
+        // The particles that a command could bring near an end, and the circles of
+        // ends each could come near: within GUARD_AHEAD_M (the farthest a rollout
+        // moves) plus KEEP_CLEAR_M of one.
+        let reach = GUARD_AHEAD_M + KEEP_CLEAR_M;
+        let ps = self.localiser.particles();
+        let near: Vec<(usize, u64)> = (0..ps.len())
+            .filter_map(|i| {
+                let p = ps[i];
+                let mask = (self.avoid_circles.iter().enumerate())
+                    .filter(|(_, k)| {
+                        (k.centre[0] - p[0]).powi(2) + (k.centre[1] - p[1]).powi(2) < (reach + k.radius).powi(2)
+                    })
+                    .fold(0u64, |m, (j, _)| m | 1 << j.min(63));
+                (mask != 0).then_some((i, mask))
+            })
+            .collect();
+        if near.is_empty() {
+            return command;
+        }
+        let w = self.localiser.weights();
+        // No command puts more at risk than the near particles hold.
+        if near.iter().map(|(i, _)| w[*i]).sum::<f64>() < GUARD_WEIGHT {
+            return command;
+        }
+        let (turns, k) = (self.localiser.turns(), self.graph.steer_per_curvature());
+        let risk = |c: [f64; 2]| -> f64 {
+            near.iter()
+                .filter(|(i, mask)| enters(ps[*i], turns[*i], c, &self.avoid_circles, *mask, k))
+                .map(|(i, _)| w[*i])
+                .sum()
+        };
+        if risk(command) < GUARD_WEIGHT {
             return command;
         }
         let (v, lock) = (self.cruise.abs(), self.full_lock);
+        let pose = self.localiser.estimate().map_or(ps[near[0].0], |e| e.0);
         let nearest = self.avoid.iter().min_by(|a, b| {
             let d = |e: &[f64; 2]| (e[0] - pose[0]).hypot(e[1] - pose[1]);
             d(a).total_cmp(&d(b))
@@ -429,31 +468,17 @@ impl GraphState {
         // Positive steering turns left; the end's bearing says which side it is on.
         let left_of = nearest.is_some_and(|e| wrap((e[1] - pose[1]).atan2(e[0] - pose[0]) - pose[2]) > 0.0);
         let away = if left_of { -lock } else { lock };
-        [[v, away], [v, -away], [-v, 0.0], [-v, away], [-v, -away]]
-            .into_iter()
-            .find(|c| !self.enters(pose, *c))
-            .unwrap_or([-v, 0.0])
-    }
-
-    /// Whether driving `command` from `pose` for GUARD_AHEAD_M comes nearer than
-    /// KEEP_CLEAR_M, and nearer than `pose` is, to a point of `avoid`.
-    fn enters(&self, pose: [f64; 3], command: [f64; 2]) -> bool {
-        // Squared distances, compared with the squared limit.
-        let d = |p: [f64; 3]| {
-            self.avoid.iter().map(|e| (e[0] - p[0]).powi(2) + (e[1] - p[1]).powi(2)).fold(f64::INFINITY, f64::min)
-        };
-        let limit = d(pose).min(KEEP_CLEAR_M * KEEP_CLEAR_M);
-        let kappa = command[1] / self.graph.steer_per_curvature();
-        let ds = if command[0] < 0.0 { -GUARD_STEP_M } else { GUARD_STEP_M };
-        let mut p = pose;
-        for _ in 0..(GUARD_AHEAD_M / GUARD_STEP_M).round() as usize {
-            let (s, c) = p[2].sin_cos();
-            p = [p[0] + ds * c, p[1] + ds * s, p[2] + ds * kappa];
-            if d(p) < limit {
-                return true;
+        let mut best = ([-v, 0.0], f64::INFINITY);
+        for c in [[v, away], [v, -away], [-v, 0.0], [-v, away], [-v, -away]] {
+            let r = risk(c);
+            if r < GUARD_WEIGHT {
+                return c;
+            }
+            if r < best.1 {
+                best = (c, r);
             }
         }
-        false
+        best.0
     }
 
     /// The state around `graph`, whose nodes' perceptions (of `layout`)
@@ -485,6 +510,7 @@ impl GraphState {
             last: None,
             settled: 0,
             avoid: Vec::new(),
+            avoid_circles: Vec::new(),
             cruise,
             full_lock,
         })
@@ -542,6 +568,63 @@ impl GraphState {
         let bend = if alpha.abs() > std::f64::consts::FRAC_PI_2 { alpha.signum() } else { alpha.sin() };
         Some([speed, self.graph.steer_per_curvature() * 2.0 * bend / d])
     }
+}
+
+/// Where one destination's demonstrations ended, and a circle that holds them.
+#[derive(Clone, Debug)]
+struct Circle {
+    centre: [f64; 2],
+    radius: f64,
+    ends: Vec<[f64; 2]>,
+}
+
+/// A [`Circle`] per destination not in `hit`: its demonstrations' ends, their
+/// mean and the largest distance from it.
+fn circles_but(list: &[Destination], hit: &[usize]) -> Vec<Circle> {
+    let circle = |ends: &[[f64; 2]]| {
+        let n = ends.len() as f64;
+        let c = ends.iter().fold([0.0, 0.0], |a, e| [a[0] + e[0] / n, a[1] + e[1] / n]);
+        let radius = ends.iter().map(|e| (e[0] - c[0]).hypot(e[1] - c[1])).fold(0.0, f64::max);
+        Circle { centre: c, radius, ends: ends.to_vec() }
+    };
+    (0..list.len()).filter(|h| !hit.contains(h) && !list[*h].ends.is_empty()).map(|h| circle(&list[h].ends)).collect()
+}
+
+/// Whether driving `command` from `pose` (its heading's sine and cosine `turn`)
+/// for GUARD_AHEAD_M, steering `k` per unit of curvature, comes nearer than
+/// KEEP_CLEAR_M, and nearer than `pose` is, to an end of the circles in `mask`
+/// (bit j: circle j; bit 63 also every later one).
+fn enters(pose: [f64; 3], turn: (f64, f64), command: [f64; 2], circles: &[Circle], mask: u64, k: f64) -> bool {
+    // The least squared distance to an end, where it is below `limit` (a circle
+    // farther than that costs no look at its ends); else `limit`.
+    let d = |x: f64, y: f64, limit: f64| {
+        let mut best = limit;
+        for (j, c) in circles.iter().enumerate() {
+            if mask & (1 << j.min(63)) == 0 {
+                continue;
+            }
+            let reach = best.sqrt() + c.radius;
+            if (c.centre[0] - x).powi(2) + (c.centre[1] - y).powi(2) < reach * reach {
+                for e in &c.ends {
+                    best = best.min((e[0] - x).powi(2) + (e[1] - y).powi(2));
+                }
+            }
+        }
+        best
+    };
+    let limit = d(pose[0], pose[1], KEEP_CLEAR_M * KEEP_CLEAR_M);
+    let ds = if command[0] < 0.0 { -GUARD_STEP_M } else { GUARD_STEP_M };
+    // The heading turns by the same angle each step: a rotation of (sine, cosine).
+    let (sd, cd) = (ds * command[1] / k).sin_cos();
+    let ((mut s, mut c), (mut x, mut y)) = (turn, (pose[0], pose[1]));
+    for _ in 0..(GUARD_AHEAD_M / GUARD_STEP_M).round() as usize {
+        (x, y) = (x + ds * c, y + ds * s);
+        (s, c) = (s * cd + c * sd, c * cd - s * sd);
+        if d(x, y, limit) < limit {
+            return true;
+        }
+    }
+    false
 }
 
 /// Where the demonstrations of the destinations not in `hit` ended.
@@ -898,6 +981,7 @@ impl Navigator {
                     _ => Arc::new(g.graph.cost_to_go(&hit, &avoid)),
                 };
                 g.avoid = avoid;
+                g.avoid_circles = circles_but(&d.list, &hit);
             }
             d.told = Some(hit);
         }
