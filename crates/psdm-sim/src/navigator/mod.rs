@@ -452,7 +452,7 @@ impl GraphState {
         let (turns, k) = (self.localiser.turns(), self.graph.steer_per_curvature());
         let risk = |c: [f64; 2]| -> f64 {
             near.iter()
-                .filter(|(i, mask)| enters(ps[*i], turns[*i], c, &self.avoid_circles, *mask, k))
+                .filter(|(i, mask)| enters(ps[*i], turns[*i], c, &self.avoid, &self.avoid_circles, *mask, k))
                 .map(|(i, _)| w[*i])
                 .sum()
         };
@@ -570,31 +570,52 @@ impl GraphState {
     }
 }
 
-/// Where one destination's demonstrations ended, and a circle that holds them.
+/// Where one destination's demonstrations ended (a range of the avoided ends),
+/// and a circle that holds them.
 #[derive(Clone, Debug)]
 struct Circle {
     centre: [f64; 2],
     radius: f64,
-    ends: Vec<[f64; 2]>,
+    ends: std::ops::Range<usize>,
 }
 
-/// A [`Circle`] per destination not in `hit`: its demonstrations' ends, their
-/// mean and the largest distance from it.
-fn circles_but(list: &[Destination], hit: &[usize]) -> Vec<Circle> {
-    let circle = |ends: &[[f64; 2]]| {
-        let n = ends.len() as f64;
-        let c = ends.iter().fold([0.0, 0.0], |a, e| [a[0] + e[0] / n, a[1] + e[1] / n]);
-        let radius = ends.iter().map(|e| (e[0] - c[0]).hypot(e[1] - c[1])).fold(0.0, f64::max);
-        Circle { centre: c, radius, ends: ends.to_vec() }
-    };
-    (0..list.len()).filter(|h| !hit.contains(h) && !list[*h].ends.is_empty()).map(|h| circle(&list[h].ends)).collect()
+/// Where the demonstrations of the destinations not in `hit` ended
+/// ([`ends_but`]), and a [`Circle`] per such destination with ends: their
+/// range, their mean and the largest distance from it.
+fn ends_and_circles_but(list: &[Destination], hit: &[usize]) -> (Vec<[f64; 2]>, Vec<Circle>) {
+    let ends = ends_but(list, hit);
+    let mut at = 0;
+    let circles = (0..list.len())
+        .filter(|h| !hit.contains(h))
+        .filter_map(|h| {
+            let range = at..at + list[h].ends.len();
+            at = range.end;
+            let own = &ends[range.clone()];
+            if own.is_empty() {
+                return None;
+            }
+            let n = own.len() as f64;
+            let c = own.iter().fold([0.0, 0.0], |a, e| [a[0] + e[0] / n, a[1] + e[1] / n]);
+            let radius = own.iter().map(|e| (e[0] - c[0]).hypot(e[1] - c[1])).fold(0.0, f64::max);
+            Some(Circle { centre: c, radius, ends: range })
+        })
+        .collect();
+    (ends, circles)
 }
 
 /// Whether driving `command` from `pose` (its heading's sine and cosine `turn`)
 /// for GUARD_AHEAD_M, steering `k` per unit of curvature, comes nearer than
-/// KEEP_CLEAR_M, and nearer than `pose` is, to an end of the circles in `mask`
-/// (bit j: circle j; bit 63 also every later one).
-fn enters(pose: [f64; 3], turn: (f64, f64), command: [f64; 2], circles: &[Circle], mask: u64, k: f64) -> bool {
+/// KEEP_CLEAR_M, and nearer than `pose` is, to one of `ends` in the circles in
+/// `mask` (bit j: circle j; bit 63 also every later one).
+fn enters(
+    pose: [f64; 3],
+    turn: (f64, f64),
+    command: [f64; 2],
+    ends: &[[f64; 2]],
+    circles: &[Circle],
+    mask: u64,
+    k: f64,
+) -> bool {
     // The least squared distance to an end, where it is below `limit` (a circle
     // farther than that costs no look at its ends); else `limit`.
     let d = |x: f64, y: f64, limit: f64| {
@@ -605,7 +626,7 @@ fn enters(pose: [f64; 3], turn: (f64, f64), command: [f64; 2], circles: &[Circle
             }
             let reach = best.sqrt() + c.radius;
             if (c.centre[0] - x).powi(2) + (c.centre[1] - y).powi(2) < reach * reach {
-                for e in &c.ends {
+                for e in &ends[c.ends.clone()] {
                     best = best.min((e[0] - x).powi(2) + (e[1] - y).powi(2));
                 }
             }
@@ -975,13 +996,13 @@ impl Navigator {
             let hit = destinations_for(&d.list, goal, d.config.radius_m)?;
             d.belief.restrict(Some(&hit));
             if let Some(g) = self.graph.as_mut() {
-                let avoid = ends_but(&d.list, &hit);
+                let (avoid, circles) = ends_and_circles_but(&d.list, &hit);
                 g.ctg = match hit[..] {
                     [h] if h < g.ctg_each.len() => g.ctg_each[h].clone(),
                     _ => Arc::new(g.graph.cost_to_go(&hit, &avoid)),
                 };
                 g.avoid = avoid;
-                g.avoid_circles = circles_but(&d.list, &hit);
+                g.avoid_circles = circles;
             }
             d.told = Some(hit);
         }
