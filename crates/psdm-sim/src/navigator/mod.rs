@@ -346,11 +346,9 @@ pub struct GraphState {
     full_lock: f64,
 }
 
-/// While lost, the robot turns away from another destination's goal that the
-/// particles put this close ahead ...
+/// The guard keeps the robot this far from where another destination's
+/// demonstrations ended.
 const KEEP_CLEAR_M: f64 = 0.6;
-/// ... with at least this much of their weight.
-const KEEP_CLEAR_WEIGHT: f64 = 0.25;
 
 /// How far along its path the guard rolls a command out, in steps of GUARD_STEP_M.
 const GUARD_AHEAD_M: f64 = 0.8;
@@ -377,41 +375,6 @@ impl GraphState {
     /// The nodes of the last step's plan (empty where the robot was lost).
     pub fn plan(&self) -> &[usize] {
         &self.plan
-    }
-
-    /// While lost: if the particles put another destination's goal ahead (the
-    /// point KEEP_CLEAR_M ahead within KEEP_CLEAR_M of where its demonstrations
-    /// ended) with a weight of at least KEEP_CLEAR_WEIGHT, the turn of 35 degrees
-    /// either way that the particles put clearer of them, at the demonstrations'
-    /// mean speed; else None (the memory drives).
-    fn keep_clear(&self) -> Option<[f64; 2]> {
-        if self.avoid.is_empty() {
-            return None;
-        }
-        let w = self.localiser.weights();
-        let danger = |turn: f64| -> f64 {
-            let l = &self.localiser;
-            (l.particles().iter().zip(l.turns()))
-                .zip(&w)
-                .filter(|((p, straight), _)| {
-                    // Straight ahead, the particle's own sine and cosine.
-                    let (s, c) = if turn == 0.0 { **straight } else { (p[2] + turn).sin_cos() };
-                    let ahead = [p[0] + KEEP_CLEAR_M * c, p[1] + KEEP_CLEAR_M * s];
-                    // hypot >= max(|dx|, |dy|): an end that far off either way is not near.
-                    self.avoid.iter().any(|e| {
-                        let (dx, dy) = (e[0] - ahead[0], e[1] - ahead[1]);
-                        dx.abs() < KEEP_CLEAR_M && dy.abs() < KEEP_CLEAR_M && dx.hypot(dy) < KEEP_CLEAR_M
-                    })
-                })
-                .map(|(_, w)| w)
-                .sum()
-        };
-        if danger(0.0) < KEEP_CLEAR_WEIGHT {
-            return None;
-        }
-        let turn = 35f64.to_radians();
-        let side = if danger(turn) <= danger(-turn) { turn } else { -turn };
-        Some([self.cruise, self.graph.steer_per_curvature() * 2.0 * side.sin() / KEEP_CLEAR_M])
     }
 
     /// `command`, unless the particles holding at least GUARD_WEIGHT of the weight
@@ -535,7 +498,7 @@ impl GraphState {
         self.settled = if confident && steady { self.settled + 1 } else { 0 };
         self.last = confident.then_some(pose);
         if self.settled < SETTLE_STEPS || self.ctg.is_empty() {
-            return self.keep_clear();
+            return None;
         }
         let look = self.graph.config.lookahead_m;
         let (u, target) = match self.graph.entry(pose, &self.ctg) {
