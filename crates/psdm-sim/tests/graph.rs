@@ -246,13 +246,29 @@ fn the_landmarks_lie_where_the_arena_puts_the_beacons_and_the_light() {
     let lm = nav.graph().unwrap().landmarks.as_ref().unwrap();
     assert_eq!(lm.beacons.len(), arena.beacons.len());
     for b in &arena.beacons {
-        let d =
-            lm.beacons.iter().map(|(c, _)| (c[0] - b.position[0]).hypot(c[1] - b.position[1])).fold(f64::MAX, f64::min);
-        assert!(d < 0.35, "beacon {:?}: the nearest fitted one is {d:.3} m away ({:?})", b.position, lm.beacons);
+        let dist = |c: &[f64; 2]| (c[0] - b.position[0]).hypot(c[1] - b.position[1]);
+        let (c, k) = lm.beacons.iter().min_by(|x, y| dist(&x.0).total_cmp(&dist(&y.0))).unwrap();
+        assert!(
+            dist(c) < 0.25,
+            "beacon {:?}: the nearest fitted one is {:.3} m away ({:?})",
+            b.position,
+            dist(c),
+            lm.beacons
+        );
+        assert!((k / b.intensity - 1.0).abs() < 0.15, "beacon {:?}: intensity {k} for {}", b.position, b.intensity);
     }
-    let light = arena.light.as_ref().unwrap().position;
-    let d = (lm.light.0[0] - light[0]).hypot(lm.light.0[1] - light[1]);
-    assert!(d < 0.4, "the light fitted at {:?}, {d:.3} m from {light:?}", lm.light.0);
+    // The fit leaves the readings of 0 (the obstacles' shadows) out: fitted to
+    // them too, the light came out 0.1 m nearer here, and 0.22 m nearer and 13%
+    // dimmer on seed 0 of the aliasing suite.
+    let light = arena.light.as_ref().unwrap();
+    let d = (lm.light.0[0] - light.position[0]).hypot(lm.light.0[1] - light.position[1]);
+    assert!(d < 0.1, "the light fitted at {:?}, {d:.3} m from {:?}", lm.light.0, light.position);
+    assert!(
+        (lm.light.1 / light.intensity - 1.0).abs() < 0.05,
+        "the light's intensity {} for {}",
+        lm.light.1,
+        light.intensity
+    );
     // The receivers' residual without the occluded readings (0.027 here; the true
     // beacons, seen facing the direction of travel, miss the readings by 0.17 RMS).
     assert!(lm.rms_ir < 0.04, "rms_ir {}", lm.rms_ir);

@@ -14,8 +14,8 @@
 //!
 //! The fit faces each reading as the robot's recorded heading says (its
 //! receptors face it, not the direction of travel). Occlusion by obstacles is not
-//! modelled (the navigator has no map of them): the sigmas leave out the largest
-//! residuals.
+//! modelled (the navigator has no map of them): the fits leave out the readings
+//! of 0 (a source occluded or behind) and the sigmas the largest residuals.
 
 use rayon::prelude::*;
 
@@ -320,8 +320,11 @@ fn fit_source<const N: usize>(
     // Residual raw intensity and its weight, per reading.
     let r: Vec<[f64; N]> =
         obs.iter().zip(explained).map(|(o, e)| std::array::from_fn(|j| m.expand(o[j]) - e[j])).collect();
-    let w: Vec<[f64; N]> =
-        obs.iter().map(|o| std::array::from_fn(|j| 1.0 / (m.reference_intensity + m.expand(o[j])).powi(2))).collect();
+    // A reading of 0 (the source occluded, or behind the receptor) weighs nothing:
+    // the model has no occlusion, and fitted to shadows too the source comes out
+    // dimmer and nearer than it is.
+    let weight = |o: f64| if o == 0.0 { 0.0 } else { 1.0 / (m.reference_intensity + m.expand(o)).powi(2) };
+    let w: Vec<[f64; N]> = obs.iter().map(|o| std::array::from_fn(|j| weight(o[j]))).collect();
     // Every SCREEN_STRIDE-th reading ranks a grid's points ([`search`]).
     let every = |v: &[[f64; N]]| -> Vec<[f64; N]> { v.iter().step_by(SCREEN_STRIDE).copied().collect() };
     let few: Vec<[Receptor; N]> = poses.iter().step_by(SCREEN_STRIDE).copied().collect();
@@ -338,7 +341,7 @@ fn fit_source<const N: usize>(
     let gains: Vec<[f64; N]> = poses.iter().map(|p| gain(p, c)).collect();
     // A reading the source does not reach (gain 0) has the same term at every k
     // (e + k 0 = e): computed once, and summed where it was.
-    let term = |g: f64, o: f64, e: f64, k: f64| (m.compress(e + k * g) - o).powi(2);
+    let term = |g: f64, o: f64, e: f64, k: f64| if o == 0.0 { 0.0 } else { (m.compress(e + k * g) - o).powi(2) };
     let fixed: Vec<[f64; N]> = (gains.iter().zip(obs).zip(explained))
         .map(|((g, o), e)| std::array::from_fn(|j| if g[j] == 0.0 { term(0.0, o[j], e[j], 1.0) } else { 0.0 }))
         .collect();
