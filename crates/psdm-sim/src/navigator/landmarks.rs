@@ -80,6 +80,11 @@ impl SensorModel {
         (1.0 + i / self.reference_intensity).log10()
     }
 
+    /// The photoreceptors' facings in the robot's frame (unit vectors).
+    pub fn photo_facings(&self) -> &[(f64, f64); PHOTOS] {
+        &self.mounts.photo
+    }
+
     pub fn expand(&self, x: f64) -> f64 {
         self.reference_intensity * (10f64.powf(x) - 1.0)
     }

@@ -45,6 +45,9 @@ const LANDMARK_WEIGHT: f64 = 0.3;
 const OUTLIER_SIGMAS: f64 = 3.0;
 /// The least residual sigma of the landmarks' fit (perception units).
 const MIN_SIGMA: f64 = 0.02;
+/// The spread (rad) of a fresh particle's heading about the one that puts the
+/// light at the bearing the photoreceptors read.
+const BEARING_SD: f64 = 0.1;
 /// The particle filter.
 #[derive(Clone, Debug)]
 pub struct Localiser {
@@ -205,12 +208,19 @@ impl Localiser {
 
     /// `m` particles: of 10 m poses drawn uniformly (at most as many as the
     /// configured particles), those the landmarks explain best (without
-    /// landmarks, the first m).
+    /// landmarks, the first m). Where the photoreceptors see the light, a drawn
+    /// position faces the heading that puts the light at the bearing they read
+    /// (within BEARING_SD): the draws then search the plane, not the plane times
+    /// every heading (docs/memories.md, "Localisation").
     fn fresh_anywhere(&mut self, graph: &RouteGraph, weigh: Option<&Weigh>, m: usize) -> Vec<([f64; 3], (f64, f64))> {
         let draws = (10 * m).min(graph.config.particles).max(m);
+        let light = weigh.and_then(|w| Some((w.landmarks.light.0, w.light_bearing?)));
         let cands: Vec<(f64, [f64; 3], (f64, f64))> = (0..draws)
             .map(|_| {
-                let p = uniform_pose(&mut self.rng, graph.bounds());
+                let mut p = uniform_pose(&mut self.rng, graph.bounds());
+                if let Some((l, bearing)) = light {
+                    p[2] = wrap((l[1] - p[1]).atan2(l[0] - p[0]) - bearing + BEARING_SD * self.rng.normal());
+                }
                 let turn = p[2].sin_cos();
                 (weigh.map_or(0.0, |w| w.loglik(p, turn)), p, turn)
             })
@@ -323,6 +333,10 @@ struct Weigh<'a> {
     landmarks: &'a Landmarks,
     photo: [Band; PHOTOS],
     ir: [Band; IRS],
+    /// The light's bearing from the heading as the photoreceptors read it (their
+    /// facings summed, each times its intensity); None where they read nothing
+    /// or the landmarks have no light.
+    light_bearing: Option<f64>,
 }
 
 /// One reading's observed value and sigma, and the raw intensities below `lo` or
@@ -349,7 +363,13 @@ impl<'a> Weigh<'a> {
         };
         let (photo, ir) = m.split(raw);
         let (sp, si) = (floor(landmarks.rms_photo), floor(landmarks.rms_ir));
-        Weigh { landmarks, photo: photo.map(|o| band(o, sp)), ir: ir.map(|o| band(o, si)) }
+        let (mut bx, mut by) = (0.0, 0.0);
+        for (o, d) in photo.iter().zip(m.photo_facings()) {
+            let i = m.expand(*o).max(0.0);
+            (bx, by) = (bx + i * d.0, by + i * d.1);
+        }
+        let light_bearing = (landmarks.light.1 > 0.0 && (bx != 0.0 || by != 0.0)).then(|| by.atan2(bx));
+        Weigh { landmarks, photo: photo.map(|o| band(o, sp)), ir: ir.map(|o| band(o, si)), light_bearing }
     }
 
     /// The log-weight at pose `p`, whose heading's (sine, cosine) is `turn`.
@@ -466,6 +486,32 @@ mod tests {
         }
         // Both sides of the bands are met (with a light).
         assert!(lm.light.1 == 0.0 || (clamped > 3_000 && counted > 3_000), "{clamped} {counted}");
+    }
+
+    /// The light's bearing read from the photoreceptors: the true bearing from the
+    /// heading, wherever the light is seen (within 0.15 rad with the readings'
+    /// noise: the ring of 6 receptors and their cosine law bias it by up to 0.13);
+    /// None where the readings are all 0.
+    #[test]
+    fn the_light_s_bearing_is_read_from_the_photoreceptors() {
+        let (lm, layout) = (landmarks(1.0, 0.01), Layout::seed());
+        let photo_at = layout.slice("photo").unwrap().start;
+        let mut rng = Rng::new(11);
+        let mut worst: f64 = 0.0;
+        for _ in 0..500 {
+            let truth = [10.0 * rng.uniform(), 10.0 * rng.uniform(), PI * (2.0 * rng.uniform() - 1.0)];
+            let (photo, _) = lm.predict(truth);
+            let mut raw = vec![0.0; layout.dim()];
+            for (j, v) in photo.iter().enumerate() {
+                raw[photo_at + j] = v * (1.0 + 0.01 * rng.normal());
+            }
+            let b = Weigh::new(&lm, &raw).light_bearing.expect("the light is seen");
+            let want = (lm.light.0[1] - truth[1]).atan2(lm.light.0[0] - truth[0]) - truth[2];
+            worst = worst.max(wrap(b - want).abs());
+        }
+        assert!(worst < 0.15, "{worst}");
+        let dark = vec![0.0; layout.dim()];
+        assert!(Weigh::new(&lm, &dark).light_bearing.is_none());
     }
 
     /// The pairs are standard normal and independent: the first four moments of
