@@ -434,8 +434,21 @@ impl RouteGraph {
     /// The least of `d2` (in the match order, [`Self::match_distances`]) over the
     /// nodes [`Self::matching`] `pose`; infinite for none.
     pub fn least_matching(&self, pose: [f64; 3], d2: &[f64]) -> f64 {
+        let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
+        let r2 = r * r;
         let mut best = f64::INFINITY;
-        self.scan_matching(pose, |k| best = best.min(d2[k]));
+        // A place no nearer in perception than the best so far cannot lower it:
+        // its position and heading go untested (the same least value).
+        self.match_ranges(pose, |from, to| {
+            for (k, q) in (from..to).zip(&self.match_pose[from..to]) {
+                if d2[k] < best {
+                    let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
+                    if dx * dx + dy * dy <= r2 && angle(q[2], pose[2]) <= h {
+                        best = d2[k];
+                    }
+                }
+            }
+        });
         best
     }
 
