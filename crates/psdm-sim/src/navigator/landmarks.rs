@@ -325,10 +325,12 @@ fn fit_source<const N: usize>(
     // Residual raw intensity and its weight, per reading.
     let r: Vec<[f64; N]> =
         obs.iter().zip(explained).map(|(o, e)| std::array::from_fn(|j| m.expand(o[j]) - e[j])).collect();
-    // A reading of 0 (the source occluded, or behind the receptor) weighs nothing:
-    // the model has no occlusion, and fitted to shadows too the source comes out
-    // dimmer and nearer than it is.
-    let weight = |o: f64| if o == 0.0 { 0.0 } else { 1.0 / (m.reference_intensity + m.expand(o)).powi(2) };
+    // A reading of 0 (the source occluded, or behind the receptor) counts for
+    // nothing, in the search and in the intensity's refinement: the model has no
+    // occlusion, and fitted to shadows too the source comes out dimmer and nearer
+    // than it is.
+    let counted = |o: f64| o != 0.0;
+    let weight = |o: f64| if counted(o) { 1.0 / (m.reference_intensity + m.expand(o)).powi(2) } else { 0.0 };
     let w: Vec<[f64; N]> = obs.iter().map(|o| std::array::from_fn(|j| weight(o[j]))).collect();
     // Every SCREEN_STRIDE-th reading ranks a grid's points ([`search`]).
     let every = |v: &[[f64; N]]| -> Vec<[f64; N]> { v.iter().step_by(SCREEN_STRIDE).copied().collect() };
@@ -346,7 +348,7 @@ fn fit_source<const N: usize>(
     let gains: Vec<[f64; N]> = poses.iter().map(|p| gain(p, c)).collect();
     // A reading the source does not reach (gain 0) has the same term at every k
     // (e + k 0 = e): computed once, and summed where it was.
-    let term = |g: f64, o: f64, e: f64, k: f64| if o == 0.0 { 0.0 } else { (m.compress(e + k * g) - o).powi(2) };
+    let term = |g: f64, o: f64, e: f64, k: f64| if counted(o) { (m.compress(e + k * g) - o).powi(2) } else { 0.0 };
     let fixed: Vec<[f64; N]> = (gains.iter().zip(obs).zip(explained))
         .map(|((g, o), e)| std::array::from_fn(|j| if g[j] == 0.0 { term(0.0, o[j], e[j], 1.0) } else { 0.0 }))
         .collect();

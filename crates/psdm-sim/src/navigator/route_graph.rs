@@ -434,18 +434,13 @@ impl RouteGraph {
     /// The least of `d2` (in the match order, [`Self::match_distances`]) over the
     /// nodes [`Self::matching`] `pose`; infinite for none.
     pub fn least_matching(&self, pose: [f64; 3], d2: &[f64]) -> f64 {
-        let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
-        let r2 = r * r;
         let mut best = f64::INFINITY;
         // A place no nearer in perception than the best so far cannot lower it:
         // its position and heading go untested (the same least value).
         self.match_ranges(pose, |from, to| {
             for (k, q) in (from..to).zip(&self.match_pose[from..to]) {
-                if d2[k] < best {
-                    let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
-                    if dx * dx + dy * dy <= r2 && angle(q[2], pose[2]) <= h {
-                        best = d2[k];
-                    }
+                if d2[k] < best && self.matches(q, pose) {
+                    best = d2[k];
                 }
             }
         });
@@ -454,16 +449,22 @@ impl RouteGraph {
 
     /// [`Self::matching`] by places in the match order.
     fn scan_matching(&self, pose: [f64; 3], mut each: impl FnMut(usize)) {
-        let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
-        let r2 = r * r;
         self.match_ranges(pose, |from, to| {
             for (k, q) in (from..to).zip(&self.match_pose[from..to]) {
-                let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
-                if dx * dx + dy * dy <= r2 && angle(q[2], pose[2]) <= h {
+                if self.matches(q, pose) {
                     each(k);
                 }
             }
         });
+    }
+
+    /// Whether a node at `q` matches `pose`: within `match_radius_m` and
+    /// `match_heading_rad` of it.
+    #[inline]
+    fn matches(&self, q: &[f64; 3], pose: [f64; 3]) -> bool {
+        let (r, h) = (self.config.match_radius_m, self.config.match_heading_rad);
+        let (dx, dy) = (q[0] - pose[0], q[1] - pose[1]);
+        dx * dx + dy * dy <= r * r && angle(q[2], pose[2]) <= h
     }
 
     /// The ranges of the match order whose cells meet the disc of the match
